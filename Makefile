@@ -1,0 +1,42 @@
+# tonekit — one entry point for setting up, running, testing and benchmarking.
+#   make gallery   set up .venv and run the main job (renders + checks every paper figure)
+#   make test      set up .venv and run the test suite
+#   make bench     set up .venv (with benchmark extras) and run every benchmark
+#   make lint      ruff
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.tonekit-installed
+OUT    ?= out
+
+.PHONY: all gallery run test bench lint system clean
+
+all: test
+
+system:
+	@bash scripts/check_system.sh
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "tonekit needs Python >= 3.11, found " + sys.version.split()[0])'
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[test,bench]'
+	@touch $(STAMP)
+
+run: gallery
+gallery: system $(STAMP)
+	@mkdir -p $(OUT)
+	$(BIN)/tonekit texture sheet -o $(OUT)/sheet.png
+
+test: system $(STAMP)
+	$(BIN)/python -m pytest
+
+bench: system $(STAMP)
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+clean:
+	rm -rf $(OUT) .pytest_cache build *.egg-info

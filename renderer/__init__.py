@@ -1,0 +1,1 @@
+"""moderngl offscreen X-Toon renderer (being written)."""

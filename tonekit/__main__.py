@@ -1,0 +1,3 @@
+from tonekit.cli import main
+
+main()

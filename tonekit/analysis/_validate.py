@@ -1,0 +1,156 @@
+"""Input checks shared by every analysis function.
+
+Messages follow the project pattern: they name the parameter, echo what was
+received and say what was expected, so the CLI can show them as one line.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from tonekit.errors import TonekitError
+
+
+class AnalysisError(TonekitError):
+    """An analysis input has the wrong shape, type or values."""
+
+
+def _describe(value) -> str:
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape} and dtype {value.dtype}"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def as_array(value, name: str) -> np.ndarray:
+    """Return ``value`` as a float32 array, rejecting non-numeric input."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged lists and the like
+        raise AnalysisError(f"{name}: expected a numeric array, got {_describe(value)}") from exc
+    if arr.dtype == bool:
+        arr = arr.astype(np.float32)
+    if not (np.issubdtype(arr.dtype, np.number)) or np.iscomplexobj(arr):
+        raise AnalysisError(f"{name}: expected a real numeric array, got {_describe(value)}")
+    if arr.size == 0:
+        raise AnalysisError(f"{name}: expected a non-empty array, got shape {arr.shape}")
+    return arr.astype(np.float32, copy=False)
+
+
+def check_finite(arr: np.ndarray, name: str) -> np.ndarray:
+    """Raise if ``arr`` holds NaN or infinity, saying how many and where the first is."""
+    finite = np.isfinite(arr)
+    if not finite.all():
+        bad = np.argwhere(~finite)
+        first = tuple(int(i) for i in bad[0])
+        raise AnalysisError(
+            f"{name}: expected finite values, got {len(bad)} NaN/inf value(s), first at "
+            f"index {first} (value {arr[first]})"
+        )
+    return arr
+
+
+def as_image(image, name: str = "image", *, allow_2d: bool = True) -> np.ndarray:
+    """Validate an ``(H, W)`` or ``(H, W, C)`` image and return it as float32.
+
+    Values are not range-checked: AOVs such as depth are not in [0, 1].
+    """
+    arr = as_array(image, name)
+    if arr.ndim == 3 and not 1 <= arr.shape[2] <= 4:
+        raise AnalysisError(
+            f"{name}: expected (H, W) or (H, W, C) with C in 1..4, got shape {arr.shape}"
+        )
+    if arr.ndim not in ((2, 3) if allow_2d else (3,)):
+        want = "(H, W) or (H, W, C)" if allow_2d else "(H, W, C)"
+        hint = " (a frame sequence? use the sequence functions)" if arr.ndim == 4 else ""
+        raise AnalysisError(f"{name}: expected {want}, got shape {arr.shape}{hint}")
+    return check_finite(arr, name)
+
+
+def as_field(values, name: str, shape: tuple[int, int] | None = None) -> np.ndarray:
+    """Validate a scalar per-pixel quantity: ``(H, W)`` (or ``(H, W, 1)``) float32."""
+    arr = as_array(values, name)
+    if arr.ndim == 3 and arr.shape[2] == 1:
+        arr = arr[..., 0]
+    if arr.ndim != 2:
+        raise AnalysisError(
+            f"{name}: expected a scalar (H, W) array (one value per pixel), got shape {arr.shape}"
+        )
+    if shape is not None and arr.shape != tuple(shape):
+        raise AnalysisError(f"{name}: expected shape {tuple(shape)} to match, got {arr.shape}")
+    return check_finite(arr, name)
+
+
+def as_mask(mask, shape: tuple[int, int], name: str = "mask") -> np.ndarray:
+    """Validate a mask for an image of ``shape`` (H, W); None means every pixel.
+
+    Boolean masks are used as they are; numeric masks (a coverage AOV, an
+    alpha channel) select the pixels where the value is > 0.5.
+    """
+    shape = tuple(int(s) for s in shape[:2])
+    if mask is None:
+        return np.ones(shape, dtype=bool)
+    arr = np.asarray(mask)
+    if arr.ndim == 3 and arr.shape[2] == 1:
+        arr = arr[..., 0]
+    if arr.shape != shape:
+        raise AnalysisError(f"{name}: expected shape {shape} to match the image, got {arr.shape}")
+    if arr.dtype != bool:
+        arr = as_array(arr, name)
+        check_finite(arr, name)
+        arr = arr > 0.5
+    if not arr.any():
+        raise AnalysisError(f"{name}: the mask selects no pixels (all {arr.size} are off)")
+    return arr
+
+
+def as_frames(frames, name: str = "frames") -> np.ndarray:
+    """Validate a frame sequence ``(F, H, W)`` or ``(F, H, W, C)`` and return float32."""
+    arr = as_array(frames, name)
+    if arr.ndim not in (3, 4) or (arr.ndim == 4 and not 1 <= arr.shape[3] <= 4):
+        raise AnalysisError(
+            f"{name}: expected (F, H, W) or (F, H, W, C) with C in 1..4, got shape {arr.shape}"
+        )
+    return check_finite(arr, name)
+
+
+def as_points(points, name: str = "points") -> np.ndarray:
+    """Validate an ``(N, 2)`` array of (x, y) positions; returns float64."""
+    try:
+        arr = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise AnalysisError(f"{name}: expected an (N, 2) array, got {_describe(points)}") from exc
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise AnalysisError(f"{name}: expected an (N, 2) array of (x, y), got shape {arr.shape}")
+    return check_finite(arr, name)
+
+
+def check_number(
+    value,
+    name: str,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    integer: bool = False,
+) -> float | int:
+    """Check a scalar parameter against a range; returns it as float (or int)."""
+    kind = numbers.Integral if integer else numbers.Real
+    if not isinstance(value, kind) or isinstance(value, bool) or not np.isfinite(value):
+        what = "an integer" if integer else "a finite number"
+        raise AnalysisError(f"{name}: expected {what}, got {_describe(value)}")
+    if low is not None and (value <= low if low_open else value < low):
+        op = ">" if low_open else ">="
+        raise AnalysisError(f"{name}: expected a value {op} {low}, got {value!r}")
+    if high is not None and value > high:
+        raise AnalysisError(f"{name}: expected a value <= {high}, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def check_choice(value, name: str, choices) -> str:
+    """Check that ``value`` is one of ``choices``."""
+    if value not in choices:
+        raise AnalysisError(f"{name}: expected one of {sorted(choices)}, got {_describe(value)}")
+    return value

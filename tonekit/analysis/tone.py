@@ -1,0 +1,253 @@
+"""Tone: luminance, its statistics, distinct tone levels and local contrast."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from scipy.ndimage import gaussian_filter1d
+from scipy.signal import find_peaks
+
+from ._validate import as_image, as_mask, check_number
+
+#: Rec. 709 weights applied to linear RGB (the same as ``generators.color.LUMA_709``).
+LUMA_709 = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
+
+_LUT_SIZE = 65536
+
+
+def _srgb_decode_exact(c: np.ndarray) -> np.ndarray:
+    c = np.clip(c, 0.0, 1.0)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+# sRGB decoding through a 16-bit look-up table: exact for 8- and 16-bit data
+# (error < 3e-5 otherwise) and several times faster than a float power.
+_DECODE_LUT = _srgb_decode_exact(np.linspace(0.0, 1.0, _LUT_SIZE)).astype(np.float32)
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """Decode sRGB values in [0, 1] (clipped) to linear light, float32."""
+    idx = np.clip(np.asarray(c, dtype=np.float32), 0.0, 1.0) * np.float32(_LUT_SIZE - 1)
+    idx += np.float32(0.5)
+    return _DECODE_LUT[idx.astype(np.uint16)]
+
+
+def luminance(image, *, srgb: bool = True) -> np.ndarray:
+    """Relative luminance of an image, ``(H, W)`` float32.
+
+    Parameters
+    ----------
+    image : array, (H, W) or (H, W, C)
+        ``(H, W)``: a scalar quantity, returned as it is (any range).
+        ``C = 1`` or ``2`` (grey, grey + alpha): the grey channel.
+        ``C >= 3``: Rec. 709 luminance of the RGB channels; alpha is ignored.
+    srgb : bool
+        The colour is sRGB-encoded (the toolkit's convention) and is decoded
+        to linear light first, as :func:`generators.color.luminance` does.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> float(luminance(np.ones((2, 2, 3), np.float32))[0, 0])
+    1.0
+    """
+    img = as_image(image)
+    if img.ndim == 2:
+        return img
+    if img.shape[2] < 3:
+        grey = img[..., 0]
+        return srgb_to_linear(grey) if srgb else np.clip(grey, 0.0, 1.0)
+    rgb = img[..., :3]
+    rgb = srgb_to_linear(rgb) if srgb else np.clip(rgb, 0.0, 1.0)
+    return (rgb @ LUMA_709).astype(np.float32, copy=False)
+
+
+def _scalar(image, srgb: bool) -> np.ndarray:
+    return luminance(image, srgb=srgb)
+
+
+def luminance_stats(
+    image, *, mask=None, percentiles=(5, 25, 50, 75, 95), srgb: bool = True
+) -> dict[str, float]:
+    """Mean, standard deviation, extremes and percentiles of luminance inside ``mask``.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``std``, ``min``, ``max`` and ``p<q>`` for each percentile q.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> luminance_stats(np.full((4, 4), 0.25, np.float32))["mean"]
+    0.25
+    """
+    lum = _scalar(image, srgb)
+    m = as_mask(mask, lum.shape)
+    for q in percentiles:
+        check_number(q, "percentiles", low=0, high=100)
+    v = lum[m].astype(np.float64)
+    out = {
+        "mean": float(v.mean()),
+        "std": float(v.std()),
+        "min": float(v.min()),
+        "max": float(v.max()),
+    }
+    if len(percentiles):
+        for q, p in zip(percentiles, np.percentile(v, list(percentiles)), strict=True):
+            out[f"p{q:g}"] = float(p)
+    return out
+
+
+def tone_modes(
+    image,
+    *,
+    mask=None,
+    bins: int = 256,
+    min_fraction: float = 0.02,
+    smooth: float = 2.0,
+    min_dip: float = 0.5,
+    peak_width: float = 0.02,
+    srgb: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct tone levels of an image: modes of its luminance histogram.
+
+    A level is a peak of the (lightly smoothed) luminance histogram that
+    (a) stands out: its prominence is at least ``min_dip`` of its height, and
+    (b) is populated: at least ``min_fraction`` of the masked pixels lie
+    within ``peak_width`` of it. Antialiased edges spread a few pixels thinly
+    between two levels and noise widens a level into a bump; neither adds a
+    level.
+
+    Parameters
+    ----------
+    image : array, (H, W) or (H, W, C)
+        Colour (its luminance is used) or a scalar field in [0, 1].
+    mask : array of bool, (H, W), optional
+        Pixels to count; default all.
+    bins : int
+        Histogram bins over [0, 1]; values outside are clipped.
+    min_fraction : float
+        Smallest share of the masked pixels a level must hold.
+    smooth : float
+        Gaussian smoothing of the histogram, in bins.
+    min_dip : float in (0, 1]
+        Smallest prominence of a peak, relative to its height.
+    peak_width : float
+        Half-width, in luminance, of the window that counts a peak's pixels;
+        also the resolution: peaks closer than this are one level.
+    srgb : bool
+        Decode sRGB colour before taking luminance (see :func:`luminance`).
+
+    Returns
+    -------
+    levels : ndarray, (K,)
+        Luminance of each level (its peak), ascending.
+    fractions : ndarray, (K,)
+        Share of the masked pixels in each level's basin, the histogram
+        between the valleys either side (sums to 1).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> img = np.repeat(np.array([0.1, 0.5, 0.9], np.float32), 10)[None].repeat(8, 0)
+    >>> levels, fractions = tone_modes(img)
+    >>> len(levels)
+    3
+    """
+    lum = _scalar(image, srgb)
+    m = as_mask(mask, lum.shape)
+    bins = check_number(bins, "bins", low=4, integer=True)
+    min_fraction = check_number(min_fraction, "min_fraction", low=0, high=1)
+    smooth = check_number(smooth, "smooth", low=0)
+    min_dip = check_number(min_dip, "min_dip", low=0, high=1, low_open=True)
+    peak_width = check_number(peak_width, "peak_width", low=0, high=0.5)
+
+    v = lum[m] if not m.all() else lum.ravel()
+    idx = (np.clip(v, 0.0, 1.0) * np.float32(bins - 1) + np.float32(0.5)).astype(np.intp)
+    hist = np.bincount(idx, minlength=bins).astype(np.float64)
+    total = hist.sum()
+    # Pad with zeros (wider than the smoothing) so that a level at exactly 0
+    # or 1 is a full peak with a valley on both sides.
+    pad = int(np.ceil(4 * smooth)) + 2
+    raw = np.pad(hist, pad)
+    h = raw
+    if smooth > 0:
+        h = gaussian_filter1d(h, smooth, mode="constant")
+    half = max(1, int(round(peak_width * (bins - 1))))
+    # Levels closer than peak_width are one level: the highest peak wins.
+    peaks, props = find_peaks(h, prominence=0, distance=half + 1)
+    keep = props["prominences"] >= min_dip * h[peaks]
+    # Population of a peak: the raw pixels within +-peak_width of it. A local
+    # window, not the whole basin, so that thin antialiasing ramps between two
+    # levels (many tiny spikes) can never pool into a level of their own.
+    cum = np.concatenate([[0.0], np.cumsum(raw)])
+    lo = np.clip(peaks - half, 0, len(h))
+    hi = np.clip(peaks + half + 1, 0, len(h))
+    local = (cum[hi] - cum[lo]) / max(total, 1.0)
+    peaks = peaks[keep & (local >= min_fraction)]
+    if len(peaks) == 0:  # everything spread thinly: report the most common value
+        peaks = np.array([int(np.argmax(h))])
+    # Every pixel belongs to the level whose basin (between valleys) holds it.
+    cuts = [0] + [a + int(np.argmin(h[a : b + 1])) for a, b in zip(peaks, peaks[1:])]
+    cuts.append(len(h))
+    mass = np.array([raw[a:b].sum() for a, b in zip(cuts, cuts[1:])]) / max(total, 1.0)
+    levels = (np.asarray(peaks) - pad).clip(0, bins - 1) / (bins - 1)
+    return levels.astype(np.float64), np.asarray(mass, dtype=np.float64)
+
+
+def tone_levels(image, *, mask=None, **kwargs) -> int:
+    """Number of distinct tone levels inside ``mask``; see :func:`tone_modes`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> bands = np.repeat(np.linspace(0, 1, 4, dtype=np.float32), 16)[None].repeat(4, 0)
+    >>> tone_levels(bands)
+    4
+    """
+    return len(tone_modes(image, mask=mask, **kwargs)[0])
+
+
+def local_contrast_map(image, *, mask=None, window: int = 15, srgb: bool = True) -> np.ndarray:
+    """RMS contrast (standard deviation of luminance) in a ``window`` x ``window`` box.
+
+    Only masked pixels enter each window, so a silhouette against the
+    background does not count as contrast. Outside the mask the map is 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> float(local_contrast_map(np.zeros((8, 8), np.float32), window=3).max())
+    0.0
+    """
+    lum = _scalar(image, srgb)
+    m = as_mask(mask, lum.shape)
+    window = check_number(window, "window", low=1, integer=True)
+    mf = m.astype(np.float32)
+    k = (window, window)
+    # Box sums of m, m*L and m*L^2 give the masked local mean and variance.
+    n = cv2.boxFilter(mf, -1, k, normalize=True, borderType=cv2.BORDER_CONSTANT)
+    s1 = cv2.boxFilter(mf * lum, -1, k, normalize=True, borderType=cv2.BORDER_CONSTANT)
+    s2 = cv2.boxFilter(mf * lum * lum, -1, k, normalize=True, borderType=cv2.BORDER_CONSTANT)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = s1 / n
+        var = s2 / n - mean * mean
+    out = np.sqrt(np.clip(np.nan_to_num(var), 0.0, None))
+    out[~m] = 0.0
+    return out.astype(np.float32, copy=False)
+
+
+def local_contrast(image, *, mask=None, window: int = 15, srgb: bool = True) -> float:
+    """Mean RMS contrast over the masked pixels; see :func:`local_contrast_map`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> checker = (np.indices((16, 16)).sum(0) % 2).astype(np.float32)
+    >>> round(local_contrast(checker, window=4), 2)
+    0.5
+    """
+    lum = _scalar(image, srgb)
+    m = as_mask(mask, lum.shape)
+    return float(local_contrast_map(lum, mask=m, window=window)[m].mean())

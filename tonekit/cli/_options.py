@@ -1,0 +1,74 @@
+"""Option parsing shared by the sub-commands: sizes, vectors, ``--set key=value``."""
+
+from __future__ import annotations
+
+import re
+
+import click
+
+from generators import Generator
+
+
+class SizeType(click.ParamType):
+    """``WxH`` (e.g. ``256x128``) -> ``(width, height)``."""
+
+    name = "WxH"
+
+    def __init__(self, max_side: int = 16384):
+        self.max_side = max_side
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(value))
+        if not m:
+            self.fail(f"expected WIDTHxHEIGHT such as 256x128, got {value!r}", param, ctx)
+        w, h = int(m.group(1)), int(m.group(2))
+        if not (1 <= w <= self.max_side and 1 <= h <= self.max_side):
+            self.fail(f"each side must be in [1, {self.max_side}], got {value!r}", param, ctx)
+        return w, h
+
+
+class VectorType(click.ParamType):
+    """``X,Y,Z`` -> a tuple of ``n`` floats."""
+
+    name = "X,Y,Z"
+
+    def __init__(self, n: int = 3):
+        self.n = n
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        try:
+            parts = tuple(float(p) for p in str(value).split(","))
+        except ValueError:
+            parts = ()
+        if len(parts) != self.n or not all(map(_finite, parts)):
+            self.fail(f"expected {self.n} comma-separated numbers, got {value!r}", param, ctx)
+        return parts
+
+
+def _finite(v: float) -> bool:
+    return v == v and abs(v) != float("inf")
+
+
+def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
+    """``'key=value'`` -> ``('key', 'value')`` with a clear error otherwise."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise click.BadParameter(f"expected key=value, got {text!r}", param_hint=option)
+    return key.strip(), value
+
+
+def parse_generator_sets(gen: Generator, assignments, option: str = "--set") -> dict:
+    """Parse repeated ``--set key=value`` for a generator through its registry schema."""
+    params = {}
+    for text in assignments:
+        key, value = split_assignment(text, option)
+        params[key] = gen.param(key).parse(value)
+    return params
+
+
+SIZE = SizeType()
+VECTOR3 = VectorType(3)

@@ -1,0 +1,34 @@
+"""The errors tonekit raises for bad user input.
+
+Anything in :data:`USER_ERRORS` is the user's to fix: the CLI prints its
+message as one line and exits non-zero, without a traceback. Every other
+exception is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+
+class TonekitError(ValueError):
+    """Base class for tonekit's own user-facing errors."""
+
+
+class ImageIOError(TonekitError, OSError):
+    """An image file cannot be read or written (missing, corrupt, wrong format...)."""
+
+
+def user_error_types() -> tuple[type[BaseException], ...]:
+    """Errors from every package that mean 'bad input', resolved lazily.
+
+    Lazy so that importing :mod:`tonekit.errors` does not import GL code.
+    """
+    from generators import ParameterError
+    from renderer.mesh import MeshError
+
+    types: list[type[BaseException]] = [TonekitError, ParameterError, MeshError]
+    try:
+        from renderer import RendererError  # defined by the renderer package
+    except ImportError:
+        pass
+    else:
+        types.append(RendererError)
+    return tuple(types)

@@ -1,0 +1,37 @@
+"""Image I/O through OpenImageIO: images, sequences, named-channel EXRs, tone textures.
+
+All writes are atomic (temporary file, then rename). Errors are
+:class:`tonekit.errors.ImageIOError` naming the parameter and the value.
+"""
+
+from ._atomic import atomic_path
+from ._convert import to_uint
+from .images import (
+    DEFAULT_MAX_PIXELS,
+    READ_EXTENSIONS,
+    WRITE_FORMATS,
+    read_channels,
+    read_frames,
+    read_image,
+    write_channels,
+    write_frames,
+    write_image,
+)
+from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
+
+__all__ = [
+    "DEFAULT_MAX_PIXELS",
+    "READ_EXTENSIONS",
+    "WRITE_FORMATS",
+    "as_tone_texture",
+    "atomic_path",
+    "load_tone_sequence",
+    "load_tone_texture",
+    "read_channels",
+    "read_frames",
+    "read_image",
+    "to_uint",
+    "write_channels",
+    "write_frames",
+    "write_image",
+]

@@ -1,0 +1,379 @@
+"""Image and image-sequence files through OpenImageIO.
+
+Dtype contract: every function here returns ``(H, W, C)`` (or
+``(F, H, W, C)``) float32 and accepts float arrays in [0, 1]. Integer pixels
+exist only inside files, converted with rounding and clipping.
+
+Colour encoding is explicit. Integer formats (PNG, 8/16-bit TIFF, WebP, GIF,
+JPEG) store sRGB-encoded colour; float formats (EXR, float TIFF) store linear
+colour. ``colorspace`` says what the *array* holds (default ``"srgb"``, the
+toolkit convention) and the conversion to or from the file's encoding is done
+here. Alpha and single AOV channels are never converted. ``"native"`` on read
+returns the values exactly as stored.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+from tonekit.errors import ImageIOError
+
+from ._atomic import atomic_path
+from ._convert import check_image_array, convert_colour, to_uint
+
+#: Default pixel limit for reading (per frame times frames): 64 Mpx.
+DEFAULT_MAX_PIXELS = 64 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class _Format:
+    depths: tuple  # allowed bit depths: 8, 16, "half", "float"
+    default: object
+    multi: bool  # can hold several frames (subimages)
+
+
+WRITE_FORMATS = {
+    ".png": _Format((8, 16), 8, False),
+    ".tif": _Format((8, 16, "half", "float"), 16, True),
+    ".tiff": _Format((8, 16, "half", "float"), 16, True),
+    ".exr": _Format(("half", "float"), "half", True),
+    ".webp": _Format((8,), 8, False),
+    ".gif": _Format((8,), 8, True),
+}
+READ_EXTENSIONS = (*WRITE_FORMATS, ".jpg", ".jpeg")
+_OIIO_TYPE = {8: "uint8", 16: "uint16", "half": "half", "float": "float"}
+_LINEAR_NAMES = ("linear", "lin_", "scene_linear", "acescg", "aces2065")
+
+
+def _ext(path: Path, allowed, what: str) -> str:
+    ext = path.suffix.lower()
+    if ext not in allowed:
+        raise ImageIOError(
+            f"path: unsupported extension '{path.suffix or '(none)'}' for {what} '{path}'; "
+            f"expected one of {', '.join(allowed)}"
+        )
+    return ext
+
+
+def _is_linear(spec: oiio.ImageSpec) -> bool:
+    """Whether a file stores linear colour: its colour-space tag, else its pixel type."""
+    tag = spec.get_string_attribute("oiio:ColorSpace").lower()
+    if tag:
+        if any(tag.startswith(n) or n in tag for n in _LINEAR_NAMES):
+            return True
+        if "srgb" in tag or "rec709" in tag or "gamma" in tag:
+            return False
+    return spec.format.basetype in (oiio.FLOAT, oiio.HALF, oiio.DOUBLE)
+
+
+def _oiio_error(inp=None) -> str:
+    msg = (inp.geterror() if inp is not None else "") or oiio.geterror()
+    oiio.geterror()  # clear OIIO's global error so it cannot leak into the next call
+    return " ".join(msg.split()) or "unknown OpenImageIO error"
+
+
+def _open(path, *, max_pixels: int, what: str = "image"):
+    path = Path(path)
+    _ext(path, READ_EXTENSIONS, what)
+    if not path.exists():
+        raise ImageIOError(f"path: file not found: '{path}'")
+    if not path.is_file():
+        raise ImageIOError(f"path: not a file: '{path}'")
+    if not os.access(path, os.R_OK):
+        raise ImageIOError(f"path: permission denied: '{path}'")
+    if path.stat().st_size == 0:
+        raise ImageIOError(f"path: file is empty (0 bytes): '{path}'")
+    # Keep straight alpha as stored: OpenImageIO premultiplies PNG/TIFF colour on read otherwise.
+    config = oiio.ImageSpec()
+    config.attribute("oiio:UnassociatedAlpha", 1)
+    inp = oiio.ImageInput.open(str(path), config)
+    if inp is None:
+        raise ImageIOError(f"path: cannot read '{path}': {_oiio_error()}")
+    spec = inp.spec()
+    if spec.width <= 0 or spec.height <= 0 or spec.nchannels <= 0:
+        inp.close()
+        raise ImageIOError(f"path: image has zero size ({spec.width}x{spec.height}): '{path}'")
+    _check_pixels(spec.width * spec.height, max_pixels, path)
+    return path, inp
+
+
+def _check_pixels(n: int, max_pixels: int, path: Path) -> None:
+    if n > max_pixels:
+        raise ImageIOError(
+            f"path: '{path}' has {n} pixels, over max_pixels={max_pixels} "
+            "(raise max_pixels to read it)"
+        )
+
+
+def _read_current(inp, path: Path, subimage: int, colorspace: str) -> np.ndarray:
+    spec = inp.spec()
+    data = inp.read_image(subimage, 0, 0, spec.nchannels, "float")
+    if data is None:
+        raise ImageIOError(f"path: '{path}' is corrupt or truncated: {_oiio_error(inp)}")
+    data = np.asarray(data, dtype=np.float32).reshape(spec.height, spec.width, spec.nchannels)
+    if not np.all(np.isfinite(data)):
+        raise ImageIOError(f"path: '{path}' contains NaN or infinite pixel values")
+    if colorspace != "native":
+        data = convert_colour(data, src="linear" if _is_linear(spec) else "srgb", dst=colorspace)
+    return np.ascontiguousarray(data)
+
+
+def _check_colorspace(colorspace: str, *, native_ok: bool) -> None:
+    allowed = ("srgb", "linear", "native") if native_ok else ("srgb", "linear")
+    if colorspace not in allowed:
+        raise ImageIOError(
+            f"colorspace: expected one of {', '.join(map(repr, allowed))}, got {colorspace!r}"
+        )
+
+
+def read_image(
+    path, *, colorspace: str = "srgb", max_pixels: int = DEFAULT_MAX_PIXELS
+) -> np.ndarray:
+    """Read the first image of a file as ``(H, W, C)`` float32.
+
+    Parameters
+    ----------
+    path : str or Path
+        A PNG, TIFF, EXR, WebP, GIF or JPEG file.
+    colorspace : {'srgb', 'linear', 'native'}
+        Encoding of the returned colour channels; 'native' returns stored values.
+    max_pixels : int
+        Refuse images larger than this (default 64 Mpx).
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "a.png")
+    >>> write_image(p, np.full((2, 3, 3), 0.5, np.float32))
+    >>> read_image(p).shape
+    (2, 3, 3)
+    """
+    _check_colorspace(colorspace, native_ok=True)
+    path, inp = _open(path, max_pixels=max_pixels)
+    try:
+        return _read_current(inp, path, 0, colorspace)
+    finally:
+        inp.close()
+
+
+def read_frames(
+    path, *, colorspace: str = "srgb", max_pixels: int = DEFAULT_MAX_PIXELS
+) -> np.ndarray:
+    """Read every frame (subimage) of a GIF, TIFF or EXR as ``(F, H, W, C)`` float32.
+
+    MP4 files are read through imageio-ffmpeg. A single-image file gives F = 1.
+    """
+    _check_colorspace(colorspace, native_ok=True)
+    if Path(path).suffix.lower() == ".mp4":
+        from .video import read_mp4
+
+        return read_mp4(path, max_pixels=max_pixels)
+    path, inp = _open(path, max_pixels=max_pixels, what="image sequence")
+    frames = []
+    try:
+        first = inp.spec()
+        index = 0
+        while inp.seek_subimage(index, 0):
+            spec = inp.spec()
+            if (spec.width, spec.height, spec.nchannels) != (
+                first.width,
+                first.height,
+                first.nchannels,
+            ):
+                raise ImageIOError(f"path: frames of '{path}' differ in size or channels")
+            _check_pixels(spec.width * spec.height * (index + 1), max_pixels, path)
+            frames.append(_read_current(inp, path, index, colorspace))
+            index += 1
+    finally:
+        inp.close()
+    return np.stack(frames)
+
+
+def _depth(ext: str, bit_depth) -> object:
+    fmt = WRITE_FORMATS[ext]
+    if bit_depth is None:
+        return fmt.default
+    if bit_depth == 32:
+        bit_depth = "float"
+    if bit_depth not in fmt.depths:
+        raise ImageIOError(
+            f"bit_depth: {ext} files take {', '.join(map(str, fmt.depths))}, got {bit_depth!r}"
+        )
+    return bit_depth
+
+
+def _encode(frame: np.ndarray, depth, colorspace: str) -> np.ndarray:
+    file_space = "linear" if depth in ("half", "float") else "srgb"
+    data = convert_colour(frame, src=colorspace, dst=file_space)
+    if depth in (8, 16):
+        return to_uint(data, depth)
+    return np.ascontiguousarray(data, dtype=np.float32)
+
+
+def _spec(
+    frame: np.ndarray, depth, channel_names=None, fps=None, ext_is_webp: bool = False
+) -> oiio.ImageSpec:
+    h, w, c = frame.shape
+    spec = oiio.ImageSpec(w, h, c, _OIIO_TYPE[depth])
+    if channel_names is not None:
+        spec.channelnames = tuple(channel_names)
+    if c in (2, 4) and channel_names is None:
+        spec.alpha_channel = c - 1
+    spec.attribute(
+        "oiio:ColorSpace", "lin_rec709_scene" if depth in ("half", "float") else "srgb_rec709_scene"
+    )
+    if fps is not None:
+        spec.attribute("FramesPerSecond", oiio.TypeDesc("rational"), (int(round(fps * 1000)), 1000))
+    if ext_is_webp:
+        spec.attribute("compression", "lossless")  # tone textures must survive a round trip
+    if depth in (8, 16) and channel_names is None:
+        spec.attribute("oiio:UnassociatedAlpha", 1)  # straight alpha: do not premultiply
+    return spec
+
+
+def _write_subimages(path: Path, frames: list[np.ndarray], specs: list[oiio.ImageSpec]) -> None:
+    """Write ``frames`` (already encoded) as the subimages of one file, atomically."""
+    with atomic_path(path) as tmp:
+        out = oiio.ImageOutput.create(str(tmp))
+        if out is None:
+            raise ImageIOError(f"path: cannot create '{path}': {_oiio_error()}")
+        try:
+            if not out.open(str(tmp), specs if len(specs) > 1 else specs[0]):
+                raise ImageIOError(f"path: cannot write '{path}': {_oiio_error(out)}")
+            for i, (frame, spec) in enumerate(zip(frames, specs, strict=True)):
+                if i and not out.open(str(tmp), spec, "AppendSubimage"):
+                    raise ImageIOError(
+                        f"path: cannot append frame {i} to '{path}': {_oiio_error(out)}"
+                    )
+                if not out.write_image(frame):
+                    raise ImageIOError(f"path: writing '{path}' failed: {_oiio_error(out)}")
+        finally:
+            out.close()
+
+
+def write_image(path, image, *, bit_depth=None, colorspace: str = "srgb") -> None:
+    """Write one image atomically; the format comes from the extension.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.png`` (8 or 16 bit), ``.tif`` (8, 16, 'half', 'float'), ``.exr``
+        ('half' or 'float'), ``.webp`` or ``.gif`` (8 bit).
+    image : (H, W) or (H, W, C) float array in [0, 1]
+        C = 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA (straight alpha).
+    bit_depth : int or str, optional
+        Storage depth; the format's default when omitted (PNG 8, TIFF 16, EXR half).
+    colorspace : {'srgb', 'linear'}
+        Encoding of ``image``'s colour; converted to the file's encoding.
+    """
+    _check_colorspace(colorspace, native_ok=False)
+    path = Path(path)
+    ext = _ext(path, WRITE_FORMATS, "image")
+    depth = _depth(ext, bit_depth)
+    frame = check_image_array(image)
+    if ext == ".gif":
+        from .gif import write_gif
+
+        write_gif(path, frame[None], fps=12.0, colorspace=colorspace)
+        return
+    spec = _spec(frame, depth, ext_is_webp=ext == ".webp")
+    _write_subimages(path, [_encode(frame, depth, colorspace)], [spec])
+
+
+def write_frames(
+    path, frames, *, fps: float = 12.0, bit_depth=None, colorspace: str = "srgb"
+) -> None:
+    """Write an ``(F, H, W, C)`` sequence: animated GIF, multi-frame TIFF/EXR, or MP4.
+
+    GIF keeps a 1-bit alpha (written with Pillow, see :mod:`tonekit.io.gif`); MP4 (through
+    imageio-ffmpeg, H.264) drops alpha by compositing over white.
+    """
+    _check_colorspace(colorspace, native_ok=False)
+    path = Path(path)
+    if not (isinstance(fps, int | float) and np.isfinite(fps) and 0 < fps <= 240):
+        raise ImageIOError(f"fps: expected a number in (0, 240], got {fps!r}")
+    arr = np.asarray(frames)
+    if arr.ndim == 3:
+        arr = arr[..., None]
+    if arr.ndim != 4 or arr.shape[0] == 0:
+        raise ImageIOError(
+            f"frames: expected an (F, H, W[, C]) array with F >= 1, got shape {arr.shape}"
+        )
+    if path.suffix.lower() == ".mp4":
+        from .video import write_mp4
+
+        write_mp4(
+            path,
+            np.stack([check_image_array(f, "frames") for f in arr]),
+            fps=fps,
+            colorspace=colorspace,
+        )
+        return
+    ext = path.suffix.lower()
+    if ext == ".gif":
+        from .gif import write_gif
+
+        write_gif(
+            path,
+            np.stack([check_image_array(f, "frames") for f in arr]),
+            fps=fps,
+            colorspace=colorspace,
+        )
+        return
+    if ext not in WRITE_FORMATS or not WRITE_FORMATS[ext].multi:
+        multi = [e for e, f in WRITE_FORMATS.items() if f.multi] + [".mp4"]
+        raise ImageIOError(
+            f"path: '{path}' cannot hold an image sequence; expected one of {', '.join(multi)}"
+        )
+    depth = _depth(ext, bit_depth)
+    checked = [check_image_array(f, "frames") for f in arr]
+    _write_subimages(
+        path,
+        [_encode(f, depth, colorspace) for f in checked],
+        [_spec(f, depth, fps=fps) for f in checked],
+    )
+
+
+def write_channels(path, channels: dict, *, bit_depth="float") -> None:
+    """Write named single channels (AOVs) into one EXR, values stored unchanged.
+
+    ``channels`` maps a name (``'x'``, ``'normal.X'``...) to an ``(H, W)``
+    array; every array must have the same shape.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".exr":
+        raise ImageIOError(f"path: named channels need an .exr file, got '{path}'")
+    depth = _depth(".exr", bit_depth)
+    if not channels:
+        raise ImageIOError("channels: expected at least one channel")
+    planes = []
+    for name, plane in channels.items():
+        arr = np.asarray(plane, dtype=np.float32)
+        if arr.ndim != 2:
+            raise ImageIOError(
+                f"channels[{name!r}]: expected an (H, W) array, got shape {arr.shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            raise ImageIOError(f"channels[{name!r}]: contains NaN or infinite values")
+        planes.append(arr)
+    if len({p.shape for p in planes}) != 1:
+        shapes = {n: p.shape for n, p in zip(channels, planes, strict=True)}
+        raise ImageIOError(f"channels: every channel must have the same shape, got {shapes}")
+    data = np.ascontiguousarray(np.stack(planes, axis=-1))
+    _write_subimages(path, [data], [_spec(data, depth, channel_names=list(channels))])
+
+
+def read_channels(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> dict[str, np.ndarray]:
+    """Read every channel of an image file into ``{name: (H, W) float32}``, values as stored."""
+    path, inp = _open(path, max_pixels=max_pixels)
+    try:
+        names = list(inp.spec().channelnames)
+        data = _read_current(inp, path, 0, "native")
+    finally:
+        inp.close()
+    return {name: np.ascontiguousarray(data[..., i]) for i, name in enumerate(names)}
