@@ -141,19 +141,25 @@ class _Octave:
             y = (np.arange(h) + 0.5) * (period[1] * 2.0 * SQRT3_2 / h) + offset[1]
         else:
             y = (np.arange(h) + 0.5) * (cells_y / h) + offset[1]
-        v = y / SQRT3_2  # triangle-row coordinate
-        u = x[None, :] - 0.5 * v[:, None]  # skewed column coordinate
-        i0 = np.floor(u).astype(np.int64)
+        v = y / SQRT3_2  # triangle-row coordinate: constant along a pixel row
         j0 = np.floor(v).astype(np.int64)
-        fu = (u - i0).astype(np.float32)
-        fv = np.broadcast_to((v - j0).astype(np.float32)[:, None], fu.shape)
-        self.upper = (fu + fv) > 1.0
-        self.fu, self.fv = fu, np.ascontiguousarray(fv)
+        fv = v - j0
+        # Skewed column coordinate u = x - v / 2, in float32: after the
+        # offset it stays below ~5000, where float32 resolves 5e-4 cells, and
+        # the triangle choice and the offsets come from the same rounded u.
+        u = x.astype(np.float32)[None, :] - (0.5 * v).astype(np.float32)[:, None]
+        i0f = np.floor(u)
+        fu = u - i0f
+        i0 = i0f.astype(np.intp)
+        fv32 = fv.astype(np.float32)[:, None]
+        # Offsets from corner (i0, j0) in real space; Y is per row only.
+        self.X = fu + np.float32(0.5) * fv32
+        self.Y = fv32 * np.float32(SQRT3_2)
+        upper = (fu + fv32) > np.float32(1)
+        self.upper = upper.astype(np.float32)
         ilo, jlo = int(i0.min()), int(j0.min())
         ni, nj = int(i0.max()) - ilo + 2, int(j0.max()) - jlo + 2
-        ci = np.arange(ni) + ilo
-        cj = np.arange(nj) + jlo
-        ci, cj = np.meshgrid(ci, cj)
+        ci, cj = np.meshgrid(np.arange(ni) + ilo, np.arange(nj) + jlo)
         if period is not None:
             # Translating by the vertical period moves (i, j) to (i - M, j + 2M);
             # fold j into [0, 2M) and shift i to match, then wrap i.
@@ -161,10 +167,13 @@ class _Octave:
             k = np.floor_divide(cj, 2 * m)
             cj = cj - 2 * m * k
             ci = np.mod(ci + m * k, n_x)
-        hh = hash2(ci, cj, self.seed)
-        self._table_from_hash(hh)
+        self._table_from_hash(hash2(ci, cj, self.seed))
+        i0 -= ilo
+        i0 += ((j0 - jlo) * ni).astype(np.intp)[:, None]
+        self.base = i0  # table index of corner (i0, j0)
         self.ntab = ni
-        self.base_index = ((j0[:, None] - jlo) * ni + (i0 - ilo)).astype(np.intp)
+        # The third corner is (0, 0) or (1, 1): one index array for it.
+        self.third = i0 + upper * (ni + 1)
 
     # ------------------------------------------------------------------ eval
     def layer(self, t: float) -> np.ndarray:
@@ -210,31 +219,43 @@ class _Octave:
         return out
 
     def _simplex(self, gx, gy):
-        fu, fv, upper = self.fu, self.fv, self.upper
-        out = np.zeros(fu.shape, dtype=np.float32)
-        n = self.ntab
-        one = np.float32(1)
+        # Reused buffers and out= arguments: at 1024^2 fresh temporaries'
+        # page faults cost as much as the arithmetic.
+        X, Y, upper, n = self.X, self.Y, self.upper, self.ntab
         s32 = np.float32(SQRT3_2)
-        # corners as (di, dj) in lattice units; the third depends on the triangle
-        corners = [(1, 0, None), (0, 1, None), ("c", "c", upper)]
-        for di, dj, _ in corners:
-            if di == "c":
-                di_a = upper.astype(np.float32)
-                dj_a = di_a
-                idx = self.base_index + upper * (n + 1)
+        out = np.zeros(X.shape, dtype=np.float32)
+        dx, tt = np.empty_like(out), np.empty_like(out)
+        dy2d = np.empty_like(out)
+        # Corner (di, dj) sits at (di + dj/2, dj*sqrt(3)/2) from corner (i0, j0):
+        # A = (1, 0) and B = (0, 1) use table views shifted by 1 and by a row,
+        # so one base index array serves both without index arithmetic.
+        corners = (
+            (np.float32(1.0), Y, gx[1:], gy[1:], self.base),
+            (np.float32(0.5), Y - s32, gx[n:], gy[n:], self.base),
+            (None, None, gx, gy, self.third),
+        )
+        for shift, dy, tx, ty, idx in corners:
+            if shift is None:  # third corner: (0, 0) below the diagonal, (1, 1) above
+                np.multiply(upper, np.float32(1.5), out=dx)
+                np.subtract(X, dx, out=dx)
+                np.multiply(upper, s32, out=dy2d)
+                np.subtract(Y, dy2d, out=dy2d)
+                dy = dy2d
             else:
-                di_a, dj_a = np.float32(di), np.float32(dj)
-                idx = self.base_index + (dj * n + di)
-            eu = fu - di_a
-            ev = fv - dj_a
-            dx = eu + np.float32(0.5) * ev
-            dy = ev * s32
-            tt = SIMPLEX_R2 - dx * dx - dy * dy
+                np.subtract(X, shift, out=dx)
+            np.multiply(dx, dx, out=tt)
+            np.subtract(SIMPLEX_R2 - dy * dy, tt, out=tt)
             np.maximum(tt, 0, out=tt)
             tt *= tt
             tt *= tt
-            out += tt * (gx[idx] * dx + gy[idx] * dy)
-        out *= one / SIMPLEX_SUP
+            g1 = tx[idx]  # fancy indexing beats np.take(..., out=) here
+            g1 *= dx
+            g2 = ty[idx]
+            g2 *= dy
+            g1 += g2
+            g1 *= tt
+            out += g1
+        out *= np.float32(1) / SIMPLEX_SUP
         return out
 
     def _worley(self, ang):

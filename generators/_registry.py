@@ -93,8 +93,12 @@ class Param:
             else:  # choice and colours are parsed by their validators
                 value = t
         except ValueError:
-            expected = {"float": "a number", "int": "an integer", "bool": "true or false",
-                        "floats": "comma-separated numbers"}[k]
+            expected = {
+                "float": "a number",
+                "int": "an integer",
+                "bool": "true or false",
+                "floats": "comma-separated numbers",
+            }[k]
             raise ParameterError(f"{self.name}: expected {expected}, got {text!r}") from None
         return self.validate(value)
 

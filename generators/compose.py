@@ -25,7 +25,14 @@ from . import effects, gradients, hatching, noise, stipple, xtoon  # noqa: F401
 from ._ramp import PALETTE_NAMES, PALETTES, mix, palette_ramp, smoothstep
 from ._registry import Param, get, names, register
 from ._texture import detail_axis
-from ._validate import as_rng, check_choice, check_color, check_number, check_texture
+from ._validate import (
+    ParameterError,
+    as_rng,
+    check_choice,
+    check_color,
+    check_number,
+    check_texture,
+)
 from .color import linear_to_srgb, luminance, srgb_to_linear
 
 #: Generators a composition can take as input (everything but the compositions).
@@ -82,10 +89,7 @@ def blend_along_detail(
     a = check_texture(a, "a")
     b = check_texture(b, "b")
     if a.shape != b.shape:
-        raise_shape = f"b: expected the shape of a {a.shape}, got {b.shape}"
-        from ._validate import ParameterError
-
-        raise ParameterError(raise_shape)
+        raise ParameterError(f"b: expected the shape of a, {a.shape}, got {b.shape}")
     check_choice(space, "space", ("linear", "srgb"))
     w = detail_weight(_detail_column(a), curve=curve, center=center, width=width)[..., None]
     enc = srgb_to_linear if space == "linear" else (lambda c: c)
@@ -154,25 +158,44 @@ def colorize(
     return np.clip(out, 0.0, 1.0).astype(np.float32)
 
 
-def quantize(tex, *, levels: int = 4, alpha: bool = False) -> np.ndarray:
-    """Posterise each colour channel to ``levels`` evenly spaced values.
+def quantize(tex, *, levels: int = 4, mode: str = "value", alpha: bool = False) -> np.ndarray:
+    """Posterise ``tex`` to ``levels`` evenly spaced values.
 
-    A channel value ``c`` becomes ``round(c * (levels - 1)) / (levels - 1)``;
-    alpha too when ``alpha=True``.
+    ``q(c) = round(c * (levels - 1)) / (levels - 1)``. ``mode="value"`` applies
+    ``q`` to the HSV value (the largest channel) and scales the colour with
+    it, so hue and saturation survive and a ramp becomes cel bands;
+    ``mode="channels"`` applies ``q`` to each channel (classic posterise,
+    hues may shift). Alpha is quantized too when ``alpha=True``. For grey
+    textures the two modes agree.
 
     Examples
     --------
     >>> tex = np.array([[[0.1, 0.4, 0.6, 0.9]]], np.float32)
-    >>> quantize(tex, levels=3)[0, 0].tolist()
-    [0.0, 0.5, 0.5, 0.8999999761581421]
+    >>> [round(v, 3) for v in quantize(tex, levels=3, mode="channels")[0, 0].tolist()]
+    [0.0, 0.5, 0.5, 0.9]
+    >>> [round(v, 3) for v in quantize(tex, levels=3)[0, 0].tolist()]
+    [0.083, 0.333, 0.5, 0.9]
     """
     tex = check_texture(tex)
     levels = check_number(levels, "levels", low=2, high=65536, integer=True)
+    check_choice(mode, "mode", ("value", "channels"))
     n = levels - 1
+
+    def q(c):
+        return np.rint(np.clip(c, 0.0, 1.0) * n) / n
+
     out = tex.copy()
-    ch = slice(None) if alpha else slice(0, 3)
-    out[..., ch] = np.rint(np.clip(tex[..., ch], 0.0, 1.0) * n) / n
-    return out.astype(np.float32)
+    if mode == "channels":
+        out[..., :3] = q(tex[..., :3])
+    else:
+        value = np.clip(tex[..., :3].max(axis=-1, keepdims=True), 0.0, 1.0)
+        # Normalise first (the largest channel becomes exactly 1) so the
+        # quantized value is reproduced exactly; black stays black.
+        hue = np.clip(tex[..., :3], 0.0, 1.0) / np.maximum(value, 1e-6)
+        out[..., :3] = np.where(value > 1e-6, hue * q(value), 0.0)
+    if alpha:
+        out[..., 3] = q(tex[..., 3])
+    return np.clip(out, 0.0, 1.0).astype(np.float32)
 
 
 def _sources(rng, *gens: str, shape) -> list[np.ndarray]:
@@ -297,14 +320,23 @@ def colorize_generator(
     "quantize",
     params=[
         _source_param("base", "xtoon_aerial", "generator whose output is posterised"),
-        Param("levels", "int", 4, "values per channel", low=2, high=256),
+        Param("levels", "int", 4, "number of levels", low=2, high=256),
+        Param(
+            "mode",
+            "choice",
+            "value",
+            "value: posterise brightness, keep hue; channels: each channel on its own",
+            choices=("value", "channels"),
+        ),
         Param("alpha", "bool", False, "posterise alpha too"),
     ],
-    summary="posterise a generator's texture to N levels per channel",
+    summary="posterise a generator's texture to N levels (cel bands from any ramp)",
     category="compose",
     figure="1",
 )
-def quantize_generator(shape, *, base="xtoon_aerial", levels=4, alpha=False, rng=None):
+def quantize_generator(
+    shape, *, base="xtoon_aerial", levels=4, mode="value", alpha=False, rng=None
+):
     """Registered as ``quantize``: :func:`quantize` applied to the output of ``base``.
 
     Examples
@@ -313,7 +345,7 @@ def quantize_generator(shape, *, base="xtoon_aerial", levels=4, alpha=False, rng
     3
     """
     (tex,) = _sources(rng, base, shape=shape)
-    return quantize(tex, levels=levels, alpha=alpha)
+    return quantize(tex, levels=levels, mode=mode, alpha=alpha)
 
 
 __all__ = [

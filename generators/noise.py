@@ -4,6 +4,11 @@ Low-level arrays
     :func:`noise_field` — one ``(H, W)`` float32 field in [0, 1].
     :func:`noise_frames` — ``(F, H, W)``, looping seamlessly (frame F == frame 0).
 
+Registered generator (category ``noise``)
+    ``noise`` — the field thresholded against the tone ramp, with a column
+    mean luminance that never falls along x; the detail axis fades the noise
+    (or its fine octaves); animated with ``frames=``. See :func:`noise`.
+
 Kinds: ``"value"``, ``"gradient"`` (Perlin), ``"simplex"`` (on a triangular
 lattice so it can tile), ``"worley"`` (cellular, F1 distance) and ``"white"``.
 
@@ -12,26 +17,30 @@ the exact supremum of its kind, giving a signed layer in [-1, 1]; fBm sums
 layers with weights ``gain**k`` and divides by the weight sum; the result is
 mapped to [0, 1] by ``0.5 + 0.5 * s``. Fields therefore never clip and are
 comparable across seeds and sizes, but a single gradient/simplex octave uses
-the middle of the range (standard deviation about 0.1-0.2, see
+the middle of the range (standard deviation 0.15-0.3, see
 :data:`TYPICAL_STD`); stretch it downstream if you need full contrast.
+Simplex features look about twice as fine as gradient ones at the same
+``scale`` (its kernel reaches only the neighbouring vertices).
 Worley's layer is ``2 * F1 / F1_max - 1`` (F1_max = 1.097 cells), so
 ``noise_field(kind="worley")`` is the F1 distance scaled to [0, 1].
 """
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
 from ._noise_lattice import SQRT3_2, _Octave
+from ._noise_tone import equalise, fit_tone, luminance_lut
+from ._registry import Param, register
+from ._texture import assemble, tone_detail_grid
 from ._validate import ParameterError, as_rng, check_choice, check_frames, check_number, check_shape
 
 KINDS = ("value", "gradient", "simplex", "worley", "white")
 
-#: Rough standard deviation of a single-octave field of each kind (measured
-#: on 1024^2 samples); documentation only, nothing depends on it.
-TYPICAL_STD = {"value": 0.2, "gradient": 0.11, "simplex": 0.13, "worley": 0.11, "white": 0.29}
+#: Standard deviation of a single-octave field of each kind at ``scale=8``
+#: (measured over seeds on 1024^2 fields; value noise varies most with the
+#: seed). Documentation and rough standardisation only; fBm octaves lower it.
+TYPICAL_STD = {"value": 0.28, "gradient": 0.155, "simplex": 0.27, "worley": 0.155, "white": 0.289}
 
 MAX_SCALE = 4096.0
 MAX_OCTAVES = 12
@@ -47,8 +56,6 @@ def _check_common(shape, kind, scale, octaves, lacunarity, gain, ridged, wrap):
     shape = check_shape(shape)
     kind = check_choice(kind, "kind", KINDS)
     scale = check_number(scale, "scale", low=0.0, high=MAX_SCALE, low_inclusive=False)
-    if not isinstance(octaves, numbers.Integral) or isinstance(octaves, bool):
-        raise ParameterError(f"octaves: expected an integer, got {octaves!r}")
     octaves = check_number(octaves, "octaves", low=1, high=MAX_OCTAVES, integer=True)
     lacunarity = check_number(lacunarity, "lacunarity", low=1.0, high=8.0, low_inclusive=False)
     gain = check_number(gain, "gain", low=0.0, high=1.0, low_inclusive=False)
@@ -70,7 +77,9 @@ def _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng):
     out = []
     for k in range(n_oct):
         seed = int(gen.integers(0, 2**32))
-        cells = scale * lacunarity**k
+        # With wrap the base count is rounded first, so integer lacunarities
+        # give exact multiples (octave k of scale 2.6 has 3 * 2**k cells).
+        cells = (max(1, round(scale)) if wrap else scale) * lacunarity**k
         # Random sub-lattice offsets stop the octaves' lattice points (where
         # Perlin is 0) from lining up; a translation keeps a periodic field periodic.
         offset = tuple(gen.uniform(0.0, 1024.0, size=2))
@@ -92,29 +101,35 @@ def _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng):
     return out
 
 
-def _combine(layers, gain, ridged):
-    """fBm or ridged multifractal of signed layers, mapped to [0, 1]."""
-    weights = [gain**k for k in range(len(layers))]
-    total = np.float32(sum(weights))
+def _combine(layers, weights, ridged):
+    """fBm or ridged multifractal of signed layers, mapped to [0, 1].
+
+    ``weights`` are the octave amplitudes: scalars, or arrays broadcasting
+    against the layers (the texture's ``detail="octaves"`` mode uses per-row ones).
+    """
+    total = sum(weights)
+    acc = np.zeros(layers[0].shape, dtype=np.float32)
     if not ridged:
-        acc = np.zeros(layers[0].shape, dtype=np.float32)
         for a, s in zip(weights, layers, strict=True):
-            acc += np.float32(a) * s
+            acc += np.float32(a) * s if np.isscalar(a) else a * s
         acc *= np.float32(0.5) / total
         acc += np.float32(0.5)
         return acc
     # Musgrave's ridged multifractal: fold each octave to (1 - |s|)^2 and let
     # the previous octave's signal weight the next, so detail gathers on ridges.
-    acc = np.zeros(layers[0].shape, dtype=np.float32)
     weight = np.ones_like(acc)
     for a, s in zip(weights, layers, strict=True):
         sig = np.float32(1) - np.abs(s)
         sig *= sig
         sig *= weight
-        acc += np.float32(a) * sig
+        acc += np.float32(a) * sig if np.isscalar(a) else a * sig
         weight = np.clip(np.float32(2) * sig, 0.0, 1.0)
     acc /= total
     return acc
+
+
+def _gains(n, gain):
+    return [gain**k for k in range(n)]
 
 
 def noise_field(
@@ -149,8 +164,8 @@ def noise_field(
         Number of fBm octaves (1 to 12); octave ``k`` has ``scale *
         lacunarity**k`` cells and weight ``gain**k``.
     lacunarity : float
-        Frequency ratio between octaves (> 1). With ``wrap=True`` every
-        octave's cell count is rounded to an integer, so a non-integer
+        Frequency ratio between octaves (> 1). With ``wrap=True`` octave k
+        has ``round(round(scale) * lacunarity**k)`` cells, so a non-integer
         lacunarity is approximated octave by octave (integers are exact).
     gain : float
         Amplitude ratio between octaves, in (0, 1].
@@ -178,7 +193,7 @@ def noise_field(
         shape, kind, scale, octaves, lacunarity, gain, ridged, wrap
     )
     octs = _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng)
-    return _combine([o.layer(0.0) for o in octs], gain, ridged)
+    return _combine([o.layer(0.0) for o in octs], _gains(len(octs), gain), ridged)
 
 
 def noise_frames(
@@ -219,8 +234,203 @@ def noise_frames(
         shape, kind, scale, octaves, lacunarity, gain, ridged, wrap
     )
     octs = _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng)
+    weights = _gains(len(octs), gain)
     out = np.empty((frames, *shape), dtype=np.float32)
     for f in range(frames):
-        t = f / frames
-        out[f] = _combine([o.layer(t) for o in octs], gain, ridged)
+        out[f] = _combine([o.layer(f / frames) for o in octs], weights, ridged)
     return out
+
+
+# ----------------------------------------------------------------------------
+# The tone texture
+# ----------------------------------------------------------------------------
+
+DETAIL_MODES = ("fade", "octaves", "none")
+
+_TEXTURE_PARAMS = [
+    Param("kind", "choice", "gradient", "noise kind", choices=KINDS),
+    Param("scale", "float", 8.0, "lattice cells across the width (rounded when wrap)", 0.5, 1024),
+    Param("octaves", "int", 4, "fBm octaves", low=1, high=MAX_OCTAVES),
+    Param("lacunarity", "float", 2.0, "frequency ratio between octaves", low=1.1, high=8),
+    Param("gain", "float", 0.5, "amplitude ratio between octaves", low=0.05, high=1),
+    Param("ridged", "bool", False, "ridged multifractal instead of plain fBm"),
+    Param("wrap", "bool", True, "noise field tiles along x and y"),
+    Param("contrast", "float", 1.0, "0 = plain tone ramp, 1 = full noise threshold", 0, 1),
+    Param(
+        "softness", "float", 0.3, "width of the soft threshold; 0 = hard two-tone", low=0, high=1
+    ),
+    Param(
+        "tone_match",
+        "float",
+        0.5,
+        "pull each column's mean luminance onto the plain ramp's: "
+        "0 = only keep it rising (most natural noise), 1 = exactly the ramp's",
+        low=0,
+        high=1,
+    ),
+    Param(
+        "detail",
+        "choice",
+        "fade",
+        "how D shapes it: fade = noise fades to a flat ramp as D falls; "
+        "octaves = fine octaves drop out as D falls; none = same in every row",
+        choices=DETAIL_MODES,
+    ),
+    Param("dark", "color", (0.0, 0.0, 0.0), "colour where the texture is dark (unlit)"),
+    Param("light", "color", (1.0, 1.0, 1.0), "colour where the texture is light (lit)"),
+]
+
+
+def _octave_weights(n, gain, detail, d_rows):
+    """Octave amplitudes; for ``detail="octaves"`` per row (octave k fades in over
+    D in [(k - 1) / (n - 1), k / (n - 1)])."""
+    weights = _gains(n, gain)
+    if detail != "octaves" or n == 1:
+        return weights
+    out = [weights[0]]
+    for k in range(1, n):
+        m = np.clip(d_rows * (n - 1) - (k - 1), 0.0, 1.0).astype(np.float32)
+        out.append(np.float32(weights[k]) * m)
+    return out
+
+
+@register(
+    "noise",
+    params=_TEXTURE_PARAMS,
+    summary="noise thresholded against the tone ramp; detail fades it (or its fine octaves)",
+    category="noise",
+)
+def noise(
+    shape,
+    *,
+    kind="gradient",
+    scale=8.0,
+    octaves=4,
+    lacunarity=2.0,
+    gain=0.5,
+    ridged=False,
+    wrap=True,
+    contrast=1.0,
+    softness=0.3,
+    tone_match=0.5,
+    detail="fade",
+    dark=(0.0, 0.0, 0.0),
+    light=(1.0, 1.0, 1.0),
+    rng=None,
+    frames=None,
+):
+    """Noise tone texture: tileable, animatable noise thresholded against x.
+
+    The noise field (see :func:`noise_field`) is rank-equalised to a uniform
+    ``u`` in (0, 1) over the whole texture (all frames when animated) and
+    thresholded against the tone: a pixel is light where ``u`` exceeds a
+    threshold that falls as x rises, with a soft step of width ``softness``.
+    The grey value is ``v = (1 - a) * x + a * step`` (``a`` from ``contrast``
+    and ``detail``), the colour ``dark + v * (light - dark)`` (sRGB), alpha 1.
+
+    Tone guarantee: the threshold is set per column (and frame) so that the
+    column's mean luminance never falls along x: column 0 is exactly
+    ``dark``, the last column exactly ``light``, and in between the mean
+    luminance is non-decreasing (strictly increasing when ``tone_match > 0``;
+    equal to the plain dark-to-light ramp's when ``tone_match = 1``). This is
+    exact for ``softness > 0``; a hard step (``softness = 0``) can only move
+    whole pixels, so it holds to within one pixel per column. ``tone_match``
+    trades natural noise (0: the field's own level sets, corrected only where a
+    column would be darker than the one before it) against tone fidelity (1:
+    each column matches the ramp, which can show faint vertical streaks where
+    a big dark or light blob fills a column). Luminance is measured in linear
+    light, so at x = 0.5 only about a fifth of a black/white texture is light
+    (sRGB 0.5 is 21% luminance). If ``light`` is not brighter than ``dark`` in
+    every step, the grey value ``v`` is matched instead of luminance.
+
+    The detail axis D (row 0 = 1, last row = 0) acts through ``detail``:
+
+    - ``"fade"``: ``a = contrast * D``, full noise at full detail fading to the
+      flat tone ramp at the coarsest row (abstraction removes texture).
+    - ``"octaves"``: ``a = contrast``; fBm octave k (k >= 1) fades out as D
+      falls below k / (octaves - 1), so the coarsest row keeps only the base
+      octave (abstraction removes fine detail, not the pattern).
+    - ``"none"``: every row alike.
+
+    Tiling: with ``wrap=True`` the noise field tiles along x and y. The
+    texture cannot tile in value along x (it is a tone ramp) nor along y
+    unless ``detail="none"`` (then rows, like the field, wrap seamlessly).
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(height, width)`` of the texture.
+    kind, scale, octaves, lacunarity, gain, ridged, wrap
+        Noise field parameters, as in :func:`noise_field`.
+    contrast : float
+        Weight of the thresholded noise against the plain ramp, in [0, 1].
+    softness : float
+        Width of the threshold step in [0, 1]; 0 gives a hard two-tone texture.
+    tone_match : float
+        0 to 1: how closely each column's mean luminance follows the plain
+        ramp (see above).
+    detail : {"fade", "octaves", "none"}
+        How the detail axis changes the texture (see above).
+    dark, light : RGB tuple
+        Colours of the dark and light ends.
+    rng : None, int or numpy.random.Generator
+        Seed; same seed, same bytes.
+    frames : int or None
+        If an int, return a seamlessly looping ``(frames, H, W, 4)`` sequence
+        (see :func:`noise_frames`).
+
+    Returns
+    -------
+    ndarray, (H, W, 4) or (F, H, W, 4) float32
+
+    Examples
+    --------
+    >>> tex = noise((32, 64), kind="worley", scale=4, rng=2)
+    >>> tex.shape, float(tex[:, 0, :3].max()), float(tex[:, -1, :3].min())
+    ((32, 64, 4), 0.0, 1.0)
+    """
+    values = dict(
+        kind=kind,
+        scale=scale,
+        octaves=octaves,
+        lacunarity=lacunarity,
+        gain=gain,
+        ridged=ridged,
+        wrap=wrap,
+        contrast=contrast,
+        softness=softness,
+        tone_match=tone_match,
+        detail=detail,
+        dark=dark,
+        light=light,
+    )
+    # Validate here too so direct calls get the same messages as generate().
+    v = {p.name: p.validate(values[p.name]) for p in _TEXTURE_PARAMS}
+    shape = check_shape(shape)
+    if frames is not None:
+        frames = check_frames(frames)
+    shape, kind, scale, octaves, lacunarity, gain, ridged, wrap = _check_common(
+        shape,
+        v["kind"],
+        v["scale"],
+        v["octaves"],
+        v["lacunarity"],
+        v["gain"],
+        v["ridged"],
+        v["wrap"],
+    )
+    x, d = tone_detail_grid(shape)
+    d_rows = d[:, :1]
+    octs = _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng)
+    weights = _octave_weights(len(octs), gain, v["detail"], d_rows)
+    times = [0.0] if frames is None else [f / frames for f in range(frames)]
+    field = np.stack([_combine([o.layer(t) for o in octs], weights, ridged) for t in times])
+    u = equalise(field)
+    amount = np.float32(v["contrast"]) * (d_rows if v["detail"] == "fade" else np.float32(1))
+    lut = luminance_lut(v["dark"], v["light"])
+    tone = fit_tone(u, x[0], amount, v["softness"], lut, v["tone_match"])
+    dark3 = np.asarray(v["dark"], dtype=np.float32)
+    light3 = np.asarray(v["light"], dtype=np.float32)
+    rgb = dark3 + tone[..., None] * (light3 - dark3)
+    out = np.stack([assemble(frame, 1.0) for frame in rgb])
+    return out[0] if frames is None else out

@@ -19,7 +19,6 @@ D = 0.
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
 
 from ._ramp import desaturate as _desaturate
 from ._ramp import mix, smoothstep, tone_ramp
@@ -42,6 +41,26 @@ def _ramp_array(ramp) -> np.ndarray:
     if arr.shape[1] == 3:
         arr = np.concatenate([arr, np.ones((arr.shape[0], 1), np.float32)], axis=1)
     return arr
+
+
+def _blur_rows(ramp: np.ndarray, sigmas: np.ndarray) -> np.ndarray:
+    """Gaussian-blur ``ramp`` (W, C) once per sigma, all rows in one FFT.
+
+    Edges are extended with the end values (``mode="nearest"``) far enough
+    (3 sigma) that the circular FFT convolution does not wrap.
+    """
+    w = ramp.shape[0]
+    pad = int(np.ceil(3.0 * float(sigmas.max(initial=0.0)))) + 1
+    padded = np.pad(ramp.astype(np.float64), ((pad, pad), (0, 0)), mode="edge")
+    n = padded.shape[0]
+    spectrum = np.fft.rfft(padded, axis=0)
+    freqs = np.fft.rfftfreq(n)
+    transfer = np.exp(-2.0 * np.pi**2 * sigmas[:, None].astype(np.float64) ** 2 * freqs**2)
+    rows = np.fft.irfft(spectrum[None] * transfer[..., None], n=n, axis=1)
+    # A sampled Gaussian transfer rings slightly on hard band edges when sigma is
+    # under a pixel; a true blur never leaves the ramp's range, so clip to it.
+    rows = np.clip(rows[:, pad : pad + w], ramp.min(axis=0), ramp.max(axis=0))
+    return rows.astype(np.float32)
 
 
 def lod_from_ramp(ramp, height: int, *, mode: str = "bands", falloff: float = 1.0, levels=None):
@@ -104,6 +123,8 @@ def lod_from_ramp(ramp, height: int, *, mode: str = "bands", falloff: float = 1.
     mean = premul.mean(axis=0)
     weights = detail_axis(height) ** falloff
     out = np.empty((height, w_cols, 4), dtype=np.float32)
+    if mode == "blur":
+        blurred = _blur_rows(premul, (1.0 - weights) * w_cols / 4.0)
     for r, w in enumerate(weights):
         if w >= 1.0:
             out[r] = ramp
@@ -113,16 +134,13 @@ def lod_from_ramp(ramp, height: int, *, mode: str = "bands", falloff: float = 1.
             # Segment j holds columns whose x lies in [j/k, (j+1)/k), as cel bands do.
             x = tone_axis(w_cols)
             seg = np.minimum((x * k).astype(np.int64), k - 1)
-            sums = np.zeros((k, 4), np.float64)
-            np.add.at(sums, seg, premul)
+            sums = np.stack([np.bincount(seg, premul[:, c], minlength=k) for c in range(4)], 1)
             counts = np.bincount(seg, minlength=k)[:, None]
             # An empty segment (ramp narrower than k) borrows the global mean.
             seg_mean = np.where(counts > 0, sums / np.maximum(counts, 1), mean)
             row = seg_mean[seg].astype(np.float32)
         elif mode == "blur":
-            sigma = (1.0 - w) * w_cols / 4.0
-            row = gaussian_filter1d(premul, sigma, axis=0, mode="nearest") if sigma > 0 else premul
-            row = row + (mean - row) * (1.0 - w) ** 2
+            row = blurred[r] + (mean - blurred[r]) * (1.0 - w) ** 2
         else:
             row = premul + (mean - premul) * (1.0 - w)
         out[r] = unpremul(row)
@@ -216,10 +234,15 @@ def xtoon_aerial(
 ):
     """X-Toon aerial perspective texture (use with the ``depth`` attribute map).
 
-    Row 0 is the near ramp; as D falls the colour is first desaturated, then
-    mixed toward ``background``: ``haze = (1 - D) ** (1 / falloff)``,
-    ``c = mix(desat(ramp, desaturate * haze), background, strength * haze)``.
-    Pick a low-saturation background (a sky haze) so saturation falls too.
+    Row 0 is the near ramp. As D falls, with ``haze = (1 - D) ** (1 / falloff)``,
+    the colour is first desaturated by ``desaturate * haze`` (toward the grey
+    of equal luminance), then mixed toward ``background`` by
+    ``strength * haze`` -- the in-scattering model of aerial perspective.
+    The distance to the background falls steadily. Saturation falls steadily
+    toward a grey haze; toward a tinted haze of a hue opposite to the near
+    colours (orange land, blue sky: the default) the mix passes close to
+    grey before taking on the haze's own, low, saturation in the last rows,
+    as distant hills do.
 
     Examples
     --------
@@ -352,7 +375,8 @@ def xtoon_highlight(
         glow = 0.35 + 0.65 * np.clip(d / max(threshold, 1e-6), 0.0, 1.0)
         tone = smoothstep(0.2, 0.8, x)
         t = np.clip(stripes * glow * (0.3 + 0.7 * tone), 0.0, 1.0)
-        body = mix(shadow, base, t)
+        # Light bands reflect part of the highlight colour: metal mirrors its light.
+        body = mix(mix(shadow, base, t), highlight, 0.4 * t * t)
     w = smoothstep(threshold - 0.5 * softness, threshold + 0.5 * softness, d)
     if threshold >= 1.0 and softness == 0.0:
         w = np.zeros_like(w)

@@ -6,6 +6,8 @@ received and say what was expected, so the CLI can show them as one line.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import numbers
 
 import numpy as np
@@ -39,8 +41,33 @@ def as_array(value, name: str) -> np.ndarray:
     return arr.astype(np.float32, copy=False)
 
 
+# Set while a report passes arrays it has already checked between metric
+# functions, so that each 1-Mpixel array is scanned for NaN once, not per call.
+_INPUTS_CHECKED = contextvars.ContextVar("tonekit_analysis_inputs_checked", default=False)
+
+
+@contextlib.contextmanager
+def inputs_checked():
+    """Within this block, skip the NaN/inf scan (shapes and masks are still checked).
+
+    For reports that validated their inputs once and then call several metrics.
+    """
+    token = _INPUTS_CHECKED.set(True)
+    try:
+        yield
+    finally:
+        _INPUTS_CHECKED.reset(token)
+
+
 def check_finite(arr: np.ndarray, name: str) -> np.ndarray:
     """Raise if ``arr`` holds NaN or infinity, saying how many and where the first is."""
+    if _INPUTS_CHECKED.get():
+        return arr
+    # A sum is finite when every term is (barring overflow, which falls through
+    # to the exact check): 4x cheaper than isfinite on a large image.
+    with np.errstate(over="ignore", invalid="ignore"):
+        if np.isfinite(arr.sum()):
+            return arr
     finite = np.isfinite(arr)
     if not finite.all():
         bad = np.argwhere(~finite)
@@ -154,3 +181,27 @@ def check_choice(value, name: str, choices) -> str:
     if value not in choices:
         raise AnalysisError(f"{name}: expected one of {sorted(choices)}, got {_describe(value)}")
     return value
+
+
+def sample_indices(n: int, max_samples, rng, name: str = "max_samples") -> np.ndarray | None:
+    """Sorted indices of a random subset of ``max_samples`` distinct items out of ``n``.
+
+    None when ``max_samples`` is None or not smaller than ``n`` (use all).
+    """
+    if max_samples is None:
+        return None
+    k = check_number(max_samples, name, low=1, integer=True)
+    if n <= k:
+        return None
+    gen = np.random.default_rng(rng)
+    if 4 * k > n:
+        return np.sort(gen.choice(n, k, replace=False))
+    # Draw with replacement and drop repeats: O(k), where Generator.choice
+    # without replacement may shuffle all n items.
+    draw = gen.integers(0, n, size=k + k // 4 + 16)
+    while True:
+        draw.sort()  # sort + neighbour test: several times faster than np.unique's hash
+        pool = draw[np.concatenate(([True], draw[1:] != draw[:-1]))]
+        if pool.size >= k:
+            return np.sort(pool[gen.permutation(pool.size)[:k]])
+        draw = np.concatenate([pool, gen.integers(0, n, size=k)])

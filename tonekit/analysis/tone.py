@@ -7,7 +7,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 from scipy.signal import find_peaks
 
-from ._validate import as_image, as_mask, check_number
+from ._validate import as_image, as_mask, check_number, sample_indices
 
 #: Rec. 709 weights applied to linear RGB (the same as ``generators.color.LUMA_709``).
 LUMA_709 = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
@@ -26,10 +26,19 @@ _DECODE_LUT = _srgb_decode_exact(np.linspace(0.0, 1.0, _LUT_SIZE)).astype(np.flo
 
 
 def srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    """Decode sRGB values in [0, 1] (clipped) to linear light, float32."""
-    idx = np.clip(np.asarray(c, dtype=np.float32), 0.0, 1.0) * np.float32(_LUT_SIZE - 1)
-    idx += np.float32(0.5)
-    return _DECODE_LUT[idx.astype(np.uint16)]
+    """Decode sRGB values in [0, 1] (clipped) to linear light, float32.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> srgb_to_linear(np.array([0.0, 1.0, 2.0])).tolist()
+    [0.0, 1.0, 1.0]
+    """
+    c = np.ascontiguousarray(c, dtype=np.float32)
+    # cv2 rounds and saturates to uint16 in one pass: the LUT index with the
+    # clipping done for free (one channel, so the scale applies to every value).
+    idx = cv2.multiply(c.reshape(-1, 1), 1.0, scale=float(_LUT_SIZE - 1), dtype=cv2.CV_16U)
+    return np.take(_DECODE_LUT, idx).reshape(c.shape)
 
 
 def luminance(image, *, srgb: bool = True) -> np.ndarray:
@@ -59,7 +68,7 @@ def luminance(image, *, srgb: bool = True) -> np.ndarray:
         return srgb_to_linear(grey) if srgb else np.clip(grey, 0.0, 1.0)
     rgb = img[..., :3]
     rgb = srgb_to_linear(rgb) if srgb else np.clip(rgb, 0.0, 1.0)
-    return (rgb @ LUMA_709).astype(np.float32, copy=False)
+    return cv2.transform(np.ascontiguousarray(rgb), LUMA_709[None, :])
 
 
 def _scalar(image, srgb: bool) -> np.ndarray:
@@ -113,7 +122,8 @@ def tone_modes(
     """The distinct tone levels of an image: modes of its luminance histogram.
 
     A level is a peak of the (lightly smoothed) luminance histogram that
-    (a) stands out: its prominence is at least ``min_dip`` of its height, and
+    (a) stands out: its prominence (against the lowest point within
+    ``3 * peak_width`` either side) is at least ``min_dip`` of its height, and
     (b) is populated: at least ``min_fraction`` of the masked pixels lie
     within ``peak_width`` of it. Antialiased edges spread a few pixels thinly
     between two levels and noise widens a level into a bump; neither adds a
@@ -176,7 +186,9 @@ def tone_modes(
         h = gaussian_filter1d(h, smooth, mode="constant")
     half = max(1, int(round(peak_width * (bins - 1))))
     # Levels closer than peak_width are one level: the highest peak wins.
-    peaks, props = find_peaks(h, prominence=0, distance=half + 1)
+    # Prominence is measured within +-3 peak_width: without a window, equal
+    # ripples on a smooth gradient's flat histogram all get full prominence.
+    peaks, props = find_peaks(h, prominence=0, distance=half + 1, wlen=6 * half + 1)
     keep = props["prominences"] >= min_dip * h[peaks]
     # Population of a peak: the raw pixels within +-peak_width of it. A local
     # window, not the whole basin, so that thin antialiasing ramps between two
@@ -189,9 +201,13 @@ def tone_modes(
     if len(peaks) == 0:  # everything spread thinly: report the most common value
         peaks = np.array([int(np.argmax(h))])
     # Every pixel belongs to the level whose basin (between valleys) holds it.
-    cuts = [0] + [a + int(np.argmin(h[a : b + 1])) for a, b in zip(peaks, peaks[1:])]
+    cuts = [0] + [
+        a + int(np.argmin(h[a : b + 1])) for a, b in zip(peaks[:-1], peaks[1:], strict=True)
+    ]
     cuts.append(len(h))
-    mass = np.array([raw[a:b].sum() for a, b in zip(cuts, cuts[1:])]) / max(total, 1.0)
+    mass = np.array([raw[a:b].sum() for a, b in zip(cuts[:-1], cuts[1:], strict=True)]) / max(
+        total, 1.0
+    )
     levels = (np.asarray(peaks) - pad).clip(0, bins - 1) / (bins - 1)
     return levels.astype(np.float64), np.asarray(mass, dtype=np.float64)
 
@@ -238,8 +254,30 @@ def local_contrast_map(image, *, mask=None, window: int = 15, srgb: bool = True)
     return out.astype(np.float32, copy=False)
 
 
-def local_contrast(image, *, mask=None, window: int = 15, srgb: bool = True) -> float:
+def _window_sums(integral: np.ndarray, rows, cols, half_lo: int, half_hi: int, shape):
+    """Sums over the window [r - half_lo, r + half_hi] x [c - ...] from a cv2 integral image."""
+    h, w = shape
+    r0 = np.clip(rows - half_lo, 0, h)
+    r1 = np.clip(rows + half_hi + 1, 0, h)
+    c0 = np.clip(cols - half_lo, 0, w)
+    c1 = np.clip(cols + half_hi + 1, 0, w)
+    return integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
+
+
+def local_contrast(
+    image,
+    *,
+    mask=None,
+    window: int = 15,
+    max_samples: int | None = None,
+    rng=0,
+    srgb: bool = True,
+) -> float:
     """Mean RMS contrast over the masked pixels; see :func:`local_contrast_map`.
+
+    Computed from integral images at the masked pixels (the same numbers
+    as the map). ``max_samples`` evaluates it at a random subset of that
+    many masked pixels instead (a mean: +-0.5 % at 20 000), with ``rng``.
 
     Examples
     --------
@@ -250,4 +288,18 @@ def local_contrast(image, *, mask=None, window: int = 15, srgb: bool = True) -> 
     """
     lum = _scalar(image, srgb)
     m = as_mask(mask, lum.shape)
-    return float(local_contrast_map(lum, mask=m, window=window)[m].mean())
+    window = check_number(window, "window", low=1, integer=True)
+    flat = np.flatnonzero(m)
+    pick = sample_indices(flat.size, max_samples, rng)
+    if pick is not None:
+        flat = flat[pick]
+    rows, cols = np.divmod(flat, lum.shape[1])
+    inside = np.where(m, lum, 0.0).astype(np.float64)
+    s1, s2 = cv2.integral2(inside, sdepth=cv2.CV_64F)
+    n = cv2.integral(m.view(np.uint8), sdepth=cv2.CV_64F)
+    # Same window placement as cv2.boxFilter's default anchor (the centre).
+    lo, hi = window // 2, (window - 1) // 2
+    cnt = _window_sums(n, rows, cols, lo, hi, lum.shape)
+    mean = _window_sums(s1, rows, cols, lo, hi, lum.shape) / cnt
+    var = _window_sums(s2, rows, cols, lo, hi, lum.shape) / cnt - mean * mean
+    return float(np.sqrt(np.clip(var, 0.0, None)).mean())

@@ -19,6 +19,8 @@ _COMMANDS = [
     ("tonekit.cli.texture", "texture"),
     ("tonekit.cli.render", "render"),
     ("tonekit.cli.analyze", "analyze"),
+    ("tonekit.cli.presets", "presets"),
+    ("tonekit.cli.gallery", "gallery"),
 ]
 
 

@@ -1,9 +1,194 @@
-"""``tonekit analyze`` (being written)."""
+"""``tonekit analyze``: measure the stylisation of an image, a render or a tone texture."""
+
+from __future__ import annotations
+
+import json
+import math
 
 import click
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from tonekit.errors import TonekitError
+
+_MASKS = ("auto", "coverage", "alpha", "all")
+
+
+def _json_value(v):
+    """Floats for JSON: NaN and infinities (undefined metrics) become null."""
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _fmt(v: float) -> str:
+    if not math.isfinite(v):
+        return "n/a" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    if v == int(v) and abs(v) < 1e9:
+        return str(int(v))
+    return f"{v:.4g}"
+
+
+def _pick_mask(kind: str, image: np.ndarray, aovs: dict):
+    """The mask a frame report uses, from ``--mask``."""
+    has_alpha = image.ndim == 3 and image.shape[2] in (2, 4)
+    if kind == "auto":
+        if "coverage" in aovs:
+            return None  # frame_report's own default
+        if has_alpha and (image[..., -1] <= 0.0).any() and (image[..., -1] > 0.0).any():
+            kind = "alpha"  # a render over a transparent background: measure the object
+        else:
+            kind = "all"
+    if kind == "coverage":
+        if "coverage" not in aovs:
+            raise TonekitError("--mask: 'coverage' needs --aov FRAME.exr with a coverage channel")
+        return None
+    if kind == "alpha":
+        if not has_alpha:
+            raise TonekitError(
+                f"--mask: 'alpha' needs an image with alpha, got {image.shape[2]} channels"
+            )
+        return image[..., -1] > 0.0
+    return np.ones(image.shape[:2], dtype=bool)
+
+
+def _plot_curves(path: str, curves: dict, title: str) -> None:
+    """Response curves (mean quantity per AOV bin) as a PNG grid, written atomically."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from tonekit.io import atomic_path
+
+    quantities = sorted({q for q, _ in curves}, key=["luminance", "alpha", "hf", "ink"].index)
+    drivers = [d for d in ("depth", "angle", "D", "x") if any(k == d for _, k in curves)]
+    fig = Figure(figsize=(3.2 * len(drivers), 2.4 * len(quantities)), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(len(quantities), len(drivers), squeeze=False)
+    for i, q in enumerate(quantities):
+        for j, d in enumerate(drivers):
+            ax = axes[i][j]
+            centres, stat, counts = curves[(q, d)]
+            ok = counts > 0
+            ax.plot(centres[ok], stat[ok], "o-", ms=3)
+            ax.set_xlabel(d + (" (deg)" if d == "angle" else ""))
+            ax.set_ylabel(f"mean {q}")
+            ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    _save(fig, path, atomic_path)
+
+
+def _plot_texture(path: str, prof: dict, title: str) -> None:
+    """Tone along x and detail / alpha along D of a tone texture, as a PNG."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from tonekit.io import atomic_path
+
+    fig = Figure(figsize=(8, 3), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.subplots(1, 2)
+    ax1.plot(prof["x"], prof["tone"])
+    ax1.set_xlabel("x (tone)")
+    ax1.set_ylabel("column mean luminance")
+    ax2.plot(prof["D"], prof["detail"], label="detail (RMS high-pass)")
+    ax2.plot(prof["D"], prof["alpha"], label="row mean alpha")
+    ax2.set_xlabel("D (detail)")
+    ax2.legend(fontsize="small")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    _save(fig, path, atomic_path)
+
+
+def _save(fig, path, atomic_path) -> None:
+    if not str(path).lower().endswith(".png"):
+        raise TonekitError(f"--plot: expected a .png path, got '{path}'")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=100)
 
 
 @click.command()
-def analyze():
-    """Measure the stylisation of an image or render (being written)."""
-    raise click.ClickException("tonekit analyze is not available yet")
+@click.argument("image", type=click.Path(dir_okay=False))
+@click.option(
+    "--aov",
+    "aov_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="EXR with the render's AOV channels (x, D, depth, alpha, coverage, normal.*, uv.*).",
+)
+@click.option("--texture", "as_texture", is_flag=True, help="Check IMAGE as a tone texture.")
+@click.option(
+    "--detail-at",
+    type=click.Choice(["top", "bottom"]),
+    default="top",
+    show_default=True,
+    help="With --texture: the row holding full detail (jot-lib textures: bottom).",
+)
+@click.option(
+    "--mask",
+    "mask_kind",
+    type=click.Choice(_MASKS),
+    default="auto",
+    show_default=True,
+    help="Pixels to measure: the coverage AOV, alpha > 0, or all (auto: coverage if given, "
+    "else alpha if the background is transparent, else all).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON object instead of a table.")
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write a PNG chart: response curves vs each AOV (needs --aov), or the texture's profiles.",
+)
+@click.option(
+    "--bins", type=click.IntRange(2, 200), default=12, show_default=True, help="Bins for --plot."
+)
+def analyze(image, aov_path, as_texture, detail_at, mask_kind, as_json, plot_path, bins):
+    """Measure IMAGE: tone levels, detail, strokes, dots, alpha, AOV correlations.
+
+    \b
+    Examples:
+      tonekit analyze render.png --aov render.exr
+      tonekit analyze render.png --aov render.exr --json --plot curves.png
+      tonekit analyze ramp.png --texture
+    """
+    from tonekit import analysis, io
+
+    if as_texture:
+        if aov_path:
+            raise TonekitError("--aov: not used with --texture (a texture has no AOVs)")
+        tex = io.load_tone_texture(image, detail_at=detail_at)
+        result = analysis.texture_report(tex)
+        if plot_path:
+            _plot_texture(plot_path, analysis.texture_profiles(tex), f"tone texture {image}")
+        title = f"tone texture {image} ({tex.shape[1]}x{tex.shape[0]})"
+    else:
+        color = io.read_image(image)
+        aovs = {}
+        if aov_path:
+            aovs = analysis.aovs_from_channels(io.read_channels(aov_path))
+        mask = _pick_mask(mask_kind, color, aovs)
+        result = analysis.frame_report(color, aovs or None, mask=mask)
+        if plot_path:
+            if not aovs:
+                raise TonekitError("--plot: response curves need --aov FRAME.exr")
+            curves = analysis.response_curves(color, aovs, mask=mask, bins=bins)
+            if not curves:
+                raise TonekitError(
+                    f"--aov: '{aov_path}' has none of the channels depth, normal, D, x to plot"
+                )
+            _plot_curves(plot_path, curves, f"{image}: mean per AOV bin")
+        title = f"{image} ({color.shape[1]}x{color.shape[0]}, {color.shape[2]} channels)"
+
+    if as_json:
+        click.echo(json.dumps({k: _json_value(v) for k, v in result.items()}, indent=2))
+    else:
+        table = Table(title=title)
+        table.add_column("metric", style="bold")
+        table.add_column("value", justify="right")
+        for k, v in result.items():
+            table.add_row(k, _fmt(v))
+        Console().print(table)
+    if plot_path:
+        click.echo(f"wrote {plot_path}", err=as_json)

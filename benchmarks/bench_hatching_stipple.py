@@ -1,0 +1,241 @@
+"""Benchmark: blue-noise stipple positions and the hatching tonal art map.
+
+Stipple positions, 10k points on a 512 x 512 torus:
+
+- ``blue_noise_points`` (progressive Poisson-disk dart throwing, vectorised),
+- the same plus 5 weighted-Lloyd iterations (``relax_iterations=5``),
+- naive sequential dart throwing (Cook 1986) in plain Python with a grid,
+  at the radius ``blue_noise_points`` reaches, until 10k points or a dart
+  budget is spent; and again at 0.75 of the hexagonal spacing (a denser,
+  better-spaced target that sequential darts cannot fill: it stops at the
+  dart budget short of 10k points),
+- white noise + 10 Lloyd iterations (Secord-style relaxation from scratch),
+- white noise (quality reference only).
+
+Each row reports time and quality: the normalised minimum distance (over the
+hexagonal spacing; higher is better, white noise ~0) and the mean
+periodogram below half the blue-noise peak frequency (white noise ~1).
+
+Hatching, 512 x 256 TAM (8 levels, default parameters):
+
+- ``hatching`` (placement + nesting + calibration + colour),
+- ``hatching_levels`` (placement and the level images only),
+- cv2.line baselines drawing the *same strokes* into every level image they
+  belong to (no placement search, no calibration): LINE_AA at 1x with
+  thickness 2, and LINE_8 on a 4x supersampled canvas downsampled with
+  INTER_AREA (comparable antialiasing).
+
+All contenders run in turn in every repeat (interleaved); medians are
+reported with the ratio to the first row of each table. PNGs of both
+textures go to ``--png-dir`` (default ``out/hatching``).
+
+Run: ``.venv/bin/python benchmarks/bench_hatching_stipple.py [--repeats 3]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import random
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from generators._bluenoise import hex_spacing, lloyd_relax  # noqa: E402
+from generators.hatching import hatching, hatching_levels, hatching_strokes  # noqa: E402
+from generators.stipple import (  # noqa: E402
+    blue_noise_points,
+    normalized_min_distance,
+    radial_power_spectrum,
+    stipple,
+)
+
+N_POINTS, SIZE = 10_000, 512
+TAM_SHAPE = (256, 512)
+
+
+def low_frequency_power(points, size, n):
+    r, p = radial_power_spectrum(points, (size, size))
+    peak = size / math.sqrt(size * size / n)
+    return float(p[(r >= 1) & (r < 0.5 * peak)].mean())
+
+
+def dart_throwing(n, size, radius, seed, max_darts):
+    """Sequential dart throwing in pure Python, grid-accelerated, on a torus."""
+    rnd = random.Random(seed)
+    cell = radius / math.sqrt(2.0)
+    g = max(1, int(size / cell))
+    cell = size / g
+    grid: dict[tuple[int, int], tuple[float, float]] = {}
+    pts = []
+    r2 = radius * radius
+    k = math.ceil(radius / cell)
+    for _ in range(max_darts):
+        x, y = rnd.random() * size, rnd.random() * size
+        ix, iy = int(x / cell), int(y / cell)
+        if (ix, iy) in grid:
+            continue
+        ok = True
+        for dy in range(-k, k + 1):
+            for dx in range(-k, k + 1):
+                q = grid.get(((ix + dx) % g, (iy + dy) % g))
+                if q is None:
+                    continue
+                ddx = abs(x - q[0])
+                ddy = abs(y - q[1])
+                ddx = min(ddx, size - ddx)
+                ddy = min(ddy, size - ddy)
+                if ddx * ddx + ddy * ddy < r2:
+                    ok = False
+                    break
+            if not ok:
+                break
+        if ok:
+            grid[(ix, iy)] = (x, y)
+            pts.append((x, y))
+            if len(pts) == n:
+                break
+    return np.array(pts)
+
+
+def cv2_tam(strokes, shape, levels, supersample):
+    """Draw every level image of the TAM with cv2.line, strokes repeated per level."""
+    h, w = shape
+    pw = w // levels
+    f = supersample
+    images = []
+    half = 0.5 * strokes["length"]
+    x0 = strokes["cx"] - half * np.cos(strokes["theta"])
+    y0 = strokes["cy"] + half * np.sin(strokes["theta"])
+    x1 = strokes["cx"] + half * np.cos(strokes["theta"])
+    y1 = strokes["cy"] - half * np.sin(strokes["theta"])
+    shift = 4  # cv2 sub-pixel bits
+    s = f * (1 << shift)
+    pts = np.round(np.column_stack([x0, y0, x1, y1]) * s).astype(np.int64)
+    thick = max(1, round(float(strokes["width"][0]) * f)) if f > 1 else 2
+    line_type = cv2.LINE_8 if f > 1 else cv2.LINE_AA
+    for k in range(levels - 1):
+        canvas = np.full((h * f, pw * f), 255, dtype=np.uint8)
+        for a, b, c, d in pts[strokes["level"] >= k]:
+            cv2.line(canvas, (int(a), int(b)), (int(c), int(d)), 0, thick, line_type, shift)
+        if f > 1:
+            canvas = cv2.resize(canvas, (pw, h), interpolation=cv2.INTER_AREA)
+        images.append(canvas)
+    return images
+
+
+def timed(fn):
+    t = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t, out
+
+
+def run_table(title, contenders, repeats):
+    times = {name: [] for name, _ in contenders}
+    last = {}
+    for _ in range(repeats):
+        for name, fn in contenders:
+            dt, out = timed(fn)
+            times[name].append(dt)
+            last[name] = out
+    base = statistics.median(times[contenders[0][0]])
+    print(f"\n{title}")
+    return {name: statistics.median(t) for name, t in times.items()}, base, last
+
+
+def save_png(path: Path, tex: np.ndarray) -> None:
+    rgb = tex[..., :3] * tex[..., 3:4] + (1.0 - tex[..., 3:4])  # over white
+    bgr = np.clip(np.round(rgb[..., ::-1] * 255.0), 0, 255).astype(np.uint8)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), bgr)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--max-darts", type=int, default=400_000)
+    ap.add_argument("--png-dir", type=Path, default=ROOT / "out" / "hatching")
+    args = ap.parse_args(argv)
+
+    # --- stipple positions ---------------------------------------------------
+    seed = 1
+    ours = blue_noise_points((SIZE, SIZE), n=N_POINTS, rng=seed)
+    d_hex = hex_spacing(SIZE * SIZE, N_POINTS)
+    d_min = normalized_min_distance(ours, (SIZE, SIZE)) * d_hex
+    white = np.random.default_rng(seed).random((N_POINTS, 2)) * SIZE
+    contenders = [
+        ("blue_noise_points", lambda: blue_noise_points((SIZE, SIZE), n=N_POINTS, rng=seed)),
+        (
+            "  + relax 5",
+            lambda: blue_noise_points((SIZE, SIZE), n=N_POINTS, rng=seed, relax_iterations=5),
+        ),
+        ("dart throwing (py)", lambda: dart_throwing(N_POINTS, SIZE, d_min, seed, args.max_darts)),
+        (
+            "  at 0.75 hex radius",
+            lambda: dart_throwing(N_POINTS, SIZE, 0.75 * d_hex, seed, args.max_darts),
+        ),
+        ("white + Lloyd 10", lambda: lloyd_relax(white, (SIZE, SIZE), iterations=10)),
+        ("white noise", lambda: np.random.default_rng(seed).random((N_POINTS, 2)) * SIZE),
+    ]
+    med, base, last = run_table(
+        f"stipple positions: {N_POINTS} points on {SIZE}x{SIZE}, median of {args.repeats}",
+        contenders,
+        args.repeats,
+    )
+    head = ("method", "time s", "ratio", "points", "min-dist", "lowfreq")
+    print("{:22s} {:>8s} {:>7s} {:>7s} {:>9s} {:>8s}".format(*head))
+    for name, _ in contenders:
+        pts = last[name]
+        print(
+            f"{name:22s} {med[name]:8.3f} {med[name] / base:7.2f} {len(pts):7d} "
+            f"{normalized_min_distance(pts, (SIZE, SIZE)):9.3f} "
+            f"{low_frequency_power(pts, SIZE, len(pts)):8.3f}"
+        )
+
+    # --- hatching TAM --------------------------------------------------------
+    strokes = hatching_strokes(TAM_SHAPE, rng=seed)
+    levels = 8
+    drawn = int(sum((strokes["level"] >= k).sum() for k in range(levels - 1)))
+    contenders = [
+        ("hatching", lambda: hatching(TAM_SHAPE, rng=seed)),
+        ("hatching_levels", lambda: hatching_levels(TAM_SHAPE, rng=seed)),
+        ("cv2.line AA 1x", lambda: cv2_tam(strokes, TAM_SHAPE, levels, 1)),
+        ("cv2.line 4x SSAA", lambda: cv2_tam(strokes, TAM_SHAPE, levels, 4)),
+    ]
+    med, base, last = run_table(
+        f"hatching TAM {TAM_SHAPE[1]}x{TAM_SHAPE[0]}, {levels} levels: {len(strokes['cx'])} "
+        f"strokes, {drawn} stroke draws over the level images; median of {args.repeats}",
+        contenders,
+        args.repeats,
+    )
+    print(f"{'method':22s} {'time s':>8s} {'ratio':>7s}")
+    for name, _ in contenders:
+        print(f"{name:22s} {med[name]:8.3f} {med[name] / base:7.2f}")
+
+    # --- pictures ------------------------------------------------------------
+    out = args.png_dir
+    save_png(out / "hatching_none.png", hatching(TAM_SHAPE, detail_mode="none", rng=seed))
+    save_png(out / "hatching_transparent.png", hatching(TAM_SHAPE, rng=seed))
+    save_png(out / "hatching_thin.png", hatching(TAM_SHAPE, detail_mode="thin", rng=seed))
+    save_png(out / "stipple_none.png", stipple(TAM_SHAPE, detail_mode="none", rng=seed))
+    save_png(out / "stipple_transparent.png", stipple(TAM_SHAPE, rng=seed))
+    save_png(
+        out / "stipple_relaxed.png",
+        stipple(TAM_SHAPE, detail_mode="none", relax_iterations=5, rng=seed),
+    )
+    pts_img = np.full((SIZE, SIZE), 255, dtype=np.uint8)
+    for x, y in ours:
+        cv2.circle(pts_img, (int(x * 4), int(y * 4)), 4, 0, -1, cv2.LINE_AA, 2)
+    cv2.imwrite(str(out / "blue_noise_points.png"), pts_img)
+    print(f"\nPNGs written to {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,27 @@
+"""Reproduce every X^2-Toon figure: ``python gallery/reproduce.py [--out DIR] [--only ...] [--size N]``.
+
+The same command as ``tonekit gallery`` (same options).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+if __package__ in (None, ""):
+    # Run as a script: Python put gallery/ itself first on sys.path, where its modules
+    # (scene, render, report...) would shadow top-level names. Put the repository root
+    # (which holds gallery/ and tonekit/) there instead.
+    _here = Path(__file__).resolve().parent
+    sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
+    sys.path.insert(0, str(_here.parent))
+
+
+def main(argv=None):
+    from tonekit.cli.gallery import gallery
+
+    return gallery.main(args=argv, prog_name="python gallery/reproduce.py")
+
+
+if __name__ == "__main__":
+    main()

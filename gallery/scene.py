@@ -1,0 +1,195 @@
+"""Gallery scene files: one TOML file per paper figure.
+
+A scene names a preset, a model and a camera, lists the renders the figure
+needs (fig. 8 is blending off *and* on, fig. 11 naive *and* ``front``), the
+signature function that measures it and the documented expectation of every
+measured value (thresholds are data here, never constants in Python).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tonekit.presets import PresetError
+from tonekit.presets._errors import unknown
+from tonekit.presets._schema import REQUIRED, Key, check_table
+
+#: Folder of the shipped scene files.
+SCENE_DIR = Path(__file__).parent / "scenes"
+
+_FIGURE = {
+    "paper": Key("str", REQUIRED, "paper reference, e.g. 'X^2-Toon Fig. 12'"),
+    "title": Key("str", REQUIRED, "short title"),
+    "caption": Key("str", REQUIRED, "what the paper's figure shows"),
+    "notes": Key("str", "", "how it is reproduced here (readings, choices)"),
+    "order": Key("int", 0, "position in the gallery"),
+}
+
+_SCENE = {
+    "preset": Key("str", REQUIRED, "preset name or file (relative to the scene file)"),
+    "model": Key("str", "", "model (default: the preset's)"),
+    "texture_shape": Key("shape", None, "[height, width] of the tone texture"),
+    "seed": Key("int", None, "texture seed (default: the preset's)", low=0),
+    "signature": Key("str", REQUIRED, "signature function in gallery.signatures"),
+    "overrides": Key("free", {}, "preset overrides for every render (dotted keys)"),
+    "depth_range": Key("choice", "preset", "preset: the look's own z_min/z_max; surface: "
+                       "z_min/z_max = the 1st/99th percentile of the visible surface's depth "
+                       "(measured by a first render), so D spans [0, 1] on the model",
+                       choices=("preset", "surface")),
+}
+
+_CAMERA = {
+    "direction": Key("vec3", (0.3, 0.2, 1.0), "framing direction from the model centre"),
+    "fov": Key("float", 40.0, "vertical field of view (degrees)", low=1.0, high=170.0),
+    "margin": Key("float", 1.1, "framing margin around the bounding sphere", low=0.1, high=20.0),
+    "distance": Key("float", 1.0, "multiplies the framing distance", low=0.05, high=100.0),
+    "up": Key("vec3", (0.0, 1.0, 0.0), "up vector"),
+}
+
+_RENDER = {
+    "name": Key("str", REQUIRED, "file-name part and key for the signature"),
+    "label": Key("str", "", "caption under the image"),
+    "overrides": Key("free", {}, "preset overrides for this render"),
+    "show": Key("bool", True, "show it in the gallery (false: only measured)"),
+}
+
+_EXPECT = {
+    "metric": Key("str", REQUIRED, "name of a value the signature returns"),
+    "min": Key("float", None, "the value must be >= min"),
+    "max": Key("float", None, "the value must be <= max"),
+    "why": Key("str", "", "what the bound means for the figure"),
+}
+
+SCENE_SCHEMA = {
+    "figure": Key("table", REQUIRED, keys=_FIGURE),
+    "scene": Key("table", REQUIRED, keys=_SCENE),
+    "camera": Key("table", {}, keys=_CAMERA),
+    "renders": Key("tables", ({"name": "main"},), keys=_RENDER),
+    "signature": Key("free", {}, "parameters of the signature function"),
+    "expect": Key("tables", REQUIRED, keys=_EXPECT),
+}
+
+
+@dataclass(frozen=True)
+class Expectation:
+    metric: str
+    min: float | None
+    max: float | None
+    why: str
+
+    def check(self, value) -> bool:
+        """True when ``value`` is a number inside the bounds (NaN never passes)."""
+        if value is None or value != value:
+            return False
+        if self.min is not None and value < self.min:
+            return False
+        return not (self.max is not None and value > self.max)
+
+    def describe(self) -> str:
+        if self.min is not None and self.max is not None:
+            return f"{self.min:g} <= v <= {self.max:g}"
+        if self.min is not None:
+            return f">= {self.min:g}"
+        return f"<= {self.max:g}"
+
+
+@dataclass(frozen=True)
+class RenderSpec:
+    name: str
+    label: str
+    overrides: dict
+    show: bool
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene file."""
+
+    id: str
+    path: Path
+    paper: str
+    title: str
+    caption: str
+    notes: str
+    order: int
+    preset: str
+    model: str
+    texture_shape: tuple[int, int] | None
+    seed: int | None
+    signature: str
+    overrides: dict
+    depth_range: str
+    camera: dict
+    renders: tuple[RenderSpec, ...]
+    signature_params: dict
+    expect: tuple[Expectation, ...]
+
+    def preset_ref(self) -> str:
+        """The preset name, or its file resolved against the scene file."""
+        p = self.preset
+        if p.endswith(".toml") or "/" in p:
+            return str((self.path.parent / p).resolve())
+        return p
+
+
+def load_scene(name_or_path) -> Scene:
+    """Load and validate a scene: ``"fig12"`` (shipped) or a path to a ``.toml`` file."""
+    from . import signatures
+
+    s = str(name_or_path)
+    path = Path(s) if (s.endswith(".toml") or "/" in s) else SCENE_DIR / f"{s}.toml"
+    if not path.is_file():
+        if path.parent == SCENE_DIR:
+            raise PresetError(unknown("gallery figure", s, scene_names()))
+        raise PresetError(f"scene file not found: {s!r}")
+    where = str(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise PresetError(f"{where}: invalid TOML: {exc}") from None
+    v = check_table(data, SCENE_SCHEMA, where)
+    sc, fig = v["scene"], v["figure"]
+    if sc["signature"] not in signatures.SIGNATURES:
+        msg = unknown("signature", sc["signature"], signatures.SIGNATURES)
+        raise PresetError(f"{where}: scene.signature: {msg}")
+    renders = tuple(RenderSpec(**r) for r in v["renders"])
+    names = [r.name for r in renders]
+    if len(set(names)) != len(names):
+        raise PresetError(f"{where}: renders: names must be unique, got {names}")
+    expect = []
+    for i, e in enumerate(v["expect"]):
+        if e["min"] is None and e["max"] is None:
+            raise PresetError(f"{where}: expect[{i}]: give min, max or both")
+        expect.append(Expectation(e["metric"], e["min"], e["max"], e["why"]))
+    return Scene(
+        id=path.stem,
+        path=path.resolve(),
+        paper=fig["paper"],
+        title=fig["title"],
+        caption=fig["caption"].strip(),
+        notes=fig["notes"].strip(),
+        order=fig["order"],
+        preset=sc["preset"],
+        model=sc["model"],
+        texture_shape=sc["texture_shape"],
+        seed=sc["seed"],
+        signature=sc["signature"],
+        overrides=sc["overrides"],
+        depth_range=sc["depth_range"],
+        camera=v["camera"],
+        renders=renders,
+        signature_params=v["signature"],
+        expect=tuple(expect),
+    )
+
+
+def scene_names() -> list[str]:
+    """Ids of the shipped scenes (``fig01`` ...), sorted."""
+    return sorted(p.stem for p in SCENE_DIR.glob("fig*.toml"))
+
+
+def describe_expectations(scene: Scene) -> list[dict[str, Any]]:
+    return [{"metric": e.metric, "expect": e.describe(), "why": e.why} for e in scene.expect]

@@ -1,0 +1,435 @@
+"""The measurable signature of each figure (DESIGN.md's table), computed from AOVs and colour.
+
+Each function takes the scene's renders (``{name: Rendered}``) and the
+``[signature]`` table of its scene file as keyword parameters, and returns
+named values. Which values must lie where is the scene file's ``[[expect]]``:
+no threshold lives here. Every measurement goes through
+:mod:`tonekit.analysis`.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from generators.color import linear_to_srgb, srgb_to_linear
+from tonekit import analysis as an
+
+from .render import angle_of_view, view_rotation, world_normals, world_positions
+
+SIGNATURES: dict = {}
+
+
+def signature(name: str):
+    def deco(func):
+        SIGNATURES[name] = func
+        return func
+
+    return deco
+
+
+# ------------------------------------------------------------------ helpers
+def coverage(frame) -> np.ndarray:
+    return frame.aovs["coverage"] > 0.5
+
+
+def interior(mask: np.ndarray, px: int = 2) -> np.ndarray:
+    """``mask`` without a rim of ``px`` pixels: AOVs and MSAA colour disagree on silhouettes."""
+    if px <= 0:
+        return mask
+    k = np.ones((2 * px + 1, 2 * px + 1), np.uint8)
+    inner = cv2.erode(mask.astype(np.uint8), k).astype(bool)
+    return inner if inner.any() else mask
+
+
+def model_colour(rendered, frame) -> np.ndarray:
+    """(H, W, 4) sRGB base colour of the model at each pixel (its texture at the uv AOV)."""
+    meshes = [m for m in rendered.model if m.texture is not None]
+    if not meshes:
+        mesh = rendered.model[0]
+        return np.broadcast_to(np.asarray(mesh.base_color, np.float32),
+                               frame.color.shape).copy()
+    mesh = meshes[0]
+    tex = an.sample_texture(mesh.texture, frame.aovs["uv"])
+    if tex.shape[-1] == 3:
+        tex = np.concatenate([tex, np.ones_like(tex[..., :1])], axis=-1)
+    base = np.asarray(mesh.base_color, np.float32)
+    rgb = linear_to_srgb(srgb_to_linear(tex[..., :3]) * srgb_to_linear(base[:3]))
+    return np.concatenate([rgb, tex[..., 3:] * base[3]], axis=-1).astype(np.float32)
+
+
+def eq2_dir(frame, camera, lights) -> np.ndarray:
+    """Dir = normalize(sum_i (L_i - P)) per pixel (X^2-Toon Eq. 2), world space."""
+    p = world_positions(frame, camera)
+    s = np.sum([np.asarray(li.vector) * li.intensity for li in lights], axis=0)
+    n = float(sum(li.intensity for li in lights))
+    d = s[None, None, :] - n * p
+    return d / np.clip(np.linalg.norm(d, axis=-1, keepdims=True), 1e-9, None)
+
+
+def eq2_x(frame, camera, lights, reading: str) -> np.ndarray:
+    """The tone x of Eq. 2 recomputed from the AOVs, for one reading of the paper."""
+    d = eq2_dir(frame, camera, lights)
+    if reading == "light_direction_normal":  # x = max(n . Dir, 0)
+        return np.clip(np.sum(world_normals(frame, camera) * d, axis=-1), 0.0, 1.0)
+    key = lights[0]  # light_direction_key: x = max(Dir . l_key, 0)
+    p = world_positions(frame, camera)
+    l_key = np.asarray(key.vector)[None, None, :] - (p if key.kind == "point" else 0.0)
+    l_key = l_key / np.clip(np.linalg.norm(l_key, axis=-1, keepdims=True), 1e-9, None)
+    return np.clip(np.sum(d * l_key, axis=-1), 0.0, 1.0)
+
+
+def lambert_key(frame, camera, light) -> np.ndarray:
+    """n . l for the key light per pixel (unclamped), from the normal AOV."""
+    n = world_normals(frame, camera)
+    if light.kind == "directional":
+        l_vec = np.broadcast_to(np.asarray(light.vector), n.shape)
+    else:
+        l_vec = np.asarray(light.vector)[None, None, :] - world_positions(frame, camera)
+        l_vec = l_vec / np.clip(np.linalg.norm(l_vec, axis=-1, keepdims=True), 1e-9, None)
+    return np.sum(n * l_vec, axis=-1)
+
+
+def light_term(rendered, frame) -> np.ndarray:
+    """The look's light term recomputed from the AOVs: Eq. 2 for the light-direction
+    sources, n . l of the key light otherwise."""
+    source = rendered.settings.look.x_source
+    lights = list(rendered.settings.lights[0])
+    if source.startswith("light_direction"):
+        return eq2_x(frame, rendered.camera, lights, source)
+    return lambert_key(frame, rendered.camera, lights[0])
+
+
+def chromatic(image, mask, min_chroma: float) -> np.ndarray:
+    """Pixels of ``mask`` whose CIELAB chroma is at least ``min_chroma``."""
+    from skimage.color import rgb2lab
+
+    lab = rgb2lab(np.clip(image[..., :3], 0.0, 1.0))
+    return mask & (np.hypot(lab[..., 1], lab[..., 2]) >= min_chroma)
+
+
+def _depth_share(frame, mask, lo: float, hi: float) -> np.ndarray:
+    """Pixels of ``mask`` whose depth lies between the lo and hi quantiles of its depth."""
+    d = frame.aovs["depth"]
+    q = np.quantile(d[mask], [lo, hi])
+    return mask & (d >= q[0]) & (d <= q[1])
+
+
+def _far_fade(frame, mask, far_share: float) -> dict:
+    alpha = frame.aovs["alpha"]
+    far = _depth_share(frame, mask, 1.0 - far_share, 1.0)
+    near = _depth_share(frame, mask, 0.0, far_share)
+    return {
+        "rho_alpha_depth": an.spearman(alpha, frame.aovs["depth"], mask=mask),
+        "alpha_near": float(alpha[near].mean()),
+        "alpha_far": float(alpha[far].mean()),
+    }
+
+
+# ------------------------------------------------------------------ figures
+@signature("tone_levels")
+def tone_level_count(renders, *, rim: int = 2):
+    """Fig. 1: distinct tone levels on the model = the bands of the ramp row in use."""
+    r = renders["main"]
+    fr = r.frame
+    m = interior(coverage(fr), rim)
+    levels = an.tone_levels(fr.color, mask=m)
+    tex = r.texture if r.texture.ndim == 3 else r.texture[0]
+    d = float(np.median(fr.aovs["D"][m]))
+    row = tex[int(round((1.0 - d) * (tex.shape[0] - 1)))]
+    bands = len(np.unique(np.round(row[:, :3] * 255.0), axis=0))
+    return {"tone_levels": float(levels), "ramp_bands": float(bands),
+            "levels_minus_bands": float(levels - bands)}
+
+
+@signature("alpha_vs_depth")
+def alpha_vs_depth(renders, *, far_share: float = 0.2):
+    """Fig. 3: alpha falls with distance (Spearman rho(alpha, depth) strongly negative)."""
+    fr = renders["main"].frame
+    out = _far_fade(fr, coverage(fr), far_share)
+    out["alpha_drop"] = out["alpha_near"] - out["alpha_far"]
+    return out
+
+
+@signature("alpha_vs_angle")
+def alpha_vs_angle(renders, *, share: float = 0.2):
+    """Fig. 4: alpha falls with the angle to the look-at vector (Eq. 1)."""
+    fr = renders["main"].frame
+    m = coverage(fr)
+    angle = angle_of_view(fr)
+    alpha = fr.aovs["alpha"]
+    q = np.quantile(angle[m], [share, 1.0 - share])
+    return {
+        "rho_alpha_angle": an.spearman(alpha, angle, mask=m),
+        "alpha_facing": float(alpha[m & (angle <= q[0])].mean()),
+        "alpha_grazing": float(alpha[m & (angle >= q[1])].mean()),
+        "d_matches_eq1": float(np.abs(fr.aovs["D"] - (1.0 - angle / 180.0))[m].mean()),
+    }
+
+
+@signature("light_direction")
+def light_direction(renders, *, rim: int = 2):
+    """Fig. 7: the x AOV equals Eq. 2 recomputed from positions; moving the lights changes it."""
+    out = {}
+    main = renders["main"]
+    for name, r in renders.items():
+        if name == "moved":
+            continue
+        fr = r.frame
+        m = interior(coverage(fr), rim)
+        reading = r.settings.look.x_source
+        lights = list(r.settings.lights[0])
+        err = np.abs(fr.aovs["x"] - eq2_x(fr, r.camera, lights, reading))[m]
+        out[f"eq2_error_{name}"] = float(err.mean())
+        out[f"eq2_error_p99_{name}"] = float(np.quantile(err, 0.99))
+    # the two readings really differ on this scene (else the choice would not matter)
+    fr = main.frame
+    m = interior(coverage(fr), rim)
+    other = ("light_direction_key" if main.settings.look.x_source == "light_direction_normal"
+             else "light_direction_normal")
+    out["readings_difference"] = float(
+        np.abs(fr.aovs["x"] - eq2_x(fr, main.camera, list(main.settings.lights[0]), other))[m].mean()
+    )
+    moved = renders["moved"].frame
+    both = coverage(fr) | coverage(moved)
+    out["light_move_change"] = float(
+        np.abs(an.luminance(fr.color) - an.luminance(moved.color))[both].mean()
+    )
+    out["light_move_x_change"] = float(np.abs(fr.aovs["x"] - moved.aovs["x"])[m].mean())
+    return out
+
+
+@signature("texture_blending")
+def texture_blending(renders, *, min_chroma: float = 5.0):
+    """Fig. 8: the model texture's chroma shows only with blending on."""
+    out = {}
+    ref_fr = renders["on"].frame
+    m = coverage(ref_fr)
+    model = model_colour(renders["on"], ref_fr)
+    tex_chroma = an.mean_chroma(model, mask=m)
+    out["model_chroma"] = tex_chroma
+    coloured = chromatic(model, m, min_chroma)  # where the model texture has a colour
+    for name in ("off", "on"):
+        fr = renders[name].frame
+        mm = coverage(fr)
+        out[f"chroma_ratio_{name}"] = an.mean_chroma(fr.color, mask=mm) / max(tex_chroma, 1e-6)
+        out[f"hue_distance_{name}"] = an.hue_histogram_distance(
+            fr.color, model, mask=coloured & mm, reference_mask=coloured, min_chroma=min_chroma
+        )
+        out[f"rho_lum_model_{name}"] = an.spearman(
+            an.luminance(fr.color), an.luminance(model), mask=interior(mm)
+        )
+    return out
+
+
+@signature("mean_alpha")
+def mean_alpha(renders):
+    """Fig. 9: the model sits at half detail, so its mean alpha is about 0.5."""
+    fr = renders["main"].frame
+    m = coverage(fr)
+    return {
+        "alpha_mean": float(fr.aovs["alpha"][m].mean()),
+        "D_mean": float(fr.aovs["D"][m].mean()),
+        "alpha_std": float(fr.aovs["alpha"][m].std()),
+    }
+
+
+def _front_reference(opaque, alpha, background) -> np.ndarray:
+    """Nearest surface only, blended over the background in linear light (straight alpha)."""
+    a = alpha[..., None]
+    bg = np.asarray(background, np.float32)
+    src = srgb_to_linear(opaque.color[..., :3])
+    premult = src * a + srgb_to_linear(bg[:3]) * bg[3] * (1.0 - a)
+    out_a = a + bg[3] * (1.0 - a)
+    rgb = linear_to_srgb(premult / np.clip(out_a, 1e-6, None))
+    return np.concatenate([rgb, out_a], axis=-1).astype(np.float32)
+
+
+@signature("leakage")
+def leakage(renders, *, rim: int = 2, tol: float = 0.02):
+    """Fig. 11: hidden surfaces leak through with naive blending, not with ``front``."""
+    ref_r = renders["reference"]
+    fr = ref_r.frame
+    m = interior(coverage(fr), rim)
+    ref = _front_reference(fr, fr.aovs["alpha"], ref_r.settings.look.background)
+    out = {}
+    for name in ("naive", "front"):
+        res = an.hidden_surface_leakage(renders[name].frame.color, ref, mask=m, tol=tol)
+        out[f"leak_fraction_{name}"] = res["fraction"]
+        out[f"leak_mean_{name}"] = res["mean_difference"]
+    return out
+
+
+@signature("hf_vs_detail")
+def hf_vs_detail(renders, *, rim: int = 3, share: float = 0.3):
+    """Fig. 12: high-frequency energy rises as the detail D falls."""
+    fr = renders["main"].frame
+    m = interior(coverage(fr), rim)
+    hf = an.local_maps(fr.color, fr.aovs)["hf"]
+    d = fr.aovs["D"]
+    q = np.quantile(d[m], [share, 1.0 - share])
+    low, high = float(hf[m & (d <= q[0])].mean()), float(hf[m & (d >= q[1])].mean())
+    return {
+        "rho_hf_D": an.spearman(hf, d, mask=m),
+        "hf_low_D": low,
+        "hf_high_D": high,
+        "hf_ratio": low / max(high, 1e-12),
+    }
+
+
+@signature("inverse_lighting")
+def inverse_lighting(renders, *, reference_preset: str = "classic_toon", rim: int = 2):
+    """Fig. 13: luminance falls where n.l rises, with the lights of the reference preset."""
+    from tonekit.presets import load_preset
+
+    r = renders["main"]
+    fr = r.frame
+    m = interior(coverage(fr), rim)
+    ndotl = lambert_key(fr, r.camera, r.settings.lights[0][0])
+    ref = load_preset(reference_preset)
+    same = ref.light_specs == r.preset.light_specs
+    return {
+        "rho_lum_ndotl": an.spearman(an.luminance(fr.color), ndotl, mask=m),
+        "lights_unchanged": 1.0 if same else 0.0,
+    }
+
+
+@signature("terminator")
+def terminator(renders, *, threshold: float = 0.35, window: float = 0.03, min_model: float = 0.15,
+               rim: int = 2):
+    """Fig. 14/15: a sharp shadow terminator at ``threshold`` in x, the dark side at low x.
+
+    The model's own texture is divided out (blending multiplies in linear light),
+    leaving the tone factor, so the spots of the cow do not count as shadow.
+    """
+    r = renders["main"]
+    fr = r.frame
+    model = model_colour(r, fr)
+    lum_model = an.luminance(model)
+    m = interior(coverage(fr), rim) & (lum_model > min_model)
+    factor = an.luminance(fr.color) / np.clip(lum_model, 1e-6, None)
+    x = fr.aovs["x"]
+    shadow = float(np.median(factor[m & (x < threshold - window)]))
+    lit = float(np.median(factor[m & (x > threshold + window)]))
+    below = m & (x >= threshold - window) & (x < threshold)
+    above = m & (x > threshold) & (x <= threshold + window)
+    # share of the shadow-to-lit change that happens within +-window of the terminator
+    jump = float(np.median(factor[above]) - np.median(factor[below]))
+    dark = m & (factor < 0.5 * (shadow + lit))
+    return {
+        "terminator_contrast": lit / max(shadow, 1e-6),
+        "terminator_sharpness": jump / max(lit - shadow, 1e-6),
+        "dark_below_threshold": float(np.count_nonzero(dark & (x < threshold)) / max(dark.sum(), 1)),
+        "rho_factor_light": an.spearman(factor, light_term(r, fr), mask=m),
+        "shadow_fraction": float(dark.sum() / max(m.sum(), 1)),
+    }
+
+
+@signature("stipple")
+def stipple(renders, *, ink: float = 0.5, far_share: float = 0.25, min_alpha: float = 0.5,
+            rim: int = 2):
+    """Fig. 16: dots; their density rises with darkness (low x); far parts transparent."""
+    fr = renders["main"].frame
+    cov = coverage(fr)
+    out = _far_fade(fr, cov, far_share)
+    m = interior(cov & (fr.aovs["alpha"] >= min_alpha), rim)
+    dots = an.dot_stats(fr.color, mask=m, threshold=ink)
+    maps = an.local_maps(fr.color, fr.aovs)
+    out.update({
+        "dot_count": dots["count"],
+        "dot_density": dots["density"],
+        "dot_mean_area": dots["mean_area"],
+        "rho_ink_x": an.spearman(maps["ink"], fr.aovs["x"], mask=m),
+    })
+    return out
+
+
+@signature("hatching")
+def hatching(renders, *, far_share: float = 0.25, min_alpha: float = 0.5, rim: int = 2,
+             sigma: float = 1.0, rho: float = 3.0):
+    """Fig. 17: strokes with a coherent orientation; far parts transparent."""
+    fr = renders["main"].frame
+    cov = coverage(fr)
+    out = _far_fade(fr, cov, far_share)
+    m = interior(cov & (fr.aovs["alpha"] >= min_alpha), rim)
+    so = an.stroke_orientation(fr.color, mask=m, sigma=sigma, rho=rho)
+    maps = an.local_maps(fr.color, fr.aovs)
+    out.update({
+        "stroke_coherence": so["coherence"],
+        "stroke_local_coherence": so["local_coherence"],
+        "rho_ink_x": an.spearman(maps["ink"], fr.aovs["x"], mask=m),
+    })
+    return out
+
+
+@signature("bands_and_model")
+def bands_and_model(renders, *, white: float = 0.6, min_detail: float = 0.5,
+                    min_chroma: float = 10.0, rim: int = 2):
+    """Fig. 18: the X-Toon tone bands and the model's texture colours both show."""
+    r = renders["main"]
+    fr = r.frame
+    m = interior(coverage(fr), rim)
+    model = model_colour(r, fr)
+    lum_model = an.luminance(model)
+    plain = m & (lum_model > white) & (fr.aovs["D"] >= min_detail)
+    coloured = chromatic(model, m, min_chroma)  # horns, nose, ...: the model's own colours
+    return {
+        "tone_levels_on_white": float(an.tone_levels(fr.color, mask=plain)),
+        "rho_lum_model": an.spearman(an.luminance(fr.color), lum_model, mask=m),
+        "rho_lum_x": an.spearman(an.luminance(fr.color), fr.aovs["x"], mask=plain),
+        "hue_distance": an.hue_histogram_distance(fr.color, model, mask=coloured,
+                                                  reference_mask=coloured, min_chroma=min_chroma),
+        "model_coloured_share": float(coloured.sum() / max(m.sum(), 1)),
+        "chroma_ratio": an.mean_chroma(fr.color, mask=m) / max(an.mean_chroma(model, mask=m),
+                                                               1e-6),
+    }
+
+
+@signature("dissolve")
+def dissolve(renders, *, threshold: float = 0.5, min_area: int = 16):
+    """Fig. 19: the covered share of the model sweeps widely over frames, in coherent blobs."""
+    frames = renders["main"].frames
+    alpha = np.stack([f.aovs["alpha"] for f in frames])
+    masks = np.stack([coverage(f) for f in frames])
+    rep = an.sequence_report(alpha, mask=masks, threshold=threshold, min_area=min_area)
+    return {
+        "covered_min": rep["covered_min"],
+        "covered_max": rep["covered_max"],
+        "covered_range": rep["covered_range"],
+        "hole_large_fraction": rep["hole_large_fraction"],
+        "hole_mean_area": rep["hole_mean_area"],
+    }
+
+
+@signature("sheen")
+def sheen(renders, *, bright: float = 0.6):
+    """Fig. 20: the bright sheen band moves across the surface as the lights move.
+
+    Per frame, the centroid of the bright pixels (linear luminance above
+    ``bright``), as a fraction of the model's width on screen.
+    """
+    frames = renders["main"].frames
+    xs, shares = [], []
+    for f in frames:
+        m = coverage(f)
+        cols = np.nonzero(m.any(axis=0))[0]
+        width = max(cols[-1] - cols[0], 1)
+        b = m & (an.luminance(f.color) > bright)
+        shares.append(b.sum() / max(m.sum(), 1))
+        if b.any():
+            xs.append((np.nonzero(b)[1].mean() - cols[0]) / width)
+        else:
+            xs.append(np.nan)
+    xs = np.asarray(xs)
+    ok = ~np.isnan(xs)
+    order = an.spearman(np.arange(len(xs), dtype=np.float32)[ok][None, :],
+                        xs[ok].astype(np.float32)[None, :]) if ok.sum() > 2 else float("nan")
+    return {
+        "band_travel": float(np.nanmax(xs) - np.nanmin(xs)) if ok.any() else float("nan"),
+        "band_monotonic": abs(order),
+        "bright_share_min": float(np.min(shares)),
+        "bright_share_max": float(np.max(shares)),
+    }
+
+
+__all__ = ["SIGNATURES", "view_rotation"]

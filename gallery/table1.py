@@ -1,0 +1,138 @@
+"""Table 1 of the paper on this machine: FPS of each method against base X-Toon.
+
+The methods are data (``scenes/table1.toml``: preset overrides of the base
+X-Toon preset). Frames are timed interleaved: every round draws each method
+a few times, in turn, so slow drifts of a shared machine hit every method
+alike; the FPS of a method is the median over rounds (and the best round).
+Only the GPU work is timed (``Renderer.draw`` then ``ctx.finish()``, no read-back).
+"""
+
+from __future__ import annotations
+
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from tonekit.presets import PresetError, load_preset
+from tonekit.presets._schema import REQUIRED, Key, check_table
+
+from .render import ModelCache, scene_camera
+from .scene import SCENE_DIR
+
+_METHOD = {
+    "name": Key("str", REQUIRED, "row label"),
+    "overrides": Key("free", {}, "overrides of the base preset"),
+    "paper_fps": Key("float", None, "FPS (avg) in the paper"),
+    "paper_diff": Key("float", None, "% difference in the paper"),
+}
+_SCHEMA = {
+    "table": Key("table", REQUIRED, keys={
+        "base_preset": Key("str", REQUIRED, "the original X-Toon preset"),
+        "model": Key("str", "builtin:spot", "model"),
+        "rounds": Key("int", 7, "interleaved rounds", low=1, high=100),
+        "frames": Key("int", 3, "frames per method per round", low=1, high=100),
+        "samples": Key("int", 1, "MSAA samples (the paper's XNA shader: none)", low=1, high=16),
+        "aovs": Key("bool", False, "also draw the AOV pass"),
+    }),
+    "camera": Key("table", {}, keys={
+        "direction": Key("vec3", (0.3, 0.2, 1.0)),
+        "fov": Key("float", 40.0, low=1.0, high=170.0),
+        "margin": Key("float", 1.1, low=0.1, high=20.0),
+        "distance": Key("float", 1.0, low=0.05, high=100.0),
+        "up": Key("vec3", (0.0, 1.0, 0.0)),
+    }),
+    "methods": Key("tables", REQUIRED, keys=_METHOD),
+}
+
+
+@dataclass(frozen=True)
+class Row:
+    name: str
+    fps_median: float
+    fps_max: float
+    diff_percent: float | None  # vs the first row
+    paper_fps: float | None
+    paper_diff: float | None
+
+
+def load_table_spec(path: Path | None = None) -> dict:
+    path = path or SCENE_DIR / "table1.toml"
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise PresetError(f"{path}: invalid TOML: {exc}") from None
+    spec = check_table(data, _SCHEMA, str(path))
+    if not spec["methods"]:
+        raise PresetError(f"{path}: methods: at least one method is needed")
+    return spec
+
+
+def measure_table1(renderer, models: ModelCache, *, spec: dict | None = None) -> dict:
+    """Time every method; returns ``{"rows": [Row...], "size": ..., "seconds": ...}``."""
+    spec = spec or load_table_spec()
+    t = spec["table"]
+    base = load_preset(t["base_preset"]).override({"look.samples": t["samples"]})
+    model, bounds = models.get(t["model"])
+    camera = scene_camera(spec["camera"], bounds)
+    jobs = []
+    for m in spec["methods"]:
+        preset = base.override(m["overrides"]) if m["overrides"] else base
+        s = preset.render_settings(camera=camera, bounds=bounds)
+        jobs.append((m, s))
+    t0 = time.perf_counter()
+
+    def draw(s):
+        renderer.draw(model, s.texture, camera=camera, lights=list(s.lights[0]), look=s.look,
+                      time=s.times[0], aovs=t["aovs"])
+
+    for _, s in jobs:  # compile and upload outside the timing
+        draw(s)
+    renderer.ctx.finish()
+    fps = np.zeros((t["rounds"], len(jobs)))
+    for k in range(t["rounds"]):
+        for j, (_, s) in enumerate(jobs):
+            start = time.perf_counter()
+            for _ in range(t["frames"]):
+                draw(s)
+            renderer.ctx.finish()
+            fps[k, j] = t["frames"] / (time.perf_counter() - start)
+    med = np.median(fps, axis=0)
+    rows = []
+    for j, (m, _) in enumerate(jobs):
+        diff = None if j == 0 else 100.0 * (med[j] - med[0]) / med[0]
+        rows.append(Row(m["name"], float(med[j]), float(fps[:, j].max()), diff,
+                        m["paper_fps"], m["paper_diff"]))
+    return {
+        "rows": rows,
+        "size": list(renderer.size),
+        "rounds": t["rounds"],
+        "frames_per_round": t["frames"],
+        "model": t["model"],
+        "samples": t["samples"],
+        "seconds": time.perf_counter() - t0,
+    }
+
+
+def table1_markdown(result: dict, *, device: str) -> str:
+    w, h = result["size"]
+    lines = [
+        "# Table 1 on this machine",
+        "",
+        f"Frames per second of each technique compared to the original X-Toon shading, "
+        f"{w}x{h} on {result['model']}, MSAA {result['samples']}x, measured on {device}: "
+        f"{result['rounds']} interleaved rounds of {result['frames_per_round']} frames per "
+        f"method, GPU work only (draw + finish, no read-back); median and best round.",
+        "",
+        "| Method | FPS (median) | FPS (max) | % difference | paper FPS (avg) | paper % difference |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in result["rows"]:
+        diff = "-" if r.diff_percent is None else f"{r.diff_percent:+.2f}"
+        pf = "-" if r.paper_fps is None else f"{r.paper_fps:g}"
+        pd = "-" if r.paper_diff is None else f"{r.paper_diff:+.2f}"
+        lines.append(f"| {r.name} | {r.fps_median:.1f} | {r.fps_max:.1f} | {diff} | {pf} | {pd} |")
+    lines += ["", f"Measured in {result['seconds']:.1f} s.", ""]
+    return "\n".join(lines)

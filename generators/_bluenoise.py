@@ -1,0 +1,278 @@
+"""Blue-noise point sets: progressive Poisson-disk sampling and weighted Lloyd relaxation.
+
+Points are ``(x, y)`` pixel coordinates in ``[0, W) x [0, H)``; pixel ``(row i,
+col j)`` covers ``[j, j + 1) x [i, i + 1)``. Domains can be periodic per axis
+(``wrap=(wrap_x, wrap_y)``), which is what makes stipple textures tile.
+
+The sampler is *progressive* Poisson-disk dart throwing: the disk radius
+shrinks level by level (by 2**(1/4)) and each level fills the gaps left by all
+earlier points, so the points come out ordered and **every prefix is itself a
+Poisson-disk (blue-noise) set**. Thresholding that rank against a density
+gives nested blue-noise stipples: a dot present at a light tone is present
+at every darker one. Each level is vectorised: all empty grid cells throw a
+dart at once and conflicts are settled by random priority.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+def hex_spacing(area: float, n: int) -> float:
+    """Nearest-neighbour distance of ``n`` points in hexagonal packing over ``area``."""
+    return math.sqrt(2.0 * area / (math.sqrt(3.0) * max(n, 1)))
+
+
+def _norm_wrap(wrap) -> tuple[bool, bool]:
+    if isinstance(wrap, bool | np.bool_):
+        return bool(wrap), bool(wrap)
+    wx, wy = wrap
+    return bool(wx), bool(wy)
+
+
+def _boxsize(size: tuple[float, float], wrap: tuple[bool, bool]) -> np.ndarray:
+    """cKDTree boxsize; a non-periodic axis gets a box so large its images never meet."""
+    return np.array([s if w else 3.0 * s for s, w in zip(size, wrap, strict=True)], dtype=float)
+
+
+def _tree(points: np.ndarray, size, wrap) -> cKDTree:
+    return cKDTree(points, boxsize=_boxsize(size, wrap))
+
+
+def _wrap_points(points: np.ndarray, size, wrap) -> np.ndarray:
+    """Fold periodic axes into ``[0, size)`` and clamp the others inside the domain."""
+    out = points.copy()
+    for a in range(2):
+        s = float(size[a])
+        if wrap[a]:
+            out[:, a] = np.mod(out[:, a], s)
+            out[out[:, a] >= s, a] = 0.0  # mod can round up to s
+        else:
+            out[:, a] = np.clip(out[:, a], 0.0, np.nextafter(s, 0.0))
+    return out
+
+
+def _dart_level(
+    points: np.ndarray,
+    r: float,
+    size,
+    wrap,
+    rng: np.random.Generator,
+    *,
+    max_trials: int = 40,
+    patience: int = 3,
+    enough: int | None = None,
+) -> np.ndarray:
+    """Add Poisson-disk points of radius ``r`` to ``points`` (all already >= r apart).
+
+    Parallel dart throwing on a background grid of cells no wider than
+    r/sqrt(2), so a cell holds at most one point. Each trial, every live empty
+    cell throws one dart; a dart survives if no point and no dart of higher
+    random priority lies within r (looked up in the neighbouring cells). A
+    cell whose darts hit existing points ``patience`` times in a row is taken
+    to be covered and retired, which makes the set nearly maximal at a
+    fraction of the cost. Stops early once ``enough`` new points are in.
+    Returns only the new points, in acceptance order.
+    """
+    w, h = float(size[0]), float(size[1])
+    nx = max(1, math.ceil(w * math.sqrt(2.0) / r))
+    ny = max(1, math.ceil(h * math.sqrt(2.0) / r))
+    cx, cy = w / nx, h / ny
+    kx, ky = math.ceil(r / cx), math.ceil(r / cy)
+    # Offsets whose cells cannot hold a point closer than r are skipped.
+    offsets = [
+        (oy, ox)
+        for oy in range(-ky, ky + 1)
+        for ox in range(-kx, kx + 1)
+        if (oy or ox) and (max(abs(ox) - 1, 0) * cx) ** 2 + (max(abs(oy) - 1, 0) * cy) ** 2 < r * r
+    ]
+    # Cell contents: x, y and a priority (+inf for accepted points, a draw for
+    # darts, -inf for empty). Lookups go through a copy padded by a halo of
+    # (kx, ky) cells: periodic axes fill it with shifted images, the others
+    # leave it empty, so neighbour distances need no wrapping or bounds tests.
+    grid = np.full((ny, nx, 3), np.nan)
+    grid[..., 2] = -np.inf
+    if len(points):
+        ix = np.clip((points[:, 0] / cx).astype(np.int64), 0, nx - 1)
+        iy = np.clip((points[:, 1] / cy).astype(np.int64), 0, ny - 1)
+        grid[iy, ix, 0], grid[iy, ix, 1], grid[iy, ix, 2] = points[:, 0], points[:, 1], np.inf
+    px_idx = np.arange(-kx, nx + kx)
+    py_idx = np.arange(-ky, ny + ky)
+    shift_x = np.floor_divide(px_idx, nx) * w
+    shift_y = np.floor_divide(py_idx, ny) * h
+    valid_x = wrap[0] | ((px_idx >= 0) & (px_idx < nx))
+    valid_y = wrap[1] | ((py_idx >= 0) & (py_idx < ny))
+    valid = valid_y[:, None] & valid_x[None, :]
+    gather = np.ix_(np.mod(py_idx, ny), np.mod(px_idx, nx))
+    pw_ = nx + 2 * kx
+    flat_off = np.array([oy * pw_ + ox for oy, ox in offsets], dtype=np.int64)
+
+    def padded() -> np.ndarray:
+        pad = grid[gather]  # (ny + 2ky, nx + 2kx, 3)
+        pad[..., 0] += shift_x[None, :]
+        pad[..., 1] += shift_y[:, None]
+        pad[~valid] = (np.nan, np.nan, -np.inf)
+        return pad.reshape(-1, 3)
+
+    fails = np.zeros((ny, nx), dtype=np.int64)
+    r2 = r * r
+    new: list[np.ndarray] = []
+    got = 0
+    for _ in range(max_trials):
+        if enough is not None and got >= enough:
+            break
+        ey, ex = np.nonzero(np.isneginf(grid[..., 2]) & (fails < patience))
+        m = len(ey)
+        if m == 0:
+            break
+        px = (ex + rng.random(m)) * cx
+        py = (ey + rng.random(m)) * cy
+        prio = rng.random(m)
+        grid[ey, ex, 0], grid[ey, ex, 1], grid[ey, ex, 2] = px, py, prio
+        pad = padded()
+        base = (ey + ky) * pw_ + (ex + kx)
+        q = pad[base[:, None] + flat_off[None, :]]  # (m, offsets, 3)
+        ddx = px[:, None] - q[..., 0]
+        ddy = py[:, None] - q[..., 1]
+        close = ddx * ddx + ddy * ddy < r2  # NaN (empty cell) compares False
+        # Blocked by an accepted point counts as a failure; beaten by a rival
+        # dart of higher priority does not (the cell simply tries again).
+        blocked = (close & (q[..., 2] == np.inf)).any(axis=1)
+        beaten = (close & (q[..., 2] > prio[:, None])).any(axis=1)
+        ok = ~(blocked | beaten)
+        fails[ey[blocked], ex[blocked]] += 1
+        fails[ey[ok], ex[ok]] = 0
+        rej = ~ok
+        grid[ey[rej], ex[rej]] = (np.nan, np.nan, -np.inf)  # rejected darts leave
+        if ok.any():
+            order = np.argsort(-prio[ok], kind="stable")
+            ay, ax = ey[ok][order], ex[ok][order]
+            grid[ay, ax, 2] = np.inf
+            new.append(grid[ay, ax, :2].copy())
+            got += len(ay)
+    if not new:
+        return np.zeros((0, 2))
+    return np.concatenate(new)
+
+
+#: Points of a maximal Poisson-disk set of radius r per unit area, times r^2
+#: (random sequential adsorption jamming in 2-D: 0.547 * 4 / pi).
+_MPS_DENSITY = 0.547 * 4.0 / math.pi
+#: Share of the jamming count one level of :func:`_dart_level` reaches (measured ~0.75).
+_FILL = 0.68
+#: Radius ratio between successive progressive levels (~1.41x points per level).
+_LEVEL_STEP = 2.0**0.25
+
+
+def progressive_points(
+    size: tuple[float, float], n: int, rng: np.random.Generator, *, wrap=(True, True)
+) -> np.ndarray:
+    """``n`` blue-noise points in ``[0, W) x [0, H)``, ordered so every prefix is blue noise.
+
+    Progressive Poisson-disk sampling: level after level the disk radius
+    shrinks by 2**(1/4) and darts fill the gaps left by all earlier points, so
+    the first m points are always a Poisson-disk set (of the radius of the
+    level that reached m). The last level is cut to exactly ``n``.
+    """
+    w, h = float(size[0]), float(size[1])
+    wrap = _norm_wrap(wrap)
+    if n <= 0:
+        return np.zeros((0, 2), dtype=np.float64)
+    r_final = math.sqrt(_FILL * _MPS_DENSITY * w * h / n)
+    steps = max(0, math.ceil(math.log(0.5 * min(w, h) / r_final, _LEVEL_STEP)))
+    r = r_final * _LEVEL_STEP**steps
+    pts = np.zeros((0, 2))
+    while len(pts) < n:
+        add = _dart_level(pts, r, (w, h), wrap, rng, enough=n - len(pts))
+        if len(add):
+            pts = np.concatenate([pts, add])
+        # Past r_final (a short level), creep down in finer steps.
+        r = r / _LEVEL_STEP if r > r_final * 1.0001 else r / _LEVEL_STEP**0.5
+    return pts[:n].copy()
+
+
+def lloyd_relax(
+    points: np.ndarray,
+    shape: tuple[int, int],
+    *,
+    weights: np.ndarray | None = None,
+    iterations: int = 1,
+    wrap=(True, True),
+) -> np.ndarray:
+    """Weighted Lloyd relaxation (Secord 2002) on the pixel grid.
+
+    Every pixel centre is assigned to its nearest site (cKDTree, periodic on
+    wrapped axes) and each site moves to the ``weights``-weighted centroid of
+    its pixels; offsets are measured from the site so cells that straddle a
+    periodic edge average correctly. Sites whose cell has no weight stay put.
+    """
+    h, wdt = shape
+    wrap = _norm_wrap(wrap)
+    pts = np.asarray(points, dtype=np.float64).copy()
+    if len(pts) == 0 or iterations <= 0:
+        return pts
+    yy, xx = np.mgrid[0:h, 0:wdt]
+    pix = np.column_stack([xx.ravel() + 0.5, yy.ravel() + 0.5])
+    wts = np.ones(h * wdt) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
+    size = (float(wdt), float(h))
+    for _ in range(iterations):
+        pts = _wrap_points(pts, size, wrap)
+        _, owner = _tree(pts, size, wrap).query(pix, workers=-1)
+        off = pix - pts[owner]
+        for a in range(2):
+            if wrap[a]:
+                s = size[a]
+                off[:, a] -= s * np.round(off[:, a] / s)
+        mass = np.bincount(owner, wts, minlength=len(pts))
+        sx = np.bincount(owner, wts * off[:, 0], minlength=len(pts))
+        sy = np.bincount(owner, wts * off[:, 1], minlength=len(pts))
+        ok = mass > 0
+        pts[ok, 0] += sx[ok] / mass[ok]
+        pts[ok, 1] += sy[ok] / mass[ok]
+    return _wrap_points(pts, size, wrap)
+
+
+def normalized_min_distance(points: np.ndarray, shape, *, wrap=(True, True)) -> float:
+    """Smallest nearest-neighbour distance over the hexagonal-packing spacing.
+
+    ``shape`` is the ``(H, W)`` domain. 1 is a perfect hexagonal lattice,
+    ~0.75 a maximal Poisson-disk set, and white noise gives values near 0
+    that shrink as the count grows.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    if len(pts) < 2:
+        return float("nan")
+    wrap = _norm_wrap(wrap)
+    size = (float(shape[1]), float(shape[0]))
+    pts = _wrap_points(pts, size, wrap)
+    d, _ = _tree(pts, size, wrap).query(pts, k=2)
+    return float(d[:, 1].min() / hex_spacing(size[0] * size[1], len(pts)))
+
+
+def radial_power_spectrum(points: np.ndarray, shape) -> tuple[np.ndarray, np.ndarray]:
+    """Radially averaged periodogram of a point set on an integer ``(H, W)`` torus.
+
+    Points are binned into an ``H x W`` count image whose FFT power is divided
+    by N, so white noise is flat at ~1 and blue noise is well below 1 at low
+    frequencies. Returns ``(radius, power)`` with the radius in cycles per
+    domain width; the DC bin is dropped.
+    """
+    h, w = int(shape[0]), int(shape[1])
+    pts = np.asarray(points, dtype=np.float64)
+    cols = np.clip(np.floor(pts[:, 0]).astype(np.int64), 0, w - 1)
+    rows = np.clip(np.floor(pts[:, 1]).astype(np.int64), 0, h - 1)
+    img = np.bincount(rows * w + cols, minlength=w * h).reshape(h, w).astype(np.float64)
+    power = np.abs(np.fft.fft2(img)) ** 2 / max(len(pts), 1)
+    fy = np.fft.fftfreq(h) * h * (w / h)  # both axes in cycles per width
+    fx = np.fft.fftfreq(w) * w
+    rbin = np.round(np.hypot(fx[None, :], fy[:, None])).astype(np.int64)
+    nb = int(rbin.max()) + 1
+    s = np.bincount(rbin.ravel(), power.ravel(), minlength=nb)
+    c = np.bincount(rbin.ravel(), minlength=nb)
+    ok = c > 0
+    r = np.arange(nb)[ok]
+    p = s[ok] / c[ok]
+    return r[1:], p[1:]

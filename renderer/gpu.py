@@ -1,0 +1,231 @@
+"""GPU-side wrappers: the EGL context, uploaded meshes and textures, an LRU that releases.
+
+Every wrapper has an idempotent ``release()``; nothing relies on ``__del__``.
+Uploads are cached by the *identity* of the input object (a strong reference is kept,
+so the id cannot be reused while cached): pass the same array / Mesh again and nothing
+is re-uploaded. Arrays are treated as immutable while cached -- after changing one in
+place call :meth:`renderer.Renderer.clear_cache`.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from collections.abc import Callable
+
+import moderngl
+import numpy as np
+
+from .errors import EGL_PACKAGES, RendererError
+from .mesh import Mesh
+
+
+def create_context(backend: str | None = "egl") -> moderngl.Context:
+    """A headless OpenGL 3.3+ context; :class:`RendererError` naming the packages if none."""
+    kwargs = {"require": 330, "standalone": True}
+    if backend is not None:
+        kwargs["backend"] = backend
+    try:
+        ctx = moderngl.create_context(**kwargs)
+    except Exception as exc:  # moderngl/glcontext raise bare Exception subclasses
+        raise RendererError(
+            f"cannot create a headless OpenGL 3.3 context (backend={backend!r}): {exc}. "
+            f"Install EGL and Mesa: {EGL_PACKAGES}"
+        ) from exc
+    return ctx
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """IEC 61966-2-1 decoding (same curve as the shaders and generators.color)."""
+    c = np.clip(c, 0.0, 1.0)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def premultiplied_linear(rgba: np.ndarray) -> np.ndarray:
+    """sRGB straight-alpha (..., 4) -> linear premultiplied float32, the GPU storage form."""
+    rgba = np.asarray(rgba, dtype=np.float64)
+    out = np.empty(rgba.shape, dtype=np.float32)
+    a = np.clip(rgba[..., 3:4], 0.0, 1.0)
+    out[..., :3] = srgb_to_linear(rgba[..., :3]) * a
+    out[..., 3:4] = a
+    return out
+
+
+class LRU:
+    """Bounded cache whose evicted values are released."""
+
+    def __init__(self, capacity: int):
+        self.capacity = capacity
+        self._items: OrderedDict = OrderedDict()
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def values(self):
+        return list(self._items.values())
+
+    def get(self, key, make: Callable, valid: Callable | None = None):
+        item = self._items.get(key)
+        if item is not None and valid is not None and not valid(item):
+            self._items.pop(key).release()
+            item = None
+        if item is None:
+            item = make()
+            self._items[key] = item
+            while len(self._items) > self.capacity:
+                _, old = self._items.popitem(last=False)
+                old.release()
+        else:
+            self._items.move_to_end(key)
+        return item
+
+    def release(self) -> None:
+        while self._items:
+            _, item = self._items.popitem(last=False)
+            item.release()
+
+
+class Tracker:
+    """Counts live GL objects made through it, by kind (the leak tests read it)."""
+
+    def __init__(self):
+        self.live: dict[str, int] = {}
+
+    def made(self, kind: str, obj):
+        self.live[kind] = self.live.get(kind, 0) + 1
+        return obj
+
+    def freed(self, kind: str) -> None:
+        self.live[kind] -= 1
+
+
+class GpuTexture:
+    """A tone texture (2D or 2D array) or a base-colour texture on the GPU."""
+
+    def __init__(self, ctx, tracker: Tracker, source: np.ndarray, *, kind: str):
+        self.source = source  # strong ref: keeps id(source) unique while cached
+        self.kind = kind
+        self._tracker = tracker
+        data = premultiplied_linear(source)
+        if kind == "tone":
+            h, w = data.shape[-3], data.shape[-2]
+            if data.ndim == 4:
+                tex = ctx.texture_array((w, h, data.shape[0]), 4, data.tobytes(), dtype="f4")
+            else:
+                tex = ctx.texture((w, h), 4, data.tobytes(), dtype="f4")
+            # Linear filtering between texel centres, clamp-to-edge (no wrap of x or D).
+            tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            tex.repeat_x = tex.repeat_y = False
+        else:  # base colour: image row 0 = top; GL t = 0 must be the image bottom (v = 0)
+            h, w = data.shape[:2]
+            tex = ctx.texture((w, h), 4, np.ascontiguousarray(data[::-1]).tobytes(), dtype="f4")
+            tex.build_mipmaps()
+            tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            tex.repeat_x = tex.repeat_y = True
+        self.frames = data.shape[0] if data.ndim == 4 else 1
+        self.tex = tracker.made("texture", tex)
+
+    def release(self) -> None:
+        if self.tex is not None:
+            self.tex.release()
+            self._tracker.freed("texture")
+            self.tex = None
+            self.source = None
+
+
+class GpuMesh:
+    """Vertex/index buffers of one :class:`Mesh`, its base texture and its VAOs per program."""
+
+    #: attribute name -> (Mesh field, components)
+    ATTRIBUTES = {
+        "in_position": 3,
+        "in_normal": 3,
+        "in_uv": 2,
+        "in_color": 4,
+        "in_smooth_normal": 3,
+    }
+
+    def __init__(self, ctx, tracker: Tracker, mesh: Mesh):
+        self.ctx = ctx
+        self.mesh = mesh  # strong ref, see module docstring
+        self.fingerprint = self.fingerprint_of(mesh)
+        self._tracker = tracker
+        self.count = int(mesh.indices.size)
+        n = len(mesh.positions)
+        uvs = mesh.uvs if mesh.uvs is not None else np.zeros((n, 2), np.float32)
+        colors = mesh.colors if mesh.colors is not None else np.ones((n, 4), np.float32)
+        self.buffers: dict[str, moderngl.Buffer] = {}
+        for name, arr in (
+            ("in_position", mesh.positions),
+            ("in_normal", mesh.normals),
+            ("in_uv", uvs),
+            ("in_color", colors),
+        ):
+            self.buffers[name] = self._buffer(np.ascontiguousarray(arr, dtype=np.float32))
+        self.ibo = self._buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32))
+        self.smooth_key = None
+        self.texture = (
+            GpuTexture(ctx, tracker, mesh.texture, kind="base")
+            if mesh.texture is not None
+            else None
+        )
+        self.vaos: dict[tuple, moderngl.VertexArray] = {}
+
+    @staticmethod
+    def fingerprint_of(mesh: Mesh) -> tuple:
+        # Reassigning an attribute of the Mesh (not mutating in place) invalidates the cache.
+        return tuple(
+            id(getattr(mesh, f))
+            for f in ("positions", "normals", "indices", "uvs", "colors", "texture")
+        )
+
+    def _buffer(self, arr: np.ndarray) -> moderngl.Buffer:
+        return self._tracker.made("buffer", self.ctx.buffer(arr.tobytes()))
+
+    def set_smooth_normals(self, key, normals: np.ndarray) -> None:
+        """Upload the smoothed normals for shape abstraction (once per ``key``)."""
+        if self.smooth_key == key:
+            return
+        old = self.buffers.pop("in_smooth_normal", None)
+        if old is not None:
+            old.release()
+            self._tracker.freed("buffer")
+            self._drop_vaos()
+        self.buffers["in_smooth_normal"] = self._buffer(
+            np.ascontiguousarray(normals, dtype=np.float32)
+        )
+        self.smooth_key = key
+
+    def vao(self, program) -> moderngl.VertexArray:
+        vao = self.vaos.get(program.key)
+        if vao is None:
+            content = []
+            for name, comps in self.ATTRIBUTES.items():
+                if name in program.mglo:  # the program's active attributes only
+                    if name not in self.buffers:
+                        raise RendererError(f"{self.mesh.name}: no data for attribute {name}")
+                    content.append((self.buffers[name], f"{comps}f", name))
+            vao = self.ctx.vertex_array(program.mglo, content, self.ibo, index_element_size=4)
+            self.vaos[program.key] = self._tracker.made("vertex_array", vao)
+        return vao
+
+    def _drop_vaos(self) -> None:
+        for vao in self.vaos.values():
+            vao.release()
+            self._tracker.freed("vertex_array")
+        self.vaos.clear()
+
+    def release(self) -> None:
+        if self.ibo is None:
+            return
+        self._drop_vaos()
+        for buf in self.buffers.values():
+            buf.release()
+            self._tracker.freed("buffer")
+        self.buffers.clear()
+        self.ibo.release()
+        self._tracker.freed("buffer")
+        self.ibo = None
+        if self.texture is not None:
+            self.texture.release()
+            self.texture = None
+        self.mesh = None

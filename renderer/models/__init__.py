@@ -1,0 +1,149 @@
+"""Mesh loading and built-in models: files and ``builtin:NAME`` specs to lists of Mesh.
+
+Pure NumPy + trimesh; no GL. A *model* is a ``list[Mesh]``, one Mesh per
+sub-mesh / material (see :mod:`renderer.mesh`).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..mesh import Mesh
+from ._builtins import PREFIX, builtin_names, load_builtin
+from ._errors import ModelError, ModelWarning
+from ._loader import SUPPORTED_EXTENSIONS, load_file
+from ._normals import smoothed_vertex_normals
+
+__all__ = [
+    "SUPPORTED_EXTENSIONS",
+    "ModelError",
+    "ModelWarning",
+    "builtin_names",
+    "load_model",
+    "smoothed_normals",
+]
+
+
+def load_model(spec: str | os.PathLike, *, smooth_normals: bool = True) -> list[Mesh]:
+    """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
+
+    Parameters
+    ----------
+    spec : str or path-like
+        A file path (``.obj`` with its ``.mtl`` and textures, ``.ply``, ``.stl``,
+        ``.gltf``, ``.glb``) or ``"builtin:NAME"`` with NAME one of
+        :func:`builtin_names`:
+
+        - ``sphere``: UV sphere, radius 1, centred at the origin; equirectangular
+          UVs, u = 0.5 (texture centre) facing +z, v = 0 at the south pole.
+        - ``torus``: ring around the y axis in the xz-plane, major radius 0.75,
+          tube radius 0.25 (outer radius 1); u around the ring, v around the tube.
+        - ``plane``: square [-1, 1]^2 in the xy-plane facing +z (the default
+          camera looks at it head-on), 32 x 32 quads so per-vertex shading and
+          attribute maps interpolate well; uv (0, 0) at (-1, -1), so a texture
+          appears upright seen from +z with y up.
+        - ``ant``: procedural ant, head towards +x, y up, legs along +-z, feet on
+          y = -0.25, about 2.1 long (x in [-0.95, 1.14]); ellipsoid head, thorax
+          and gaster, thin waist, six bent legs and two elbowed antennae made of
+          sphere-swept segments, all in one mesh (see :mod:`renderer.models._ant`).
+        - ``spot`` (Keenan Crane's cow, textured), ``bunny`` (Stanford bunny,
+          about 0.16 units, off-centre, as scanned), ``suzanne`` (Blender's
+          monkey, with UVs): shipped files, positions exactly as stored.
+    smooth_normals : bool, default True
+        True: use the file's vertex normals when it has them, else compute
+        smooth (angle-weighted) normals on the position-merged mesh, so shading
+        is continuous across UV seams. False: flat shading; every triangle gets
+        its own three vertices carrying the face normal (file normals ignored).
+
+    Returns
+    -------
+    list of Mesh
+        One per geometry node of the file's scene (OBJ: per material; glTF:
+        per primitive instance), with the scene-graph transforms applied.
+        Positions are never recentred or rescaled; unreferenced vertices are
+        dropped. ``uvs`` have v = 0 at the bottom of the texture image for
+        every format (trimesh flips glTF's top-left origin on import).
+        ``texture`` is the base-colour image (OBJ ``map_Kd``, glTF
+        ``baseColorTexture``) as (H, W, 4) float32 sRGB straight alpha, row 0
+        at the top. ``base_color`` is OBJ ``Kd`` and ``d`` (white if unset) or
+        glTF ``baseColorFactor`` converted from linear to sRGB. Vertex colours
+        (PLY, glTF ``COLOR_0``, converted to sRGB) become ``colors``; face
+        colours are spread to split per-face vertices.
+
+    Raises
+    ------
+    ModelError
+        (a :class:`renderer.mesh.MeshError`, hence a ``ValueError``) naming the
+        file: file missing; unsupported extension (the message lists the
+        supported ones); unreadable or corrupt file; no triangles (empty file,
+        point cloud); any vertex with NaN or infinite coordinates (the message
+        gives how many: such files are rejected, not repaired); unknown
+        built-in (with the closest name).
+
+    Warns
+    -----
+    ModelWarning
+        A texture or MTL file that is referenced but missing (or unreadable):
+        the path is in the message and the material is drawn untextured with its
+        base colour (white unless the material sets one). Also: a texture on a
+        mesh without UVs (ignored), non-triangle geometry skipped.
+
+    Notes
+    -----
+    Polygons (quads, n-gons) are triangulated by trimesh. File paths and
+    texture names may contain spaces; textures are looked up relative to the
+    MTL file, then the model file, then by base name.
+
+    Examples
+    --------
+    >>> from renderer.models import load_model
+    >>> [mesh] = load_model("builtin:sphere")
+    >>> mesh.uvs.shape[1], round(float(abs(mesh.positions).max()), 3)
+    (2, 1.0)
+    """
+    if isinstance(spec, str) and spec.startswith(PREFIX):
+        return load_builtin(spec, smooth_normals=smooth_normals)
+    if not isinstance(spec, str | os.PathLike):
+        raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
+    return load_file(Path(spec), smooth_normals=smooth_normals)
+
+
+def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:
+    """Normals of a Laplacian-smoothed copy of ``mesh`` (X-Toon "smooth" shape abstraction).
+
+    Positions are merged first (so UV-seam splits do not tear the mesh), then
+    ``iterations`` steps of umbrella smoothing ``p += 0.5 * (mean(neighbours) - p)``
+    move every vertex towards the mean of its neighbours; the normals of that
+    smoothed surface are scattered back to ``mesh``'s vertices. The mesh itself
+    is not changed. Disconnected parts are smoothed separately.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    iterations : int, default 10
+        0 gives the ordinary smooth vertex normals; more gives blobbier shading.
+
+    Returns
+    -------
+    (N, 3) float32 unit normals aligned with ``mesh.positions``.
+
+    Examples
+    --------
+    >>> from renderer.models import load_model, smoothed_normals
+    >>> [ant] = load_model("builtin:ant")
+    >>> smoothed_normals(ant, iterations=20).shape == ant.normals.shape
+    True
+    """
+    if not isinstance(mesh, Mesh):
+        raise TypeError(f"smoothed_normals: mesh must be a renderer.mesh.Mesh, got {type(mesh)}")
+    if isinstance(iterations, bool) or not isinstance(iterations, int | np.integer):
+        raise ValueError(f"smoothed_normals: iterations must be an int >= 0, got {iterations!r}")
+    if iterations < 0:
+        raise ValueError(f"smoothed_normals: iterations must be an int >= 0, got {iterations}")
+    n = smoothed_vertex_normals(
+        mesh.positions, mesh.indices.astype(np.int64), iterations=int(iterations)
+    )
+    return n.astype(np.float32)

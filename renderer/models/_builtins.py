@@ -1,0 +1,76 @@
+"""Built-in models, addressed as ``builtin:NAME``.
+
+Procedural ones are generated here; the shipped files live in ``data/``
+beside this module (see ``data/PROVENANCE.md``) and load from the package,
+never from outside it.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Callable
+from pathlib import Path
+
+from ..mesh import Mesh
+from . import _ant, _shapes
+from ._errors import ModelError
+from ._loader import load_file
+from ._normals import flat_split
+
+DATA_DIR = Path(__file__).resolve().parent / "data"
+PREFIX = "builtin:"
+
+_FILES = {
+    "spot": ("spot", "cow.obj"),
+    "bunny": ("bunny.ply",),
+    "suzanne": ("suzanne.ply",),
+}
+# suzanne.ply stores Blender's flat (per-face) normals; at 500 faces that reads as
+# facets under a toon ramp, so the built-in computes smooth ones (flat on request).
+_IGNORE_FILE_NORMALS = {"suzanne"}
+
+_PROCEDURAL: dict[str, Callable[[], _shapes.Part]] = {
+    "sphere": _shapes.sphere,
+    "torus": _shapes.torus,
+    "plane": _shapes.plane,
+    "ant": _ant.ant,
+}
+
+
+def builtin_names() -> list[str]:
+    """Names accepted after ``builtin:``, sorted."""
+    return sorted([*_PROCEDURAL, *_FILES])
+
+
+def builtin_path(name: str) -> Path:
+    """The shipped file of a file-based built-in (``spot``, ``bunny``, ``suzanne``)."""
+    return DATA_DIR.joinpath(*_FILES[name])
+
+
+def _part_to_mesh(part: _shapes.Part, name: str, smooth_normals: bool) -> Mesh:
+    positions, normals, faces, uvs = part.positions, part.normals, part.faces, part.uvs
+    if not smooth_normals:
+        positions, normals, faces, (uvs,) = flat_split(positions, faces, uvs)
+    return Mesh(positions=positions, normals=normals, indices=faces, uvs=uvs, name=name)
+
+
+def load_builtin(spec: str, *, smooth_normals: bool = True) -> list[Mesh]:
+    """Load ``builtin:NAME``; unknown names raise :class:`ModelError` with a suggestion."""
+    name = spec[len(PREFIX) :].strip() if spec.startswith(PREFIX) else spec
+    if name in _PROCEDURAL:
+        return [_part_to_mesh(_PROCEDURAL[name](), name, smooth_normals)]
+    if name in _FILES:
+        path = builtin_path(name)
+        meshes = load_file(
+            path, smooth_normals=smooth_normals, file_normals=name not in _IGNORE_FILE_NORMALS
+        )
+        for m in meshes:
+            m.name = f"builtin:{name}" if len(meshes) == 1 else f"builtin:{name}:{m.name}"
+        return meshes
+    names = builtin_names()
+    close = difflib.get_close_matches(name.lower(), names, n=1, cutoff=0.5)
+    hint = f" (did you mean 'builtin:{close[0]}'?)" if close else ""
+    raise ModelError(
+        f"unknown built-in model '{spec}'{hint}; built-in models: "
+        + ", ".join(f"builtin:{n}" for n in names)
+    )

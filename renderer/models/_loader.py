@@ -1,0 +1,297 @@
+"""Load model files (OBJ+MTL, PLY, STL, glTF/GLB) into :class:`renderer.mesh.Mesh` lists.
+
+Through trimesh with ``process=False``: positions stay exactly as stored (no
+vertex merging, no recentring or rescaling), face order is kept. trimesh's
+``process=True`` would merge duplicate vertices, which is harmless for the
+positions but reorders vertices and drops the per-corner data of formats that
+split vertices at seams; normals here are instead computed on a merged *copy*
+of the positions (see :mod:`._normals`), which gives the same smoothness.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from trimesh.visual.color import ColorVisuals
+from trimesh.visual.material import PBRMaterial, SimpleMaterial
+from trimesh.visual.texture import TextureVisuals
+
+from ..mesh import Mesh
+from . import _materials
+from ._errors import ModelError, ModelWarning
+from ._normals import flat_split, vertex_normals
+
+#: File extensions :func:`load_file` reads (lower case, with the dot).
+SUPPORTED_EXTENSIONS = (".glb", ".gltf", ".obj", ".ply", ".stl")
+
+
+def _check_path(path: Path) -> str:
+    if not path.exists():
+        raise ModelError(f"model file not found: '{path}'")
+    if not path.is_file():
+        raise ModelError(f"model path is not a file: '{path}'")
+    ext = path.suffix.lower()
+    if ext not in SUPPORTED_EXTENSIONS:
+        raise ModelError(
+            f"'{path}': unsupported model format '{ext or '(no extension)'}'; "
+            f"supported: {', '.join(SUPPORTED_EXTENSIONS)}"
+        )
+    return ext
+
+
+def _read_scene(path: Path, ext: str) -> trimesh.Scene:
+    load_scene = getattr(trimesh, "load_scene", None)
+    try:
+        if load_scene is not None:
+            return load_scene(str(path), file_type=ext[1:], process=False)
+        return trimesh.load(str(path), file_type=ext[1:], force="scene", process=False)
+    except Exception as exc:
+        # trimesh's parsers raise anything from ValueError to struct.error and
+        # IndexError on corrupt input; all of them mean "this file is broken".
+        raise ModelError(
+            f"cannot read model '{path}' as {ext[1:].upper()}: {type(exc).__name__}: {exc}"
+        ) from exc
+
+
+def _unit_color(values: np.ndarray) -> np.ndarray:
+    """Colours of any dtype as float RGBA in [0, 1]."""
+    c = np.asarray(values)
+    if np.issubdtype(c.dtype, np.integer):
+        c = c.astype(np.float64) / float(np.iinfo(c.dtype).max)
+    c = np.clip(c.astype(np.float64), 0.0, 1.0)
+    if c.ndim == 1:
+        c = c[None]
+    if c.shape[-1] == 3:
+        c = np.concatenate([c, np.ones(c.shape[:-1] + (1,))], axis=-1)
+    return c
+
+
+def _to_srgb(rgba: np.ndarray) -> np.ndarray:
+    out = np.array(rgba, dtype=np.float64)
+    out[..., :3] = _materials.linear_to_srgb(out[..., :3])
+    return out
+
+
+class _Visual:
+    """The Mesh fields one trimesh visual provides."""
+
+    def __init__(self):
+        self.uvs: np.ndarray | None = None
+        self.colors: np.ndarray | None = None  # per vertex
+        self.face_colors: np.ndarray | None = None  # per face, split later
+        self.texture: np.ndarray | None = None
+        self.base_color = np.ones(4)
+
+
+def _texture_visual(geom, vis: TextureVisuals, ext, obj_materials, path, label) -> _Visual:
+    out = _Visual()
+    n = len(geom.vertices)
+    if vis.uv is not None and len(vis.uv) == n:
+        out.uvs = np.asarray(vis.uv, dtype=np.float64)
+    mat = vis.material
+    image = None
+    if isinstance(mat, PBRMaterial):
+        image = mat.baseColorTexture
+        if mat.baseColorFactor is not None:
+            # glTF factors are linear (glTF 2.0, "metallic-roughness material").
+            out.base_color = _to_srgb(_unit_color(mat.baseColorFactor)[0])
+    elif isinstance(mat, SimpleMaterial):
+        image = mat.image
+        # trimesh's SimpleMaterial.diffuse defaults to grey when the MTL has no Kd
+        # (and for materials it invents), so the colour comes from our own MTL parse.
+        entry = obj_materials.get(mat.name) if ext == ".obj" else None
+        if entry is not None:
+            mtl, texture_path, _ = entry
+            if mtl.kd is not None:
+                out.base_color[:3] = np.clip(mtl.kd, 0.0, 1.0)
+            if mtl.alpha is not None:
+                out.base_color[3] = np.clip(mtl.alpha, 0.0, 1.0)
+            if image is None and texture_path is not None:
+                # trimesh could not resolve it (options in map_Kd, odd paths): load it here.
+                out.texture = _materials.load_image(texture_path, path)
+    if image is not None and not _materials.is_placeholder_image(image):
+        out.texture = _materials.image_to_float(image)
+    if out.texture is not None and out.uvs is None:
+        warnings.warn(
+            f"{path}: '{label}' has a texture but no UV coordinates; texture ignored",
+            ModelWarning,
+            stacklevel=5,
+        )
+        out.texture = None
+    extra = getattr(vis, "vertex_attributes", {}).get("color")
+    if extra is not None and len(extra) == n:  # glTF COLOR_0 beside a texture
+        out.colors = _to_srgb(_unit_color(extra))
+    return out
+
+
+def _color_visual(vis: ColorVisuals, ext: str) -> _Visual:
+    out = _Visual()
+    kind = vis.kind
+    # glTF COLOR_0 is linear; PLY/OBJ/STL colours are stored as display (sRGB) values.
+    convert = _to_srgb if ext in (".glb", ".gltf") else (lambda c: c)
+    if kind == "vertex":
+        out.colors = convert(_unit_color(vis.vertex_colors))
+    elif kind == "face":
+        out.face_colors = convert(_unit_color(vis.face_colors))
+    return out
+
+
+def _file_normals(geom) -> np.ndarray | None:
+    """Normals stored in the file, if trimesh read any (it caches them on load)."""
+    # trimesh keeps file normals in its cache; asking for .vertex_normals otherwise
+    # computes area-weighted ones on the split mesh, which would show UV seams.
+    if "vertex_normals" not in geom._cache:
+        return None
+    n = np.asarray(geom.vertex_normals, dtype=np.float64)
+    if n.shape != geom.vertices.shape or not np.isfinite(n).all():
+        return None
+    length = np.linalg.norm(n, axis=1)
+    if (length < 1e-6).any():
+        return None
+    return n / length[:, None]
+
+
+def _compact(faces: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Drop unreferenced vertices: (kept vertex indices, remapped faces)."""
+    used = np.zeros(n, dtype=bool)
+    used[faces.reshape(-1)] = True
+    keep = np.flatnonzero(used)
+    remap = np.full(n, -1, dtype=np.int64)
+    remap[keep] = np.arange(len(keep))
+    return keep, remap[faces]
+
+
+def _geometry_to_mesh(
+    geom: trimesh.Trimesh,
+    transform: np.ndarray,
+    *,
+    label: str,
+    path: Path,
+    ext: str,
+    obj_materials: dict,
+    smooth_normals: bool,
+    file_normals: bool,
+) -> Mesh | None:
+    positions = np.asarray(geom.vertices, dtype=np.float64)
+    faces = np.asarray(geom.faces, dtype=np.int64).reshape(-1, 3)
+    if len(faces) == 0 or len(positions) == 0:
+        return None
+    if faces.min() < 0 or faces.max() >= len(positions):
+        raise ModelError(
+            f"'{path}': '{label}' has face indices outside its {len(positions)} vertices"
+        )
+    bad = ~np.isfinite(positions).all(axis=1)
+    if bad.any():
+        raise ModelError(
+            f"'{path}': {int(bad.sum())} of {len(positions)} vertices of '{label}' "
+            "have NaN or infinite coordinates"
+        )
+
+    vis = geom.visual
+    if isinstance(vis, TextureVisuals):
+        visual = _texture_visual(geom, vis, ext, obj_materials, path, label)
+    elif isinstance(vis, ColorVisuals):
+        visual = _color_visual(vis, ext)
+    else:
+        visual = _Visual()
+
+    normals = _file_normals(geom) if smooth_normals and file_normals else None
+
+    # Scene-graph transform; normals by the inverse transpose; a mirroring
+    # transform flips the winding, so faces are reversed to stay front-facing.
+    linear = transform[:3, :3]
+    positions = positions @ linear.T + transform[:3, 3]
+    det = np.linalg.det(linear)
+    if abs(det) < 1e-12:
+        normals = None  # a degenerate (flattening) transform: recompute from the result
+    if normals is not None:
+        normals = normals @ np.linalg.inv(linear)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    if det < 0:
+        faces = faces[:, ::-1]
+
+    keep, faces = _compact(faces, len(positions))
+    positions = positions[keep]
+    uvs = None if visual.uvs is None else visual.uvs[keep]
+    colors = None if visual.colors is None else visual.colors[keep]
+    normals = None if normals is None else normals[keep]
+
+    if visual.face_colors is not None and len(visual.face_colors) == len(faces):
+        # One colour per face: give each face its own corners, the colour on all three.
+        corners = faces.reshape(-1)
+        positions = positions[corners]
+        uvs = None if uvs is None else uvs[corners]
+        normals = None if normals is None else normals[corners]
+        colors = np.repeat(visual.face_colors, 3, axis=0)
+        faces = np.arange(len(corners), dtype=np.int64).reshape(-1, 3)
+
+    if not smooth_normals:
+        positions, normals, faces, (uvs, colors) = flat_split(positions, faces, uvs, colors)
+    elif normals is None:
+        normals = vertex_normals(positions, faces)
+
+    return Mesh(
+        positions=positions,
+        normals=normals,
+        indices=faces,
+        uvs=uvs,
+        colors=colors,
+        texture=visual.texture,
+        base_color=tuple(float(c) for c in visual.base_color),
+        name=label,
+    )
+
+
+def load_file(
+    path: str | Path, *, smooth_normals: bool = True, file_normals: bool = True
+) -> list[Mesh]:
+    """Load a model file; see :func:`renderer.models.load_model` for the rules.
+
+    ``file_normals=False`` ignores normals stored in the file and computes smooth ones.
+    """
+    path = Path(path)
+    ext = _check_path(path)
+    obj_materials = {}
+    if ext == ".obj":
+        obj_materials = _materials.obj_materials(path)
+    elif ext in (".gltf", ".glb"):
+        _materials.warn_missing_gltf_images(path)
+    scene = _read_scene(path, ext)
+
+    meshes: list[Mesh] = []
+    skipped: list[str] = []
+    for node in scene.graph.nodes_geometry:
+        transform, geom_name = scene.graph[node]
+        geom = scene.geometry[geom_name]
+        label = path.name if len(scene.graph.nodes_geometry) == 1 else f"{path.name}:{node}"
+        if not isinstance(geom, trimesh.Trimesh):
+            skipped.append(type(geom).__name__)
+            continue
+        mesh = _geometry_to_mesh(
+            geom,
+            np.asarray(transform, dtype=np.float64),
+            label=label,
+            path=path,
+            ext=ext,
+            obj_materials=obj_materials,
+            smooth_normals=smooth_normals,
+            file_normals=file_normals,
+        )
+        if mesh is None:
+            skipped.append("empty mesh")
+        else:
+            meshes.append(mesh)
+    if not meshes:
+        what = f" (found only: {', '.join(sorted(set(skipped)))})" if skipped else ""
+        raise ModelError(f"'{path}' contains no triangles{what}")
+    if skipped:
+        warnings.warn(
+            f"{path}: skipped {len(skipped)} non-triangle geometries "
+            f"({', '.join(sorted(set(skipped)))})",
+            ModelWarning,
+            stacklevel=3,
+        )
+    return meshes

@@ -1,0 +1,269 @@
+"""Material side of loading: MTL parsing, texture references, images as float arrays.
+
+trimesh loads textures quietly: a texture it cannot find or parse (missing
+file, ``map_Kd -s 1 1 1 tex.png`` options, ...) only reaches its DEBUG log, and
+a material without ``Kd`` becomes trimesh's default grey. So the loaders read
+the MTL / glTF material references themselves, load what trimesh missed and
+warn about what does not exist.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import struct
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import unquote
+
+import numpy as np
+from PIL import Image
+
+from ._errors import ModelWarning
+
+# Options of an MTL texture statement and how many arguments each takes
+# (Wavefront MTL spec); stripped so that the rest of the line is the file name.
+_MAP_OPTIONS = {
+    "-blendu": 1,
+    "-blendv": 1,
+    "-bm": 1,
+    "-boost": 1,
+    "-cc": 1,
+    "-clamp": 1,
+    "-imfchan": 1,
+    "-mm": 2,
+    "-o": 3,
+    "-s": 3,
+    "-t": 3,
+    "-texres": 1,
+    "-type": 1,
+}
+
+
+@dataclass
+class MtlMaterial:
+    """What the renderer uses from one ``newmtl`` block."""
+
+    name: str
+    kd: tuple[float, float, float] | None = None
+    alpha: float | None = None  # from ``d`` (dissolve); ``Tr`` is ignored
+    map_kd: str | None = None  # file name as written, options stripped
+
+
+def _map_file_name(rest: str) -> str:
+    """The file name of a ``map_*`` statement: the text after the options.
+
+    Names may contain spaces, so everything after the last option is the name.
+    """
+    tokens = list(re.finditer(r"\S+", rest))
+    i = 0
+    while i < len(tokens) and tokens[i].group().lower() in _MAP_OPTIONS:
+        i += 1 + _MAP_OPTIONS[tokens[i].group().lower()]
+    return rest[tokens[i].start() :].strip() if i < len(tokens) else ""
+
+
+def parse_mtl(text: str) -> dict[str, MtlMaterial]:
+    """Materials of an MTL file by name (only Kd, d and map_Kd are read)."""
+    materials: dict[str, MtlMaterial] = {}
+    current: MtlMaterial | None = None
+    for raw in text.splitlines():
+        parts = raw.strip().split(None, 1)
+        if not parts or parts[0].startswith("#"):
+            continue
+        key = parts[0].lower()
+        rest = parts[1] if len(parts) > 1 else ""
+        # '#' is legal in file names: strip trailing comments only off non-file statements.
+        if not key.startswith("map_"):
+            rest = rest.split("#", 1)[0]
+        rest = rest.strip()
+        if key == "newmtl":
+            name = " ".join(rest.split())  # as trimesh names it
+            current = MtlMaterial(name=name)
+            materials[name] = current
+        elif current is None:
+            continue
+        elif key == "kd":
+            values = rest.split()
+            try:
+                rgb = [float(v) for v in values[:3]]
+            except ValueError:
+                continue  # e.g. "Kd spectral file.rfl": not a colour, keep the default
+            if len(rgb) == 1:
+                rgb = rgb * 3
+            if len(rgb) == 3:
+                current.kd = (rgb[0], rgb[1], rgb[2])
+        elif key == "d":
+            # Only "d" (dissolve): exporters disagree on whether "Tr" means opacity or
+            # transparency, and reading it wrong makes a model invisible.
+            try:
+                current.alpha = float(rest.split()[-1])
+            except (ValueError, IndexError):
+                continue
+        elif key == "map_kd":
+            current.map_kd = _map_file_name(rest) or None
+    return materials
+
+
+def resolve_reference(name: str, *folders: Path) -> Path | None:
+    """First existing file for ``name`` as written, with '/' separators, or by base name."""
+    name = name.strip().strip('"')
+    candidates = [name, name.replace("\\", "/")]
+    candidates.append(Path(candidates[-1]).name)
+    for folder in folders:
+        for c in candidates:
+            path = Path(c) if Path(c).is_absolute() else folder / c
+            if path.is_file():
+                return path
+    return None
+
+
+def mtllib_names(obj_text: str) -> list[str]:
+    """File names of the ``mtllib`` statements of an OBJ file."""
+    names = []
+    for line in obj_text.splitlines():
+        stripped = line.strip()
+        if stripped.lower().startswith("mtllib"):
+            rest = stripped[6:].strip()
+            if rest:
+                names.append(rest)
+    return names
+
+
+def obj_materials(obj_path: Path) -> dict[str, tuple[MtlMaterial, Path | None, Path]]:
+    """Read the MTL libraries of an OBJ; warn about missing libraries and textures.
+
+    Returns ``{material name: (material, resolved texture path or None, mtl path)}``.
+    """
+    folder = obj_path.parent
+    text = obj_path.read_text(encoding="utf-8", errors="replace")
+    result: dict[str, tuple[MtlMaterial, Path | None, Path]] = {}
+    for lib in mtllib_names(text):
+        # A name with spaces is one file if it exists, else several space-separated files.
+        path = resolve_reference(lib, folder)
+        libs = [path] if path else [resolve_reference(n, folder) for n in lib.split()]
+        if not path and not all(libs):
+            warnings.warn(
+                f"{obj_path}: material library '{folder / lib}' not found; "
+                "its materials are drawn untextured white",
+                ModelWarning,
+                stacklevel=4,
+            )
+            libs = [p for p in libs if p]
+        for mtl_path in libs:
+            mtl_text = mtl_path.read_text(encoding="utf-8", errors="replace")
+            for name, mat in parse_mtl(mtl_text).items():
+                texture = None
+                if mat.map_kd:
+                    texture = resolve_reference(mat.map_kd, mtl_path.parent, folder)
+                    if texture is None:
+                        warnings.warn(
+                            f"{obj_path}: texture file '{mtl_path.parent / mat.map_kd}' "
+                            f"(material '{name}' in {mtl_path.name}) not found; "
+                            "drawing that material untextured (its Kd colour, white if unset)",
+                            ModelWarning,
+                            stacklevel=4,
+                        )
+                result[name] = (mat, texture, mtl_path)
+    return result
+
+
+def _gltf_json(path: Path) -> dict | None:
+    """The JSON part of a .gltf / .glb, or None if it cannot be read (trimesh reports that)."""
+    try:
+        data = path.read_bytes()
+        if path.suffix.lower() == ".glb":
+            if len(data) < 20 or data[:4] != b"glTF":
+                return None
+            length, kind = struct.unpack_from("<I4s", data, 12)
+            if kind != b"JSON":
+                return None
+            data = data[20 : 20 + length]
+        doc = json.loads(data.decode("utf-8"))
+    except (OSError, ValueError, struct.error):
+        return None
+    return doc if isinstance(doc, dict) else None
+
+
+def warn_missing_gltf_images(path: Path) -> None:
+    """Warn about every external image of a glTF that does not exist next to it."""
+    doc = _gltf_json(path)
+    if doc is None:
+        return
+    for image in doc.get("images", []) or []:
+        uri = image.get("uri") if isinstance(image, dict) else None
+        if not isinstance(uri, str) or uri.startswith("data:"):
+            continue
+        target = path.parent / unquote(uri)
+        if not target.is_file():
+            warnings.warn(
+                f"{path}: texture file '{target}' not found; "
+                "materials using it are drawn untextured (base colour factor only)",
+                ModelWarning,
+                stacklevel=4,
+            )
+
+
+def image_to_float(image: Image.Image | np.ndarray) -> np.ndarray:
+    """A PIL image (or array) as (H, W, 4) float32 in [0, 1], row 0 = top, straight alpha."""
+    if isinstance(image, Image.Image):
+        if image.mode == "P":
+            image = image.convert("RGBA")  # palette, maybe with transparency
+        elif image.mode not in ("L", "LA", "RGB", "RGBA", "I;16", "I;16B", "I;16L", "I", "F"):
+            image = image.convert("RGBA")  # CMYK, YCbCr, ...
+        arr = np.asarray(image)
+    else:
+        arr = np.asarray(image)
+    if arr.dtype == np.uint8:
+        a = arr.astype(np.float32) / 255.0
+    elif arr.dtype in (np.uint16, np.dtype(">u2"), np.dtype("<u2")):
+        a = arr.astype(np.float32) / 65535.0
+    elif np.issubdtype(arr.dtype, np.integer):
+        a = np.clip(arr.astype(np.float32) / 65535.0, 0.0, 1.0)  # PIL mode "I" from 16-bit PNG
+    else:
+        a = np.clip(arr.astype(np.float32), 0.0, 1.0)
+    if a.ndim == 2:
+        a = a[:, :, None]
+    channels = a.shape[2]
+    if channels == 1:
+        a = np.concatenate([a, a, a, np.ones_like(a)], axis=2)
+    elif channels == 2:
+        a = np.concatenate([a[:, :, :1]] * 3 + [a[:, :, 1:]], axis=2)
+    elif channels == 3:
+        a = np.concatenate([a, np.ones_like(a[:, :, :1])], axis=2)
+    return np.ascontiguousarray(a[:, :, :4], dtype=np.float32)
+
+
+def is_placeholder_image(image: Image.Image) -> bool:
+    """True for trimesh's stand-in texture (``empty_material``: 2x2 uniform grey).
+
+    trimesh attaches it to meshes that have UVs but no material (PLY, OBJ
+    without MTL); it is not part of the file and must not tint the model.
+    """
+    from trimesh.visual.material import color_image
+
+    if not isinstance(image, Image.Image) or image.size != (2, 2):
+        return False
+    return np.array_equal(np.asarray(image.convert("RGBA")), np.asarray(color_image()))
+
+
+def load_image(path: Path, model_path: Path) -> np.ndarray | None:
+    """Read a texture file with PIL; warn and return None if it cannot be decoded."""
+    try:
+        with Image.open(path) as im:
+            im.load()
+            return image_to_float(im)
+    except (OSError, ValueError) as exc:
+        warnings.warn(
+            f"{model_path}: texture file '{path}' cannot be read ({exc}); "
+            "drawing that material untextured",
+            ModelWarning,
+            stacklevel=6,
+        )
+        return None
+
+
+def linear_to_srgb(c: np.ndarray) -> np.ndarray:
+    """IEC 61966-2-1 encoding of linear values in [0, 1]."""
+    c = np.clip(np.asarray(c, dtype=np.float64), 0.0, 1.0)
+    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)

@@ -1,0 +1,631 @@
+"""The offscreen X-Toon renderer.
+
+Passes of one render (all offscreen, in one EGL context):
+
+1. **AOV pass** (single-sample, so every value is exact per pixel): the nearest surface's
+   x, D, alpha, coverage, view-space normal, depth and uv into three float32 targets (MRT).
+2. **Colour pass** into a multisampled float target, premultiplied linear colour:
+   ``opaque`` (no blending), ``naive`` (alpha blending, depth test + writes, index order:
+   the paper's Fig. 11 artefact), ``front`` (depth pre-pass, then blend only fragments at
+   the stored depth), ``layered`` (weighted blended OIT: accumulation + revealage).
+3. **Resolve** the MSAA target, then a **composite** pass: OIT resolve, outline from the
+   AOVs, un-premultiply and sRGB-encode into a float32 target that is read back.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Sequence
+
+import moderngl
+import numpy as np
+
+from .camera import Camera, Light
+from .errors import RendererError
+from .frame import Frame
+from .gpu import LRU, GpuMesh, GpuTexture, Tracker, create_context, srgb_to_linear
+from .look import Look, resolve_params
+from .mesh import Mesh, model_bounds
+from .models import smoothed_normals
+from .programs import ProgramCache, UniformSpec
+
+#: Most lights the ``lambert_sum`` tone source loops over (light_direction has no limit).
+MAX_LIGHTS = 16
+
+_TONE_UNIT, _BASE_UNIT = 0, 1
+_BLEND_OVER = (
+    moderngl.ONE,
+    moderngl.ONE_MINUS_SRC_ALPHA,
+    moderngl.ONE,
+    moderngl.ONE_MINUS_SRC_ALPHA,
+)
+# OIT: rgb (and the weight target's r) add up; alpha multiplies dst by (1 - a): revealage.
+_BLEND_OIT = (moderngl.ONE, moderngl.ONE, moderngl.ZERO, moderngl.ONE_MINUS_SRC_ALPHA)
+
+
+def _flag_set(dset) -> set[str]:
+    return {k for k, _ in dset}
+
+
+def xtoon_uniforms(dset) -> UniformSpec:
+    """Uniforms the uber-program requires for a define set (mirrors the #ifdefs of the GLSL)."""
+    d = _flag_set(dset)
+    req = {"u_view_proj"}
+    optional = {"u_eye", "u_forward"}
+    if "PASS_DEPTH" in d:
+        return UniformSpec(frozenset(req), frozenset())
+    req.add("u_tone")
+    if "ANIMATED" in d:
+        req.add("u_tone_frames")
+    ld = {"u_ld_sum", "u_ld_count"}
+    if d & {"X_SOURCE_LAMBERT", "X_SOURCE_HALF_LAMBERT"}:
+        req.add("u_key_light")
+    elif "X_SOURCE_LAMBERT_SUM" in d:
+        req |= {"u_light_count", "u_lights", "u_light_weights"}
+    elif "X_SOURCE_LIGHT_DIRECTION_KEY" in d:
+        req |= {"u_key_light"} | ld
+    elif "X_SOURCE_LIGHT_DIRECTION_NORMAL" in d:
+        req |= ld
+    detail = {
+        "D_SOURCE_CONSTANT": {"u_c"},
+        "D_SOURCE_DEPTH": {"u_z_min", "u_log_r", "u_eye", "u_forward"},
+        "D_SOURCE_FOCUS": {"u_focus", "u_eye"},
+        "D_SOURCE_ORIENTATION": {"u_exponent", "u_eye"},
+        "D_SOURCE_HIGHLIGHT": {"u_exponent", "u_eye", "u_key_light"},
+        "D_SOURCE_ANGLE": {"u_forward"},
+        "D_SOURCE_LIGHT_DIRECTION": {"u_exponent"} | ld,
+    }
+    for flag, names in detail.items():
+        if flag in d:
+            req |= names
+    if d & {"SHAPE_SPHERE", "SHAPE_ELLIPSOID", "SHAPE_SMOOTH"}:
+        req.add("u_shape_amount")
+    if d & {"SHAPE_SPHERE", "SHAPE_ELLIPSOID"}:
+        req.add("u_shape_center")
+    if "SHAPE_ELLIPSOID" in d:
+        req.add("u_shape_inv_axes2")
+    if "USE_BLEND" in d:
+        req |= {"u_base_texture", "u_base_color"}
+    if "PASS_AOV" in d:
+        req |= {"u_view", "u_eye", "u_forward"}
+    if "PASS_OIT" in d:
+        req |= {"u_oit_depth", "u_eye", "u_forward"}
+    return UniformSpec(frozenset(req), frozenset(optional - req))
+
+
+def composite_uniforms(dset) -> UniformSpec:
+    d = _flag_set(dset)
+    req = {"u_color"}
+    if "COMPOSITE_OIT" in d:
+        req |= {"u_oit_weight", "u_background"}
+    if "USE_OUTLINE" in d:
+        req |= {
+            "u_aov_a",
+            "u_aov_b",
+            "u_outline_radius",
+            "u_outline_r2",
+            "u_outline_color",
+            "u_depth_threshold",
+            "u_normal_cos",
+        }
+    return UniformSpec(frozenset(req))
+
+
+def look_defines(look: Look, *, animated: bool) -> dict[str, object]:
+    """The define set of a look (without the pass)."""
+    d: dict[str, object] = {
+        f"X_SOURCE_{look.x_source.upper()}": None,
+        f"D_SOURCE_{look.detail_source.upper()}": None,
+    }
+    if look.x_source == "lambert_sum":
+        d["MAX_LIGHTS"] = MAX_LIGHTS
+    if look.detail_source == "highlight" and look.params.get("highlight_model") == "blinn":
+        d["HIGHLIGHT_BLINN"] = None
+    if look.shape:
+        d[f"SHAPE_{look.shape.upper()}"] = None
+        if look.shape_detail:
+            d["SHAPE_FROM_DETAIL"] = None
+    if look.per_vertex:
+        d["PER_VERTEX"] = None
+    if look.blend:
+        d["USE_BLEND"] = None
+    if animated:
+        d["ANIMATED"] = None
+    return d
+
+
+def _as_meshes(model) -> list[Mesh]:
+    if isinstance(model, Mesh):
+        return [model]
+    if isinstance(model, Sequence) and model and all(isinstance(m, Mesh) for m in model):
+        return list(model)
+    raise RendererError(
+        f"model must be a Mesh or a non-empty list of Mesh (see renderer.load_model), "
+        f"got {type(model).__name__}"
+    )
+
+
+def check_tone_texture(tex) -> np.ndarray:
+    """Validate a tone texture: (H, W, 4) or (F, H, W, 4) float in [0, 1], finite."""
+    if not isinstance(tex, np.ndarray):
+        raise RendererError(f"tone texture must be a NumPy array, got {type(tex).__name__}")
+    if tex.dtype.kind != "f":
+        raise RendererError(
+            f"tone texture must be float in [0, 1] (DESIGN.md), got dtype {tex.dtype}"
+        )
+    if tex.ndim not in (3, 4) or tex.shape[-1] != 4 or min(tex.shape[:-1]) < 1:
+        raise RendererError(
+            f"tone texture must be (H, W, 4) or (F, H, W, 4), got shape {tex.shape}"
+        )
+    if not np.isfinite(tex).all():
+        raise RendererError("tone texture contains NaN or infinity")
+    lo, hi = float(tex.min()), float(tex.max())
+    if lo < -1e-6 or hi > 1 + 1e-6:
+        raise RendererError(f"tone texture values must be in [0, 1], got [{lo:g}, {hi:g}]")
+    return tex
+
+
+def default_lights(camera: Camera) -> list[Light]:
+    """A directional key light from the camera's upper left, slightly in front."""
+    s, u, f = camera.basis()
+    return [Light.directional(tuple(-0.5 * s + 0.7 * u - 0.6 * f))]
+
+
+def _in_context(method):
+    """Run a method with this renderer's context current (several renderers may coexist:
+    creating or releasing one changes the current context of the thread)."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        if self._released:
+            raise RendererError("this Renderer has been released")
+        with self.ctx:
+            return method(self, *args, **kwargs)
+
+    return wrapper
+
+
+def _check_size(size) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in size)
+        ok = (w, h) == tuple(size)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok or not (1 <= w <= 16384 and 1 <= h <= 16384):
+        raise RendererError(f"size must be (width, height), integers in [1, 16384], got {size!r}")
+    return w, h
+
+
+class Renderer:
+    """Offscreen X-Toon renderer with a fixed framebuffer size. A context manager.
+
+    Parameters
+    ----------
+    size : (width, height) in pixels.
+    backend : moderngl context backend, ``"egl"`` (headless; default) or None (platform default).
+    mesh_cache, texture_cache : how many meshes / tone textures stay uploaded (LRU).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from renderer import Renderer, Mesh
+    >>> quad = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
+    ...             normals=[[0, 0, 1]] * 4, indices=[[0, 1, 2], [0, 2, 3]])
+    >>> tone = np.ones((4, 8, 4), np.float32)
+    >>> with Renderer(size=(16, 16)) as r:
+    ...     frame = r.render(quad, tone)
+    >>> frame.color.shape
+    (16, 16, 4)
+    """
+
+    def __init__(
+        self,
+        size=(512, 512),
+        *,
+        backend: str | None = "egl",
+        mesh_cache: int = 32,
+        texture_cache: int = 8,
+    ):
+        self.size = _check_size(size)
+        self._released = False
+        self.ctx = create_context(backend)
+        self.tracker = Tracker()
+        self.programs = ProgramCache(self.ctx)
+        self._meshes = LRU(mesh_cache)
+        self._tones = LRU(texture_cache)
+        self._objs: list[tuple[str, object]] = []
+        self._msaa: dict[int, dict] = {}
+        self._fullscreen: dict[tuple, moderngl.VertexArray] = {}
+        try:
+            with self.ctx:
+                self._make_targets()
+        except BaseException:
+            self.release()
+            raise
+
+    # ---- resources -------------------------------------------------------------------------
+    def _own(self, kind: str, obj):
+        self._objs.append((kind, obj))
+        return self.tracker.made(kind, obj)
+
+    def _make_targets(self) -> None:
+        ctx, size = self.ctx, self.size
+        self._aov_tex = [self._own("texture", ctx.texture(size, 4, dtype="f4")) for _ in range(3)]
+        for t in self._aov_tex:
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._aov_fbo = self._own(
+            "framebuffer",
+            ctx.framebuffer(self._aov_tex, self._own("renderbuffer", ctx.depth_renderbuffer(size))),
+        )
+        self._resolve_tex = [
+            self._own("texture", ctx.texture(size, 4, dtype="f4")) for _ in range(2)
+        ]
+        for t in self._resolve_tex:
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._resolve_color = self._own("framebuffer", ctx.framebuffer(self._resolve_tex[:1]))
+        self._resolve_oit = self._own("framebuffer", ctx.framebuffer(self._resolve_tex))
+        self._out_tex = self._own("texture", ctx.texture(size, 4, dtype="f4"))
+        self._out_fbo = self._own("framebuffer", ctx.framebuffer([self._out_tex]))
+        white = np.ones((1, 1, 4), np.float32)
+        self._white = self._own("texture", ctx.texture((1, 1), 4, white.tobytes(), dtype="f4"))
+
+    def _msaa_targets(self, samples: int) -> dict:
+        t = self._msaa.get(samples)
+        if t is None:
+            if samples > self.ctx.max_samples:
+                raise RendererError(
+                    f"samples={samples} exceeds this GPU's maximum of {self.ctx.max_samples}"
+                )
+            ctx, size, ms = self.ctx, self.size, (0 if samples == 1 else samples)
+            color = self._own("renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4"))
+            weight = self._own("renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4"))
+            depth = self._own("renderbuffer", ctx.depth_renderbuffer(size, samples=ms))
+            t = {
+                "color": self._own("framebuffer", ctx.framebuffer([color], depth)),
+                "oit": self._own("framebuffer", ctx.framebuffer([color, weight])),
+                # The depth pre-pass draws into this (same depth buffer, no colour):
+                # moderngl's color_mask did not take effect on llvmpipe.
+                "depth": self._own("framebuffer", ctx.framebuffer(depth_attachment=depth)),
+            }
+            self._msaa[samples] = t
+        return t
+
+    def _gpu_mesh(self, mesh: Mesh) -> GpuMesh:
+        fp = GpuMesh.fingerprint_of(mesh)
+        return self._meshes.get(
+            id(mesh),
+            lambda: GpuMesh(self.ctx, self.tracker, mesh),
+            valid=lambda g: g.mesh is mesh and g.fingerprint == fp,
+        )
+
+    def _gpu_tone(self, tex: np.ndarray) -> GpuTexture:
+        return self._tones.get(
+            id(tex),
+            lambda: GpuTexture(self.ctx, self.tracker, tex, kind="tone"),
+            valid=lambda g: g.source is tex,
+        )
+
+    @_in_context
+    def clear_cache(self) -> None:
+        """Forget every uploaded mesh and texture (after changing inputs in place)."""
+        self._meshes.release()
+        self._tones.release()
+
+    @property
+    def gl_info(self) -> dict[str, str]:
+        """GL_RENDERER, GL_VERSION, ... of this renderer's context."""
+        with self.ctx:
+            return dict(self.ctx.info)
+
+    def live_objects(self) -> dict[str, int]:
+        """Live GL objects this renderer made, by kind (programs included)."""
+        out = {k: v for k, v in self.tracker.live.items() if v}
+        out["program"] = len(self.programs)
+        return out
+
+    def release(self) -> None:
+        """Free every GL object and the context. Idempotent."""
+        if self._released:
+            return
+        self._released = True
+        with self.ctx:
+            self._meshes.release()
+            self._tones.release()
+            for vao in self._fullscreen.values():
+                vao.release()
+                self.tracker.freed("vertex_array")
+            self._fullscreen.clear()
+            self.programs.release()
+            for kind, obj in reversed(self._objs):
+                obj.release()
+                self.tracker.freed(kind)
+            self._objs = []
+        self.ctx.release()
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+    # ---- rendering -------------------------------------------------------------------------
+    @_in_context
+    def render(
+        self,
+        model,
+        tone_texture,
+        *,
+        camera: Camera | None = None,
+        lights: Sequence[Light] | None = None,
+        look: Look | None = None,
+        time: float = 0.0,
+        aovs: bool = True,
+    ) -> Frame:
+        """Render ``model`` (Mesh or list of Mesh) with ``tone_texture``; returns a :class:`Frame`.
+
+        Parameters
+        ----------
+        tone_texture : (H, W, 4) float sRGB straight alpha (row 0 = full detail, column 0 =
+            unlit), or (F, H, W, 4) animated, sampled at ``time`` (in frames, linear between
+            frames floor(t) and floor(t)+1, wrapping so sequences loop).
+        camera : default :meth:`Camera.frame` of the model bounds.
+        lights : default :func:`default_lights`; the first is the key light.
+        look : default ``Look()``.
+        aovs : also render and read back the AOVs.
+        """
+        state = self._draw(
+            model, tone_texture, camera=camera, lights=lights, look=look, time=time, aovs=aovs
+        )
+        color = self._read(self._out_fbo, 0)
+        out_aovs = {}
+        if aovs:
+            a, b, c = (self._read(self._aov_fbo, i) for i in range(3))
+            out_aovs = {
+                "alpha": a[..., 2].copy(),
+                "x": a[..., 0].copy(),
+                "D": a[..., 1].copy(),
+                "depth": b[..., 3].copy(),
+                "normal": b[..., :3].copy(),
+                "coverage": a[..., 3].copy(),
+                "uv": c[..., :2].copy(),
+            }
+        return Frame(color=color, aovs=out_aovs, info=state)
+
+    def _read(self, fbo, attachment: int) -> np.ndarray:
+        w, h = self.size
+        raw = fbo.read(components=4, dtype="f4", attachment=attachment)
+        # glReadPixels returns the bottom row first: flip so row 0 = top.
+        return np.frombuffer(raw, dtype=np.float32).reshape(h, w, 4)[::-1].copy()
+
+    @_in_context
+    def draw(
+        self,
+        model,
+        tone_texture,
+        *,
+        camera: Camera | None = None,
+        lights: Sequence[Light] | None = None,
+        look: Look | None = None,
+        time: float = 0.0,
+        aovs: bool = True,
+        finish: bool = False,
+    ) -> dict:
+        """Run every GPU pass of :meth:`render` without reading back (benchmarks).
+
+        Returns the frame info dict. ``finish=True`` waits for the GPU (glFinish).
+        """
+        info = self._draw(
+            model, tone_texture, camera=camera, lights=lights, look=look, time=time, aovs=aovs
+        )
+        if finish:
+            self.ctx.finish()
+        return info
+
+    def _draw(self, model, tone_texture, *, camera, lights, look, time, aovs) -> dict:
+        meshes = _as_meshes(model)
+        tone = check_tone_texture(tone_texture)
+        look = Look() if look is None else look
+        if not isinstance(look, Look):
+            raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
+        bounds = model_bounds(meshes).astype(np.float64)
+        w, h = self.size
+        if camera is None:
+            camera = Camera.frame(bounds, aspect=w / h)
+        elif not isinstance(camera, Camera):
+            raise RendererError(f"camera must be a renderer.Camera, got {type(camera).__name__}")
+        lights = default_lights(camera) if lights is None else list(lights)
+        if not lights or not all(isinstance(li, Light) for li in lights):
+            raise RendererError("lights must be a non-empty list of renderer.Light")
+        if look.x_source == "lambert_sum" and len(lights) > MAX_LIGHTS:
+            raise RendererError(
+                f"x_source='lambert_sum' loops over at most {MAX_LIGHTS} lights, got "
+                f"{len(lights)} (light_direction sources take any number)"
+            )
+        try:
+            time = float(time)
+        except (TypeError, ValueError):
+            raise RendererError(f"time must be a number, got {time!r}") from None
+        if not math.isfinite(time):
+            raise RendererError(f"time must be finite, got {time!r}")
+        params = resolve_params(look, camera=camera, bounds=bounds)
+        animated = tone.ndim == 4
+        gtone = self._gpu_tone(tone)
+        gmeshes = [self._gpu_mesh(m) for m in meshes]
+        if look.shape == "smooth":
+            self._upload_smooth(meshes, gmeshes, params["smooth_iterations"])
+
+        uniforms = self._uniforms(look, params, camera, lights, bounds, gtone, time)
+        base = look_defines(look, animated=animated)
+        gtone.tex.use(location=_TONE_UNIT)
+        ctx = self.ctx
+        if aovs or look.outline is not None:
+            self._aov_fbo.use()
+            self._aov_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            ctx.enable_only(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<"
+            self._aov_fbo.depth_mask = True
+            self._draw_meshes({**base, "PASS_AOV": None}, meshes, gmeshes, uniforms)
+
+        targets = self._msaa_targets(look.samples)
+        bg = np.asarray(look.background, dtype=np.float64)
+        bg_premult = (*(srgb_to_linear(bg[:3]) * bg[3]), bg[3])
+        if look.alpha == "layered":
+            fbo = targets["oit"]
+            fbo.use()
+            fbo.clear(0.0, 0.0, 0.0, 1.0)  # accum 0, revealage 1; weight target r = 0
+            ctx.enable_only(moderngl.BLEND)
+            ctx.blend_func = _BLEND_OIT
+            self._draw_meshes({**base, "PASS_OIT": None}, meshes, gmeshes, uniforms)
+            ctx.copy_framebuffer(self._resolve_oit, fbo)
+        else:
+            fbo = targets["color"]
+            fbo.use()
+            fbo.clear(*bg_premult, depth=1.0)
+            fbo.depth_mask = True
+            ctx.depth_func = "<"
+            defines = {**base, "PASS_COLOR": None}
+            if look.alpha == "opaque":
+                ctx.enable_only(moderngl.DEPTH_TEST)
+            else:
+                defines["USE_ALPHA"] = None
+                if look.alpha == "front":
+                    # Depth pre-pass: only the nearest surface survives the LEQUAL test below.
+                    ctx.enable_only(moderngl.DEPTH_TEST)
+                    targets["depth"].use()
+                    targets["depth"].depth_mask = True
+                    self._draw_meshes({"PASS_DEPTH": None}, meshes, gmeshes, uniforms)
+                    fbo.use()
+                    fbo.depth_mask = False
+                    ctx.depth_func = "<="
+                ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
+                ctx.blend_func = _BLEND_OVER
+            self._draw_meshes(defines, meshes, gmeshes, uniforms)
+            fbo.depth_mask = True
+            ctx.copy_framebuffer(self._resolve_color, fbo)
+
+        self._composite(look, bg_premult)
+        return {"params": params, "time": time, "camera": camera, "lights": lights, "look": look}
+
+    def _upload_smooth(self, meshes, gmeshes, iterations: int) -> None:
+        for mesh, g in zip(meshes, gmeshes, strict=True):
+            if g.smooth_key != iterations:
+                g.set_smooth_normals(iterations, smoothed_normals(mesh, iterations=iterations))
+
+    def _draw_meshes(self, defines, meshes, gmeshes, uniforms) -> None:
+        prog = self.programs.get("xtoon.vert.glsl", "xtoon.frag.glsl", defines, xtoon_uniforms)
+        wanted = prog.spec.required | prog.spec.optional
+        common = {k: v for k, v in uniforms.items() if k in wanted}
+        for mesh, g in zip(meshes, gmeshes, strict=True):
+            values = dict(common)
+            if "u_base_color" in wanted:
+                bc = np.asarray(mesh.base_color, dtype=np.float64)
+                values["u_base_color"] = (*srgb_to_linear(bc[:3]), bc[3])
+                (g.texture.tex if g.texture is not None else self._white).use(location=_BASE_UNIT)
+            prog.set(values)
+            g.vao(prog).render(moderngl.TRIANGLES)
+
+    def _uniforms(self, look, params, camera, lights, bounds, gtone, time) -> dict:
+        w, h = self.size
+        view = camera.view_matrix()
+        eye = np.asarray(camera.eye)
+        fwd = np.asarray(camera.forward)
+        u: dict[str, object] = {
+            "u_view_proj": camera.projection_matrix(w / h) @ view,
+            "u_view": view,
+            "u_eye": eye,
+            "u_forward": fwd,
+            "u_tone": _TONE_UNIT,
+            "u_base_texture": _BASE_UNIT,
+            "u_key_light": lights[0].to_vec4(),
+        }
+        if look.x_source == "lambert_sum":
+            u["u_light_count"] = len(lights)
+            u["u_lights"] = np.array([li.to_vec4() for li in lights])
+            u["u_light_weights"] = np.array([li.intensity for li in lights])
+        u["u_ld_sum"], u["u_ld_count"] = light_direction_uniforms(lights)
+        src = look.detail_source
+        if src == "constant":
+            u["u_c"] = params["c"]
+        elif src == "depth":
+            u["u_z_min"] = params["z_min"]
+            u["u_log_r"] = math.log(params["r"])
+        elif src == "focus":
+            zc, zm, r = params["focus"], params["z_min"], params["r"]
+            lo, hi = zc - zm, zc + zm
+            u["u_focus"] = (lo, hi, math.log((zc + r * zm) / hi), math.log((zc - r * zm) / lo))
+        elif src in ("orientation", "light_direction"):
+            u["u_exponent"] = params["r"]
+        elif src == "highlight":
+            u["u_exponent"] = params["s"]
+        centre = bounds.mean(axis=0)
+        half = np.maximum((bounds[1] - bounds[0]) / 2.0, 1e-6 * max(np.ptp(bounds), 1e-12))
+        u["u_shape_amount"] = look.shape_amount
+        u["u_shape_center"] = centre
+        u["u_shape_inv_axes2"] = 1.0 / half**2
+        if gtone.frames > 1:
+            f0 = math.floor(time)
+            u["u_tone_frames"] = (f0 % gtone.frames, (f0 + 1) % gtone.frames, time - f0)
+        corners = np.array(
+            [
+                [bounds[i, 0], bounds[j, 1], bounds[k, 2]]
+                for i in (0, 1)
+                for j in (0, 1)
+                for k in (0, 1)
+            ]
+        )
+        depths = (corners - eye) @ fwd
+        z0, z1 = float(depths.min()), float(depths.max())
+        u["u_oit_depth"] = (z0, 1.0 / max(z1 - z0, 1e-9))
+        return u
+
+    def _composite(self, look: Look, bg_premult) -> None:
+        defines: dict[str, object] = {}
+        if look.alpha == "layered":
+            defines["COMPOSITE_OIT"] = None
+        if look.outline is not None:
+            defines["USE_OUTLINE"] = None
+        prog = self.programs.get("fullscreen.vert.glsl", "composite.frag.glsl", defines, composite_uniforms)
+        values: dict[str, object] = {"u_color": 0}
+        self._resolve_tex[0].use(location=0)
+        if look.alpha == "layered":
+            self._resolve_tex[1].use(location=1)
+            values.update(u_oit_weight=1, u_background=bg_premult)
+        if look.outline is not None:
+            o = look.outline
+            self._aov_tex[0].use(location=2)
+            self._aov_tex[1].use(location=3)
+            values.update(
+                u_aov_a=2,
+                u_aov_b=3,
+                u_outline_radius=int(math.ceil(o.width)),
+                u_outline_r2=o.width**2 + 1e-3,
+                u_outline_color=srgb_to_linear(np.asarray(o.color, dtype=np.float64)),
+                u_depth_threshold=o.depth_threshold,
+                u_normal_cos=math.cos(math.radians(o.normal_threshold)),
+            )
+        prog.set(values)
+        vao = self._fullscreen.get(prog.key)
+        if vao is None:
+            vao = self.tracker.made("vertex_array", self.ctx.vertex_array(prog.mglo, []))
+            self._fullscreen[prog.key] = vao
+        self._out_fbo.use()
+        self.ctx.enable_only(moderngl.NOTHING)
+        vao.render(moderngl.TRIANGLES, vertices=3)
+
+
+def light_direction_uniforms(lights: Sequence[Light]) -> tuple[np.ndarray, float]:
+    """(S, n) for Dir = normalize(S - n P): the O(1) form of X^2-Toon Eq. 2.
+
+    Point lights: S = sum_i w_i L_i, n = sum_i w_i (w = intensity; all 1 gives Eq. 2
+    exactly). A directional light is the limit of a point light receding to infinity
+    along its direction: its term outweighs every finite one, so when any directional
+    light is present S = sum_j w_j d_j over the directional lights and n = 0
+    (Dir = their summed direction, the point lights drop out).
+    """
+    vecs = np.array([li.vector for li in lights], dtype=np.float64)
+    w = np.array([li.intensity for li in lights], dtype=np.float64)
+    directional = np.array([li.kind == "directional" for li in lights])
+    if directional.any():
+        return (vecs[directional] * w[directional, None]).sum(axis=0), 0.0
+    return (vecs * w[:, None]).sum(axis=0), float(w.sum())

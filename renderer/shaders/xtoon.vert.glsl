@@ -1,0 +1,62 @@
+#version 330 core
+// X-Toon uber vertex shader. Passes: PASS_DEPTH (depth pre-pass), PASS_AOV, PASS_COLOR, PASS_OIT.
+// PER_VERTEX evaluates x and D here (the paper's XNA shader) instead of per pixel.
+#include "common.glsl"
+
+uniform mat4 u_view_proj;
+in vec3 in_position;
+// Same position maths in every pass: the depth pre-pass and the LEQUAL colour pass must agree.
+invariant gl_Position;
+
+#ifndef PASS_DEPTH
+in vec3 in_normal;
+out vec3 v_position;
+out vec3 v_normal;        // geometric normal, or the shading normal when PER_VERTEX
+#if defined(PASS_AOV) || defined(USE_BLEND)
+in vec2 in_uv;
+out vec2 v_uv;
+#endif
+#ifdef USE_BLEND
+in vec4 in_color;         // sRGB straight alpha
+out vec4 v_color;         // linear straight alpha
+#endif
+#ifdef SHAPE_SMOOTH
+in vec3 in_smooth_normal;
+#define XT_SMOOTH_NORMAL in_smooth_normal
+#else
+#define XT_SMOOTH_NORMAL in_normal
+#endif
+#ifdef PER_VERTEX
+#include "xtoon.glsl"
+out float v_x;
+out float v_D;
+#elif defined(SHAPE_SMOOTH)
+out vec3 v_smooth_normal;
+#endif
+#endif
+
+void main() {
+    gl_Position = u_view_proj * vec4(in_position, 1.0);
+#ifndef PASS_DEPTH
+    v_position = in_position;
+#if defined(PASS_AOV) || defined(USE_BLEND)
+    v_uv = in_uv;
+#endif
+#ifdef USE_BLEND
+    v_color = vec4(srgb_to_linear(in_color.rgb), in_color.a);
+#endif
+#ifdef PER_VERTEX
+    float x, D;
+    vec3 n_shade;
+    xtoon_eval(in_position, in_normal, XT_SMOOTH_NORMAL, x, D, n_shade);
+    v_x = x;
+    v_D = D;
+    v_normal = n_shade;
+#else
+    v_normal = in_normal;
+#ifdef SHAPE_SMOOTH
+    v_smooth_normal = in_smooth_normal;
+#endif
+#endif
+#endif
+}

@@ -1,0 +1,208 @@
+"""Stipple texture and blue-noise points: contract, spacing, spectrum, density, detail, tiling."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+from scipy.spatial import cKDTree
+
+from generators import generate, get
+from generators._strokes import discs_log_transmission
+from generators._validate import ParameterError
+from generators.color import luminance
+from generators.stipple import (
+    DETAIL_MODES,
+    blue_noise_points,
+    normalized_min_distance,
+    radial_power_spectrum,
+    stipple,
+    stipple_points,
+)
+
+SHAPE = (64, 256)
+
+
+def low_frequency_power(points, size, n):
+    """Mean periodogram below half the blue-noise peak frequency (~1/spacing)."""
+    r, p = radial_power_spectrum(points, size)
+    spacing = np.sqrt(size[0] * size[1] / n)
+    peak = size[1] / spacing  # cycles per domain width
+    return p[(r >= 1) & (r < 0.5 * peak)].mean()
+
+
+def mean_nn(points, size):
+    d, _ = cKDTree(points, boxsize=size).query(points, k=2)
+    return d[:, 1].mean()
+
+
+@pytest.mark.parametrize("mode", DETAIL_MODES)
+def test_contract_shape_dtype_range(mode):
+    tex = stipple((32, 128), detail_mode=mode, rng=0)
+    assert tex.shape == (32, 128, 4)
+    assert tex.dtype == np.float32
+    assert np.isfinite(tex).all()
+    assert tex.min() >= 0.0 and tex.max() <= 1.0
+
+
+def test_deterministic_and_seed_dependent():
+    a = stipple(SHAPE, rng=11)
+    assert a.tobytes() == stipple(SHAPE, rng=11).tobytes()
+    assert not np.array_equal(a, stipple(SHAPE, rng=12))
+    p = blue_noise_points((32, 32), n=50, rng=np.random.default_rng(3))
+    assert_array_equal(p, blue_noise_points((32, 32), n=50, rng=3))
+
+
+def test_registry_matches_direct_call():
+    g = get("stipple")
+    assert g.category == "stipple" and g.figure == "16"
+    assert_array_equal(
+        generate("stipple", (32, 128), rng=2, dot_radius=1.5),
+        stipple((32, 128), dot_radius=1.5, rng=2),
+    )
+
+
+def test_blue_noise_min_distance_beats_white_noise():
+    size, n = (128, 128), 1000
+    pts = blue_noise_points(size, n=n, rng=0)
+    assert pts.shape == (n, 2)
+    assert (pts >= 0).all() and (pts < 128).all()
+    white = np.random.default_rng(0).random((n, 2)) * 128
+    blue_d = normalized_min_distance(pts, size)
+    white_d = normalized_min_distance(white, size)
+    assert blue_d > 0.6
+    assert white_d < 0.1
+    # Progressive: a prefix is itself well spaced (measured at its own count).
+    assert normalized_min_distance(pts[: n // 4], size) > 0.5
+
+
+def test_blue_noise_spectrum_has_little_low_frequency_energy():
+    size, n = (128, 128), 1000
+    pts = blue_noise_points(size, n=n, rng=1)
+    white = np.random.default_rng(1).random((n, 2)) * 128
+    blue_lf = low_frequency_power(pts, size, n)
+    white_lf = low_frequency_power(white, size, n)
+    assert 0.5 < white_lf < 1.5  # flat periodogram ~1 for white noise
+    assert blue_lf < 0.3 * white_lf
+
+
+def test_weights_set_the_density():
+    h, w = 64, 128
+    wts = np.ones((h, w))
+    wts[:, w // 2 :] = 0.25
+    pts = blue_noise_points((h, w), n=800, rng=4, weights=wts)
+    assert len(pts) == 800
+    left = (pts[:, 0] < w // 2).sum()
+    ratio = left / (len(pts) - left)
+    assert 3.0 < ratio < 5.3
+    with pytest.raises(ParameterError, match="weights"):
+        blue_noise_points((h, w), n=10, weights=np.zeros((h, w)))
+    with pytest.raises(ParameterError, match="weights"):
+        blue_noise_points((h, w), n=10, weights=np.ones((3, 3)))
+
+
+def test_relaxation_evens_the_spacing():
+    size = (96, 96)
+    rough = blue_noise_points(size, n=400, rng=5)
+    relaxed = blue_noise_points(size, n=400, rng=5, relax_iterations=8)
+    assert not np.array_equal(rough, relaxed)
+    assert mean_nn(relaxed, size) > mean_nn(rough, size)
+
+
+def test_dot_density_rises_with_darkness():
+    pts = stipple_points(SHAPE, rng=6)
+    counts = np.histogram(pts[:, 0], bins=4, range=(0, SHAPE[1]))[0]
+    assert (np.diff(counts) < 0).all()
+    # Density falls linearly to zero at x = 1: quarter means 7/8, 5/8, 3/8, 1/8.
+    assert_allclose(counts / counts.sum(), [7 / 16, 5 / 16, 3 / 16, 1 / 16], atol=0.03)
+    assert (pts[:, 0] > SHAPE[1] - 2).sum() == 0
+
+
+def test_stipple_dots_are_blue_noise_at_their_local_density():
+    # The darkest quarter (density ~ 7/8) keeps a real minimum spacing.
+    pts = stipple_points((128, 256), rng=7)
+    dark = pts[pts[:, 0] < 64]
+    d, _ = cKDTree(dark).query(dark, k=2)
+    white = np.random.default_rng(7).random((len(dark), 2)) * [64, 128]
+    dw, _ = cKDTree(white).query(white, k=2)
+    assert d[:, 1].min() > 5 * dw[:, 1].min()
+    assert d[:, 1].min() > 0.5 * np.sqrt(64 * 128 / len(dark))
+
+
+@pytest.mark.parametrize("mode", DETAIL_MODES)
+@pytest.mark.parametrize("seed", [0, 1])
+def test_banded_mean_luminance_is_monotonic(mode, seed):
+    # Dots are discrete, so single columns can be empty; the tone a viewer
+    # sees is the mean over a few dot spacings. Bands of 32 columns rise.
+    tex = stipple(SHAPE, detail_mode=mode, rng=seed)
+    m = luminance(tex).mean(axis=0).reshape(8, -1).mean(axis=1)
+    assert (np.diff(m) > 0).all()
+
+
+def test_detail_transparent_alpha_goes_to_zero():
+    tex = stipple(SHAPE, detail_mode="transparent", rng=0)
+    assert_allclose(tex[0, :, 3], 1.0)
+    assert_allclose(tex[-1, :, 3], 0.0, atol=1e-7)
+    assert (np.diff(tex[..., 3].mean(axis=1)) <= 1e-7).all()
+
+
+def ink(tex):
+    return 1.0 - luminance(tex)
+
+
+def test_detail_thin_shrinks_dots_and_fade_dims_them():
+    thin = ink(stipple(SHAPE, detail_mode="thin", rng=0))
+    none = ink(stipple(SHAPE, detail_mode="none", rng=0))
+    h = SHAPE[0]
+    assert thin[: h // 8].mean() > 2 * thin[h // 2 : 5 * h // 8].mean()
+    assert thin[-2:].max() < 0.05
+    # Thin dots stay where they were: ink only where the full dots have ink.
+    assert (thin[none < 1e-6] < 1e-6).all()
+    faded = ink(stipple(SHAPE, detail_mode="fade", rng=0))
+    assert faded[-1].max() < 1e-5
+    assert faded[: h // 8].max() > 0.5
+
+
+def test_detail_flatten_ends_in_flat_tone():
+    tex = ink(stipple(SHAPE, detail_mode="flatten", rng=0))
+    last = tex[-1]
+    assert np.abs(np.diff(last)).max() < 0.02  # smooth, no dots
+    assert last[:32].mean() > last[-32:].mean() + 0.1  # still darker toward x = 0
+
+
+def test_wrap_tiles_along_y():
+    def seam(tex):
+        a = ink(tex)
+        return np.abs(a[0] - a[-1]).mean() / np.abs(np.diff(a, axis=0)).mean()
+
+    wrapped = [seam(stipple(SHAPE, detail_mode="none", wrap=True, rng=s)) for s in range(3)]
+    clipped = [seam(stipple(SHAPE, detail_mode="none", wrap=False, rng=s)) for s in range(3)]
+    assert 0.8 < np.mean(wrapped) < 1.25
+    assert np.mean(clipped) > np.mean(wrapped) + 0.3
+
+
+def test_disc_rasteriser_wraps_and_conserves_ink():
+    one = discs_log_transmission((16, 16), np.array([0.5]), np.array([8.5]), 2.0)
+    moved = discs_log_transmission((16, 16), np.array([8.5]), np.array([8.5]), 2.0)
+    assert_allclose(np.roll(one, 8, axis=1), moved, atol=1e-12)
+    area = (1 - np.exp(moved)).sum()
+    assert_allclose(area, np.pi * 4.0, rtol=0.05)
+    tiny = discs_log_transmission((8, 8), np.array([4.5]), np.array([4.5]), 0.3)
+    assert_allclose((1 - np.exp(tiny)).sum(), np.pi * 0.09, rtol=0.1)
+
+
+def test_parameter_errors_name_the_parameter():
+    with pytest.raises(ParameterError, match="dot_radius"):
+        stipple((16, 64), dot_radius=0.0)
+    with pytest.raises(ParameterError, match="detail_mode"):
+        stipple((16, 64), detail_mode="soft")
+    with pytest.raises(ParameterError, match="n"):
+        blue_noise_points((16, 16), n=0)
+    with pytest.raises(ParameterError, match="shape"):
+        stipple((16,))
+    with pytest.raises(ParameterError, match="wrap"):
+        blue_noise_points((16, 16), n=4, wrap="yes")
+
+
+def test_blue_noise_points_per_axis_wrap():
+    pts = blue_noise_points((32, 64), n=100, rng=0, wrap=(False, True))
+    assert pts.shape == (100, 2)
+    assert normalized_min_distance(pts, (32, 64), wrap=(False, True)) > 0.5

@@ -1,0 +1,173 @@
+"""GPU resources (no leaks over 1000 renders, idempotent release) and input validation."""
+
+from __future__ import annotations
+
+import os
+
+import moderngl
+import numpy as np
+import pytest
+from renderer_helpers import quad, solid_tone, uv_sphere
+
+from renderer import Camera, Light, Look, Renderer, RendererError
+from renderer.errors import EGL_PACKAGES
+
+pytestmark = pytest.mark.gl
+
+
+def rss_bytes() -> int:
+    with open(f"/proc/{os.getpid()}/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def test_thousand_renders_no_growth():
+    """Same inputs 1000 times at 16x16: no new GL objects, no memory growth."""
+    mesh = uv_sphere(16, 8)
+    tone = solid_tone((0.5, 0.5, 0.5, 0.7), (8, 8))
+    look = Look(detail_source="depth", alpha="front", outline=True)
+    with Renderer(size=(16, 16)) as r:
+        for _ in range(20):  # warm up: programs, targets, allocator pools
+            r.render(mesh, tone, look=look)
+        objects = r.live_objects()
+        rss = rss_bytes()
+        for _ in range(1000):
+            r.render(mesh, tone, look=look)
+        assert r.live_objects() == objects
+        growth = rss_bytes() - rss
+    assert growth < 8 * 2**20, f"RSS grew by {growth / 2**20:.1f} MiB over 1000 renders"
+
+
+def test_new_inputs_each_render_stay_bounded():
+    """Fresh meshes / textures every render: the LRU releases the old uploads."""
+    with Renderer(size=(16, 16), mesh_cache=4, texture_cache=2) as r:
+        for i in range(40):
+            r.render(quad(0.0, half=0.5 + 0.01 * i), solid_tone((1, 1, 1, 1), (2, 2)))
+        live = r.live_objects()
+        assert live["buffer"] == 4 * 5  # positions, normals, uvs, colours, indices per mesh
+        r.clear_cache()
+        assert "buffer" not in r.live_objects()
+
+
+def test_release_is_idempotent_and_frees_everything():
+    r = Renderer(size=(8, 8))
+    r.render(quad(), solid_tone((1, 1, 1, 1)), look=Look(alpha="layered", outline=True))
+    r.release()
+    r.release()
+    assert r.live_objects() == {"program": 0}
+    with pytest.raises(RendererError, match="released"):
+        r.render(quad(), solid_tone((1, 1, 1, 1)))
+
+
+def test_cache_follows_identity_and_reassignment(renderer):
+    mesh = quad(0.0, half=1.5)
+    cam = Camera(eye=(0, 0, 2), target=(0, 0, 0))
+    tone = solid_tone((1, 1, 1, 1))
+    renderer.render(mesh, tone, camera=cam)
+    before = renderer.live_objects()
+    renderer.render(mesh, tone, camera=cam)
+    assert renderer.live_objects() == before  # nothing re-uploaded
+    mesh.normals = np.tile(np.float32([0, 0, -1]), (len(mesh.positions), 1))
+    f = renderer.render(mesh, tone, camera=cam, lights=[Light.directional((0, 0, 1))])
+    assert f.aovs["x"].max() == 0.0  # the reassigned normals were uploaded
+
+
+def test_no_egl_names_the_packages(monkeypatch):
+    def fail(**kwargs):
+        raise Exception("requested backend egl not found")  # what glcontext raises
+
+    monkeypatch.setattr(moderngl, "create_context", fail)
+    with pytest.raises(RendererError) as info:
+        Renderer(size=(8, 8))
+    assert EGL_PACKAGES in str(info.value)
+    assert "libegl1 libegl-mesa0 libgl1-mesa-dri" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("tone", "match"),
+    [
+        (np.zeros((4, 4, 3), np.float32), r"\(H, W, 4\)"),
+        (np.zeros((4, 4, 4), np.uint8), "float"),
+        (np.full((4, 4, 4), 1.5, np.float32), r"in \[0, 1\]"),
+        (np.full((4, 4, 4), np.nan, np.float32), "NaN"),
+        ([[0, 0, 0, 1]], "NumPy array"),
+    ],
+)
+def test_bad_tone_texture(renderer, tone, match):
+    with pytest.raises(RendererError, match=match):
+        renderer.render(quad(), tone)
+
+
+def test_bad_render_arguments(renderer):
+    tone = solid_tone((1, 1, 1, 1))
+    with pytest.raises(RendererError, match="model must be a Mesh"):
+        renderer.render([], tone)
+    with pytest.raises(RendererError, match="lambert_sum"):
+        renderer.render(
+            quad(),
+            tone,
+            look=Look(x_source="lambert_sum"),
+            lights=[Light.directional((0, 0, 1))] * 17,
+        )
+    with pytest.raises(RendererError, match="time must be finite"):
+        renderer.render(quad(), tone, time=float("inf"))
+    with pytest.raises(RendererError, match="lights must be"):
+        renderer.render(quad(), tone, lights=[])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(x_source="phong"), "x_source must be one of"),
+        (dict(detail_source="depth", params={"c": 0.5}), "param 'c' is not used by"),
+        (dict(detail_source="depth", params={"z_min": 1, "z_max": 3, "r": 2}), "not both"),
+        (dict(detail_source="depth", params={"z_min": 2, "z_max": 1}), "must be > z_min"),
+        (dict(detail_source="depth", params={"r": 1.0}), "param r must be > 1"),
+        (
+            dict(detail_source="focus", params={"focus": 1, "z_min": 0.5, "r": 4}),
+            "focus - r \\* z_min > 0",
+        ),
+        (dict(params={"c": 2}), "param c must be <= 1"),
+        (dict(detail_source="highlight", params={"highlight_model": "cook"}), "highlight_model"),
+        (dict(shape_amount=0.5), "needs a shape"),
+        (dict(alpha="sorted"), "alpha must be one of"),
+        (dict(samples=3), "samples must be one of"),
+        (dict(background=(1, 1)), "background must be 3 to 4"),
+        (dict(blend="yes"), "blend must be True or False"),
+    ],
+)
+def test_look_validation(kwargs, match):
+    with pytest.raises(RendererError, match=match):
+        Look(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(eye=(0, 0, 0), target=(0, 0, 0)), "same point"),
+        (dict(eye=(0, 0, 1), target=(0, 0, 0), up=(0, 0, 1)), "parallel"),
+        (dict(fov=0), "fov must be >"),
+        (dict(near=2, far=1), "must be > near"),
+        (dict(eye=(0, "a", 1)), "3 finite numbers|3 numbers"),
+    ],
+)
+def test_camera_validation(kwargs, match):
+    with pytest.raises(RendererError, match=match):
+        Camera(**kwargs)
+
+
+def test_renderer_size_validation():
+    with pytest.raises(RendererError, match="size must be"):
+        Renderer(size=(0, 10))
+
+
+def test_renderers_coexist(renderer):
+    """Each call makes its own context current: creating/releasing others does not matter."""
+    mesh, tone = quad(0.0, half=0.7), solid_tone((0.3, 0.6, 0.9, 1))
+    ref = renderer.render(mesh, tone).color
+    a = Renderer(size=(64, 64))
+    b = Renderer(size=(64, 64))
+    b.release()
+    assert a.render(mesh, tone).color.tobytes() == ref.tobytes()
+    assert renderer.render(mesh, tone).color.tobytes() == ref.tobytes()
+    a.release()
+    assert renderer.render(mesh, tone).color.tobytes() == ref.tobytes()

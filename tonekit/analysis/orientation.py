@@ -1,0 +1,138 @@
+"""Stroke orientation and coherence from the structure tensor.
+
+Convention: an orientation is the direction *along* a stroke (the direction
+of least intensity change), in degrees in [0, 180), measured
+counter-clockwise from the image's +x axis (to the right) with y pointing
+*up* the image, as on a plot. Horizontal strokes are 0 degrees, vertical
+strokes 90, strokes from bottom-left to top-right 45.
+
+Coherence ``(l1 - l2) / (l1 + l2)`` of the tensor's eigenvalues is 1 for a
+single straight orientation and 0 for isotropic structure.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from ._filters import erode, masked_gaussian
+from ._validate import as_mask, check_number
+from .tone import luminance
+
+
+def _tensor(lum: np.ndarray, sigma: float, rho: float, m: np.ndarray | None = None):
+    if sigma > 0:
+        lum = masked_gaussian(lum, m, sigma)
+    gx = cv2.Scharr(lum, cv2.CV_32F, 1, 0, borderType=cv2.BORDER_REFLECT)
+    # Minus: rows grow downwards, the convention's y grows upwards.
+    gy = -cv2.Scharr(lum, cv2.CV_32F, 0, 1, borderType=cv2.BORDER_REFLECT)
+    if m is not None:
+        # Only gradients whose 3x3 stencil lies inside the mask: a silhouette
+        # against the background is not a stroke.
+        inside = erode(m, 1).astype(np.float32)
+        gx *= inside
+        gy *= inside
+    jxx, jxy, jyy = gx * gx, gx * gy, gy * gy
+    if rho > 0:
+        blur = lambda a: cv2.GaussianBlur(a, (0, 0), rho, borderType=cv2.BORDER_REFLECT)  # noqa: E731
+        jxx, jxy, jyy = blur(jxx), blur(jxy), blur(jyy)
+    return jxx, jxy, jyy
+
+
+def _orientation_coherence(jxx, jxy, jyy):
+    # Gradient direction is 0.5 * atan2(2 Jxy, Jxx - Jyy); strokes run across it.
+    theta = 0.5 * np.degrees(np.arctan2(2.0 * jxy, jxx - jyy)) + 90.0
+    theta = np.mod(theta, 180.0)
+    trace = jxx + jyy
+    diff = np.sqrt((jxx - jyy) ** 2 + 4.0 * jxy * jxy)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        coh = np.where(trace > 1e-12, diff / trace, 0.0)
+    return theta, np.clip(coh, 0.0, 1.0), trace
+
+
+def orientation_field(image, *, sigma: float = 1.0, rho: float = 3.0, srgb: bool = True):
+    """Per-pixel stroke orientation, coherence and gradient energy.
+
+    Parameters
+    ----------
+    image : array, (H, W) or (H, W, C)
+        Colour or a scalar field.
+    sigma : float
+        Gaussian pre-blur (noise scale) in pixels before the gradient; 0 for none.
+    rho : float
+        Integration scale in pixels: the window the tensor is averaged over.
+    srgb : bool
+        Decode sRGB before taking luminance (see :func:`luminance`).
+
+    Returns
+    -------
+    orientation : ndarray (H, W) float32
+        Degrees in [0, 180), convention in the module docstring.
+    coherence : ndarray (H, W) float32
+        In [0, 1]; 0 where the image is flat.
+    energy : ndarray (H, W) float32
+        Trace of the tensor (local squared gradient).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> stripes = np.tile(np.sin(np.arange(32) / 2.0), (32, 1)).astype(np.float32)
+    >>> theta, coh, _ = orientation_field(stripes)
+    >>> round(float(theta[16, 16]))  # vertical stripes: strokes run up
+    90
+    """
+    lum = luminance(image, srgb=srgb)
+    sigma = check_number(sigma, "sigma", low=0)
+    rho = check_number(rho, "rho", low=0)
+    theta, coh, trace = _orientation_coherence(*_tensor(lum, sigma, rho))
+    return theta.astype(np.float32), coh.astype(np.float32), trace.astype(np.float32)
+
+
+def stroke_orientation(
+    image, *, mask=None, sigma: float = 1.0, rho: float = 3.0, srgb: bool = True
+) -> dict[str, float]:
+    """Dominant stroke orientation and how coherent the strokes are, inside ``mask``.
+
+    Only structure inside the mask counts: the pre-blur averages over masked
+    pixels and gradients whose stencil crosses the mask's edge are dropped,
+    so a silhouette is not taken for a stroke.
+
+    Returns
+    -------
+    dict
+        ``orientation``: dominant orientation in degrees [0, 180) (module
+        convention), from the structure tensor summed over the mask.
+        ``coherence``: coherence of that summed tensor, in [0, 1]: high when
+        one orientation dominates the whole region.
+        ``local_coherence``: energy-weighted mean of the per-pixel coherence
+        (window ``rho``), in [0, 1]: high when strokes are locally straight
+        even if their direction turns across a curved surface.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> yy, xx = np.mgrid[:64, :64]
+    >>> stripes = (0.5 + 0.5 * np.sin(yy / 2.0)).astype(np.float32)
+    >>> r = stroke_orientation(stripes)
+    >>> round(r["orientation"]), r["coherence"] > 0.9
+    (0, True)
+    """
+    lum = luminance(image, srgb=srgb)
+    m = as_mask(mask, lum.shape)
+    sigma = check_number(sigma, "sigma", low=0)
+    rho = check_number(rho, "rho", low=0)
+    jxx, jxy, jyy = _tensor(lum, sigma, rho, None if m.all() else m)
+    flat = None if m.all() else np.flatnonzero(m)
+    xx, xy, yy = (
+        (a.ravel() if flat is None else a.ravel()[flat]).astype(np.float64) for a in (jxx, jxy, jyy)
+    )
+    theta, coh, _ = _orientation_coherence(xx.sum(), xy.sum(), yy.sum())
+    # Energy-weighted mean of the local coherence diff / trace is sum(diff) / sum(trace).
+    trace = (xx + yy).sum()
+    diff = np.sqrt((xx - yy) ** 2 + 4.0 * xy * xy).sum()
+    local_coh = float(min(diff / trace, 1.0)) if trace > 1e-12 else 0.0
+    return {
+        "orientation": float(theta),
+        "coherence": float(coh),
+        "local_coherence": local_coh,
+    }

@@ -1,0 +1,143 @@
+"""Quality checks for a tone-detail texture (DESIGN.md layout: x along columns, D down rows)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from ._validate import AnalysisError, as_image, check_number
+from .correlation import spearman
+from .tone import luminance
+
+
+def _seam_ratio(img: np.ndarray, axis: int) -> float:
+    """Mean |first - last| slice along ``axis`` over the mean interior neighbour difference."""
+    first = np.take(img, 0, axis=axis)
+    last = np.take(img, -1, axis=axis)
+    seam = float(np.abs(first - last).mean())
+    interior = float(np.abs(np.diff(img, axis=axis)).mean())
+    if interior == 0.0:
+        return 1.0 if seam == 0.0 else float("inf")
+    return seam / interior
+
+
+def _alpha_of(tex: np.ndarray) -> np.ndarray:
+    c = tex.shape[2]
+    return tex[..., c - 1] if c in (2, 4) else np.ones(tex.shape[:2], np.float32)
+
+
+def _spearman_1d(values: np.ndarray, coord: np.ndarray) -> float:
+    return spearman(values[None, :], coord[None, :], max_samples=None)
+
+
+def texture_profiles(texture, *, sigma: float = 2.0) -> dict[str, np.ndarray]:
+    """The 1-D profiles :func:`texture_report` summarises (and ``tonekit analyze --plot`` draws).
+
+    Returns
+    -------
+    dict
+        ``x`` (W,) tone coordinate 0..1 and ``tone`` (W,) the column-mean
+        luminance; ``D`` (H,) detail coordinate 1..0 (row 0 = full detail)
+        with ``detail`` (H,) each row's RMS of ``luminance - blur(sigma)``
+        (wrapped borders) and ``alpha`` (H,) each row's mean alpha.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = texture_profiles(np.zeros((8, 16, 4), np.float32))
+    >>> p["tone"].shape, p["detail"].shape
+    ((16,), (8,))
+    """
+    tex = as_image(texture, "texture", allow_2d=False)
+    h, w, c = tex.shape
+    if h < 3 or w < 3:
+        raise AnalysisError(f"texture: expected at least 3x3 pixels, got shape {tex.shape}")
+    sigma = check_number(sigma, "sigma", low=0, low_open=True)
+    lum = luminance(tex) if c >= 3 else luminance(tex[..., :1])
+    # Detail: what a blur removes. Wrap borders: tileable textures have no edge.
+    ksize = 2 * int(np.ceil(3 * sigma)) + 1
+    pad = ksize // 2
+    blurred = cv2.GaussianBlur(np.pad(lum, pad, mode="wrap"), (ksize, ksize), sigma)
+    blurred = blurred[pad : pad + h, pad : pad + w]
+    alpha = _alpha_of(tex)
+    return {
+        "x": np.linspace(0.0, 1.0, w),
+        "tone": lum.mean(axis=0, dtype=np.float64),
+        "D": np.linspace(1.0, 0.0, h),
+        "detail": np.sqrt(np.mean((lum - blurred) ** 2, axis=1, dtype=np.float64)),
+        "alpha": alpha.mean(axis=1, dtype=np.float64),
+    }
+
+
+def texture_report(texture, *, tol: float = 1e-3, sigma: float = 2.0) -> dict[str, float]:
+    """Check a tone texture: tone rises along x, detail falls along y, seams, alpha range.
+
+    Parameters
+    ----------
+    texture : array (H, W, C)
+        A tone texture (C = 4: sRGB + straight alpha; 1..3 accepted), row 0 =
+        full detail (D = 1), column 0 = unlit (x = 0).
+    tol : float
+        A step of the column-mean luminance counts as monotonic when it does
+        not fall by more than this.
+    sigma : float
+        Scale (px) of the Gaussian whose residual is the "detail" of a row.
+
+    Returns
+    -------
+    dict
+        Tone along x, from the column means of luminance:
+        ``tone_monotonic_fraction`` (steps that do not fall),
+        ``tone_spearman`` (rho of column mean vs x; 1 = strictly rising),
+        ``tone_start`` / ``tone_end`` (mean of the first / last 1/16 of columns).
+        Detail along y, from each row's RMS of ``luminance - blur(sigma)``:
+        ``detail_top`` / ``detail_bottom`` (mean over the first / last 1/8 of
+        rows) and ``detail_spearman`` (rho of row detail vs D; positive when
+        detail falls towards the coarse bottom rows).
+        Tileability: ``seam_x`` (mean |column 0 - last column| over the mean
+        difference between neighbouring columns, all channels; about 1 when
+        the texture wraps seamlessly, large when it does not), ``seam_y``
+        likewise for rows, and ``seam_x_detrended`` / ``seam_y_detrended``
+        with the column (row) mean profile removed first, so the tone ramp
+        itself does not count as a seam.
+        Alpha: ``alpha_min``, ``alpha_max``, ``alpha_mean`` and
+        ``alpha_spearman_d`` (rho of row-mean alpha vs D; NaN if constant).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ramp = np.tile(np.linspace(0, 1, 64, dtype=np.float32)[None, :, None], (32, 1, 4))
+    >>> r = texture_report(ramp)
+    >>> r["tone_monotonic_fraction"], round(r["tone_spearman"], 6)
+    (1.0, 1.0)
+    """
+    tol = check_number(tol, "tol", low=0)
+    prof = texture_profiles(texture, sigma=sigma)
+    tex = as_image(texture, "texture", allow_2d=False)
+    h, w, _ = tex.shape
+
+    col = prof["tone"]
+    edge_c = max(1, w // 16)
+    out = {
+        "tone_monotonic_fraction": float(np.mean(np.diff(col) >= -tol)),
+        "tone_spearman": _spearman_1d(col, prof["x"]),
+        "tone_start": float(col[:edge_c].mean()),
+        "tone_end": float(col[-edge_c:].mean()),
+    }
+    row_detail = prof["detail"]
+    edge_r = max(1, h // 8)
+    out["detail_top"] = float(row_detail[:edge_r].mean())
+    out["detail_bottom"] = float(row_detail[-edge_r:].mean())
+    out["detail_spearman"] = _spearman_1d(row_detail, prof["D"])
+
+    out["seam_x"] = _seam_ratio(tex, axis=1)
+    out["seam_y"] = _seam_ratio(tex, axis=0)
+    out["seam_x_detrended"] = _seam_ratio(tex - tex.mean(axis=0, keepdims=True), axis=1)
+    out["seam_y_detrended"] = _seam_ratio(tex - tex.mean(axis=1, keepdims=True), axis=0)
+
+    alpha = _alpha_of(tex)
+    out["alpha_min"] = float(alpha.min())
+    out["alpha_max"] = float(alpha.max())
+    out["alpha_mean"] = float(alpha.mean())
+    out["alpha_spearman_d"] = _spearman_1d(prof["alpha"], prof["D"])
+    return out

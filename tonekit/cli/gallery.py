@@ -1,0 +1,62 @@
+"""``tonekit gallery``: render and check every paper figure (see ``gallery/``)."""
+
+from __future__ import annotations
+
+import click
+
+
+def _figure_list(ctx, param, value):
+    if value is None:
+        return None
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names:
+        raise click.BadParameter("expected figure ids such as fig01,fig12", ctx, param)
+    return names
+
+
+@click.command(name="gallery")
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(file_okay=False),
+    default="out/gallery",
+    show_default=True,
+    help="Output folder (images, textures, metrics.json, table1.md, index.html).",
+)
+@click.option(
+    "--only",
+    callback=_figure_list,
+    default=None,
+    metavar="FIGS",
+    help="Comma-separated figure ids, e.g. fig12,fig19 (default: every figure).",
+)
+@click.option(
+    "--size",
+    type=click.IntRange(16, 4096),
+    default=None,
+    help="Image side in pixels (default: the gallery's default size).",
+)
+@click.option(
+    "--table1/--no-table1",
+    default=True,
+    show_default=True,
+    help="Measure Table 1 (FPS of each method vs base X-Toon).",
+)
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def gallery(out, only, size, table1, quiet):
+    """Reproduce the X^2-Toon figures, measure each one's signature, write an HTML index.
+
+    Exit status 1 when a figure's signature fails its documented expectation.
+    """
+    # The gallery sits beside tonekit and imports it; imported here, lazily, so
+    # that the rest of the CLI works without it.
+    from gallery import run_gallery
+    from tonekit.errors import user_error_types
+
+    try:
+        summary = run_gallery(out=out, only=only, size=size, table1=table1, progress=not quiet)
+    except user_error_types() as exc:
+        raise click.ClickException(str(exc)) from None
+    click.echo(summary.text())
+    if not summary.passed:
+        raise click.exceptions.Exit(1)

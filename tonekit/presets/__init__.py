@@ -1,0 +1,26 @@
+"""Effect presets: a texture recipe plus a look, lights and animation, as TOML data.
+
+>>> from tonekit.presets import load_preset, preset_names
+>>> "hologram" in preset_names()
+True
+>>> preset = load_preset("hologram")
+>>> preset.look().detail_source
+'depth'
+
+Presets are read with :mod:`tomllib` only (never executed) and validated key
+by key; errors are :class:`PresetError` naming the key by its table path
+(``look.detail_source``) with the closest valid key for a typo.
+"""
+
+from ._errors import PresetError
+from .preset import DATA_DIR, Preset, RenderSettings, load_preset, preset_names, preset_path
+
+__all__ = [
+    "DATA_DIR",
+    "Preset",
+    "PresetError",
+    "RenderSettings",
+    "load_preset",
+    "preset_names",
+    "preset_path",
+]

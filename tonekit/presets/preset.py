@@ -1,0 +1,410 @@
+"""Effect presets: TOML files that say how to make a texture and shade a model.
+
+A preset is data only. It is read with :mod:`tomllib` (nothing in it is ever
+executed), checked against :data:`~tonekit.presets._preset_schema.PRESET_SCHEMA`
+and its generator parameters against the generator registry. Every problem is
+a :class:`PresetError` naming the file and the key by its table path.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from ._errors import PresetError, unknown
+from ._lights import light_angle, world_lights
+from ._preset_schema import DEFAULT_LIGHTS, LOOK_PARAMS, PRESET_SCHEMA
+from ._schema import check_table, check_value
+
+#: Folder of the presets shipped with tonekit.
+DATA_DIR = Path(__file__).parent / "data"
+
+
+def _freeze(value):
+    if isinstance(value, Mapping):
+        return MappingProxyType({k: _freeze(v) for k, v in value.items()})
+    if isinstance(value, list | tuple):
+        return tuple(_freeze(v) for v in value)
+    return value
+
+
+def _thaw(value):
+    if isinstance(value, Mapping):
+        return {k: _thaw(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return [_thaw(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """Everything a render of a preset needs, resolved for one camera and model.
+
+    ``lights[k]`` and ``times[k]`` are the lights and the tone-texture time of
+    frame ``k``; a still preset has one frame.
+    """
+
+    texture: np.ndarray
+    look: Any  # renderer.Look
+    lights: tuple[tuple[Any, ...], ...]  # per frame, tuple of renderer.Light
+    times: tuple[float, ...]
+    fps: float
+
+    @property
+    def frames(self) -> int:
+        return len(self.times)
+
+    @property
+    def animated(self) -> bool:
+        return self.frames > 1
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A validated preset. Build with :func:`load_preset` or :meth:`Preset.from_text`.
+
+    Attributes
+    ----------
+    name : file stem.
+    path : the file, or None for a preset made from text.
+    summary, figure, description, model : the ``[preset]`` table.
+    texture, look_spec, light_specs, animation : the validated tables (read-only).
+    source : the TOML text.
+
+    Examples
+    --------
+    >>> p = load_preset("classic_toon")
+    >>> p.make_texture((8, 32), seed=0).shape
+    (8, 32, 4)
+    >>> p.look().x_source
+    'lambert'
+    """
+
+    name: str
+    path: Path | None
+    summary: str
+    figure: str
+    description: str
+    model: str
+    texture: Mapping[str, Any]
+    look_spec: Mapping[str, Any]
+    light_specs: tuple[Mapping[str, Any], ...]
+    animation: Mapping[str, Any]
+    source: str = field(repr=False)
+    raw: Mapping[str, Any] = field(repr=False, compare=False)
+
+    # ---------------------------------------------------------------- building
+    @classmethod
+    def from_text(cls, text: str, *, name: str = "preset", path: Path | None = None) -> Preset:
+        """Parse and validate TOML text (``path`` locates relative texture files)."""
+        where = str(path) if path is not None else name
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise PresetError(f"{where}: invalid TOML: {exc}") from None
+        return cls._from_data(data, name=name, path=path, source=text)
+
+    @classmethod
+    def _from_data(cls, data: dict, *, name: str, path: Path | None, source: str) -> Preset:
+        where = str(path) if path is not None else name
+        v = check_table(data, PRESET_SCHEMA, where)
+        texture = _check_texture(v["texture"], where, path)
+        look = _check_look(v["look"], where)
+        lights = v["lights"] if v["lights"] is not None else DEFAULT_LIGHTS
+        lights = tuple(_check_light(spec, where, i) for i, spec in enumerate(lights))
+        if not lights:
+            raise PresetError(f"{where}: lights: at least one light is needed")
+        anim = v["animation"]
+        if anim["time"] is None:
+            anim["time"] = (0.0, float(texture["frames"]))
+        meta = v["preset"]
+        preset = cls(
+            name=name,
+            path=path,
+            summary=meta["summary"],
+            figure=meta["figure"],
+            description=meta["description"],
+            model=meta["model"],
+            texture=_freeze(texture),
+            look_spec=_freeze(look),
+            light_specs=_freeze(lights),
+            animation=_freeze(anim),
+            source=source,
+            raw=_freeze(data),
+        )
+        preset.look()  # the renderer's own checks (parameter/source combinations), now
+        return preset
+
+    def override(self, changes: Mapping[str, Any]) -> Preset:
+        """A copy with values replaced, validated again like a file.
+
+        ``changes`` maps dotted keys to values, e.g.
+        ``{"look.alpha": "front", "texture.params.levels": 4, "animation.frames": 8}``.
+        Nested tables are merged key by key (``{"look": {"alpha": "front"}}`` changes only
+        ``look.alpha``); an empty table clears the table at its path
+        (``{"look.params": {}}``); an array (``lights``) is replaced as a whole.
+
+        Examples
+        --------
+        >>> load_preset("classic_toon").override({"look.alpha": "front"}).look().alpha
+        'front'
+        """
+        data = _thaw(self.raw)
+        for dotted, value in _flatten(changes):
+            keys = dotted.split(".")
+            node = data
+            for k in keys[:-1]:
+                nxt = node.setdefault(k, {})
+                if not isinstance(nxt, dict):
+                    raise PresetError(f"{self._where()}: override {dotted!r}: {k!r} is not a table")
+                node = nxt
+            node[keys[-1]] = copy.deepcopy(_thaw(value))
+        return Preset._from_data(data, name=self.name, path=self.path, source=self.source)
+
+    # ---------------------------------------------------------------- using
+    @property
+    def animated_texture(self) -> bool:
+        return self.texture["frames"] > 0
+
+    @property
+    def frames(self) -> int:
+        return self.animation["frames"]
+
+    def make_texture(self, shape=None, *, seed: int | None = None) -> np.ndarray:
+        """The tone-detail texture: ``(H, W, 4)``, or ``(F, H, W, 4)`` when animated.
+
+        ``shape`` = ``(height, width)`` of a generated texture (default: the preset's);
+        ignored for a texture file. ``seed`` replaces the preset's seed.
+        """
+        import generators
+
+        t = self.texture
+        if t["file"] is not None:
+            from tonekit import io
+
+            if t["frames"] > 0:
+                return io.load_tone_sequence(t["file"], detail_at=t["detail_at"])
+            return io.load_tone_texture(t["file"], detail_at=t["detail_at"])
+        shape = tuple(t["shape"]) if shape is None else tuple(shape)
+        rng = t["seed"] if seed is None else seed
+        frames = t["frames"] or None
+        params = _thaw(t["params"])
+        return generators.generate(t["generator"], shape, rng=rng, frames=frames, **params)
+
+    def look(self, **changes):
+        """The :class:`renderer.Look` (``changes`` replace fields, e.g. ``alpha="front"``)."""
+        from renderer import Look, Outline, RendererError
+
+        s = self.look_spec
+        params = {k: v for k, v in s["params"].items() if v != "auto"}
+        outline = None if s["outline"] is None else Outline(**dict(s["outline"]))
+        kwargs = dict(
+            x_source=s["x_source"],
+            detail_source=s["detail_source"],
+            params=params,
+            shape=None if s["shape"] == "none" else s["shape"],
+            shape_amount=s["shape_amount"],
+            shape_detail=s["shape_detail"],
+            per_vertex=s["per_vertex"],
+            blend=s["blend"],
+            alpha=s["alpha"],
+            outline=outline,
+            background=tuple(s["background"]),
+            samples=s["samples"],
+        )
+        kwargs.update(changes)
+        try:
+            return Look(**kwargs)
+        except RendererError as exc:
+            raise PresetError(f"{self._where()}: look: {exc}") from None
+
+    def lights(self, frame: int = 0, *, camera=None, bounds=None) -> list:
+        """Renderer lights at ``frame`` (camera/bounds needed for camera/model space lights)."""
+        if isinstance(frame, bool) or not isinstance(frame, int) or not 0 <= frame < self.frames:
+            raise PresetError(f"frame: expected 0 <= frame < {self.frames}, got {frame!r}")
+        return world_lights(
+            self.light_specs,
+            animation=self.animation,
+            frame=frame,
+            camera=camera,
+            bounds=bounds,
+            where=f"{self._where()}: ",
+        )
+
+    def light_angle(self, frame: int) -> float:
+        """Rotation of the moving lights at ``frame``, in degrees."""
+        return light_angle(self.animation, frame)
+
+    def time(self, frame: int) -> float:
+        """Tone-texture time of ``frame`` (frames of an animated texture; 0 when static)."""
+        t0, t1 = self.animation["time"]
+        return t0 + (t1 - t0) * frame / self.frames
+
+    def render_settings(
+        self, *, camera=None, bounds=None, shape=None, seed: int | None = None, texture=None
+    ) -> RenderSettings:
+        """Texture, look, per-frame lights and times, ready for ``Renderer.render``.
+
+        CLI flags override by calling :meth:`override` first, or by passing
+        ``texture`` (an array that replaces the preset's).
+        """
+        tex = self.make_texture(shape, seed=seed) if texture is None else texture
+        frames = range(self.frames)
+        return RenderSettings(
+            texture=tex,
+            look=self.look(),
+            lights=tuple(tuple(self.lights(k, camera=camera, bounds=bounds)) for k in frames),
+            times=tuple(self.time(k) for k in frames),
+            fps=self.animation["fps"],
+        )
+
+    def to_dict(self) -> dict:
+        """The resolved values (defaults filled in), JSON-friendly."""
+        return {
+            "name": self.name,
+            "path": str(self.path) if self.path else None,
+            "summary": self.summary,
+            "figure": self.figure,
+            "description": self.description,
+            "model": self.model,
+            "texture": _thaw(self.texture),
+            "look": _thaw(self.look_spec),
+            "lights": _thaw(self.light_specs),
+            "animation": _thaw(self.animation),
+        }
+
+    def _where(self) -> str:
+        return str(self.path) if self.path is not None else self.name
+
+
+# -------------------------------------------------------------------- checks
+def _flatten(changes: Mapping, prefix: str = ""):
+    """(dotted key, value) leaves of nested overrides; an empty table is a leaf (it clears)."""
+    if not isinstance(changes, Mapping):
+        raise PresetError(f"overrides: expected a table of key = value, got {changes!r}")
+    for key, value in changes.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, Mapping) and value:
+            yield from _flatten(value, f"{path}.")
+        else:
+            yield path, value
+
+
+def _check_texture(t: dict, where: str, path: Path | None) -> dict:
+    import generators
+    from generators import ParameterError
+
+    if (t["generator"] is None) == (t["file"] is None):
+        raise PresetError(f"{where}: texture: give exactly one of 'generator' or 'file'")
+    if t["file"] is not None:
+        if t["params"]:
+            raise PresetError(f"{where}: texture.params: only used with a generator, not a file")
+        base = path.parent if path is not None else Path.cwd()
+        f = Path(t["file"])
+        f = f if f.is_absolute() else (base / f)
+        if not f.is_file():
+            raise PresetError(f"{where}: texture.file: no such file {str(f)!r}")
+        t["file"] = str(f.resolve())
+        return t
+    name = t["generator"]
+    if name not in generators.names():
+        raise PresetError(f"{where}: texture.generator: " + unknown("generator", name,
+                                                                   generators.names()))
+    gen = generators.get(name)
+    valid = [p.name for p in gen.params]
+    for key in t["params"]:
+        if key not in valid:
+            msg = unknown("parameter", key, valid, owner=f"for generator {name!r}")
+            raise PresetError(f"{where}: texture.params.{key}: {msg}")
+    try:
+        t["params"] = gen.validate(t["params"])
+    except ParameterError as exc:
+        raise PresetError(f"{where}: texture.params.{exc}") from None
+    if t["frames"] > 0 and not gen.animated:
+        raise PresetError(
+            f"{where}: texture.frames: generator {name!r} is not animated "
+            f"(animated: {', '.join(generators._registry.animated_names()) or 'none'})"
+        )
+    return t
+
+
+def _check_look(look: dict, where: str) -> dict:
+    from renderer.look import DETAIL_PARAMS, SMOOTH_PARAMS
+
+    src = look["detail_source"]
+    accepted = dict(DETAIL_PARAMS[src])
+    if look["shape"] == "smooth":
+        accepted.update(SMOOTH_PARAMS)
+    params = {}
+    for key, value in look["params"].items():
+        if key not in accepted:
+            names = list(accepted) or ["(none)"]
+            msg = unknown("parameter", key, names, owner=f"for detail_source {src!r}")
+            raise PresetError(f"{where}: look.params.{key}: {msg}")
+        spec = LOOK_PARAMS.get(key)
+        params[key] = value if spec is None else check_value(
+            spec, value, where, f"look.params.{key}"
+        )
+    look["params"] = params
+    return look
+
+
+def _check_light(spec: Mapping, where: str, i: int) -> dict:
+    spec = dict(spec)
+    need = "direction" if spec["kind"] == "directional" else "position"
+    other = "position" if need == "direction" else "direction"
+    if spec[need] is None:
+        raise PresetError(f"{where}: lights[{i}].{need}: missing ({spec['kind']} light)")
+    if spec[other] is not None:
+        raise PresetError(f"{where}: lights[{i}].{other}: not used by a {spec['kind']} light")
+    if spec["kind"] == "directional":
+        if float(np.linalg.norm(spec["direction"])) < 1e-9:
+            raise PresetError(f"{where}: lights[{i}].direction: must not be the zero vector")
+        if spec["space"] == "model":
+            spec["space"] = "world"  # a direction has no position: model space = world space
+    return spec
+
+
+# -------------------------------------------------------------------- lookup
+def preset_names() -> list[str]:
+    """Names of the presets shipped with tonekit, sorted."""
+    return sorted(p.stem for p in DATA_DIR.glob("*.toml"))
+
+
+def preset_path(name: str) -> Path:
+    """File of a shipped preset; an unknown name suggests the closest."""
+    path = DATA_DIR / f"{name}.toml"
+    if not path.is_file():
+        raise PresetError(unknown("preset", name, preset_names()))
+    return path
+
+
+def load_preset(name_or_path) -> Preset:
+    """Load a preset by shipped name (``"hologram"``) or by file path.
+
+    A string containing a path separator or ending in ``.toml`` is a file.
+    """
+    if isinstance(name_or_path, Preset):
+        return name_or_path
+    s = str(name_or_path)
+    is_file = isinstance(name_or_path, Path) or s.endswith(".toml") or "/" in s or "\\" in s
+    if is_file:
+        path = Path(s)
+        if not path.is_file():
+            raise PresetError(f"preset file not found: {s!r}")
+        name = path.stem
+    else:
+        path = preset_path(s)
+        name = s
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PresetError(f"{path}: cannot read preset: {exc}") from None
+    return Preset.from_text(text, name=name, path=path.resolve() if is_file else path)
