@@ -6,6 +6,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from tonekit.analysis import AnalysisError
 from tonekit.presets import PresetError
 
 from . import report
@@ -86,7 +87,10 @@ def run_gallery(*, out="out/gallery", only=None, size: int | None = None, table1
                 res = report.FigureResult(scene=scene)
                 t0 = time.perf_counter()
                 renders = render_scene(scene, r, models, on_frame=lambda: bar.update(1))
-                res.metrics = SIGNATURES[scene.signature](renders, **scene.signature_params)
+                try:
+                    res.metrics = SIGNATURES[scene.signature](renders, **scene.signature_params)
+                except AnalysisError as exc:  # e.g. an empty region at a tiny size: a failure
+                    res.error = f"{scene.signature}: {exc}"
                 res.seconds = time.perf_counter() - t0
                 res.checks = report.check_expectations(scene, res.metrics)
                 report.write_figure_files(res, renders, out)
@@ -113,7 +117,7 @@ def run_gallery(*, out="out/gallery", only=None, size: int | None = None, table1
 
 
 def _device(r) -> str:
-    info = r.ctx.info
+    info = r.gl_info()
     return f"{info.get('GL_RENDERER', 'unknown GL')} ({info.get('GL_VERSION', '')})".strip()
 
 

@@ -88,16 +88,20 @@ def measure_table1(renderer, models: ModelCache, *, spec: dict | None = None) ->
         renderer.draw(model, s.texture, camera=camera, lights=list(s.lights[0]), look=s.look,
                       time=s.times[0], aovs=t["aovs"])
 
+    def finish():
+        with renderer.ctx:  # the renderer's context must be current to wait on it
+            renderer.ctx.finish()
+
     for _, s in jobs:  # compile and upload outside the timing
         draw(s)
-    renderer.ctx.finish()
+    finish()
     fps = np.zeros((t["rounds"], len(jobs)))
     for k in range(t["rounds"]):
         for j, (_, s) in enumerate(jobs):
             start = time.perf_counter()
             for _ in range(t["frames"]):
                 draw(s)
-            renderer.ctx.finish()
+            finish()
             fps[k, j] = t["frames"] / (time.perf_counter() - start)
     med = np.median(fps, axis=0)
     rows = []

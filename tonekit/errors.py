@@ -22,13 +22,7 @@ def user_error_types() -> tuple[type[BaseException], ...]:
     Lazy so that importing :mod:`tonekit.errors` does not import GL code.
     """
     from generators import ParameterError
+    from renderer.errors import RendererError
     from renderer.mesh import MeshError
 
-    types: list[type[BaseException]] = [TonekitError, ParameterError, MeshError]
-    try:
-        from renderer import RendererError  # defined by the renderer package
-    except ImportError:
-        pass
-    else:
-        types.append(RendererError)
-    return tuple(types)
+    return (TonekitError, ParameterError, MeshError, RendererError)

@@ -44,3 +44,22 @@ def erode(m: np.ndarray, radius: int) -> np.ndarray:
     k = np.ones((2 * radius + 1, 2 * radius + 1), np.uint8)
     u8 = np.ascontiguousarray(m).view(np.uint8)
     return cv2.erode(u8, k, borderType=cv2.BORDER_REPLICATE).view(bool)
+
+
+def window_sums(integral: np.ndarray, rows, cols, half_lo: int, half_hi: int, shape):
+    """Sums over the window [r - half_lo, r + half_hi] x [c - ...] from a cv2 integral image."""
+    h, w = shape
+    r0 = np.clip(rows - half_lo, 0, h)
+    r1 = np.clip(rows + half_hi + 1, 0, h)
+    c0 = np.clip(cols - half_lo, 0, w)
+    c1 = np.clip(cols + half_hi + 1, 0, w)
+    return integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
+
+
+def masked_box_at(a: np.ndarray, m: np.ndarray, rows, cols, window: int) -> np.ndarray:
+    """:func:`masked_box` evaluated only at pixels (rows, cols), from integral images."""
+    inside = np.where(m, a, 0.0).astype(np.float64)
+    s = cv2.integral(inside, sdepth=cv2.CV_64F)
+    n = cv2.integral(np.ascontiguousarray(m).view(np.uint8), sdepth=cv2.CV_64F)
+    lo, hi = window // 2, (window - 1) // 2  # cv2.boxFilter's centred anchor
+    return window_sums(s, rows, cols, lo, hi, m.shape) / window_sums(n, rows, cols, lo, hi, m.shape)

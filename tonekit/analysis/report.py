@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ._filters import erode, masked_box
+from ._filters import erode, masked_box, masked_box_at
 from ._validate import AnalysisError, as_image, as_mask, inputs_checked, sample_indices
 from .alpha import alpha_channel
 from .correlation import MAX_SAMPLES, rank_correlations, response_curve
@@ -122,13 +122,21 @@ def local_maps(color, aovs=None, *, mask=None) -> dict[str, np.ndarray]:
     return _local_maps(img, lum, ao, m)
 
 
+def _alpha_of(img, ao):
+    """The alpha a report measures: the alpha AOV, else the colour's alpha, else None."""
+    if "alpha" in ao:
+        return ao["alpha"]
+    if img.ndim == 3 and img.shape[2] in (2, 4):
+        return alpha_channel(img, "color")
+    return None
+
+
 def _local_maps(img, lum, ao, m, dog=None):
     mm = None if m.all() else m
     maps = {"luminance": lum}
-    if "alpha" in ao:
-        maps["alpha"] = ao["alpha"]
-    elif img.ndim == 3 and img.shape[2] in (2, 4):
-        maps["alpha"] = alpha_channel(img, "color")
+    alpha = _alpha_of(img, ao)
+    if alpha is not None:
+        maps["alpha"] = alpha
     if dog is None:
         dog = dog_map(lum, mask=mm)
     maps["hf"] = masked_box(dog * dog, mm, LOCAL_WINDOW)
@@ -267,22 +275,31 @@ def _frame_metrics(img, ao, m, max_samples, rng) -> dict[str, float]:
     out["dot_min_distance"] = dots["min_distance"]
     out["dot_lf_ratio"] = dots["low_frequency_ratio"]
 
-    maps = _local_maps(img, lum, ao, m, dog)
-    if "alpha" in maps:
-        a = maps["alpha"]
-        out["alpha_mean"] = float(cv2.mean(a, mask=m8)[0])
-        out["alpha_coverage"] = float(np.count_nonzero((a > 0.5) & m) / flat.size)
+    alpha = _alpha_of(img, ao)
+    if alpha is not None:
+        out["alpha_mean"] = float(cv2.mean(alpha, mask=m8)[0])
+        out["alpha_coverage"] = float(np.count_nonzero((alpha > 0.5) & m) / flat.size)
+    rows, cols = np.divmod(sample, m.shape[1])
     if img.ndim == 3 and img.shape[2] >= 3:
-        out["mean_chroma"] = mean_chroma(img.reshape(-1, img.shape[2])[sample][None])
+        out["mean_chroma"] = mean_chroma(img[rows, cols][None])
 
     drivers = [k for k in DRIVERS if k in ao or (k == "angle" and "normal" in ao)]
     if drivers:
-        fields = dict(maps)
+        # The local maps at the sampled pixels only (integral images): the values
+        # local_maps gives there, without filtering the whole frame.
+        fields = {"luminance": lum_s}
+        if alpha is not None:
+            fields["alpha"] = alpha[rows, cols]
+        fields["hf"] = masked_box_at(dog * dog, m, rows, cols, LOCAL_WINDOW)
+        fields["ink"] = masked_box_at(lum < 0.5, m, rows, cols, LOCAL_WINDOW)
+        quantities = list(fields)
         for k in drivers:
             # angle = acos(n_z) falls as n_z rises: -n_z has the same ranks, without the acos.
-            fields[k] = -ao["normal"][..., 2] if k == "angle" else ao[k]
-        pairs = [(q, k) for q in maps for k in drivers]
-        rhos = rank_correlations(fields, pairs, mask=m, max_samples=max_samples, rng=rng)
+            fields[k] = -ao["normal"][rows, cols, 2] if k == "angle" else ao[k][rows, cols]
+        pairs = [(q, k) for q in quantities for k in drivers]
+        # Already the subset `spearman(..., mask=m, max_samples, rng)` would draw.
+        rows_1 = {n: v[None, :] for n, v in fields.items()}
+        rhos = rank_correlations(rows_1, pairs, max_samples=None)
         for (q, k), rho in rhos.items():
             out[f"rho_{q}_{k}"] = rho
     return out

@@ -39,7 +39,9 @@ def texture_profiles(texture, *, sigma: float = 2.0) -> dict[str, np.ndarray]:
         ``x`` (W,) tone coordinate 0..1 and ``tone`` (W,) the column-mean
         luminance; ``D`` (H,) detail coordinate 1..0 (row 0 = full detail)
         with ``detail`` (H,) each row's RMS of ``luminance - blur(sigma)``
-        (wrapped borders) and ``alpha`` (H,) each row's mean alpha.
+        (reflected borders; the ``3 sigma`` columns at each side are left
+        out so the tone ramp's ends do not read as detail) and ``alpha``
+        (H,) each row's mean alpha.
 
     Examples
     --------
@@ -54,17 +56,19 @@ def texture_profiles(texture, *, sigma: float = 2.0) -> dict[str, np.ndarray]:
         raise AnalysisError(f"texture: expected at least 3x3 pixels, got shape {tex.shape}")
     sigma = check_number(sigma, "sigma", low=0, low_open=True)
     lum = luminance(tex) if c >= 3 else luminance(tex[..., :1])
-    # Detail: what a blur removes. Wrap borders: tileable textures have no edge.
-    ksize = 2 * int(np.ceil(3 * sigma)) + 1
-    pad = ksize // 2
-    blurred = cv2.GaussianBlur(np.pad(lum, pad, mode="wrap"), (ksize, ksize), sigma)
-    blurred = blurred[pad : pad + h, pad : pad + w]
+    # Detail: what a blur removes. The tone ramp along x would add a residual
+    # at the left and right borders (a reflected ramp has a kink), so those
+    # columns are left out when the texture is wide enough.
+    blurred = cv2.GaussianBlur(lum, (0, 0), sigma, borderType=cv2.BORDER_REFLECT)
+    reach = int(np.ceil(3 * sigma))
+    cols = slice(reach, w - reach) if w > 4 * reach else slice(None)
+    resid = (lum - blurred)[:, cols]
     alpha = _alpha_of(tex)
     return {
         "x": np.linspace(0.0, 1.0, w),
         "tone": lum.mean(axis=0, dtype=np.float64),
         "D": np.linspace(1.0, 0.0, h),
-        "detail": np.sqrt(np.mean((lum - blurred) ** 2, axis=1, dtype=np.float64)),
+        "detail": np.sqrt(np.mean(resid * resid, axis=1, dtype=np.float64)),
         "alpha": alpha.mean(axis=1, dtype=np.float64),
     }
 

@@ -7,6 +7,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 from scipy.signal import find_peaks
 
+from ._filters import window_sums
 from ._validate import as_image, as_mask, check_number, sample_indices
 
 #: Rec. 709 weights applied to linear RGB (the same as ``generators.color.LUMA_709``).
@@ -254,16 +255,6 @@ def local_contrast_map(image, *, mask=None, window: int = 15, srgb: bool = True)
     return out.astype(np.float32, copy=False)
 
 
-def _window_sums(integral: np.ndarray, rows, cols, half_lo: int, half_hi: int, shape):
-    """Sums over the window [r - half_lo, r + half_hi] x [c - ...] from a cv2 integral image."""
-    h, w = shape
-    r0 = np.clip(rows - half_lo, 0, h)
-    r1 = np.clip(rows + half_hi + 1, 0, h)
-    c0 = np.clip(cols - half_lo, 0, w)
-    c1 = np.clip(cols + half_hi + 1, 0, w)
-    return integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
-
-
 def local_contrast(
     image,
     *,
@@ -299,7 +290,7 @@ def local_contrast(
     n = cv2.integral(m.view(np.uint8), sdepth=cv2.CV_64F)
     # Same window placement as cv2.boxFilter's default anchor (the centre).
     lo, hi = window // 2, (window - 1) // 2
-    cnt = _window_sums(n, rows, cols, lo, hi, lum.shape)
-    mean = _window_sums(s1, rows, cols, lo, hi, lum.shape) / cnt
-    var = _window_sums(s2, rows, cols, lo, hi, lum.shape) / cnt - mean * mean
+    cnt = window_sums(n, rows, cols, lo, hi, lum.shape)
+    mean = window_sums(s1, rows, cols, lo, hi, lum.shape) / cnt
+    var = window_sums(s2, rows, cols, lo, hi, lum.shape) / cnt - mean * mean
     return float(np.sqrt(np.clip(var, 0.0, None)).mean())

@@ -1,7 +1,7 @@
 """The ``tonekit`` command line.
 
 Each sub-command lives in its own module and is attached here. User errors
-(see :mod:`tonekit.errors`) become one line on stderr and exit status 2;
+(see :mod:`tonekit.errors`) become one line on stderr and exit status 1;
 anything else is a bug and keeps its traceback.
 """
 

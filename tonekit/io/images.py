@@ -290,7 +290,9 @@ def write_frames(
 ) -> None:
     """Write an ``(F, H, W, C)`` sequence: animated GIF, multi-frame TIFF/EXR, or MP4.
 
-    GIF keeps a 1-bit alpha (written with Pillow, see :mod:`tonekit.io.gif`); MP4 (through
+    GIF keeps a 1-bit alpha (written with Pillow, see :mod:`tonekit.io.gif`) and, as
+    GIF encoders do, stores identical consecutive frames once with a longer
+    duration (playback is unchanged; use TIFF/EXR to keep every frame); MP4 (through
     imageio-ffmpeg, H.264) drops alpha by compositing over white.
     """
     _check_colorspace(colorspace, native_ok=False)
