@@ -9,7 +9,7 @@ depth, and the renderer's AOVs (x, D, depth, alpha, coverage, normal, uv).
 Printed: the median time of ``frame_report`` and, as the baseline measured
 in the same process (interleaved repeats), the naive route: calling the
 public metric functions one by one on the colour image (each converts to
-luminance itself; correlations on every pixel). Then the median time of
+luma itself; correlations on every pixel). Then the median time of
 each stage of the report, to show which metrics dominate.
 """
 
@@ -72,9 +72,9 @@ def naive_report(color, aovs):
     out.update(an.dot_stats(color, mask=m))
     out["alpha_mean"] = an.mean_alpha(aovs["alpha"], mask=m)
     out["mean_chroma"] = an.mean_chroma(color, mask=m)
-    lum = an.luminance(color)
+    lum = an.luma(color)
     for k in ("depth", "D", "x"):
-        out[f"rho_luminance_{k}"] = an.spearman(lum, aovs[k], mask=m, max_samples=None)
+        out[f"rho_luma_{k}"] = an.spearman(lum, aovs[k], mask=m, max_samples=None)
         out[f"rho_alpha_{k}"] = an.spearman(aovs["alpha"], aovs[k], mask=m, max_samples=None)
     return out
 
@@ -91,7 +91,7 @@ STAGES = (
     "_frame_mask",
     "_crop_box",
     "_interior",
-    "luminance",
+    "luma",
     "sample_indices",
     "tone_levels",
     "local_contrast",
@@ -150,7 +150,7 @@ def main():
         slow.append(_time(naive_report, color, aovs))
     tf, ts = statistics.median(fast), statistics.median(slow)
     print(f"frame {args.size}x{args.size} RGBA + 7 AOVs, {args.repeats} interleaved repeats")
-    print(f"frame_report            {tf * 1e3:8.1f} ms  (median)")
+    print(f"frame_report            {tf * 1e3:8.1f} ms  (median; best {min(fast) * 1e3:.1f} ms)")
     print(f"naive public calls      {ts * 1e3:8.1f} ms  (baseline)  ratio {ts / tf:5.2f}x")
     med, total = stage_times(color, aovs, args.repeats)
     print(f"stages of frame_report (median ms; total {total * 1e3:.1f} ms with timers):")
@@ -161,10 +161,7 @@ def main():
     r = an.frame_report(color, aovs)
     print(
         "sample values:",
-        {
-            k: round(r[k], 3)
-            for k in ("tone_levels", "rho_alpha_depth", "rho_luminance_x", "rho_hf_D")
-        },
+        {k: round(r[k], 3) for k in ("tone_levels", "rho_alpha_depth", "rho_luma_x", "rho_hf_D")},
     )
 
 

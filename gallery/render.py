@@ -41,16 +41,23 @@ def scene_camera(cam: dict, bounds: np.ndarray):
     """The scene's camera: :meth:`renderer.Camera.frame` of the bounds, distance scaled."""
     from renderer import Camera
 
-    base = Camera.frame(bounds, direction=cam["direction"], fov=cam["fov"], up=cam["up"],
-                        margin=cam["margin"])
+    base = Camera.frame(
+        bounds, direction=cam["direction"], fov=cam["fov"], up=cam["up"], margin=cam["margin"]
+    )
     if cam["distance"] == 1.0:
         return base
     centre = np.asarray(base.target)
     offset = (np.asarray(base.eye) - centre) * cam["distance"]
     dist = float(np.linalg.norm(offset))
     radius = max(float(np.linalg.norm(bounds[1] - bounds[0])) / 2.0, 1e-6)
-    return Camera(eye=tuple(centre + offset), target=base.target, up=base.up, fov=base.fov,
-                  near=max(dist - 1.5 * radius, dist * 1e-3), far=dist + 1.5 * radius)
+    return Camera(
+        eye=tuple(centre + offset),
+        target=base.target,
+        up=base.up,
+        fov=base.fov,
+        near=max(dist - 1.5 * radius, dist * 1e-3),
+        far=dist + 1.5 * radius,
+    )
 
 
 class ModelCache:
@@ -108,15 +115,27 @@ def render_scene(scene: Scene, renderer, models: ModelCache, *, on_frame=None) -
         frames = []
         for k in range(settings.frames):
             frames.append(
-                renderer.render(model, settings.texture, camera=camera,
-                                lights=list(settings.lights[k]), look=settings.look,
-                                time=settings.times[k])
+                renderer.render(
+                    model,
+                    settings.texture,
+                    camera=camera,
+                    lights=list(settings.lights[k]),
+                    look=settings.look,
+                    time=settings.times[k],
+                )
             )
             if on_frame is not None:
                 on_frame()
-        out[spec.name] = Rendered(spec=spec, preset=preset, settings=settings, frames=frames,
-                                  camera=camera, model=model, bounds=bounds,
-                                  seconds=time.perf_counter() - t0)
+        out[spec.name] = Rendered(
+            spec=spec,
+            preset=preset,
+            settings=settings,
+            frames=frames,
+            camera=camera,
+            model=model,
+            bounds=bounds,
+            seconds=time.perf_counter() - t0,
+        )
     return out
 
 

@@ -1,6 +1,7 @@
-"""Reproduce every X^2-Toon figure: ``python gallery/reproduce.py [--out DIR] [--only ...] [--size N]``.
+"""Reproduce every X^2-Toon figure and check it by numbers.
 
-The same command as ``tonekit gallery`` (same options).
+``python gallery/reproduce.py [--out DIR] [--only fig12,fig19] [--size N]``: the same
+command as ``tonekit gallery``, with the same options.
 """
 
 from __future__ import annotations

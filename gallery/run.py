@@ -15,9 +15,9 @@ from .scene import load_scene, scene_names
 from .signatures import SIGNATURES
 from .table1 import load_table_spec, measure_table1, table1_markdown
 
-#: Default image side: the whole gallery stays well under a minute on a 2-core
-#: llvmpipe machine at this size (see the gallery's README section in the report).
-DEFAULT_SIZE = 384
+#: Default image side. The whole gallery (15 figures, 77 frames, Table 1) took 10 s at
+#: 512 px on a 2-core llvmpipe machine shared with other jobs: far under a minute.
+DEFAULT_SIZE = 512
 
 
 @dataclass
@@ -41,8 +41,9 @@ class GallerySummary:
                 tail = f"  (error: {r.error})"
             lines.append(f"{r.scene.id}  {flag}  {r.seconds:5.2f} s  {r.scene.title}{tail}")
         n = sum(r.passed for r in self.results)
-        lines.append(f"{n}/{len(self.results)} figures pass; {self.seconds:.1f} s; "
-                     f"outputs in {self.out}")
+        lines.append(
+            f"{n}/{len(self.results)} figures pass; {self.seconds:.1f} s; outputs in {self.out}"
+        )
         return "\n".join(lines)
 
 
@@ -60,8 +61,14 @@ def _select(only) -> list[str]:
     return picked
 
 
-def run_gallery(*, out="out/gallery", only=None, size: int | None = None, table1: bool = True,
-                progress: bool = True) -> GallerySummary:
+def run_gallery(
+    *,
+    out="out/gallery",
+    only=None,
+    size: int | None = None,
+    table1: bool = True,
+    progress: bool = True,
+) -> GallerySummary:
     """Reproduce the figures into ``out``; returns a summary (``.passed``, ``.text()``)."""
     from renderer import Renderer
 
@@ -112,12 +119,13 @@ def run_gallery(*, out="out/gallery", only=None, size: int | None = None, table1
     meta["total_seconds"] = round(time.perf_counter() - t_start, 3)
     report.write_metrics(out / "metrics.json", results, meta, table)
     report.write_index(out / "index.html", results, meta, table)
-    return GallerySummary(out=out, results=results, seconds=time.perf_counter() - t_start,
-                          table1=table)
+    return GallerySummary(
+        out=out, results=results, seconds=time.perf_counter() - t_start, table1=table
+    )
 
 
 def _device(r) -> str:
-    info = r.gl_info()
+    info = r.gl_info  # a property of Renderer (the GL strings of its context)
     return f"{info.get('GL_RENDERER', 'unknown GL')} ({info.get('GL_VERSION', '')})".strip()
 
 

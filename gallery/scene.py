@@ -35,10 +35,14 @@ _SCENE = {
     "seed": Key("int", None, "texture seed (default: the preset's)", low=0),
     "signature": Key("str", REQUIRED, "signature function in gallery.signatures"),
     "overrides": Key("free", {}, "preset overrides for every render (dotted keys)"),
-    "depth_range": Key("choice", "preset", "preset: the look's own z_min/z_max; surface: "
-                       "z_min/z_max = the 1st/99th percentile of the visible surface's depth "
-                       "(measured by a first render), so D spans [0, 1] on the model",
-                       choices=("preset", "surface")),
+    "depth_range": Key(
+        "choice",
+        "preset",
+        "preset: the look's own z_min/z_max; surface: "
+        "z_min/z_max = the 1st/99th percentile of the visible surface's depth "
+        "(measured by a first render), so D spans [0, 1] on the model",
+        choices=("preset", "surface"),
+    ),
 }
 
 _CAMERA = {

@@ -47,8 +47,7 @@ def model_colour(rendered, frame) -> np.ndarray:
     meshes = [m for m in rendered.model if m.texture is not None]
     if not meshes:
         mesh = rendered.model[0]
-        return np.broadcast_to(np.asarray(mesh.base_color, np.float32),
-                               frame.color.shape).copy()
+        return np.broadcast_to(np.asarray(mesh.base_color, np.float32), frame.color.shape).copy()
     mesh = meshes[0]
     tex = an.sample_texture(mesh.texture, frame.aovs["uv"])
     if tex.shape[-1] == 3:
@@ -108,6 +107,24 @@ def chromatic(image, mask, min_chroma: float) -> np.ndarray:
     return mask & (np.hypot(lab[..., 1], lab[..., 2]) >= min_chroma)
 
 
+def ink_map(frame, mask, *, paper_pct: float, ink_pct: float, window: int):
+    """Local ink density: the share of ink pixels in a ``window`` box, over ``mask`` only.
+
+    Ink is luma below the midpoint between the paper level (``paper_pct``
+    percentile of luma on the model) and the ink level (``ink_pct``
+    percentile): the threshold follows the render, whose ink is lightened
+    where the texture is partly transparent. Returns (map, threshold).
+    """
+    y = an.luma(frame.color)
+    paper, ink = np.percentile(y[mask], [paper_pct, ink_pct])
+    thr = 0.5 * (float(paper) + float(ink))
+    m = mask.astype(np.float32)
+    k = (window, window)
+    num = cv2.boxFilter(((y < thr) & mask).astype(np.float32), -1, k, normalize=False)
+    den = cv2.boxFilter(m, -1, k, normalize=False)
+    return num / np.clip(den, 1.0, None), thr
+
+
 def _depth_share(frame, mask, lo: float, hi: float) -> np.ndarray:
     """Pixels of ``mask`` whose depth lies between the lo and hi quantiles of its depth."""
     d = frame.aovs["depth"]
@@ -138,8 +155,11 @@ def tone_level_count(renders, *, rim: int = 2):
     d = float(np.median(fr.aovs["D"][m]))
     row = tex[int(round((1.0 - d) * (tex.shape[0] - 1)))]
     bands = len(np.unique(np.round(row[:, :3] * 255.0), axis=0))
-    return {"tone_levels": float(levels), "ramp_bands": float(bands),
-            "levels_minus_bands": float(levels - bands)}
+    return {
+        "tone_levels": float(levels),
+        "ramp_bands": float(bands),
+        "levels_minus_bands": float(levels - bands),
+    }
 
 
 @signature("alpha_vs_depth")
@@ -185,10 +205,15 @@ def light_direction(renders, *, rim: int = 2):
     # the two readings really differ on this scene (else the choice would not matter)
     fr = main.frame
     m = interior(coverage(fr), rim)
-    other = ("light_direction_key" if main.settings.look.x_source == "light_direction_normal"
-             else "light_direction_normal")
+    other = (
+        "light_direction_key"
+        if main.settings.look.x_source == "light_direction_normal"
+        else "light_direction_normal"
+    )
     out["readings_difference"] = float(
-        np.abs(fr.aovs["x"] - eq2_x(fr, main.camera, list(main.settings.lights[0]), other))[m].mean()
+        np.abs(fr.aovs["x"] - eq2_x(fr, main.camera, list(main.settings.lights[0]), other))[
+            m
+        ].mean()
     )
     moved = renders["moved"].frame
     both = coverage(fr) | coverage(moved)
@@ -265,7 +290,8 @@ def hf_vs_detail(renders, *, rim: int = 3, share: float = 0.3):
     """Fig. 12: high-frequency energy rises as the detail D falls."""
     fr = renders["main"].frame
     m = interior(coverage(fr), rim)
-    hf = an.local_maps(fr.color, fr.aovs)["hf"]
+    hf = an.local_maps(fr.color, fr.aovs, mask=coverage(fr))["hf"]
+    hf = np.where(np.isfinite(hf), hf, 0.0)  # NaN off the model: not measured
     d = fr.aovs["D"]
     q = np.quantile(d[m], [share, 1.0 - share])
     low, high = float(hf[m & (d <= q[0])].mean()), float(hf[m & (d >= q[1])].mean())
@@ -295,8 +321,9 @@ def inverse_lighting(renders, *, reference_preset: str = "classic_toon", rim: in
 
 
 @signature("terminator")
-def terminator(renders, *, threshold: float = 0.35, window: float = 0.03, min_model: float = 0.15,
-               rim: int = 2):
+def terminator(
+    renders, *, threshold: float = 0.35, window: float = 0.03, min_model: float = 0.15, rim: int = 2
+):
     """Fig. 14/15: a sharp shadow terminator at ``threshold`` in x, the dark side at low x.
 
     The model's own texture is divided out (blending multiplies in linear light),
@@ -319,52 +346,79 @@ def terminator(renders, *, threshold: float = 0.35, window: float = 0.03, min_mo
     return {
         "terminator_contrast": lit / max(shadow, 1e-6),
         "terminator_sharpness": jump / max(lit - shadow, 1e-6),
-        "dark_below_threshold": float(np.count_nonzero(dark & (x < threshold)) / max(dark.sum(), 1)),
+        "dark_below_threshold": float(
+            np.count_nonzero(dark & (x < threshold)) / max(dark.sum(), 1)
+        ),
         "rho_factor_light": an.spearman(factor, light_term(r, fr), mask=m),
         "shadow_fraction": float(dark.sum() / max(m.sum(), 1)),
     }
 
 
 @signature("stipple")
-def stipple(renders, *, ink: float = 0.5, far_share: float = 0.25, min_alpha: float = 0.5,
-            rim: int = 2):
+def stipple(
+    renders,
+    *,
+    far_share: float = 0.25,
+    min_alpha: float = 0.5,
+    rim: int = 2,
+    paper_pct: float = 95.0,
+    ink_pct: float = 5.0,
+    window: int = 9,
+):
     """Fig. 16: dots; their density rises with darkness (low x); far parts transparent."""
     fr = renders["main"].frame
     cov = coverage(fr)
     out = _far_fade(fr, cov, far_share)
     m = interior(cov & (fr.aovs["alpha"] >= min_alpha), rim)
-    dots = an.dot_stats(fr.color, mask=m, threshold=ink)
-    maps = an.local_maps(fr.color, fr.aovs)
-    out.update({
-        "dot_count": dots["count"],
-        "dot_density": dots["density"],
-        "dot_mean_area": dots["mean_area"],
-        "rho_ink_x": an.spearman(maps["ink"], fr.aovs["x"], mask=m),
-    })
+    ink, thr = ink_map(fr, m, paper_pct=paper_pct, ink_pct=ink_pct, window=window)
+    dots = an.dot_stats(fr.color, mask=m, threshold=thr)
+    out.update(
+        {
+            "dot_count": dots["count"],
+            "dot_density": dots["density"],
+            "dot_mean_area": dots["mean_area"],
+            "ink_threshold": thr,
+            "rho_ink_x": an.spearman(ink, fr.aovs["x"], mask=m),
+        }
+    )
     return out
 
 
 @signature("hatching")
-def hatching(renders, *, far_share: float = 0.25, min_alpha: float = 0.5, rim: int = 2,
-             sigma: float = 1.0, rho: float = 3.0):
+def hatching(
+    renders,
+    *,
+    far_share: float = 0.25,
+    min_alpha: float = 0.5,
+    rim: int = 2,
+    sigma: float = 1.0,
+    rho: float = 3.0,
+    paper_pct: float = 95.0,
+    ink_pct: float = 5.0,
+    window: int = 9,
+):
     """Fig. 17: strokes with a coherent orientation; far parts transparent."""
     fr = renders["main"].frame
     cov = coverage(fr)
     out = _far_fade(fr, cov, far_share)
     m = interior(cov & (fr.aovs["alpha"] >= min_alpha), rim)
     so = an.stroke_orientation(fr.color, mask=m, sigma=sigma, rho=rho)
-    maps = an.local_maps(fr.color, fr.aovs)
-    out.update({
-        "stroke_coherence": so["coherence"],
-        "stroke_local_coherence": so["local_coherence"],
-        "rho_ink_x": an.spearman(maps["ink"], fr.aovs["x"], mask=m),
-    })
+    ink, thr = ink_map(fr, m, paper_pct=paper_pct, ink_pct=ink_pct, window=window)
+    out.update(
+        {
+            "stroke_coherence": so["coherence"],
+            "stroke_local_coherence": so["local_coherence"],
+            "ink_threshold": thr,
+            "rho_ink_x": an.spearman(ink, fr.aovs["x"], mask=m),
+        }
+    )
     return out
 
 
 @signature("bands_and_model")
-def bands_and_model(renders, *, white: float = 0.6, min_detail: float = 0.5,
-                    min_chroma: float = 10.0, rim: int = 2):
+def bands_and_model(
+    renders, *, white: float = 0.6, min_detail: float = 0.5, min_chroma: float = 10.0, rim: int = 2
+):
     """Fig. 18: the X-Toon tone bands and the model's texture colours both show."""
     r = renders["main"]
     fr = r.frame
@@ -377,11 +431,11 @@ def bands_and_model(renders, *, white: float = 0.6, min_detail: float = 0.5,
         "tone_levels_on_white": float(an.tone_levels(fr.color, mask=plain)),
         "rho_lum_model": an.spearman(an.luminance(fr.color), lum_model, mask=m),
         "rho_lum_x": an.spearman(an.luminance(fr.color), fr.aovs["x"], mask=plain),
-        "hue_distance": an.hue_histogram_distance(fr.color, model, mask=coloured,
-                                                  reference_mask=coloured, min_chroma=min_chroma),
+        "hue_distance": an.hue_histogram_distance(
+            fr.color, model, mask=coloured, reference_mask=coloured, min_chroma=min_chroma
+        ),
         "model_coloured_share": float(coloured.sum() / max(m.sum(), 1)),
-        "chroma_ratio": an.mean_chroma(fr.color, mask=m) / max(an.mean_chroma(model, mask=m),
-                                                               1e-6),
+        "chroma_ratio": an.mean_chroma(fr.color, mask=m) / max(an.mean_chroma(model, mask=m), 1e-6),
     }
 
 
@@ -422,8 +476,13 @@ def sheen(renders, *, bright: float = 0.6):
             xs.append(np.nan)
     xs = np.asarray(xs)
     ok = ~np.isnan(xs)
-    order = an.spearman(np.arange(len(xs), dtype=np.float32)[ok][None, :],
-                        xs[ok].astype(np.float32)[None, :]) if ok.sum() > 2 else float("nan")
+    order = (
+        an.spearman(
+            np.arange(len(xs), dtype=np.float32)[ok][None, :], xs[ok].astype(np.float32)[None, :]
+        )
+        if ok.sum() > 2
+        else float("nan")
+    )
     return {
         "band_travel": float(np.nanmax(xs) - np.nanmin(xs)) if ok.any() else float("nan"),
         "band_monotonic": abs(order),

@@ -29,21 +29,29 @@ _METHOD = {
     "paper_diff": Key("float", None, "% difference in the paper"),
 }
 _SCHEMA = {
-    "table": Key("table", REQUIRED, keys={
-        "base_preset": Key("str", REQUIRED, "the original X-Toon preset"),
-        "model": Key("str", "builtin:spot", "model"),
-        "rounds": Key("int", 7, "interleaved rounds", low=1, high=100),
-        "frames": Key("int", 3, "frames per method per round", low=1, high=100),
-        "samples": Key("int", 1, "MSAA samples (the paper's XNA shader: none)", low=1, high=16),
-        "aovs": Key("bool", False, "also draw the AOV pass"),
-    }),
-    "camera": Key("table", {}, keys={
-        "direction": Key("vec3", (0.3, 0.2, 1.0)),
-        "fov": Key("float", 40.0, low=1.0, high=170.0),
-        "margin": Key("float", 1.1, low=0.1, high=20.0),
-        "distance": Key("float", 1.0, low=0.05, high=100.0),
-        "up": Key("vec3", (0.0, 1.0, 0.0)),
-    }),
+    "table": Key(
+        "table",
+        REQUIRED,
+        keys={
+            "base_preset": Key("str", REQUIRED, "the original X-Toon preset"),
+            "model": Key("str", "builtin:spot", "model"),
+            "rounds": Key("int", 7, "interleaved rounds", low=1, high=100),
+            "frames": Key("int", 3, "frames per method per round", low=1, high=100),
+            "samples": Key("int", 1, "MSAA samples (the paper's XNA shader: none)", low=1, high=16),
+            "aovs": Key("bool", False, "also draw the AOV pass"),
+        },
+    ),
+    "camera": Key(
+        "table",
+        {},
+        keys={
+            "direction": Key("vec3", (0.3, 0.2, 1.0)),
+            "fov": Key("float", 40.0, low=1.0, high=170.0),
+            "margin": Key("float", 1.1, low=0.1, high=20.0),
+            "distance": Key("float", 1.0, low=0.05, high=100.0),
+            "up": Key("vec3", (0.0, 1.0, 0.0)),
+        },
+    ),
     "methods": Key("tables", REQUIRED, keys=_METHOD),
 }
 
@@ -53,7 +61,8 @@ class Row:
     name: str
     fps_median: float
     fps_max: float
-    diff_percent: float | None  # vs the first row
+    diff_percent: float | None  # vs the first row: median over rounds of the paired ratio
+    diff_iqr: float | None  # interquartile range of that per-round % difference
     paper_fps: float | None
     paper_diff: float | None
 
@@ -85,8 +94,15 @@ def measure_table1(renderer, models: ModelCache, *, spec: dict | None = None) ->
     t0 = time.perf_counter()
 
     def draw(s):
-        renderer.draw(model, s.texture, camera=camera, lights=list(s.lights[0]), look=s.look,
-                      time=s.times[0], aovs=t["aovs"])
+        renderer.draw(
+            model,
+            s.texture,
+            camera=camera,
+            lights=list(s.lights[0]),
+            look=s.look,
+            time=s.times[0],
+            aovs=t["aovs"],
+        )
 
     def finish():
         with renderer.ctx:  # the renderer's context must be current to wait on it
@@ -104,11 +120,25 @@ def measure_table1(renderer, models: ModelCache, *, spec: dict | None = None) ->
             finish()
             fps[k, j] = t["frames"] / (time.perf_counter() - start)
     med = np.median(fps, axis=0)
+    # Paired by round: each round's method/base ratio cancels the machine's slow drift.
+    ratio = 100.0 * (fps / fps[:, :1] - 1.0)
     rows = []
     for j, (m, _) in enumerate(jobs):
-        diff = None if j == 0 else 100.0 * (med[j] - med[0]) / med[0]
-        rows.append(Row(m["name"], float(med[j]), float(fps[:, j].max()), diff,
-                        m["paper_fps"], m["paper_diff"]))
+        diff = iqr = None
+        if j:
+            q1, q2, q3 = np.percentile(ratio[:, j], [25, 50, 75])
+            diff, iqr = float(q2), float(q3 - q1)
+        rows.append(
+            Row(
+                m["name"],
+                float(med[j]),
+                float(fps[:, j].max()),
+                diff,
+                iqr,
+                m["paper_fps"],
+                m["paper_diff"],
+            )
+        )
     return {
         "rows": rows,
         "size": list(renderer.size),
@@ -128,15 +158,22 @@ def table1_markdown(result: dict, *, device: str) -> str:
         f"Frames per second of each technique compared to the original X-Toon shading, "
         f"{w}x{h} on {result['model']}, MSAA {result['samples']}x, measured on {device}: "
         f"{result['rounds']} interleaved rounds of {result['frames_per_round']} frames per "
-        f"method, GPU work only (draw + finish, no read-back); median and best round.",
+        f"method, GPU work only (draw + finish, no read-back). FPS: median and best round; "
+        f"% difference: median over rounds of the paired ratio to Original X-Toon, with its "
+        f"interquartile range (IQR) as the spread. A shared CPU machine is noisy: differences "
+        f"inside the IQR are not significant.",
         "",
-        "| Method | FPS (median) | FPS (max) | % difference | paper FPS (avg) | paper % difference |",
-        "|---|---:|---:|---:|---:|---:|",
+        "| Method | FPS (median) | FPS (max) | % difference | IQR | paper FPS (avg) "
+        "| paper % difference |",
+        "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for r in result["rows"]:
         diff = "-" if r.diff_percent is None else f"{r.diff_percent:+.2f}"
+        iqr = "-" if r.diff_iqr is None else f"{r.diff_iqr:.2f}"
         pf = "-" if r.paper_fps is None else f"{r.paper_fps:g}"
         pd = "-" if r.paper_diff is None else f"{r.paper_diff:+.2f}"
-        lines.append(f"| {r.name} | {r.fps_median:.1f} | {r.fps_max:.1f} | {diff} | {pf} | {pd} |")
+        lines.append(
+            f"| {r.name} | {r.fps_median:.1f} | {r.fps_max:.1f} | {diff} | {iqr} | {pf} | {pd} |"
+        )
     lines += ["", f"Measured in {result['seconds']:.1f} s.", ""]
     return "\n".join(lines)

@@ -5,7 +5,11 @@ Image-first, keyword-only functions on float images ``(H, W)`` or
 each with an optional boolean ``mask``. Bad input raises
 :class:`AnalysisError` naming the parameter.
 
-Modules, one job each: :mod:`.tone` (luminance, levels, contrast),
+Colour is measured as luma (:func:`luma`: Rec. 709 weights on the
+sRGB-encoded values, the grey level as seen); pass ``luminance(image)`` or
+any other 2-D array to measure something else.
+
+Modules, one job each: :mod:`.tone` (luma, luminance, levels, contrast),
 :mod:`.edges` (edges, high-frequency energy), :mod:`.orientation`
 (structure tensor), :mod:`.dots` and :mod:`.spectrum` (stipples, point
 spectra), :mod:`.alpha`, :mod:`.similarity` (chroma against a reference),
@@ -44,6 +48,7 @@ from .texture_qa import texture_profiles, texture_report
 from .tone import (
     local_contrast,
     local_contrast_map,
+    luma,
     luminance,
     luminance_stats,
     srgb_to_linear,
@@ -79,6 +84,7 @@ __all__ = [
     "local_contrast_map",
     "local_maps",
     "low_frequency_ratio",
+    "luma",
     "luminance",
     "luminance_stats",
     "mean_alpha",

@@ -183,6 +183,19 @@ def check_choice(value, name: str, choices) -> str:
     return value
 
 
+def as_rng(rng) -> np.random.Generator:
+    """Normalise ``rng`` (None, a non-negative int seed or a Generator), as the generators do."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if rng is None or (
+        isinstance(rng, numbers.Integral) and not isinstance(rng, bool) and rng >= 0
+    ):
+        return np.random.default_rng(rng)
+    raise AnalysisError(
+        f"rng: expected None, a non-negative int seed or numpy.random.Generator, got {rng!r}"
+    )
+
+
 def sample_indices(n: int, max_samples, rng, name: str = "max_samples") -> np.ndarray | None:
     """Sorted indices of a random subset of ``max_samples`` distinct items out of ``n``.
 
@@ -193,7 +206,7 @@ def sample_indices(n: int, max_samples, rng, name: str = "max_samples") -> np.nd
     k = check_number(max_samples, name, low=1, integer=True)
     if n <= k:
         return None
-    gen = np.random.default_rng(rng)
+    gen = as_rng(rng)
     if 4 * k > n:
         return np.sort(gen.choice(n, k, replace=False))
     # Draw with replacement and drop repeats: O(k), where Generator.choice

@@ -132,7 +132,7 @@ def spearman(a, b, *, mask=None, max_samples: int | None = MAX_SAMPLES, rng=0) -
     Parameters
     ----------
     a, b : array (H, W)
-        Any two scalar fields: luminance, alpha, an AOV (depth, D, x, ...).
+        Any two scalar fields: luma, alpha, an AOV (depth, D, x, ...).
     mask : array of bool (H, W), optional
         Pixels to use; default all.
     max_samples : int or None
@@ -169,7 +169,7 @@ def response_curve(values, by, *, mask=None, bins=10, statistic: str = "mean", r
     Parameters
     ----------
     values : array (H, W)
-        The quantity to summarise (luminance, alpha, a local-energy map...).
+        The quantity to summarise (luma, alpha, a local-energy map...).
     by : array (H, W)
         The quantity to bin by (depth, angle, D, x AOV...).
     mask : array of bool (H, W), optional

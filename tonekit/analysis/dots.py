@@ -10,7 +10,10 @@ from scipy.spatial import cKDTree
 
 from ._validate import AnalysisError, as_mask, as_points, check_number
 from .spectrum import low_frequency_ratio, point_power_spectrum
-from .tone import luminance
+from .tone import luma
+
+#: Fewest dots for which :func:`dot_stats` reports a spectral ratio.
+MIN_SPECTRUM_DOTS = 16
 
 
 class Dots(NamedTuple):
@@ -27,7 +30,6 @@ def find_dots(
     threshold: float = 0.5,
     dark: bool = True,
     min_area: int = 1,
-    srgb: bool = True,
 ) -> Dots:
     """Find dots as 8-connected components of ink pixels inside ``mask``.
 
@@ -38,14 +40,11 @@ def find_dots(
     mask : array of bool (H, W), optional
         Where to look; ink outside the mask is ignored.
     threshold : float
-        Ink is luminance below (``dark=True``) or above (``dark=False``) this.
+        Ink is luma below (``dark=True``) or above (``dark=False``) this.
     dark : bool
         Dots are darker than the paper (stipple) rather than lighter.
     min_area : int
         Components smaller than this many pixels are dropped (specks).
-    srgb : bool
-        Decode sRGB before taking luminance. Note ``threshold`` applies to
-        linear luminance then: sRGB grey 0.5 is luminance 0.21.
 
     Examples
     --------
@@ -54,7 +53,7 @@ def find_dots(
     >>> find_dots(img).areas.tolist()
     [4, 9]
     """
-    lum = luminance(image, srgb=srgb)
+    lum = luma(image)
     m = as_mask(mask, lum.shape)
     threshold = check_number(threshold, "threshold")
     min_area = check_number(min_area, "min_area", low=1, integer=True)
@@ -130,7 +129,6 @@ def dot_stats(
     threshold: float = 0.5,
     dark: bool = True,
     min_area: int = 1,
-    srgb: bool = True,
     cutoff: float = 0.5,
 ) -> dict[str, float]:
     """Count, sizes, spacing and spectrum of the dots in ``image``; see :func:`find_dots`.
@@ -146,7 +144,8 @@ def dot_stats(
         dots' :func:`~tonekit.analysis.spectrum.point_power_spectrum` with
         ``cutoff`` in units of the mean-spacing frequency (about 1 for
         random dots, well below 1 for blue noise). Spacing and spectrum
-        values are NaN with fewer than 3 dots.
+        values are NaN with fewer than 3 dots, the spectral ratio with
+        fewer than :data:`MIN_SPECTRUM_DOTS`.
 
     Examples
     --------
@@ -155,7 +154,7 @@ def dot_stats(
     >>> dot_stats(img)["count"]
     16.0
     """
-    lum = luminance(image, srgb=srgb)
+    lum = luma(image)
     m = as_mask(mask, lum.shape)
     dots = find_dots(lum, mask=m, threshold=threshold, dark=dark, min_area=min_area)
     area = float(np.count_nonzero(m))
@@ -177,7 +176,10 @@ def dot_stats(
         out["nn_mean"] = float(nn.mean())
         out["clark_evans"] = clark_evans_ratio(dots.centroids, area=area)
         out["min_distance"] = normalized_min_distance(dots.centroids, area=area)
+    # A spectrum of a handful of dots (or of a few dark regions) means nothing.
+    if n >= MIN_SPECTRUM_DOTS:
         h, w = lum.shape
         f, p = point_power_spectrum(dots.centroids, domain=(w, h), mask=m)
-        out["low_frequency_ratio"] = low_frequency_ratio(f, p, cutoff=cutoff)
+        if np.any((f > 0) & (f <= cutoff)) and np.any(f > cutoff):
+            out["low_frequency_ratio"] = low_frequency_ratio(f, p, cutoff=cutoff)
     return out

@@ -17,7 +17,7 @@ import numpy as np
 
 from ._filters import erode, masked_gaussian
 from ._validate import as_mask, check_number
-from .tone import luminance
+from .tone import luma
 
 
 def _tensor(lum: np.ndarray, sigma: float, rho: float, m: np.ndarray | None = None):
@@ -39,6 +39,11 @@ def _tensor(lum: np.ndarray, sigma: float, rho: float, m: np.ndarray | None = No
     return jxx, jxy, jyy
 
 
+#: Tensor trace (squared Scharr gradient) below which a pixel counts as flat:
+#: a luma slope of about 1e-5 per pixel, float rounding rather than structure.
+_FLAT = 1e-7
+
+
 def _orientation_coherence(jxx, jxy, jyy):
     # Gradient direction is 0.5 * atan2(2 Jxy, Jxx - Jyy); strokes run across it.
     theta = 0.5 * np.degrees(np.arctan2(2.0 * jxy, jxx - jyy)) + 90.0
@@ -46,11 +51,11 @@ def _orientation_coherence(jxx, jxy, jyy):
     trace = jxx + jyy
     diff = np.sqrt((jxx - jyy) ** 2 + 4.0 * jxy * jxy)
     with np.errstate(divide="ignore", invalid="ignore"):
-        coh = np.where(trace > 1e-12, diff / trace, 0.0)
+        coh = np.where(trace > _FLAT, diff / trace, 0.0)
     return theta, np.clip(coh, 0.0, 1.0), trace
 
 
-def orientation_field(image, *, sigma: float = 1.0, rho: float = 3.0, srgb: bool = True):
+def orientation_field(image, *, sigma: float = 1.0, rho: float = 3.0):
     """Per-pixel stroke orientation, coherence and gradient energy.
 
     Parameters
@@ -61,8 +66,6 @@ def orientation_field(image, *, sigma: float = 1.0, rho: float = 3.0, srgb: bool
         Gaussian pre-blur (noise scale) in pixels before the gradient; 0 for none.
     rho : float
         Integration scale in pixels: the window the tensor is averaged over.
-    srgb : bool
-        Decode sRGB before taking luminance (see :func:`luminance`).
 
     Returns
     -------
@@ -81,7 +84,7 @@ def orientation_field(image, *, sigma: float = 1.0, rho: float = 3.0, srgb: bool
     >>> round(float(theta[16, 16]))  # vertical stripes: strokes run up
     90
     """
-    lum = luminance(image, srgb=srgb)
+    lum = luma(image)
     sigma = check_number(sigma, "sigma", low=0)
     rho = check_number(rho, "rho", low=0)
     theta, coh, trace = _orientation_coherence(*_tensor(lum, sigma, rho))
@@ -89,7 +92,7 @@ def orientation_field(image, *, sigma: float = 1.0, rho: float = 3.0, srgb: bool
 
 
 def stroke_orientation(
-    image, *, mask=None, sigma: float = 1.0, rho: float = 3.0, srgb: bool = True
+    image, *, mask=None, sigma: float = 1.0, rho: float = 3.0
 ) -> dict[str, float]:
     """Dominant stroke orientation and how coherent the strokes are, inside ``mask``.
 
@@ -101,7 +104,8 @@ def stroke_orientation(
     -------
     dict
         ``orientation``: dominant orientation in degrees [0, 180) (module
-        convention), from the structure tensor summed over the mask.
+        convention), from the structure tensor summed over the mask; NaN
+        where the masked region is flat.
         ``coherence``: coherence of that summed tensor, in [0, 1]: high when
         one orientation dominates the whole region.
         ``local_coherence``: energy-weighted mean of the per-pixel coherence
@@ -117,20 +121,22 @@ def stroke_orientation(
     >>> round(r["orientation"]), r["coherence"] > 0.9
     (0, True)
     """
-    lum = luminance(image, srgb=srgb)
+    lum = luma(image)
     m = as_mask(mask, lum.shape)
     sigma = check_number(sigma, "sigma", low=0)
     rho = check_number(rho, "rho", low=0)
     jxx, jxy, jyy = _tensor(lum, sigma, rho, None if m.all() else m)
-    flat = None if m.all() else np.flatnonzero(m)
-    xx, xy, yy = (
-        (a.ravel() if flat is None else a.ravel()[flat]).astype(np.float64) for a in (jxx, jxy, jyy)
-    )
-    theta, coh, _ = _orientation_coherence(xx.sum(), xy.sum(), yy.sum())
-    # Energy-weighted mean of the local coherence diff / trace is sum(diff) / sum(trace).
-    trace = (xx + yy).sum()
-    diff = np.sqrt((xx - yy) ** 2 + 4.0 * xy * xy).sum()
-    local_coh = float(min(diff / trace, 1.0)) if trace > 1e-12 else 0.0
+    m8 = np.ascontiguousarray(m).view(np.uint8)
+    # Masked means with cv2 (SIMD, no gathers); sums are means times the count.
+    sxx, sxy, syy = (cv2.mean(a, mask=m8)[0] for a in (jxx, jxy, jyy))
+    trace = sxx + syy
+    if trace <= _FLAT:  # no structure at all: no orientation
+        return {"orientation": float("nan"), "coherence": 0.0, "local_coherence": 0.0}
+    theta, coh, _ = _orientation_coherence(np.float64(sxx), np.float64(sxy), np.float64(syy))
+    # Energy-weighted mean of the local coherence diff / trace is sum(diff) / sum(trace),
+    # diff = |(Jxx - Jyy, 2 Jxy)|, the eigenvalue gap.
+    diff = cv2.magnitude(cv2.subtract(jxx, jyy), cv2.multiply(jxy, 2.0))
+    local_coh = float(min(cv2.mean(diff, mask=m8)[0] / trace, 1.0))
     return {
         "orientation": float(theta),
         "coherence": float(coh),

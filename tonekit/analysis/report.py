@@ -13,10 +13,10 @@ from .dots import dot_stats
 from .edges import dog_map, edge_map, laplacian_variance
 from .orientation import stroke_orientation
 from .similarity import mean_chroma
-from .tone import local_contrast, luminance, tone_levels
+from .tone import local_contrast, luma, tone_levels
 
-#: Scalar AOVs of a renderer frame and the two vector ones (renderer_api.md).
-SCALAR_AOVS = ("alpha", "x", "D", "depth", "coverage")
+#: The renderer's vector AOVs and their channel counts (renderer_api.md); the
+#: others (alpha, x, D, depth, coverage) are scalar.
 VECTOR_AOVS = {"normal": 3, "uv": 2}
 
 #: AOVs that image quantities are correlated with (``angle`` is derived from ``normal``).
@@ -101,24 +101,25 @@ def view_angle(normal) -> np.ndarray:
 def local_maps(color, aovs=None, *, mask=None) -> dict[str, np.ndarray]:
     """The per-pixel quantities that reports correlate with the AOVs, by name.
 
-    ``luminance``; ``alpha`` (the ``alpha`` AOV if given, else the colour's
-    alpha channel, else absent); ``hf``: local high-frequency energy, the
-    squared difference-of-Gaussians response (sigma 1, ratio 1.6) averaged
-    over a 9 px box; ``ink``: the fraction of dark pixels (luminance < 0.5,
-    linear) in a 9 px box, a local dot/stroke density. ``hf`` and ``ink``
-    average over the masked pixels only (default mask: the coverage AOV, if
-    given), so the background does not leak in at silhouettes.
+    ``luma`` (see :func:`luma`); ``alpha`` (the ``alpha`` AOV if given,
+    else the colour's alpha channel, else absent); ``hf``: local
+    high-frequency energy, the squared difference-of-Gaussians response
+    (sigma 1, ratio 1.6) averaged over a 9 px box; ``ink``: the fraction of
+    dark pixels (luma < 0.5) in a 9 px box, a local dot/stroke density.
+    ``hf`` and ``ink`` average over the masked pixels only (default mask:
+    the coverage AOV, if given), so the background does not leak in at
+    silhouettes.
 
     Examples
     --------
     >>> import numpy as np
     >>> sorted(local_maps(np.zeros((16, 16, 4), np.float32)))
-    ['alpha', 'hf', 'ink', 'luminance']
+    ['alpha', 'hf', 'ink', 'luma']
     """
     img = as_image(color, "color")
     ao = _check_aovs(aovs, img.shape[:2])
     m = _frame_mask(mask, ao, img.shape[:2])
-    lum = luminance(img)
+    lum = luma(img)
     return _local_maps(img, lum, ao, m)
 
 
@@ -131,14 +132,13 @@ def _alpha_of(img, ao):
     return None
 
 
-def _local_maps(img, lum, ao, m, dog=None):
+def _local_maps(img, lum, ao, m):
     mm = None if m.all() else m
-    maps = {"luminance": lum}
+    maps = {"luma": lum}
     alpha = _alpha_of(img, ao)
     if alpha is not None:
         maps["alpha"] = alpha
-    if dog is None:
-        dog = dog_map(lum, mask=mm)
+    dog = dog_map(lum, mask=mm)
     maps["hf"] = masked_box(dog * dog, mm, LOCAL_WINDOW)
     maps["ink"] = masked_box((lum < 0.5).astype(np.float32), mm, LOCAL_WINDOW)
     return maps
@@ -204,8 +204,9 @@ def frame_report(
     -------
     dict of str to float
         ``pixels`` (masked count), ``covered_fraction`` (mask share of the
-        frame); luminance ``lum_mean``, ``lum_std``, ``lum_p5``, ``lum_p50``,
-        ``lum_p95``; ``tone_levels``; ``local_contrast`` (15 px);
+        frame); luma (see :func:`luma`) ``luma_mean``, ``luma_std``,
+        ``luma_p5``, ``luma_p50``, ``luma_p95``; ``tone_levels``;
+        ``local_contrast`` (15 px);
         ``edge_density`` (Canny, on the mask less a 2 px rim, so the
         silhouette is not an edge); ``laplacian_var``, ``dog_energy``,
         ``orientation``, ``coherence``, ``local_coherence`` (each ignores
@@ -213,7 +214,7 @@ def frame_report(
         ``dot_mean_area``, ``dot_min_distance``, ``dot_lf_ratio`` (see
         :func:`dot_stats`); ``alpha_mean``, ``alpha_coverage`` (if there is
         an alpha); ``mean_chroma`` (if colour); and Spearman
-        ``rho_<q>_<aov>`` for q in luminance, alpha, hf, ink (see
+        ``rho_<q>_<aov>`` for q in luma, alpha, hf, ink (see
         :func:`local_maps`) and each AOV in depth, angle (the X^2-Toon
         angle acos(n_z) of the view-space normal), D, x that is present.
         NaN marks a value that is undefined (a constant AOV, too few dots).
@@ -223,7 +224,7 @@ def frame_report(
     >>> import numpy as np
     >>> ramp = np.tile(np.linspace(0, 1, 64, dtype=np.float32)[None, :, None], (64, 1, 3))
     >>> r = frame_report(ramp, {"x": ramp[..., 0]})
-    >>> round(r["rho_luminance_x"], 6)
+    >>> round(r["rho_luma_x"], 6)
     1.0
     """
     img = as_image(color, "color")
@@ -244,7 +245,7 @@ def _frame_metrics(img, ao, m, max_samples, rng) -> dict[str, float]:
     m8 = m.view(np.uint8)
     inner = _interior(m)
     mm = None if m.all() else m
-    lum = luminance(img)
+    lum = luma(img)
     flat = np.flatnonzero(m)
     pick = sample_indices(flat.size, max_samples, rng)
     sample = flat if pick is None else flat[pick]
@@ -252,9 +253,9 @@ def _frame_metrics(img, ao, m, max_samples, rng) -> dict[str, float]:
 
     out: dict[str, float] = {"pixels": float(flat.size), "covered_fraction": covered}
     mean, std = cv2.meanStdDev(lum, mask=m8)
-    out["lum_mean"], out["lum_std"] = float(mean[0, 0]), float(std[0, 0])
+    out["luma_mean"], out["luma_std"] = float(mean[0, 0]), float(std[0, 0])
     for q, p in zip((5, 50, 95), np.percentile(lum_s, (5, 50, 95)), strict=True):
-        out[f"lum_p{q}"] = float(p)
+        out[f"luma_p{q}"] = float(p)
     out["tone_levels"] = float(tone_levels(lum_s[None, :]))
     out["local_contrast"] = local_contrast(lum, mask=m, max_samples=max_samples, rng=rng)
 
@@ -287,11 +288,12 @@ def _frame_metrics(img, ao, m, max_samples, rng) -> dict[str, float]:
     if drivers:
         # The local maps at the sampled pixels only (integral images): the values
         # local_maps gives there, without filtering the whole frame.
-        fields = {"luminance": lum_s}
+        fields = {"luma": lum_s}
         if alpha is not None:
             fields["alpha"] = alpha[rows, cols]
-        fields["hf"] = masked_box_at(dog * dog, m, rows, cols, LOCAL_WINDOW)
-        fields["ink"] = masked_box_at(lum < 0.5, m, rows, cols, LOCAL_WINDOW)
+        fields.update(
+            masked_box_at({"hf": dog * dog, "ink": lum < 0.5}, m, rows, cols, LOCAL_WINDOW)
+        )
         quantities = list(fields)
         for k in drivers:
             # angle = acos(n_z) falls as n_z rises: -n_z has the same ranks, without the acos.
@@ -320,15 +322,15 @@ def response_curves(color, aovs, *, mask=None, bins: int = 12):
     >>> import numpy as np
     >>> ramp = np.tile(np.linspace(0, 1, 32, dtype=np.float32)[None, :, None], (8, 1, 3))
     >>> curves = response_curves(ramp, {"x": ramp[..., 0]}, bins=4)
-    >>> centres, mean, counts = curves[("luminance", "x")]
+    >>> centres, mean, counts = curves[("luma", "x")]
     >>> bool(np.all(np.diff(mean) > 0))
     True
     """
     img = as_image(color, "color")
     ao = _check_aovs(aovs, img.shape[:2])
     m = _frame_mask(mask, ao, img.shape[:2])
-    lum = luminance(img)
-    maps = _local_maps(img, lum, ao, dog_map(lum))
+    lum = luma(img)
+    maps = _local_maps(img, lum, ao, m)
     if "normal" in ao:
         ao["angle"] = view_angle(ao["normal"])
     out = {}

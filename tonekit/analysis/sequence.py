@@ -7,7 +7,8 @@ import numpy as np
 
 from ._validate import AnalysisError, as_frames, as_mask, check_number
 from .alpha import alpha_channel
-from .tone import luminance
+from .edges import to_u8
+from .tone import luma
 
 
 def _masks(mask, frames: np.ndarray, name: str = "mask") -> list[np.ndarray]:
@@ -52,9 +53,8 @@ def covered_fraction(frames, *, mask=None, threshold: float = 0.5) -> np.ndarray
 
 def _warp_to(prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
     """``prev`` moved onto ``nxt`` along Farneback optical flow."""
-    u8 = lambda a: np.clip(a * 255.0 + 0.5, 0, 255).astype(np.uint8)  # noqa: E731
-    # Flow from nxt to prev: nxt(p) ~ prev(p + flow(p)).
-    flow = cv2.calcOpticalFlowFarneback(u8(nxt), u8(prev), None, 0.5, 3, 15, 3, 5, 1.2, 0)
+    # Flow from nxt to prev: nxt(p) ~ prev(p + flow(p)). Farneback wants 8-bit.
+    flow = cv2.calcOpticalFlowFarneback(to_u8(nxt), to_u8(prev), None, 0.5, 3, 15, 3, 5, 1.2, 0)
     h, w = nxt.shape
     gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
     return cv2.remap(
@@ -66,21 +66,19 @@ def _warp_to(prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
     )
 
 
-def flicker(frames, *, mask=None, flow: bool = False, srgb: bool = True) -> np.ndarray:
-    """Mean absolute luminance difference between consecutive frames, ``(F - 1,)``.
+def flicker(frames, *, mask=None, flow: bool = False) -> np.ndarray:
+    """Mean absolute luma difference between consecutive frames, ``(F - 1,)``.
 
     Parameters
     ----------
     frames : array (F, H, W) or (F, H, W, C)
-        A scalar field per frame, or colour (its luminance is used).
+        A scalar field per frame, or colour (its luma is used).
     mask : array of bool, (H, W) or (F, H, W), optional
         Pixels to average over (the later frame's mask for each pair).
     flow : bool
         Compensate motion first: warp the earlier frame onto the later one
         with Farneback optical flow (``cv2.calcOpticalFlowFarneback``), so a
         moving camera or object does not count as flicker.
-    srgb : bool
-        Decode sRGB before taking luminance.
 
     Examples
     --------
@@ -93,7 +91,7 @@ def flicker(frames, *, mask=None, flow: bool = False, srgb: bool = True) -> np.n
     if fr.shape[0] < 2:
         raise AnalysisError(f"frames: expected at least 2 frames, got {fr.shape[0]}")
     masks = _masks(mask, fr)
-    lum = fr if fr.ndim == 3 else np.stack([luminance(f, srgb=srgb) for f in fr])
+    lum = fr if fr.ndim == 3 else np.stack([luma(f) for f in fr])
     out = []
     for i in range(1, len(lum)):
         prev = _warp_to(lum[i - 1], lum[i]) if flow else lum[i - 1]
@@ -115,7 +113,11 @@ def hole_coherence(
         number), ``mean_hole_area`` (pixels per hole; 0 without holes) and
         ``large_fraction``: the share of hole pixels in holes of at least
         ``min_area`` pixels: near 1 for coherent blobs, near 0 for salt and
-        pepper (NaN without holes).
+        pepper (NaN without holes); ``boundary_fraction``: the share of hole
+        pixels on a hole's outline (a covered 4-neighbour): low for blobs
+        (about 2 / radius), near 1 for speckles. Unlike the component
+        measures it stays high for dense salt and pepper, whose holes join
+        into one big component once they cover about 40 % of the mask.
 
     Examples
     --------
@@ -135,8 +137,14 @@ def hole_coherence(
         "holes": 0.0,
         "mean_hole_area": 0.0,
         "large_fraction": float("nan"),
+        "boundary_fraction": float("nan"),
     }
     if n_hole:
+        # Hole pixels with a covered 4-neighbour (inside the mask): the outline.
+        covered = (~holes & m).view(np.uint8)
+        cross = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
+        near = cv2.dilate(covered, cross, borderType=cv2.BORDER_CONSTANT, borderValue=0) > 0
+        out["boundary_fraction"] = float(np.count_nonzero(near & holes) / n_hole)
         n, _, stats, _ = cv2.connectedComponentsWithStats(holes.view(np.uint8), connectivity=8)
         areas = stats[1:, cv2.CC_STAT_AREA]
         out["holes"] = float(n - 1)
@@ -178,8 +186,12 @@ def sequence_report(
         [h["hole_fraction"] * np.count_nonzero(m) for h, m in zip(holes, masks, strict=True)]
     )
     n_holes = np.array([h["holes"] for h in holes])
-    large = np.array([0.0 if np.isnan(h["large_fraction"]) else h["large_fraction"] for h in holes])
     total = hole_px.sum()
+
+    def pooled(key):
+        vals = np.array([0.0 if np.isnan(h[key]) else h[key] for h in holes])
+        return float((vals * hole_px).sum() / total) if total else float("nan")
+
     return {
         "frames": float(len(fr)),
         "covered_min": float(cov.min()),
@@ -187,5 +199,6 @@ def sequence_report(
         "covered_range": float(cov.max() - cov.min()),
         "flicker": float(flicker(fr, mask=mask, flow=flow).mean()) if len(fr) > 1 else 0.0,
         "hole_mean_area": float(total / n_holes.sum()) if n_holes.sum() else 0.0,
-        "hole_large_fraction": float((large * hole_px).sum() / total) if total else float("nan"),
+        "hole_large_fraction": pooled("large_fraction"),
+        "hole_boundary_fraction": pooled("boundary_fraction"),
     }

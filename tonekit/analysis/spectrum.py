@@ -6,7 +6,7 @@ import numpy as np
 import scipy.fft
 
 from ._validate import AnalysisError, as_mask, as_points, check_choice, check_number
-from .tone import luminance
+from .tone import luma
 
 
 def _radial_mean(r: np.ndarray, power: np.ndarray, width: float, r_max: float):
@@ -20,8 +20,8 @@ def _radial_mean(r: np.ndarray, power: np.ndarray, width: float, r_max: float):
     return rings * width, sums[ok] / counts[ok]
 
 
-def radial_power_spectrum(image, *, mask=None, srgb: bool = True):
-    """Radially averaged power spectrum of the luminance inside ``mask``.
+def radial_power_spectrum(image, *, mask=None):
+    """Radially averaged power spectrum of the luma inside ``mask``.
 
     The masked mean is removed and pixels outside the mask are set to 0
     before the FFT; power is normalised by the number of masked pixels, so a
@@ -42,7 +42,7 @@ def radial_power_spectrum(image, *, mask=None, srgb: bool = True):
     >>> bool(abs(p.mean() - 1 / 12) < 0.01)  # uniform noise: variance 1/12
     True
     """
-    lum = luminance(image, srgb=srgb).astype(np.float64)
+    lum = luma(image).astype(np.float64)
     m = as_mask(mask, lum.shape)
     h, w = lum.shape
     field = np.where(m, lum - lum[m].mean(), 0.0)

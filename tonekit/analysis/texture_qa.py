@@ -7,15 +7,27 @@ import numpy as np
 
 from ._validate import AnalysisError, as_image, check_number
 from .correlation import spearman
-from .tone import luminance
+from .tone import luma
 
 
-def _seam_ratio(img: np.ndarray, axis: int) -> float:
-    """Mean |first - last| slice along ``axis`` over the mean interior neighbour difference."""
+def _seam_ratio(img: np.ndarray, axis: int, k: int = 1) -> float:
+    """Step across the wrap seam along ``axis`` over the steps next to it.
+
+    Mean |first - last| slice divided by the mean of the ``k`` neighbour
+    differences on each side of the seam: about 1 where the texture
+    continues smoothly across the wrap, large where it jumps.
+    """
+    n = img.shape[axis]
+    k = max(1, min(k, (n - 1) // 2))
     first = np.take(img, 0, axis=axis)
     last = np.take(img, -1, axis=axis)
     seam = float(np.abs(first - last).mean())
-    interior = float(np.abs(np.diff(img, axis=axis)).mean())
+    steps = np.abs(np.diff(img, axis=axis))
+    near = np.concatenate(
+        [np.take(steps, range(k), axis=axis), np.take(steps, range(n - 1 - k, n - 1), axis=axis)],
+        axis=axis,
+    )
+    interior = float(near.mean())
     if interior == 0.0:
         return 1.0 if seam == 0.0 else float("inf")
     return seam / interior
@@ -37,8 +49,8 @@ def texture_profiles(texture, *, sigma: float = 2.0) -> dict[str, np.ndarray]:
     -------
     dict
         ``x`` (W,) tone coordinate 0..1 and ``tone`` (W,) the column-mean
-        luminance; ``D`` (H,) detail coordinate 1..0 (row 0 = full detail)
-        with ``detail`` (H,) each row's RMS of ``luminance - blur(sigma)``
+        luma; ``D`` (H,) detail coordinate 1..0 (row 0 = full detail)
+        with ``detail`` (H,) each row's RMS of ``luma - blur(sigma)``
         (reflected borders; the ``3 sigma`` columns at each side are left
         out so the tone ramp's ends do not read as detail) and ``alpha``
         (H,) each row's mean alpha.
@@ -55,7 +67,7 @@ def texture_profiles(texture, *, sigma: float = 2.0) -> dict[str, np.ndarray]:
     if h < 3 or w < 3:
         raise AnalysisError(f"texture: expected at least 3x3 pixels, got shape {tex.shape}")
     sigma = check_number(sigma, "sigma", low=0, low_open=True)
-    lum = luminance(tex) if c >= 3 else luminance(tex[..., :1])
+    lum = luma(tex)
     # Detail: what a blur removes. The tone ramp along x would add a residual
     # at the left and right borders (a reflected ramp has a kink), so those
     # columns are left out when the texture is wide enough.
@@ -73,7 +85,7 @@ def texture_profiles(texture, *, sigma: float = 2.0) -> dict[str, np.ndarray]:
     }
 
 
-def texture_report(texture, *, tol: float = 1e-3, sigma: float = 2.0) -> dict[str, float]:
+def texture_report(texture, *, tol: float = 0.01, sigma: float = 2.0) -> dict[str, float]:
     """Check a tone texture: tone rises along x, detail falls along y, seams, alpha range.
 
     Parameters
@@ -82,25 +94,27 @@ def texture_report(texture, *, tol: float = 1e-3, sigma: float = 2.0) -> dict[st
         A tone texture (C = 4: sRGB + straight alpha; 1..3 accepted), row 0 =
         full detail (D = 1), column 0 = unlit (x = 0).
     tol : float
-        A step of the column-mean luminance counts as monotonic when it does
-        not fall by more than this.
+        A step of the column-mean luma counts as monotonic when it does
+        not fall by more than this (1 % of the grey range: the jitter of
+        hatching or stipple within one tone level is not a reversal).
     sigma : float
         Scale (px) of the Gaussian whose residual is the "detail" of a row.
 
     Returns
     -------
     dict
-        Tone along x, from the column means of luminance:
+        Tone along x, from the column means of luma:
         ``tone_monotonic_fraction`` (steps that do not fall),
         ``tone_spearman`` (rho of column mean vs x; 1 = strictly rising),
         ``tone_start`` / ``tone_end`` (mean of the first / last 1/16 of columns).
-        Detail along y, from each row's RMS of ``luminance - blur(sigma)``:
+        Detail along y, from each row's RMS of ``luma - blur(sigma)``:
         ``detail_top`` / ``detail_bottom`` (mean over the first / last 1/8 of
         rows) and ``detail_spearman`` (rho of row detail vs D; positive when
         detail falls towards the coarse bottom rows).
         Tileability: ``seam_x`` (mean |column 0 - last column| over the mean
-        difference between neighbouring columns, all channels; about 1 when
-        the texture wraps seamlessly, large when it does not), ``seam_y``
+        difference between neighbouring columns next to the seam, one on each
+        side, all channels; about 1 when the texture wraps seamlessly, large
+        when it does not), ``seam_y``
         likewise for rows, and ``seam_x_detrended`` / ``seam_y_detrended``
         with the column (row) mean profile removed first, so the tone ramp
         itself does not count as a seam.

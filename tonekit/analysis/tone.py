@@ -1,4 +1,4 @@
-"""Tone: luminance, its statistics, distinct tone levels and local contrast."""
+"""Tone: luma and luminance, their statistics, distinct tone levels and local contrast."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ from scipy.signal import find_peaks
 from ._filters import window_sums
 from ._validate import as_image, as_mask, check_number, sample_indices
 
-#: Rec. 709 weights applied to linear RGB (the same as ``generators.color.LUMA_709``).
+#: Rec. 709 weights: on linear RGB for luminance (as ``generators.color.LUMA_709``),
+#: on sRGB-encoded RGB for luma.
 LUMA_709 = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 
 _LUT_SIZE = 65536
@@ -43,7 +44,11 @@ def srgb_to_linear(c: np.ndarray) -> np.ndarray:
 
 
 def luminance(image, *, srgb: bool = True) -> np.ndarray:
-    """Relative luminance of an image, ``(H, W)`` float32.
+    """Relative (linear-light) luminance of an image, ``(H, W)`` float32.
+
+    The physical quantity, as :func:`generators.color.luminance`. The
+    metrics measure :func:`luma` instead; pass ``luminance(image)`` to any
+    of them to measure linear luminance.
 
     Parameters
     ----------
@@ -53,13 +58,13 @@ def luminance(image, *, srgb: bool = True) -> np.ndarray:
         ``C >= 3``: Rec. 709 luminance of the RGB channels; alpha is ignored.
     srgb : bool
         The colour is sRGB-encoded (the toolkit's convention) and is decoded
-        to linear light first, as :func:`generators.color.luminance` does.
+        to linear light first.
 
     Examples
     --------
     >>> import numpy as np
-    >>> float(luminance(np.ones((2, 2, 3), np.float32))[0, 0])
-    1.0
+    >>> round(float(luminance(np.full((2, 2, 3), 0.5, np.float32))[0, 0]), 3)
+    0.214
     """
     img = as_image(image)
     if img.ndim == 2:
@@ -72,14 +77,43 @@ def luminance(image, *, srgb: bool = True) -> np.ndarray:
     return cv2.transform(np.ascontiguousarray(rgb), LUMA_709[None, :])
 
 
-def _scalar(image, srgb: bool) -> np.ndarray:
-    return luminance(image, srgb=srgb)
+def luma(image) -> np.ndarray:
+    """Luma Y' of an image: Rec. 709 weights on the sRGB-*encoded* values, ``(H, W)`` float32.
+
+    What every metric measures on a colour image: the grey level as it is
+    stored and seen (sRGB grey 0.5 has luma 0.5), roughly perceptually
+    uniform, so thresholds such as "dots are darker than 0.5" or "an edge is
+    a step of 0.2" read the same in shadows and highlights (linear luminance
+    would crush dark strokes: sRGB 0.2 is luminance 0.03).
+
+    Parameters
+    ----------
+    image : array, (H, W) or (H, W, C)
+        ``(H, W)``: a scalar quantity (an AOV, or :func:`luminance` of an
+        image), returned as it is. ``C = 1`` or ``2``: the grey channel.
+        ``C >= 3``: the weighted RGB; alpha is ignored.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> round(float(luma(np.full((2, 2, 3), 0.5, np.float32))[0, 0]), 3)
+    0.5
+    """
+    img = as_image(image)
+    if img.ndim == 2:
+        return img
+    if img.shape[2] < 3:
+        return np.ascontiguousarray(img[..., 0])
+    # The weights as a 1 x C matrix (0 for alpha): no copy of the RGB channels.
+    weights = np.zeros((1, img.shape[2]), np.float32)
+    weights[0, :3] = LUMA_709
+    return cv2.transform(img, weights)  # cv2 copies only views it cannot wrap
 
 
-def luminance_stats(
-    image, *, mask=None, percentiles=(5, 25, 50, 75, 95), srgb: bool = True
-) -> dict[str, float]:
-    """Mean, standard deviation, extremes and percentiles of luminance inside ``mask``.
+def luminance_stats(image, *, mask=None, percentiles=(5, 25, 50, 75, 95)) -> dict[str, float]:
+    """Mean, standard deviation, extremes and percentiles of luma inside ``mask``.
+
+    Colour is reduced to :func:`luma`; pass ``luminance(image)`` for linear luminance.
 
     Returns
     -------
@@ -92,7 +126,7 @@ def luminance_stats(
     >>> luminance_stats(np.full((4, 4), 0.25, np.float32))["mean"]
     0.25
     """
-    lum = _scalar(image, srgb)
+    lum = luma(image)
     m = as_mask(mask, lum.shape)
     for q in percentiles:
         check_number(q, "percentiles", low=0, high=100)
@@ -118,11 +152,10 @@ def tone_modes(
     smooth: float = 2.0,
     min_dip: float = 0.5,
     peak_width: float = 0.02,
-    srgb: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct tone levels of an image: modes of its luminance histogram.
+    """The distinct tone levels of an image: modes of its luma histogram.
 
-    A level is a peak of the (lightly smoothed) luminance histogram that
+    A level is a peak of the (lightly smoothed) luma histogram that
     (a) stands out: its prominence (against the lowest point within
     ``3 * peak_width`` either side) is at least ``min_dip`` of its height, and
     (b) is populated: at least ``min_fraction`` of the masked pixels lie
@@ -133,7 +166,7 @@ def tone_modes(
     Parameters
     ----------
     image : array, (H, W) or (H, W, C)
-        Colour (its luminance is used) or a scalar field in [0, 1].
+        Colour (its :func:`luma` is used) or a scalar field in [0, 1].
     mask : array of bool, (H, W), optional
         Pixels to count; default all.
     bins : int
@@ -145,10 +178,8 @@ def tone_modes(
     min_dip : float in (0, 1]
         Smallest prominence of a peak, relative to its height.
     peak_width : float
-        Half-width, in luminance, of the window that counts a peak's pixels;
+        Half-width, in grey level, of the window that counts a peak's pixels;
         also the resolution: peaks closer than this are one level.
-    srgb : bool
-        Decode sRGB colour before taking luminance (see :func:`luminance`).
 
     Returns
     -------
@@ -166,7 +197,7 @@ def tone_modes(
     >>> len(levels)
     3
     """
-    lum = _scalar(image, srgb)
+    lum = luma(image)
     m = as_mask(mask, lum.shape)
     bins = check_number(bins, "bins", low=4, integer=True)
     min_fraction = check_number(min_fraction, "min_fraction", low=0, high=1)
@@ -226,8 +257,8 @@ def tone_levels(image, *, mask=None, **kwargs) -> int:
     return len(tone_modes(image, mask=mask, **kwargs)[0])
 
 
-def local_contrast_map(image, *, mask=None, window: int = 15, srgb: bool = True) -> np.ndarray:
-    """RMS contrast (standard deviation of luminance) in a ``window`` x ``window`` box.
+def local_contrast_map(image, *, mask=None, window: int = 15) -> np.ndarray:
+    """RMS contrast (standard deviation of luma) in a ``window`` x ``window`` box.
 
     Only masked pixels enter each window, so a silhouette against the
     background does not count as contrast. Outside the mask the map is 0.
@@ -238,7 +269,7 @@ def local_contrast_map(image, *, mask=None, window: int = 15, srgb: bool = True)
     >>> float(local_contrast_map(np.zeros((8, 8), np.float32), window=3).max())
     0.0
     """
-    lum = _scalar(image, srgb)
+    lum = luma(image)
     m = as_mask(mask, lum.shape)
     window = check_number(window, "window", low=1, integer=True)
     mf = m.astype(np.float32)
@@ -262,7 +293,6 @@ def local_contrast(
     window: int = 15,
     max_samples: int | None = None,
     rng=0,
-    srgb: bool = True,
 ) -> float:
     """Mean RMS contrast over the masked pixels; see :func:`local_contrast_map`.
 
@@ -277,7 +307,7 @@ def local_contrast(
     >>> round(local_contrast(checker, window=4), 2)
     0.5
     """
-    lum = _scalar(image, srgb)
+    lum = luma(image)
     m = as_mask(mask, lum.shape)
     window = check_number(window, "window", low=1, integer=True)
     flat = np.flatnonzero(m)

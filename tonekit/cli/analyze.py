@@ -59,7 +59,7 @@ def _plot_curves(path: str, curves: dict, title: str) -> None:
 
     from tonekit.io import atomic_path
 
-    quantities = sorted({q for q, _ in curves}, key=["luminance", "alpha", "hf", "ink"].index)
+    quantities = sorted({q for q, _ in curves}, key=["luma", "alpha", "hf", "ink"].index)
     drivers = [d for d in ("depth", "angle", "D", "x") if any(k == d for _, k in curves)]
     fig = Figure(figsize=(3.2 * len(drivers), 2.4 * len(quantities)), layout="constrained")
     FigureCanvasAgg(fig)
@@ -89,11 +89,34 @@ def _plot_texture(path: str, prof: dict, title: str) -> None:
     ax1, ax2 = fig.subplots(1, 2)
     ax1.plot(prof["x"], prof["tone"])
     ax1.set_xlabel("x (tone)")
-    ax1.set_ylabel("column mean luminance")
+    ax1.set_ylabel("column mean luma")
     ax2.plot(prof["D"], prof["detail"], label="detail (RMS high-pass)")
     ax2.plot(prof["D"], prof["alpha"], label="row mean alpha")
     ax2.set_xlabel("D (detail)")
     ax2.legend(fontsize="small")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    _save(fig, path, atomic_path)
+
+
+def _plot_sequence(path: str, covered, flick, title: str) -> None:
+    """Covered fraction and flicker per frame, as a PNG."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from tonekit.io import atomic_path
+
+    fig = Figure(figsize=(8, 3), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.subplots(1, 2)
+    ax1.plot(np.arange(len(covered)), covered, "o-", ms=3)
+    ax1.set_xlabel("frame")
+    ax1.set_ylabel("covered fraction")
+    ax1.set_ylim(-0.02, 1.02)
+    ax2.plot(np.arange(1, len(flick) + 1), flick, "o-", ms=3)
+    ax2.set_xlabel("frame")
+    ax2.set_ylabel("flicker (mean |diff| luma)")
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
     fig.suptitle(title)
@@ -117,6 +140,13 @@ def _save(fig, path, atomic_path) -> None:
     help="EXR with the render's AOV channels (x, D, depth, alpha, coverage, normal.*, uv.*).",
 )
 @click.option("--texture", "as_texture", is_flag=True, help="Check IMAGE as a tone texture.")
+@click.option(
+    "--sequence",
+    "as_sequence",
+    is_flag=True,
+    help="Measure IMAGE as a frame sequence (GIF, multi-frame TIFF/EXR, MP4): coverage "
+    "over time, flicker, hole coherence.",
+)
 @click.option(
     "--detail-at",
     type=click.Choice(["top", "bottom"]),
@@ -144,7 +174,9 @@ def _save(fig, path, atomic_path) -> None:
 @click.option(
     "--bins", type=click.IntRange(2, 200), default=12, show_default=True, help="Bins for --plot."
 )
-def analyze(image, aov_path, as_texture, detail_at, mask_kind, as_json, plot_path, bins):
+def analyze(
+    image, aov_path, as_texture, as_sequence, detail_at, mask_kind, as_json, plot_path, bins
+):
     """Measure IMAGE: tone levels, detail, strokes, dots, alpha, AOV correlations.
 
     \b
@@ -152,10 +184,27 @@ def analyze(image, aov_path, as_texture, detail_at, mask_kind, as_json, plot_pat
       tonekit analyze render.png --aov render.exr
       tonekit analyze render.png --aov render.exr --json --plot curves.png
       tonekit analyze ramp.png --texture
+      tonekit analyze dissolve.gif --sequence --plot coverage.png
     """
     from tonekit import analysis, io
 
-    if as_texture:
+    if as_texture and as_sequence:
+        raise TonekitError("--texture, --sequence: choose one")
+    if as_sequence:
+        if aov_path:
+            raise TonekitError("--aov: not used with --sequence")
+        frames = io.read_frames(image)
+        if frames.shape[-1] not in (2, 4):
+            raise TonekitError(
+                f"--sequence: '{image}' has no alpha channel; coverage and holes need alpha"
+            )
+        result = analysis.sequence_report(frames)
+        if plot_path:
+            covered = analysis.covered_fraction(frames)
+            flick = analysis.flicker(frames) if len(frames) > 1 else np.zeros(0)
+            _plot_sequence(plot_path, covered, flick, f"sequence {image}")
+        title = f"sequence {image} ({len(frames)} frames, {frames.shape[2]}x{frames.shape[1]})"
+    elif as_texture:
         if aov_path:
             raise TonekitError("--aov: not used with --texture (a texture has no AOVs)")
         tex = io.load_tone_texture(image, detail_at=detail_at)
@@ -184,11 +233,13 @@ def analyze(image, aov_path, as_texture, detail_at, mask_kind, as_json, plot_pat
     if as_json:
         click.echo(json.dumps({k: _json_value(v) for k, v in result.items()}, indent=2))
     else:
-        table = Table(title=title)
+        table = Table()
         table.add_column("metric", style="bold")
         table.add_column("value", justify="right")
         for k, v in result.items():
             table.add_row(k, _fmt(v))
-        Console().print(table)
+        console = Console()
+        console.print(title, style="bold", highlight=False, soft_wrap=True)
+        console.print(table)
     if plot_path:
         click.echo(f"wrote {plot_path}", err=as_json)

@@ -66,8 +66,11 @@ def show_command(name, resolved, as_json):
 
 
 def _resolved_text(d: dict) -> str:
-    lines = [f"{d['name']}: {d['summary']}", f"  figure: {d['figure'] or '-'}",
-             f"  model: {d['model']}"]
+    lines = [
+        f"{d['name']}: {d['summary']}",
+        f"  figure: {d['figure'] or '-'}",
+        f"  model: {d['model']}",
+    ]
     for table in ("texture", "look", "animation"):
         lines.append(f"[{table}]")
         for key, value in d[table].items():

@@ -1,9 +1,12 @@
 """Turning the lights of a preset into renderer lights for one frame.
 
-Light vectors may be given in world space, in camera space (so a key light
-stays "upper left of the viewer" whatever the camera) or, for point lights, in
-units of the model's bounding sphere around its centre (so the same preset
-lights any model). A light animation rotates the vectors about an axis given
+Light vectors may be given in world space; in camera space (axes right, up,
+toward the viewer: a key light stays "upper left of the viewer" whatever the
+camera; a point light is placed relative to the eye); in model space (point
+lights: world axes, in units of the model's bounding radius around its centre,
+so the same preset lights any model); or in view space (point lights: camera
+axes, in bounding radii around the model's centre: "left of the model as seen",
+whatever the model and the camera). A light animation rotates the vectors about an axis given
 in the same space, before they are turned into world space.
 """
 
@@ -57,22 +60,21 @@ def world_lights(specs, *, animation: dict, frame: int, camera=None, bounds=None
         if moving:
             vec = rot @ vec
         space = spec["space"]
-        if space == "camera":
+        if space in ("camera", "view"):
             if camera is None:
-                raise PresetError(f"{where}lights[{i}]: space 'camera' needs a camera")
+                raise PresetError(f"{where}lights[{i}]: space {space!r} needs a camera")
             s, u, f = camera.basis()
-            # camera space: x right, y up, z toward the viewer (eye space, -z = forward)
-            world = vec[0] * s + vec[1] * u - vec[2] * f
-            if kind == "point":
-                world = np.asarray(camera.eye) + world
-            vec = world
-        elif space == "model" and kind == "point":
+            # camera axes: x right, y up, z toward the viewer (eye space, -z = forward)
+            vec = vec[0] * s + vec[1] * u - vec[2] * f
+        if kind == "point" and space in ("model", "view"):
             if bounds is None:
-                raise PresetError(f"{where}lights[{i}]: space 'model' needs the model bounds")
+                raise PresetError(f"{where}lights[{i}]: space {space!r} needs the model bounds")
             b = np.asarray(bounds, dtype=np.float64)
             centre = b.mean(axis=0)
             radius = max(float(np.linalg.norm(b[1] - b[0])) / 2.0, 1e-6)
             vec = centre + vec * radius
+        elif kind == "point" and space == "camera":
+            vec = np.asarray(camera.eye) + vec
         ctor = Light.directional if kind == "directional" else Light.point
         out.append(ctor(tuple(float(c) for c in vec), intensity=spec["intensity"]))
     return out

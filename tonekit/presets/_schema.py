@@ -109,12 +109,14 @@ def check_value(key: Key, value, where: str, path: str):
         if value == "auto":
             return "auto"
         if not _is_number(value):
-            _fail(where, path, f"expected a number or \"auto\", got {value!r}")
+            _fail(where, path, f'expected a number or "auto", got {value!r}')
         return float(_range(key, float(value), where, path))
     if k == "choice":
         if value not in key.choices:
-            msg = unknown("value", value, key.choices) if isinstance(value, str) else (
-                f"expected one of {', '.join(map(repr, key.choices))}, got {value!r}"
+            msg = (
+                unknown("value", value, key.choices)
+                if isinstance(value, str)
+                else (f"expected one of {', '.join(map(repr, key.choices))}, got {value!r}")
             )
             _fail(where, path, msg)
         return value
@@ -153,9 +155,7 @@ def check_value(key: Key, value, where: str, path: str):
             value = [value]
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
             _fail(where, path, f"expected an array of tables ([[{path}]]), got {value!r}")
-        return tuple(
-            check_table(v, key.keys, where, f"{path}[{i}]") for i, v in enumerate(value)
-        )
+        return tuple(check_table(v, key.keys, where, f"{path}[{i}]") for i, v in enumerate(value))
     if k == "free":
         if not isinstance(value, dict):
             _fail(where, path, f"expected a table, got {value!r}")

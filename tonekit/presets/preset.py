@@ -315,8 +315,9 @@ def _check_texture(t: dict, where: str, path: Path | None) -> dict:
         return t
     name = t["generator"]
     if name not in generators.names():
-        raise PresetError(f"{where}: texture.generator: " + unknown("generator", name,
-                                                                   generators.names()))
+        raise PresetError(
+            f"{where}: texture.generator: " + unknown("generator", name, generators.names())
+        )
     gen = generators.get(name)
     valid = [p.name for p in gen.params]
     for key in t["params"]:
@@ -349,8 +350,8 @@ def _check_look(look: dict, where: str) -> dict:
             msg = unknown("parameter", key, names, owner=f"for detail_source {src!r}")
             raise PresetError(f"{where}: look.params.{key}: {msg}")
         spec = LOOK_PARAMS.get(key)
-        params[key] = value if spec is None else check_value(
-            spec, value, where, f"look.params.{key}"
+        params[key] = (
+            value if spec is None else check_value(spec, value, where, f"look.params.{key}")
         )
     look["params"] = params
     return look
@@ -369,6 +370,8 @@ def _check_light(spec: Mapping, where: str, i: int) -> dict:
             raise PresetError(f"{where}: lights[{i}].direction: must not be the zero vector")
         if spec["space"] == "model":
             spec["space"] = "world"  # a direction has no position: model space = world space
+        elif spec["space"] == "view":
+            spec["space"] = "camera"  # likewise, view space = camera axes
     return spec
 
 
