@@ -1,6 +1,7 @@
 # tonekit — one entry point for setting up, running, testing and benchmarking.
 #   make gallery   set up .venv and run the main job (renders + checks every paper figure)
 #   make test      set up .venv and run the test suite
+#   make sheet     contact sheet of every texture generator
 #   make bench     set up .venv (with benchmark extras) and run every benchmark
 #   make lint      ruff
 PYTHON ?= python3
@@ -9,7 +10,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.tonekit-installed
 OUT    ?= out
 
-.PHONY: all gallery run test bench lint system clean
+.PHONY: all gallery run sheet test bench lint system clean
 
 all: test
 
@@ -25,6 +26,10 @@ $(STAMP): pyproject.toml
 
 run: gallery
 gallery: system $(STAMP)
+	$(BIN)/tonekit gallery --out $(OUT)/gallery
+	@echo "open $(OUT)/gallery/index.html"
+
+sheet: system $(STAMP)
 	@mkdir -p $(OUT)
 	$(BIN)/tonekit texture sheet -o $(OUT)/sheet.png
 

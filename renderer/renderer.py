@@ -585,7 +585,9 @@ class Renderer:
             defines["COMPOSITE_OIT"] = None
         if look.outline is not None:
             defines["USE_OUTLINE"] = None
-        prog = self.programs.get("fullscreen.vert.glsl", "composite.frag.glsl", defines, composite_uniforms)
+        prog = self.programs.get(
+            "fullscreen.vert.glsl", "composite.frag.glsl", defines, composite_uniforms
+        )
         values: dict[str, object] = {"u_color": 0}
         self._resolve_tex[0].use(location=0)
         if look.alpha == "layered":

@@ -85,7 +85,9 @@ def test_cache_by_define_set(ctx):
         a = cache.get("xtoon.vert.glsl", "xtoon.frag.glsl", d1, xtoon_uniforms)
         assert cache.get("xtoon.vert.glsl", "xtoon.frag.glsl", d2, xtoon_uniforms) is a
         assert a.key[2] == frozenset(d1.items())
-        b = cache.get("xtoon.vert.glsl", "xtoon.frag.glsl", {**d1, "USE_ALPHA": None}, xtoon_uniforms)
+        b = cache.get(
+            "xtoon.vert.glsl", "xtoon.frag.glsl", {**d1, "USE_ALPHA": None}, xtoon_uniforms
+        )
         assert b is not a and len(cache) == 2
     finally:
         cache.release()

@@ -135,7 +135,7 @@ def _load_tone(texture, generator, sets, seed, texture_size, texture_frames, det
     return gen((h, w), rng=seed, frames=frames, **params)
 
 
-def _camera(model_bounds, size, eye, target, up, fov, near, far):
+def _camera(model_bounds, size, eye, target, up, fov, near, far, view=None):
     import numpy as np
 
     from renderer import Camera, RendererError
@@ -147,6 +147,7 @@ def _camera(model_bounds, size, eye, target, up, fov, near, far):
                 raise click.UsageError("--target needs --eye (without --eye the model is framed)")
             cam = Camera.frame(
                 model_bounds,
+                **({"direction": view} if view is not None else {}),
                 fov=fov if fov is not None else 40.0,
                 up=up or (0.0, 1.0, 0.0),
                 aspect=w / h,
@@ -196,7 +197,13 @@ class _OneLineErrors(click.Command):
 
 
 @click.command(cls=_OneLineErrors)
-@click.argument("model", metavar="MODEL|builtin:NAME")
+@click.argument("model", metavar="[MODEL|builtin:NAME]", required=False)
+@click.option(
+    "--preset",
+    default=None,
+    metavar="NAME|FILE",
+    help="Start from an effect preset (tonekit presets list); options given here override it.",
+)
 @click.option(
     "-o",
     "--output",
@@ -278,6 +285,13 @@ class _OneLineErrors(click.Command):
 )
 @click.option("--eye", type=VECTOR3, default=None, help="Camera position X,Y,Z.")
 @click.option("--target", type=VECTOR3, default=None, help="Camera target X,Y,Z.")
+@click.option(
+    "--view",
+    type=VECTOR3,
+    default=None,
+    help="Without --eye: frame the model seen from this direction X,Y,Z "
+    "(from the model toward the camera; default 0.3,0.2,1).",
+)
 @click.option("--up", type=VECTOR3, default=None, help="Camera up X,Y,Z.")
 @click.option(
     "--fov",
@@ -350,6 +364,7 @@ class _OneLineErrors(click.Command):
 )
 def render(
     model,
+    preset,
     output,
     texture,
     detail_at,
@@ -367,6 +382,7 @@ def render(
     size,
     eye,
     target,
+    view,
     up,
     fov,
     near,
@@ -390,6 +406,7 @@ def render(
       tonekit render builtin:spot -o spot.png --generator cel --detail depth
       tonekit render cow.obj -o cow.png --texture tone.png --blend --aov cow.exr
       tonekit render builtin:sphere -o holo.gif --generator hologram --frames 24
+      tonekit render --preset hologram -o holo.png --alpha naive
     """
     import numpy as np
 
@@ -402,85 +419,183 @@ def render(
     out_ext = Path(output).suffix.lower()
     if frames is not None and out_ext not in (".gif", ".mp4", ".tif", ".tiff", ".exr"):
         raise _bad("--output", output, "an animation (--frames) needs .gif, .mp4, .tif or .exr")
-    if frames is None and out_ext == ".mp4":
+    if frames is None and out_ext == ".mp4" and preset is None:
         raise _bad("--output", output, ".mp4 needs --frames")
     look_params, fields = _parse_params(params)
     light_list = [parse_light(t) for t in lights] or None
     bg = parse_background(background)
     if texture is not None and texture_frames is not None:
         raise _bad("--texture-frames", texture_frames, "applies to --generator, not --texture")
-    tone = _load_tone(
-        texture,
-        generator,
-        sets,
-        seed,
-        texture_size,
-        texture_frames,
-        detail_at,
-        animate=frames is not None,
-    )
-    try:
-        look = Look(
-            x_source=x_source,
-            detail_source=detail_source,
-            params=look_params,
-            shape=shape,
-            shape_amount=fields.get("shape_amount"),
-            shape_detail=shape_detail,
-            per_vertex=per_vertex,
-            blend=blend,
-            alpha=alpha,
-            outline=Outline(width=outline_width) if outline else None,
-            background=bg,
-            samples=int(samples),
+    given = _given_options(click.get_current_context())
+    tone = None
+    if preset is None or texture is not None or generator is not None:
+        tone = _load_tone(  # with a preset, only an explicit texture replaces its own
+            texture,
+            generator,
+            sets,
+            seed,
+            texture_size,
+            texture_frames,
+            detail_at,
+            animate=frames is not None or preset is not None,
         )
-    except RendererError as exc:
-        hint = "--param" if str(exc).startswith("param") else "--param/--shape"
-        raise click.BadParameter(str(exc), param_hint=hint) from None
-    meshes = load_model(model)
-    camera = _camera(model_bounds(meshes).astype(np.float64), size, eye, target, up, fov, near, far)
-    n_tex = tone.shape[0] if tone.ndim == 4 else 1
-    if frames is not None and n_tex == 1:
-        raise _bad(
-            "--frames",
-            frames,
-            "needs an animated texture (an animated --generator, "
-            "or a multi-frame --texture); with a static one every frame is the same",
-        )
-    with Renderer(size=size) as r:
-        if frames is None:
-            frame = r.render(
-                meshes,
-                tone,
-                camera=camera,
-                lights=light_list,
-                look=look,
-                time=time_,
-                aovs=aov is not None,
+    if preset is not None:
+        from tonekit.presets import load_preset
+
+        chosen = load_preset(preset)
+        chosen = chosen.override(
+            _preset_overrides(
+                given,
+                locals_=dict(
+                    x_source=x_source,
+                    detail_source=detail_source,
+                    shape=shape,
+                    shape_detail=shape_detail,
+                    per_vertex=per_vertex,
+                    blend=blend,
+                    alpha=alpha,
+                    outline=outline,
+                    outline_width=outline_width,
+                    background=bg,
+                    samples=int(samples),
+                    texture_size=texture_size,
+                    seed=seed,
+                    frames=frames,
+                    fps=fps,
+                ),
+                look_params=look_params,
+                fields=fields,
+                sets=sets,
+                preset=chosen,
             )
-            save_frame(frame, output, aov)
-            click.echo(f"wrote {output} ({size[0]}x{size[1]})" + (f" and {aov}" if aov else ""))
-            return
+        )
+        model = model or chosen.model
+    else:
+        chosen = None
+        try:
+            look = Look(
+                x_source=x_source,
+                detail_source=detail_source,
+                params=look_params,
+                shape=shape,
+                shape_amount=fields.get("shape_amount"),
+                shape_detail=shape_detail,
+                per_vertex=per_vertex,
+                blend=blend,
+                alpha=alpha,
+                outline=Outline(width=outline_width) if outline else None,
+                background=bg,
+                samples=int(samples),
+            )
+        except RendererError as exc:
+            hint = "--param" if str(exc).startswith("param") else "--param/--shape"
+            raise click.BadParameter(str(exc), param_hint=hint) from None
+    if model is None:
+        raise click.UsageError("give a MODEL (a file or builtin:NAME) or a --preset")
+    meshes = load_model(model)
+    bounds = model_bounds(meshes).astype(np.float64)
+    if view is not None and eye is not None:
+        raise click.UsageError("give --eye or --view, not both")
+    camera = _camera(bounds, size, eye, target, up, fov, near, far, view)
+    animated_out = out_ext in (".gif", ".mp4") or frames is not None
+    if chosen is not None:
+        settings = chosen.render_settings(camera=camera, bounds=bounds, texture=tone)
+        tone, look = settings.texture, settings.look
+        count = settings.frames if animated_out else 1
+        steps = [
+            (
+                light_list or list(settings.lights[k]),
+                time_ if "time_" in given and count == 1 else settings.times[k],
+            )
+            for k in range(count)
+        ]
+    else:
+        n_tex = tone.shape[0] if tone.ndim == 4 else 1
+        if frames is not None and n_tex == 1:
+            raise _bad(
+                "--frames",
+                frames,
+                "needs an animated texture (an animated --generator, "
+                "or a multi-frame --texture); with a static one every frame is the same",
+            )
+        count = frames or 1
         # One loop of the texture over the animation: frame i samples t = time + i F_tex / F.
-        images = []
-        first = None
-        for i in range(frames):
-            t = time_ + i * n_tex / frames
+        steps = [(light_list, time_ + i * n_tex / count) for i in range(count)]
+    images, first = [], None
+    with Renderer(size=size) as r:
+        for i, (frame_lights, t) in enumerate(steps):
             f = r.render(
                 meshes,
                 tone,
                 camera=camera,
-                lights=light_list,
+                lights=frame_lights,
                 look=look,
                 time=t,
                 aovs=aov is not None and i == 0,
             )
-            if i == 0:
-                first = f
+            first = first or f
             images.append(f.color)
-    io.write_frames(output, np.stack(images), fps=fps)
+    if not animated_out:
+        save_frame(first, output, aov)
+        click.echo(f"wrote {output} ({size[0]}x{size[1]})" + (f" and {aov}" if aov else ""))
+        return
+    io.write_frames(output, np.stack(images), fps=fps if chosen is None else settings.fps)
     if aov is not None:
         io.write_channels(aov, first.aov_channels())
     click.echo(
-        f"wrote {output} ({frames} frames, {size[0]}x{size[1]})" + (f" and {aov}" if aov else "")
+        f"wrote {output} ({len(images)} frames, {size[0]}x{size[1]})"
+        + (f" and {aov}" if aov else "")
     )
+
+
+def _given_options(ctx: click.Context) -> set[str]:
+    """Names of the options the user gave (not left at their defaults)."""
+    from click.core import ParameterSource
+
+    return {
+        name
+        for name in ctx.params
+        if ctx.get_parameter_source(name) not in (None, ParameterSource.DEFAULT)
+    }
+
+
+#: Command-line option -> dotted preset key it overrides.
+_PRESET_KEYS = {
+    "x_source": "look.x_source",
+    "detail_source": "look.detail_source",
+    "shape": "look.shape",
+    "shape_detail": "look.shape_detail",
+    "per_vertex": "look.per_vertex",
+    "blend": "look.blend",
+    "alpha": "look.alpha",
+    "samples": "look.samples",
+    "seed": "texture.seed",
+    "frames": "animation.frames",
+    "fps": "animation.fps",
+}
+
+
+def _preset_overrides(
+    given: set[str], *, locals_: dict, look_params: dict, fields: dict, sets, preset
+) -> dict:
+    """The preset changes that the options the user gave ask for.
+
+    ``--set`` without ``--generator`` sets the preset's own generator parameters.
+    """
+    changes = {key: locals_[opt] for opt, key in _PRESET_KEYS.items() if opt in given}
+    if "background" in given:
+        changes["look.background"] = list(locals_["background"])
+    if sets and "generator" not in given and "texture" not in given:
+        name = preset.texture["generator"]
+        if name is None:
+            raise click.UsageError("--set: this preset's texture is a file, not a generator")
+        gen_params = parse_generator_sets(generators.get(name), sets)
+        changes.update({f"texture.params.{k}": v for k, v in gen_params.items()})
+    if "texture_size" in given:
+        w, h = locals_["texture_size"]
+        changes["texture.shape"] = [h, w]
+    if "outline" in given or "outline_width" in given:
+        changes["look.outline"] = {"width": locals_["outline_width"]} if locals_["outline"] else {}
+    changes.update({f"look.params.{k}": v for k, v in look_params.items()})
+    changes.update({f"look.{k}": v for k, v in fields.items()})
+    return changes
