@@ -237,3 +237,12 @@ def test_writes_are_deterministic(tmp_path, rgba):
     for name in ("a.png", "b.png"):
         io.write_image(tmp_path / name, rgba)
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_written_files_get_normal_permissions(tmp_path):
+    mask = os.umask(0o022)
+    try:
+        io.write_image(tmp_path / "a.png", np.zeros((2, 2)))
+    finally:
+        os.umask(mask)
+    assert (tmp_path / "a.png").stat().st_mode & 0o777 == 0o644

@@ -13,6 +13,16 @@ from collections.abc import Iterator
 from pathlib import Path
 
 
+def _target_mode(target: Path) -> int:
+    """The existing file's permissions, else 0666 less the process umask."""
+    try:
+        return target.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        mask = os.umask(0)
+        os.umask(mask)
+        return 0o666 & ~mask
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; on success rename it onto ``path``.
@@ -46,6 +56,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
             from tonekit.errors import ImageIOError
 
             raise ImageIOError(f"path: nothing was written for '{target}'")
+        # mkstemp makes the file private (0600); give it the mode a plain open() would.
+        os.chmod(tmp, _target_mode(target))
         os.replace(tmp, target)
     finally:
         with contextlib.suppress(FileNotFoundError):
