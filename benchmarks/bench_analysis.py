@@ -86,28 +86,33 @@ def _time(fn, *args, **kwargs):
 
 
 #: Functions frame_report calls, timed in place (wrapped in the report module's namespace).
+#: The second lane's tasks and the main lane's chain (``_main_lane``: DoG + structure tensor).
 STAGES = (
     "_check_aovs",
     "_frame_mask",
     "_crop_box",
-    "_interior",
     "luma",
     "sample_indices",
-    "tone_levels",
-    "local_contrast",
-    "edge_map",
-    "laplacian_variance",
-    "dog_map",
-    "stroke_orientation",
-    "dot_stats",
-    "_local_maps",
-    "mean_chroma",
-    "rank_correlations",
+    "masked_count_at",
+    "_mask_denominators",
+    "_scan_all",
+    "_edge_metrics",
+    "_dot_metrics",
+    "_tone_metrics",
+    "_local_contrast_at",
+    "_colour_metrics",
+    "_sample_ranks",
+    "_driver_ranks",
+    "_main_lane",
 )
 
 
 def stage_times(color, aovs, repeats):
-    """Median ms per stage of frame_report, by wrapping each stage function with a timer."""
+    """Median ms per stage of frame_report, by wrapping each stage function with a timer.
+
+    Run with ``parallel=False``: each stage's own cost, one after the other
+    (with the second lane the stages overlap and their times do not add up).
+    """
     times = {name: [] for name in STAGES}
     originals = {name: getattr(rp, name) for name in STAGES}
 
@@ -127,7 +132,7 @@ def stage_times(color, aovs, repeats):
         totals = []
         for _ in range(repeats):
             acc = dict.fromkeys(STAGES, 0.0)
-            totals.append(_time(an.frame_report, color, aovs))
+            totals.append(_time(an.frame_report, color, aovs, parallel=False))
             for name in STAGES:
                 times[name].append(acc[name])
     finally:
@@ -144,16 +149,18 @@ def main():
     color, aovs = synthetic_frame(args.size)
     an.frame_report(color, aovs)  # warm caches and imports
     naive_report(color, aovs)
-    fast, slow = [], []
-    for _ in range(args.repeats):  # interleaved, so drift hits both alike
+    fast, serial, slow = [], [], []
+    for _ in range(args.repeats):  # interleaved, so drift hits all alike
         fast.append(_time(an.frame_report, color, aovs))
+        serial.append(_time(an.frame_report, color, aovs, parallel=False))
         slow.append(_time(naive_report, color, aovs))
-    tf, ts = statistics.median(fast), statistics.median(slow)
+    tf, t1, ts = (statistics.median(v) for v in (fast, serial, slow))
     print(f"frame {args.size}x{args.size} RGBA + 7 AOVs, {args.repeats} interleaved repeats")
     print(f"frame_report            {tf * 1e3:8.1f} ms  (median; best {min(fast) * 1e3:.1f} ms)")
+    print(f"  parallel=False        {t1 * 1e3:8.1f} ms  (median; best {min(serial) * 1e3:.1f} ms)")
     print(f"naive public calls      {ts * 1e3:8.1f} ms  (baseline)  ratio {ts / tf:5.2f}x")
     med, total = stage_times(color, aovs, args.repeats)
-    print(f"stages of frame_report (median ms; total {total * 1e3:.1f} ms with timers):")
+    print(f"stages, parallel=False (median ms; total {total * 1e3:.1f} ms with timers):")
     for name, t in sorted(med.items(), key=lambda kv: -kv[1]):
         print(f"  {name:20s} {t * 1e3:7.1f} ms  {100 * t / total:5.1f} %")
     rest = total - sum(med.values())

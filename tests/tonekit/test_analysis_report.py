@@ -160,3 +160,38 @@ def test_response_curves(frame):
     assert counts.sum() == (aovs["coverage"] > 0.5).sum()
     centres, _, _ = curves[("alpha", "angle")]
     assert 0 <= centres.min() and centres.max() <= 90
+
+
+def test_parallel_lane_gives_the_same_numbers(frame):
+    color, aovs = frame
+    a = frame_report(color, aovs)
+    b = frame_report(color, aovs, parallel=False)
+    assert list(a) == list(b)  # same keys, same order
+    for k in a:
+        assert a[k] == b[k] or (np.isnan(a[k]) and np.isnan(b[k])), k
+
+
+def test_report_shares_work_without_changing_the_metrics(frame):
+    color, aovs = frame
+    m = aovs["coverage"] > 0.5
+    r = frame_report(color, aovs)
+    so = stroke_orientation(color, mask=m)
+    assert_allclose(r["orientation"], so["orientation"], rtol=1e-6)
+    assert_allclose(r["coherence"], so["coherence"], rtol=1e-6, atol=1e-9)
+    from tonekit.analysis import edge_density, local_contrast, luminance_stats
+    from tonekit.analysis._filters import erode
+
+    stats = luminance_stats(color, mask=m)
+    assert_allclose(r["luma_mean"], stats["mean"], rtol=1e-6)
+    assert_allclose(r["luma_std"], stats["std"], rtol=1e-5)
+    assert_allclose(r["local_contrast"], local_contrast(color, mask=m, max_samples=20_000))
+    assert_allclose(r["edge_density"], edge_density(color, mask=erode(m, 2)))
+
+
+@pytest.mark.parametrize("name", ["uv", "x", "alpha", "normal"])
+def test_nan_in_any_aov_is_reported_even_if_only_sampled(frame, name):
+    color, aovs = frame
+    bad = aovs[name].copy()
+    bad[5, 7] = np.inf  # outside the coverage, where no metric looks
+    with pytest.raises(AnalysisError, match=rf"aovs\['{name}'\].*NaN/inf"):
+        frame_report(color, {**aovs, name: bad})

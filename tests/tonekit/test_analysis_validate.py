@@ -59,3 +59,17 @@ def test_numeric_masks_threshold_at_half():
     coverage = np.zeros((4, 4), np.float32)
     coverage[:, 2:] = 1.0  # a coverage AOV as floats
     assert an.luminance_stats(img, mask=coverage)["min"] == 0.5
+
+
+def test_finite_scan_on_views_and_cancelling_infinities():
+    from tonekit.analysis._validate import check_finite
+
+    a = np.zeros((6, 8, 4), np.float32)
+    check_finite(a[:, ::2], "a")  # a strided view
+    a[1, 2, 0], a[3, 4, 1] = np.inf, -np.inf  # a sum would be NaN, not inf: still caught
+    with pytest.raises(AnalysisError, match=r"a: expected finite values, got 2"):
+        check_finite(a, "a")
+    with pytest.raises(AnalysisError, match=r"first at index \(1, 2\)"):
+        check_finite(a[..., :1][..., 0], "a")  # a 2-D view
+    big = np.full((4, 4), 3e38, np.float32)  # finite, though a float32 sum would overflow
+    check_finite(big, "big")

@@ -47,19 +47,66 @@ def erode(m: np.ndarray, radius: int) -> np.ndarray:
     return cv2.erode(u8, k, borderType=cv2.BORDER_REPLICATE).view(bool)
 
 
+def window_index(rows, cols, half_lo: int, half_hi: int, shape) -> tuple:
+    """Flat indices into an integral image of ``shape`` + 1 for :func:`sums_at`.
+
+    The windows are [r - half_lo, r + half_hi] x [c - half_lo, c + half_hi],
+    clipped to ``shape``; computed once, they serve every integral image of
+    that shape.
+    """
+    h, w = shape
+    stride = w + 1
+    r0 = np.clip(rows - half_lo, 0, h) * stride
+    r1 = np.clip(rows + half_hi + 1, 0, h) * stride
+    c0 = np.clip(cols - half_lo, 0, w)
+    c1 = np.clip(cols + half_hi + 1, 0, w)
+    return r1 + c1, r0 + c1, r1 + c0, r0 + c0
+
+
+def sums_at(integral: np.ndarray, index: tuple) -> np.ndarray:
+    """Window sums from a cv2 integral image ((H + 1, W + 1), contiguous).
+
+    ``index`` from :func:`window_index`.
+    """
+    flat = integral.ravel()  # a view: flat take is several times faster than 2-D indexing
+    a, b, c, d = index
+    return flat[a] - flat[b] - flat[c] + flat[d]
+
+
 def window_sums(integral: np.ndarray, rows, cols, half_lo: int, half_hi: int, shape):
     """Sums over [r - half_lo, r + half_hi] x [c - half_lo, c + half_hi], clipped to ``shape``.
 
     ``integral`` is a cv2 integral image ((H + 1, W + 1), contiguous).
     """
-    h, w = shape
-    stride = integral.shape[1]
-    r0 = np.clip(rows - half_lo, 0, h) * stride
-    r1 = np.clip(rows + half_hi + 1, 0, h) * stride
-    c0 = np.clip(cols - half_lo, 0, w)
-    c1 = np.clip(cols + half_hi + 1, 0, w)
-    flat = integral.ravel()  # a view: flat take is several times faster than 2-D indexing
-    return flat[r1 + c1] - flat[r0 + c1] - flat[r1 + c0] + flat[r0 + c0]
+    return sums_at(integral, window_index(rows, cols, half_lo, half_hi, shape))
+
+
+def box_index(rows, cols, window: int, shape) -> tuple:
+    """:func:`window_index` of ``window`` boxes placed as cv2.boxFilter's centred anchor."""
+    return window_index(rows, cols, window // 2, (window - 1) // 2, shape)
+
+
+def masked_count_at(m: np.ndarray, index: tuple) -> np.ndarray:
+    """Masked pixels in each box of ``index`` (:func:`box_index`), float64."""
+    m8 = np.ascontiguousarray(m).view(np.uint8)
+    return sums_at(cv2.integral(m8), index).astype(np.float64)
+
+
+def masked_mean_at(a, m, index: tuple, count, *, masked: bool = False) -> np.ndarray:
+    """:func:`masked_box` of ``a`` in each box of ``index``; ``count`` from :func:`masked_count_at`.
+
+    ``masked``: ``a`` is already 0 outside ``m`` (float maps), so it is not masked again.
+    """
+    if a.dtype == bool:  # a boolean map: count its pixels inside the mask
+        m8 = np.ascontiguousarray(m).view(np.uint8)
+        inside = cv2.bitwise_and(np.ascontiguousarray(a).view(np.uint8), m8)
+        s = cv2.integral(inside)
+    else:
+        inside = np.ascontiguousarray(a, np.float32)
+        if not masked:
+            inside = cv2.multiply(inside, m.astype(np.float32))
+        s = cv2.integral(inside, sdepth=cv2.CV_64F)
+    return sums_at(s, index) / count
 
 
 def masked_box_at(maps: dict, m: np.ndarray, rows, cols, window: int) -> dict:
@@ -68,16 +115,6 @@ def masked_box_at(maps: dict, m: np.ndarray, rows, cols, window: int) -> dict:
     From integral images (one per map, and one of the mask shared by all),
     so the cost is a few passes over the frame, not a filter per map.
     """
-    m8 = np.ascontiguousarray(m).view(np.uint8)
-    lo, hi = window // 2, (window - 1) // 2  # cv2.boxFilter's centred anchor
-    count = window_sums(cv2.integral(m8), rows, cols, lo, hi, m.shape).astype(np.float64)
-    out = {}
-    for name, a in maps.items():
-        if a.dtype == bool:  # a boolean map: count its pixels inside the mask
-            inside = cv2.bitwise_and(np.ascontiguousarray(a).view(np.uint8), m8)
-            s = cv2.integral(inside)
-        else:
-            inside = cv2.multiply(np.ascontiguousarray(a, np.float32), m.astype(np.float32))
-            s = cv2.integral(inside, sdepth=cv2.CV_64F)
-        out[name] = window_sums(s, rows, cols, lo, hi, m.shape) / count
-    return out
+    index = box_index(rows, cols, window, m.shape)
+    count = masked_count_at(m, index)
+    return {name: masked_mean_at(a, m, index, count) for name, a in maps.items()}

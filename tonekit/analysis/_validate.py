@@ -10,6 +10,7 @@ import contextlib
 import contextvars
 import numbers
 
+import cv2
 import numpy as np
 
 from tonekit.errors import TonekitError
@@ -59,15 +60,31 @@ def inputs_checked():
         _INPUTS_CHECKED.reset(token)
 
 
+def _fast_sum(arr: np.ndarray) -> float:
+    """Sum of every element; NaN or infinite if any element is (or on overflow)."""
+    if arr.dtype in (np.float32, np.float64) and (
+        arr.ndim == 2 or (arr.ndim == 3 and arr.shape[2] <= 4)
+    ):
+        # cv2 sums each channel in double with SIMD: about 2x faster than NumPy's
+        # pairwise float32 sum, and it cannot overflow for float32 data.
+        return float(sum(cv2.sumElems(arr)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        return float(arr.sum())
+
+
 def check_finite(arr: np.ndarray, name: str) -> np.ndarray:
     """Raise if ``arr`` holds NaN or infinity, saying how many and where the first is."""
     if _INPUTS_CHECKED.get():
         return arr
+    return scan_finite(arr, name)
+
+
+def scan_finite(arr: np.ndarray, name: str) -> np.ndarray:
+    """:func:`check_finite`, even inside :func:`inputs_checked` (for a deferred check)."""
     # A sum is finite when every term is (barring overflow, which falls through
     # to the exact check): 4x cheaper than isfinite on a large image.
-    with np.errstate(over="ignore", invalid="ignore"):
-        if np.isfinite(arr.sum()):
-            return arr
+    if np.isfinite(_fast_sum(arr)):
+        return arr
     finite = np.isfinite(arr)
     if not finite.all():
         bad = np.argwhere(~finite)

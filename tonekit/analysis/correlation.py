@@ -114,16 +114,14 @@ def rank_correlations(
     # Gather only the sampled pixels; 2-D indices also work on cropped views without a copy.
     rows, cols = np.divmod(flat, shape[1])
     ranks = {n: _centred_ranks(f[rows, cols]) for n, f in values.items()}
-    out = {}
-    for a, b in pairs:
-        ra, rb = ranks[a], ranks[b]
-        rho = (
-            float("nan")
-            if ra is None or rb is None
-            else float(np.clip(np.einsum("i,i->", ra, rb), -1, 1))
-        )
-        out[(a, b)] = rho
-    return out
+    return {(a, b): rank_rho(ranks[a], ranks[b]) for a, b in pairs}
+
+
+def rank_rho(ra: np.ndarray | None, rb: np.ndarray | None) -> float:
+    """Spearman rho from two :func:`_centred_ranks` results (NaN if either is None)."""
+    if ra is None or rb is None:
+        return float("nan")
+    return float(np.clip(np.einsum("i,i->", ra, rb), -1, 1))
 
 
 def spearman(a, b, *, mask=None, max_samples: int | None = MAX_SAMPLES, rng=0) -> float:

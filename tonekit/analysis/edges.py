@@ -90,12 +90,23 @@ def laplacian_variance(image, *, mask=None) -> float:
     >>> laplacian_variance(np.full((8, 8), 0.5, np.float32))
     0.0
     """
-    lap = laplacian_map(image)
-    m = as_mask(mask, lap.shape)
-    inner = erode(m, 1)
-    if not inner.any():
-        inner = m
-    _, std = cv2.meanStdDev(lap, mask=np.ascontiguousarray(inner).view(np.uint8))
+    lum = luma(image)
+    m = as_mask(mask, lum.shape)
+    return _laplacian_var(lum, laplacian_support(m))
+
+
+def laplacian_support(m: np.ndarray, inner: np.ndarray | None = None) -> np.ndarray:
+    """The pixels :func:`laplacian_variance` measures: ``m`` less a 1 px rim (or all of ``m``).
+
+    ``inner``: ``erode(m, 1)``, if the caller has it.
+    """
+    inner = erode(m, 1) if inner is None else inner
+    return inner if inner.any() else m
+
+
+def _laplacian_var(lum: np.ndarray, support: np.ndarray) -> float:
+    lap = laplacian_map(lum)
+    _, std = cv2.meanStdDev(lap, mask=np.ascontiguousarray(support).view(np.uint8))
     return float(std[0, 0]) ** 2
 
 
@@ -135,5 +146,10 @@ def dog_energy(image, *, mask=None, sigma: float = 1.0, ratio: float = 1.6) -> f
     lum = luma(image)
     m = as_mask(mask, lum.shape)
     d = dog_map(lum, mask=None if m.all() else m, sigma=sigma, ratio=ratio)
-    mean, std = cv2.meanStdDev(d, mask=np.ascontiguousarray(m).view(np.uint8))
-    return float(mean[0, 0]) ** 2 + float(std[0, 0]) ** 2
+    return _mean_square(d, np.count_nonzero(m))
+
+
+def _mean_square(d: np.ndarray, n: int) -> float:
+    """Mean of d^2 over the mask, for a map that is 0 outside it (as :func:`dog_map`'s)."""
+    # An unmasked sum of squares in double: several times faster than a masked mean.
+    return float(cv2.norm(d, cv2.NORM_L2SQR) / n)

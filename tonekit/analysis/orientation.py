@@ -23,20 +23,32 @@ from .tone import luma
 def _tensor(lum: np.ndarray, sigma: float, rho: float, m: np.ndarray | None = None):
     if sigma > 0:
         lum = masked_gaussian(lum, m, sigma)
-    gx = cv2.Scharr(lum, cv2.CV_32F, 1, 0, borderType=cv2.BORDER_REFLECT)
-    # Minus: rows grow downwards, the convention's y grows upwards.
-    gy = -cv2.Scharr(lum, cv2.CV_32F, 0, 1, borderType=cv2.BORDER_REFLECT)
-    if m is not None:
-        # Only gradients whose 3x3 stencil lies inside the mask: a silhouette
-        # against the background is not a stroke.
-        inside = erode(m, 1).astype(np.float32)
-        gx *= inside
-        gy *= inside
-    jxx, jxy, jyy = gx * gx, gx * gy, gy * gy
+    # Only gradients whose 3x3 stencil lies inside the mask: a silhouette
+    # against the background is not a stroke.
+    inside = None if m is None else erode(m, 1).astype(np.float32)
+    products = _gradient_products(lum, inside)
     if rho > 0:
-        blur = lambda a: cv2.GaussianBlur(a, (0, 0), rho, borderType=cv2.BORDER_REFLECT)  # noqa: E731
-        jxx, jxy, jyy = blur(jxx), blur(jxy), blur(jyy)
-    return jxx, jxy, jyy
+        products = tuple(integrate(j, rho) for j in products)
+    return products
+
+
+def _gradient_products(smoothed: np.ndarray, inside: np.ndarray | None):
+    """Jxx, Jxy, Jyy before integration, from the pre-blurred luma.
+
+    ``inside``: float 0/1 weights of the gradients kept, or None for all.
+    """
+    gx = cv2.Scharr(smoothed, cv2.CV_32F, 1, 0, borderType=cv2.BORDER_REFLECT)
+    # Minus (scale -1, exact): rows grow downwards, the convention's y grows upwards.
+    gy = cv2.Scharr(smoothed, cv2.CV_32F, 0, 1, scale=-1.0, borderType=cv2.BORDER_REFLECT)
+    if inside is not None:  # in place; cv2's element-wise ops beat NumPy's here
+        cv2.multiply(gx, inside, dst=gx)
+        cv2.multiply(gy, inside, dst=gy)
+    return cv2.multiply(gx, gx), cv2.multiply(gx, gy), cv2.multiply(gy, gy)
+
+
+def integrate(j: np.ndarray, rho: float) -> np.ndarray:
+    """One tensor component averaged over the integration scale ``rho``."""
+    return cv2.GaussianBlur(j, (0, 0), rho, borderType=cv2.BORDER_REFLECT)
 
 
 #: Tensor trace (squared Scharr gradient) below which a pixel counts as flat:
@@ -126,6 +138,11 @@ def stroke_orientation(
     sigma = check_number(sigma, "sigma", low=0)
     rho = check_number(rho, "rho", low=0)
     jxx, jxy, jyy = _tensor(lum, sigma, rho, None if m.all() else m)
+    return _summary(jxx, jxy, jyy, m)
+
+
+def _summary(jxx, jxy, jyy, m) -> dict[str, float]:
+    """:func:`stroke_orientation`'s numbers from the integrated tensor and the mask."""
     m8 = np.ascontiguousarray(m).view(np.uint8)
     # Masked means with cv2 (SIMD, no gathers); sums are means times the count.
     sxx, sxy, syy = (cv2.mean(a, mask=m8)[0] for a in (jxx, jxy, jyy))

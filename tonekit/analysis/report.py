@@ -2,18 +2,29 @@
 
 from __future__ import annotations
 
+import contextvars
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import cv2
 import numpy as np
 
-from ._filters import erode, masked_box, masked_box_at
-from ._validate import AnalysisError, as_image, as_mask, inputs_checked, sample_indices
+from ._filters import box_index, erode, masked_box, masked_count_at, masked_mean_at
+from ._validate import (
+    AnalysisError,
+    as_image,
+    as_mask,
+    inputs_checked,
+    sample_indices,
+    scan_finite,
+)
 from .alpha import alpha_channel
-from .correlation import MAX_SAMPLES, rank_correlations, response_curve
+from .correlation import MAX_SAMPLES, _centred_ranks, rank_rho, response_curve
 from .dots import dot_stats
-from .edges import dog_map, edge_map, laplacian_variance
-from .orientation import stroke_orientation
+from .edges import _laplacian_var, _mean_square, dog_map, edge_map, laplacian_support
+from .orientation import _gradient_products, _summary, integrate
 from .similarity import mean_chroma
-from .tone import local_contrast, luma, tone_levels
+from .tone import _local_contrast_at, luma, tone_levels
 
 #: The renderer's vector AOVs and their channel counts (renderer_api.md); the
 #: others (alpha, x, D, depth, coverage) are scalar.
@@ -57,27 +68,43 @@ def aovs_from_channels(channels: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def _check_aovs(aovs, shape) -> dict[str, np.ndarray]:
+def _check_aovs(aovs, shape, *, deferred: list | None = None) -> dict[str, np.ndarray]:
+    """Validated AOVs; with ``deferred`` (a list), their NaN scan is left to the caller.
+
+    The scan of the ``coverage`` AOV is never deferred: the mask is made from it.
+    Each deferred item is ``(name, array)`` for :func:`scan_finite`.
+    """
     if aovs is None:
         return {}
     if not isinstance(aovs, dict):
         raise AnalysisError(f"aovs: expected a dict of name -> array, got {type(aovs).__name__}")
     out = {}
     for k, v in aovs.items():
-        arr = as_image(v, f"aovs[{k!r}]")
+        name = f"aovs[{k!r}]"
+        if deferred is not None and k != "coverage":
+            with inputs_checked():
+                arr = as_image(v, name)
+            deferred.append((name, arr))
+        else:
+            arr = as_image(v, name)
         want = VECTOR_AOVS.get(k)
         if want is not None and (arr.ndim != 3 or arr.shape[2] != want):
-            raise AnalysisError(f"aovs[{k!r}]: expected (H, W, {want}), got shape {arr.shape}")
+            raise AnalysisError(f"{name}: expected (H, W, {want}), got shape {arr.shape}")
         if want is None and arr.ndim == 3:
             if arr.shape[2] != 1:
                 continue  # an unknown multi-channel AOV: nothing here measures it
             arr = arr[..., 0]
         if arr.shape[:2] != tuple(shape):
             raise AnalysisError(
-                f"aovs[{k!r}]: expected the colour's size {tuple(shape)}, got {arr.shape[:2]}"
+                f"{name}: expected the colour's size {tuple(shape)}, got {arr.shape[:2]}"
             )
         out[k] = arr
     return out
+
+
+def _scan_all(deferred) -> None:
+    for name, arr in deferred:
+        scan_finite(arr, name)
 
 
 def view_angle(normal) -> np.ndarray:
@@ -177,8 +204,73 @@ def _interior(m: np.ndarray) -> np.ndarray:
     return inner if inner.any() else m
 
 
+class _Lane:
+    """A second thread for metrics that do not depend on each other (or none: run inline).
+
+    The numbers never depend on it: each task computes its own values with the
+    same operations; only the wall time changes. cv2 and NumPy release the GIL
+    in their loops, so two lanes use two cores. The worker takes tasks from the
+    front of its queue; :meth:`steal` lets the main thread run, from the back,
+    those not started yet, so that neither lane idles while the other has
+    work. A fresh thread per report keeps it safe across ``fork`` and
+    concurrent reports.
+    """
+
+    def __init__(self, parallel: bool):
+        use = parallel and (os.cpu_count() or 1) > 1
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="tonekit-report") if use else None
+        self._tasks: list[_Task] = []
+
+    def submit(self, fn, *args) -> _Task:
+        task = _Task(self._pool, fn, args)
+        self._tasks.append(task)
+        return task
+
+    def steal(self) -> None:
+        """Run here every queued task the worker has not started (the newest first)."""
+        for task in reversed(self._tasks):
+            if not task.run_here():
+                break  # the worker started this one, so every older one too
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _Task:
+    """One queued call; inline (run when its result is wanted) without a worker."""
+
+    def __init__(self, pool, fn, args):
+        self._call = (fn, args)
+        self._done = False
+        self._value = None
+        # The worker runs in a copy of this context: ``inputs_checked`` holds there too.
+        self._future = (
+            None if pool is None else pool.submit(contextvars.copy_context().run, fn, *args)
+        )
+
+    def run_here(self) -> bool:
+        """Run now in this thread unless the worker has started it; False if it has."""
+        if self._future is not None and not self._future.cancel():
+            return False
+        if not self._done:
+            self._future = None
+            fn, args = self._call
+            self._value, self._done = fn(*args), True
+        return True
+
+    def result(self):
+        if self._future is not None:
+            return self._future.result()
+        self.run_here()
+        return self._value
+
+
 def frame_report(
-    color, aovs=None, *, mask=None, max_samples: int = MAX_SAMPLES, rng=0
+    color, aovs=None, *, mask=None, max_samples: int = MAX_SAMPLES, rng=0, parallel: bool = True
 ) -> dict[str, float]:
     """Every frame metric by name: tone, detail, strokes, dots, alpha, colour and AOV correlations.
 
@@ -199,6 +291,10 @@ def frame_report(
         rest use every pixel. Same subset for all of them, drawn from ``rng``.
     rng : None, int or numpy.random.Generator
         Fixed by default so that reports are repeatable.
+    parallel : bool
+        Compute independent metrics in a second thread (on a machine with
+        more than one core). The values are the same either way; pass False
+        when running many reports in parallel processes already.
 
     Returns
     -------
@@ -229,13 +325,102 @@ def frame_report(
     """
     img = as_image(color, "color")
     shape = img.shape[:2]
-    ao = _check_aovs(aovs, shape)
+    deferred = []
+    ao = _check_aovs(aovs, shape, deferred=deferred)
     m = _frame_mask(mask, ao, shape)
-    with inputs_checked():  # validated above: the metrics need not rescan for NaN
-        return _frame_metrics(img, ao, m, max_samples, rng)
+    # Validated above (the metrics need not rescan for NaN), except the AOVs'
+    # NaN scan: it runs beside the metrics (NaN there cannot break them, the
+    # samples are only ranked) and its error, if any, is raised first.
+    with inputs_checked(), _Lane(bool(parallel)) as lane:
+        return _frame_metrics(img, ao, m, max_samples, rng, lane, deferred)
 
 
-def _frame_metrics(img, ao, m, max_samples, rng) -> dict[str, float]:
+#: DoG scales of ``hf`` and ``dog_energy`` (:func:`dog_map` defaults); the first
+#: is also the structure tensor's pre-blur (:func:`stroke_orientation` default).
+_DOG_SIGMAS = (1.0, 1.6)
+#: Integration scale of the structure tensor (:func:`stroke_orientation` default).
+_RHO = 3.0
+
+
+def _gaussian(a, sigma, border=cv2.BORDER_CONSTANT):
+    return cv2.GaussianBlur(a, (0, 0), sigma, borderType=border)
+
+
+def _mask_denominators(mf, sigmas):
+    """The masked Gaussians' denominators, ready to divide by: inf outside the mask.
+
+    ``num / den`` is then :func:`normalised`'s result in one pass: the same
+    quotient inside (den floored at 1e-6 as there) and exactly 0 outside.
+    """
+    # den / mf: den itself inside (mf = 1, exact), +inf outside (mf = 0, den > 0).
+    return [cv2.divide(cv2.max(_gaussian(mf, sigma), 1e-6), mf) for sigma in sigmas]
+
+
+def _tone_metrics(lum_in, n, lum_s) -> dict[str, float]:
+    """Luma statistics; ``lum_in`` is the luma times the mask (0 outside), ``n`` the count."""
+    out = {}
+    # Sums of an array that is 0 outside the mask: what cv2.meanStdDev(lum, mask)
+    # computes (double sums, var = E[x^2] - mean^2), without its slow masked path.
+    mean = cv2.sumElems(lum_in)[0] / n
+    var = cv2.norm(lum_in, cv2.NORM_L2SQR) / n - mean * mean
+    out["luma_mean"], out["luma_std"] = float(mean), float(np.sqrt(max(var, 0.0)))
+    for q, p in zip((5, 50, 95), np.percentile(lum_s, (5, 50, 95)), strict=True):
+        out[f"luma_p{q}"] = float(p)
+    out["tone_levels"] = float(tone_levels(lum_s[None, :]))
+    return out
+
+
+def _edge_metrics(lum, m, rim1) -> dict[str, float]:
+    """Edge density and Laplacian variance; ``rim1`` is ``erode(m, 1)``."""
+    inner = _interior(m)
+    edges = edge_map(lum)
+    return {
+        "edge_density": float(np.count_nonzero(edges & inner) / np.count_nonzero(inner)),
+        "laplacian_var": _laplacian_var(lum, laplacian_support(m, rim1)),
+    }
+
+
+def _dot_metrics(lum, m) -> dict[str, float]:
+    dots = dot_stats(lum, mask=m)
+    return {
+        "dot_count": dots["count"],
+        "dot_density": dots["density"],
+        "dot_mean_area": dots["mean_area"],
+        "dot_min_distance": dots["min_distance"],
+        "dot_lf_ratio": dots["low_frequency_ratio"],
+    }
+
+
+def _colour_metrics(img, alpha, m, m8, n, rows, cols) -> dict[str, float]:
+    out = {}
+    if alpha is not None:
+        out["alpha_mean"] = float(cv2.mean(alpha, mask=m8)[0])
+        out["alpha_coverage"] = float(np.count_nonzero((alpha > 0.5) & m) / n)
+    if img.ndim == 3 and img.shape[2] >= 3:
+        out["mean_chroma"] = mean_chroma(img[rows, cols][None])
+    return out
+
+
+def _sample_ranks(fields, alpha, m, rows, cols, lum, index, count):
+    """Centred ranks of ``fields``, the alpha and ``ink`` at the sampled pixels."""
+    fields = dict(fields)
+    if alpha is not None:
+        fields["alpha"] = alpha[rows, cols]
+    fields["ink"] = masked_mean_at(lum < 0.5, m, index, count)
+    return {k: _centred_ranks(v) for k, v in fields.items()}
+
+
+def _driver_ranks(ao, drivers, rows, cols):
+    """Centred ranks of each AOV driver at the sampled pixels."""
+    out = {}
+    for k in drivers:
+        # angle = acos(n_z) falls as n_z rises: -n_z has the same ranks, without the acos.
+        v = -ao["normal"][rows, cols, 2] if k == "angle" else ao[k][rows, cols]
+        out[k] = _centred_ranks(v)
+    return out
+
+
+def _frame_metrics(img, ao, m, max_samples, rng, lane, deferred=()) -> dict[str, float]:
     covered = np.count_nonzero(m) / m.size
     # Work on the mask's bounding box (plus a margin wider than every filter):
     # the same numbers, without filtering empty background.
@@ -243,68 +428,109 @@ def _frame_metrics(img, ao, m, max_samples, rng) -> dict[str, float]:
     img, m = img[box], np.ascontiguousarray(m[box])
     ao = {k: v[box] for k, v in ao.items()}
     m8 = m.view(np.uint8)
-    inner = _interior(m)
     mm = None if m.all() else m
+    mf = m.astype(np.float32)
     lum = luma(img)
+    # The mask less a 1 px rim: the Laplacian's support and the tensor's gradients.
+    rim1 = erode(m, 1)
+
+    # Second lane, in this order: the mask's blurs (the DoG below waits for
+    # them), the AOVs' NaN scan, then every metric that needs no Gaussian.
+    # This (main) lane does the DoG and the structure tensor, then helps.
+    dens = None if mm is None else lane.submit(_mask_denominators, mf, _DOG_SIGMAS)
+    scan = lane.submit(_scan_all, deferred) if deferred else None
+    edges = lane.submit(_edge_metrics, lum, m, rim1)
+    dots = lane.submit(_dot_metrics, lum, m)
+
+    lum_in = lum if mm is None else cv2.multiply(lum, mf)  # 0 outside the mask
     flat = np.flatnonzero(m)
     pick = sample_indices(flat.size, max_samples, rng)
     sample = flat if pick is None else flat[pick]
-    lum_s = lum.ravel()[sample]
-
-    out: dict[str, float] = {"pixels": float(flat.size), "covered_fraction": covered}
-    mean, std = cv2.meanStdDev(lum, mask=m8)
-    out["luma_mean"], out["luma_std"] = float(mean[0, 0]), float(std[0, 0])
-    for q, p in zip((5, 50, 95), np.percentile(lum_s, (5, 50, 95)), strict=True):
-        out[f"luma_p{q}"] = float(p)
-    out["tone_levels"] = float(tone_levels(lum_s[None, :]))
-    out["local_contrast"] = local_contrast(lum, mask=m, max_samples=max_samples, rng=rng)
-
-    out["edge_density"] = float(np.count_nonzero(edge_map(lum) & inner) / np.count_nonzero(inner))
-    out["laplacian_var"] = laplacian_variance(lum, mask=m)
-    dog = dog_map(lum, mask=mm)
-    mean, std = cv2.meanStdDev(dog, mask=m8)  # = dog_energy(lum, mask=m), sharing the map
-    out["dog_energy"] = float(mean[0, 0]) ** 2 + float(std[0, 0]) ** 2
-    orient = stroke_orientation(lum, mask=m)
-    out["orientation"] = orient["orientation"]
-    out["coherence"] = orient["coherence"]
-    out["local_coherence"] = orient["local_coherence"]
-
-    dots = dot_stats(lum, mask=m)
-    out["dot_count"] = dots["count"]
-    out["dot_density"] = dots["density"]
-    out["dot_mean_area"] = dots["mean_area"]
-    out["dot_min_distance"] = dots["min_distance"]
-    out["dot_lf_ratio"] = dots["low_frequency_ratio"]
-
-    alpha = _alpha_of(img, ao)
-    if alpha is not None:
-        out["alpha_mean"] = float(cv2.mean(alpha, mask=m8)[0])
-        out["alpha_coverage"] = float(np.count_nonzero((alpha > 0.5) & m) / flat.size)
     rows, cols = np.divmod(sample, m.shape[1])
-    if img.ndim == 3 and img.shape[2] >= 3:
-        out["mean_chroma"] = mean_chroma(img[rows, cols][None])
-
+    lum_s = lum.ravel()[sample]
+    alpha = _alpha_of(img, ao)
     drivers = [k for k in DRIVERS if k in ao or (k == "angle" and "normal" in ao)]
+    index = count = None
+    if drivers:  # the 9 px boxes at the samples, for hf (main lane) and ink
+        index = box_index(rows, cols, LOCAL_WINDOW, m.shape)
+        count = masked_count_at(m, index)
+    tasks = [
+        edges,
+        dots,
+        lane.submit(_tone_metrics, lum_in, flat.size, lum_s),
+        lane.submit(_local_contrast_at, lum, m, rows, cols, 15, lum_in),
+        lane.submit(_colour_metrics, img, alpha, m, m8, flat.size, rows, cols),
+    ]
     if drivers:
+        ranks = [
+            lane.submit(_sample_ranks, {"luma": lum_s}, alpha, m, rows, cols, lum, index, count),
+            lane.submit(_driver_ranks, ao, drivers, rows, cols),
+        ]
+    try:
+        out, hf_rank = _main_lane(lum, lum_in, m, mf, mm, rim1, flat.size, dens, index, count)
+        lane.steal()
+    except Exception:
+        if scan is not None:
+            scan.result()  # a NaN in an AOV is the error to report
+        raise
+    if scan is not None:
+        scan.result()
+    out = {"pixels": float(flat.size), "covered_fraction": covered, **out}
+    # = local_contrast(lum, mask=m, max_samples, rng): the report's subset is that draw.
+    edges, dots, tone, contrast, colour = (t.result() for t in tasks)
+    out.update(tone, local_contrast=contrast, **edges, **dots, **colour)
+    if drivers:
+        r = {**ranks[0].result(), **ranks[1].result(), "hf": hf_rank}
+        quantities = [q for q in ("luma", "alpha", "hf", "ink") if q in r]
+        # Already the subset `spearman(..., mask=m, max_samples, rng)` would draw.
+        for q in quantities:
+            for k in drivers:
+                out[f"rho_{q}_{k}"] = rank_rho(r[q], r[k])
+    return _ordered(out)
+
+
+def _main_lane(lum, lum_in, m, mf, mm, rim1, n, dens, index, count):
+    """DoG energy, the sampled ``hf`` ranks and the structure tensor's numbers."""
+    sig1, sig2 = _DOG_SIGMAS
+    # One pair of masked Gaussians serves the DoG (dog_map(lum, mask=mm)) and,
+    # the first of them, the structure tensor's pre-blur (stroke_orientation).
+    if mm is None:
+        g1 = _gaussian(lum, sig1, cv2.BORDER_REFLECT)
+        g2 = _gaussian(lum, sig2, cv2.BORDER_REFLECT)
+        inside = None
+    else:
+        n1, n2 = _gaussian(lum_in, sig1), _gaussian(lum_in, sig2)
+        d1, d2 = dens.result()
+        g1, g2 = cv2.divide(n1, d1), cv2.divide(n2, d2)
+        # The tensor's own erosion of the mask (no fallback to the whole mask).
+        inside = rim1.astype(np.float32)
+    dog = cv2.subtract(g1, g2)
+    out = {"dog_energy": _mean_square(dog, n)}  # = dog_energy(lum, mask=m)
+    hf_rank = None
+    if index is not None:
         # The local maps at the sampled pixels only (integral images): the values
         # local_maps gives there, without filtering the whole frame.
-        fields = {"luma": lum_s}
-        if alpha is not None:
-            fields["alpha"] = alpha[rows, cols]
-        fields.update(
-            masked_box_at({"hf": dog * dog, "ink": lum < 0.5}, m, rows, cols, LOCAL_WINDOW)
-        )
-        quantities = list(fields)
-        for k in drivers:
-            # angle = acos(n_z) falls as n_z rises: -n_z has the same ranks, without the acos.
-            fields[k] = -ao["normal"][rows, cols, 2] if k == "angle" else ao[k][rows, cols]
-        pairs = [(q, k) for q in quantities for k in drivers]
-        # Already the subset `spearman(..., mask=m, max_samples, rng)` would draw.
-        rows_1 = {n: v[None, :] for n, v in fields.items()}
-        rhos = rank_correlations(rows_1, pairs, max_samples=None)
-        for (q, k), rho in rhos.items():
-            out[f"rho_{q}_{k}"] = rho
-    return out
+        # dog is exactly 0 outside the mask: its square needs no masking.
+        hf = masked_mean_at(cv2.multiply(dog, dog), m, index, count, masked=True)
+        hf_rank = _centred_ranks(hf)
+    jxx, jxy, jyy = (integrate(j, _RHO) for j in _gradient_products(g1, inside))
+    out.update(_summary(jxx, jxy, jyy, m))  # = stroke_orientation(lum, mask=m)
+    return out, hf_rank
+
+
+#: Key order of a report (as before the metrics were split between lanes).
+_ORDER = (
+    "pixels covered_fraction luma_mean luma_std luma_p5 luma_p50 luma_p95 tone_levels "
+    "local_contrast edge_density laplacian_var dog_energy orientation coherence "
+    "local_coherence dot_count dot_density dot_mean_area dot_min_distance dot_lf_ratio "
+    "alpha_mean alpha_coverage mean_chroma"
+).split()
+
+
+def _ordered(out: dict) -> dict:
+    head = {k: out[k] for k in _ORDER if k in out}
+    head.update((k, v) for k, v in out.items() if k not in head)
+    return head
 
 
 def response_curves(color, aovs, *, mask=None, bins: int = 12):
