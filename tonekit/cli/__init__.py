@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+from importlib.metadata import entry_points
 
 import click
 
@@ -20,8 +21,10 @@ _COMMANDS = [
     ("tonekit.cli.render", "render"),
     ("tonekit.cli.analyze", "analyze"),
     ("tonekit.cli.presets", "presets"),
-    ("tonekit.cli.gallery", "gallery"),
 ]
+
+#: Entry-point group through which other packages add sub-commands (the gallery does).
+PLUGIN_GROUP = "tonekit.commands"
 
 
 class _Main(click.Group):
@@ -42,6 +45,8 @@ def cli():
 
 for _module, _attr in _COMMANDS:
     cli.add_command(getattr(importlib.import_module(_module), _attr))
+for _entry in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name):
+    cli.add_command(_entry.load(), name=_entry.name)
 
 
 def main(argv=None):

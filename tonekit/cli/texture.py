@@ -19,12 +19,13 @@ _RESERVED = ("list", "sheet")
 
 def _generator_command(name: str) -> click.Command:
     gen = generators.get(name)
-    lines = [gen.summary, "", "Parameters (set with --set key=value):", ""]
+    # "\b" keeps click from re-wrapping the parameter table into one paragraph.
+    lines = ["\b", "Parameters (set with --set key=value):"]
     for p in gen.params:
         rng = p.describe_range()
         lines.append(f"  {p.name} ({p.kind}{', ' + rng if rng else ''}; default {p.default!r})")
         lines.append(f"      {p.doc}")
-    help_text = "\b\n" + "\n".join(lines)
+    help_text = gen.summary + "\n\n" + "\n".join(lines)
 
     @click.command(name=name, help=help_text, short_help=gen.summary)
     @click.option(

@@ -1,4 +1,9 @@
-"""``tonekit gallery``: render and check every paper figure (see ``gallery/``)."""
+"""``tonekit gallery``: render and check every paper figure.
+
+The gallery imports tonekit, never the reverse: this command reaches the
+``tonekit`` CLI as a plug-in, through the ``tonekit.commands`` entry point
+declared in pyproject.toml.
+"""
 
 from __future__ import annotations
 
@@ -48,10 +53,9 @@ def gallery(out, only, size, table1, quiet):
 
     Exit status 1 when a figure's signature fails its documented expectation.
     """
-    # The gallery sits beside tonekit and imports it; imported here, lazily, so
-    # that the rest of the CLI works without it.
-    from gallery import run_gallery
     from tonekit.errors import user_error_types
+
+    from . import run_gallery
 
     try:
         summary = run_gallery(out=out, only=only, size=size, table1=table1, progress=not quiet)
