@@ -98,6 +98,10 @@ class Tracker:
         self.live[kind] -= 1
 
 
+#: GL_SRGB8_ALPHA8: 8-bit sRGB colour, linear alpha, decoded by the sampler.
+SRGB8_ALPHA8 = 0x8C43
+
+
 class GpuTexture:
     """A tone texture (2D or 2D array) or a base-colour texture on the GPU."""
 
@@ -117,7 +121,21 @@ class GpuTexture:
             tex.repeat_x = tex.repeat_y = False
         else:  # base colour: image row 0 = top; GL t = 0 must be the image bottom (v = 0)
             h, w = data.shape[:2]
-            tex = ctx.texture((w, h), 4, np.ascontiguousarray(data[::-1]).tobytes(), dtype="f4")
+            scaled = source * 255.0
+            levels = np.rint(scaled)
+            if np.all(source[..., 3] >= 1.0) and np.abs(scaled - levels).max() < 1e-3:
+                # Opaque 8-bit images (what model files hold): stored as 8-bit sRGB, decoded
+                # to linear by the sampler before filtering, with no loss. A quarter of the
+                # float texture's memory traffic, which is what texture blending costs on a
+                # software rasteriser; premultiplying is the identity at alpha 1, so the
+                # shader is the same. Other textures keep exact float storage.
+                srgb = np.clip(levels[::-1], 0, 255).astype(np.uint8)
+                tex = ctx.texture(
+                    (w, h), 4, np.ascontiguousarray(srgb).tobytes(), internal_format=SRGB8_ALPHA8
+                )
+            else:
+                rows = np.ascontiguousarray(data[::-1]).tobytes()
+                tex = ctx.texture((w, h), 4, rows, dtype="f4")
             tex.build_mipmaps()
             tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = True

@@ -85,6 +85,17 @@ def test_blending_multiplies_in_linear_light(renderer):
     assert_allclose(centre(off.color)[:3], tone[0, 0, :3], atol=1e-5)
 
 
+@pytest.mark.parametrize("rgb", [(0.6, 0.4, 0.9), (153 / 255, 102 / 255, 230 / 255)])
+def test_blending_is_exact_for_float_and_8bit_model_textures(renderer, rgb):
+    """Opaque 8-bit textures take the sRGB8 storage path, others float: same result."""
+    tone = solid_tone((1.0, 1.0, 1.0, 1))
+    model_tex = np.broadcast_to(np.float32([*rgb, 1]), (4, 4, 4)).copy()
+    plane = quad(0.0, half=1.5, texture=model_tex)
+    f = renderer.render(plane, tone, camera=HEAD_ON, lights=FRONT_LIGHT, look=Look(blend=True))
+    # the sampler's sRGB decode of an exact 8-bit value matches the float decode
+    assert_allclose(centre(f.color)[:3], model_tex[0, 0, :3], atol=2e-3)
+
+
 def test_model_alpha_multiplies_tone_alpha_only_when_blending(renderer):
     tone = solid_tone((1, 1, 1, 0.5))
     plane = quad(0.0, half=1.5, base_color=(1, 1, 1, 0.5))
