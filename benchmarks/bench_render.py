@@ -142,8 +142,11 @@ def main(argv=None) -> None:
             fn()
             fn()
         times: dict[str, list[float]] = {k: [] for k in runs}
-        for _ in range(args.repeats):
-            for name, fn in runs.items():
+        order = list(runs.items())
+        for k in range(args.repeats):
+            # Rotate the order every round so that no method always runs first (after the
+            # previous round's last one): the position in a round biases llvmpipe timings.
+            for name, fn in order[k % len(order) :] + order[: k % len(order)]:
                 t0 = time.perf_counter()
                 fn()
                 times[name].append(time.perf_counter() - t0)

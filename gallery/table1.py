@@ -113,7 +113,9 @@ def measure_table1(renderer, models: ModelCache, *, spec: dict | None = None) ->
     finish()
     fps = np.zeros((t["rounds"], len(jobs)))
     for k in range(t["rounds"]):
-        for j, (_, s) in enumerate(jobs):
+        # Rotate the order every round: no method always runs first, which biases timings.
+        for j in [(k + i) % len(jobs) for i in range(len(jobs))]:
+            s = jobs[j][1]
             start = time.perf_counter()
             for _ in range(t["frames"]):
                 draw(s)
