@@ -81,8 +81,10 @@ def scene_preset(scene: Scene) -> Preset:
     return preset.override(scene.overrides) if scene.overrides else preset
 
 
-def surface_depth_range(preset: Preset, renderer, model, camera, bounds) -> tuple[float, float]:
-    """1st and 99th percentile of the visible surface's view depth (one AOV render)."""
+def surface_depth_range(
+    preset: Preset, renderer, model, camera, bounds, percentiles=(1.0, 99.0)
+) -> tuple[float, float]:
+    """Two percentiles of the visible surface's view depth (one AOV render)."""
     flat = np.ones((1, 1, 4), np.float32)  # depth does not depend on the texture
     s = preset.render_settings(camera=camera, bounds=bounds, texture=flat)
     fr = renderer.render(model, s.texture, camera=camera, lights=list(s.lights[0]), look=s.look)
@@ -91,7 +93,7 @@ def surface_depth_range(preset: Preset, renderer, model, camera, bounds) -> tupl
         from tonekit.presets import PresetError
 
         raise PresetError("scene.depth_range: the model is not in view")
-    lo, hi = np.percentile(depth, [1.0, 99.0])
+    lo, hi = np.percentile(depth, list(percentiles))
     return float(lo), float(max(hi, lo * 1.001))
 
 
@@ -101,7 +103,9 @@ def render_scene(scene: Scene, renderer, models: ModelCache, *, on_frame=None) -
     model, bounds = models.get(scene.model or base.model)
     camera = scene_camera(scene.camera, bounds)
     if scene.depth_range == "surface":
-        z_min, z_max = surface_depth_range(base, renderer, model, camera, bounds)
+        z_min, z_max = surface_depth_range(
+            base, renderer, model, camera, bounds, scene.depth_percentiles
+        )
         base = base.override({"look.params.z_min": z_min, "look.params.z_max": z_max})
     textures: dict[str, np.ndarray] = {}
     out = {}

@@ -43,6 +43,14 @@ _SCENE = {
         "(measured by a first render), so D spans [0, 1] on the model",
         choices=("preset", "surface"),
     ),
+    "depth_percentiles": Key(
+        "pair",
+        (1.0, 99.0),
+        "with depth_range = surface: the percentiles of the visible depth that become "
+        "z_min and z_max",
+        low=0.0,
+        high=100.0,
+    ),
 }
 
 _CAMERA = {
@@ -126,6 +134,7 @@ class Scene:
     signature: str
     overrides: dict
     depth_range: str
+    depth_percentiles: tuple[float, float]
     camera: dict
     renders: tuple[RenderSpec, ...]
     signature_params: dict
@@ -159,6 +168,12 @@ def load_scene(name_or_path) -> Scene:
     if sc["signature"] not in signatures.SIGNATURES:
         msg = unknown("signature", sc["signature"], signatures.SIGNATURES)
         raise PresetError(f"{where}: scene.signature: {msg}")
+    lo, hi = sc["depth_percentiles"]
+    if not lo < hi:
+        raise PresetError(
+            f"{where}: scene.depth_percentiles: expected [low, high] with low < high, "
+            f"got {[lo, hi]}"
+        )
     renders = tuple(RenderSpec(**r) for r in v["renders"])
     names = [r.name for r in renders]
     if len(set(names)) != len(names):
@@ -183,6 +198,7 @@ def load_scene(name_or_path) -> Scene:
         signature=sc["signature"],
         overrides=sc["overrides"],
         depth_range=sc["depth_range"],
+        depth_percentiles=tuple(sc["depth_percentiles"]),
         camera=v["camera"],
         renders=renders,
         signature_params=v["signature"],

@@ -84,6 +84,9 @@ def test_scene_errors_name_the_key(tmp_path):
         load_scene(write(tmp_path, SCENE + "\n[[expect]\n"))
     with pytest.raises(PresetError, match="did you mean 'fig12'"):
         load_scene("fig121")
+    bad_pct = SCENE.replace("[scene]\n", "[scene]\ndepth_percentiles = [90.0, 10.0]\n", 1)
+    with pytest.raises(PresetError, match=r"scene.depth_percentiles: expected \[low, high\]"):
+        load_scene(write(tmp_path, bad_pct))
 
 
 def test_table1_spec():
