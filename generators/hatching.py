@@ -42,14 +42,11 @@ import math
 
 import numpy as np
 
+from ._ink import DETAIL_MODES, INK, PAPER, ink_params  # noqa: F401  (DETAIL_MODES: public)
 from ._registry import Param, register
 from ._strokes import sample_periodic, segments_log_transmission, shade_coverage
 from ._texture import detail_axis
 from ._validate import ParameterError, as_rng, check_shape
-
-DETAIL_MODES = ("none", "thin", "fade", "flatten", "transparent")
-INK = (0.06, 0.06, 0.08)
-PAPER = (1.0, 1.0, 1.0)
 
 #: Random candidates per placed stroke (Praun et al. use a handful as well).
 _CANDIDATES = 6
@@ -117,19 +114,7 @@ PARAMS = [
         "darkness", "float", 0.85, "ink coverage of the darkest level (x = 0)", low=0.0, high=0.98
     ),
     Param("taper", "float", 0.6, "how much strokes narrow toward their ends", low=0.0, high=1.0),
-    Param("ink", "color", INK, "stroke colour (sRGB)"),
-    Param("paper", "color", PAPER, "paper colour (sRGB)"),
-    Param("paper_alpha", "float", 1.0, "alpha of bare paper (0: strokes only)", low=0.0, high=1.0),
-    Param(
-        "detail_mode",
-        "choice",
-        "transparent",
-        "what falling detail does to the hatching",
-        choices=DETAIL_MODES,
-    ),
-    Param(
-        "detail_gamma", "float", 1.0, "detail strength is D ** detail_gamma", low=0.05, high=20.0
-    ),
+    *ink_params("stroke"),
     Param("wrap", "bool", True, "strokes wrap: each strip tiles along x, the texture along y"),
 ]
 _BY_NAME = {p.name: p for p in PARAMS}

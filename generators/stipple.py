@@ -37,6 +37,7 @@ from ._bluenoise import (
     progressive_points,
     radial_power_spectrum,
 )
+from ._ink import DETAIL_MODES, INK, PAPER, ink_params  # noqa: F401  (DETAIL_MODES: public)
 from ._registry import Param, register
 from ._strokes import discs_log_transmission, shade_coverage
 from ._texture import detail_axis
@@ -50,9 +51,6 @@ __all__ = [
     "stipple",
 ]
 
-DETAIL_MODES = ("none", "thin", "fade", "flatten", "transparent")
-INK = (0.06, 0.06, 0.08)
-PAPER = (1.0, 1.0, 1.0)
 
 #: Largest point set blue_noise_points will build (candidates included).
 _MAX_POINTS = 2_000_000
@@ -67,20 +65,8 @@ PARAMS = [
         high=2.0,
     ),
     Param("dot_radius", "float", 1.25, "dot radius in pixels at full detail", low=0.3, high=32.0),
-    Param("ink", "color", INK, "dot colour (sRGB)"),
-    Param("paper", "color", PAPER, "paper colour (sRGB)"),
-    Param("paper_alpha", "float", 1.0, "alpha of bare paper (0: dots only)", low=0.0, high=1.0),
     Param("relax_iterations", "int", 0, "weighted Lloyd (Secord 2002) iterations", low=0, high=200),
-    Param(
-        "detail_mode",
-        "choice",
-        "transparent",
-        "what falling detail does to the dots",
-        choices=DETAIL_MODES,
-    ),
-    Param(
-        "detail_gamma", "float", 1.0, "detail strength is D ** detail_gamma", low=0.05, high=20.0
-    ),
+    *ink_params("dot"),
     Param("wrap", "bool", True, "dots wrap across the top/bottom edges (tiles along y)"),
 ]
 _BY_NAME = {p.name: p for p in PARAMS}
