@@ -319,7 +319,7 @@ def colorize_generator(
 @register(
     "quantize",
     params=[
-        _source_param("base", "xtoon_aerial", "generator whose output is posterised"),
+        _source_param("base", "noise", "generator whose output is posterised"),
         Param("levels", "int", 4, "number of levels", low=2, high=256),
         Param(
             "mode",
@@ -335,7 +335,7 @@ def colorize_generator(
     figure="1",
 )
 def quantize_generator(
-    shape, *, base="xtoon_aerial", levels=4, mode="value", alpha=False, rng=None
+    shape, *, base="noise", levels=4, mode="value", alpha=False, rng=None
 ):
     """Registered as ``quantize``: :func:`quantize` applied to the output of ``base``.
 
