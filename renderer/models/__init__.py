@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..mesh import Mesh
-from ._builtins import PREFIX, builtin_names, load_builtin
+from ._builtins import PREFIX, builtin_names, builtin_view, load_builtin
 from ._errors import ModelError, ModelWarning
 from ._loader import SUPPORTED_EXTENSIONS, load_file
 from ._normals import smoothed_vertex_normals
@@ -22,6 +22,7 @@ __all__ = [
     "ModelError",
     "ModelWarning",
     "builtin_names",
+    "builtin_view",
     "load_model",
     "smoothed_normals",
 ]

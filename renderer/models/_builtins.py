@@ -37,6 +37,21 @@ _PROCEDURAL: dict[str, Callable[[], _shapes.Part]] = {
 }
 
 
+#: Framing directions (from the model toward the camera) that show a built-in from the
+#: front; a model not listed here looks fine from :meth:`Camera.frame`'s default.
+_VIEWS = {
+    "spot": (-1.0, 0.4, -1.0),  # Spot faces -z: the default view would show its back
+    "ant": (1.0, 0.6, 0.9),  # the ant lies along x: from three quarters, above
+}
+
+
+def builtin_view(spec: str) -> tuple[float, float, float] | None:
+    """The direction that frames ``builtin:NAME`` from its front, or None (use the default)."""
+    if not isinstance(spec, str) or not spec.startswith(PREFIX):
+        return None
+    return _VIEWS.get(spec[len(PREFIX) :].strip())
+
+
 def builtin_names() -> list[str]:
     """Names accepted after ``builtin:``, sorted."""
     return sorted([*_PROCEDURAL, *_FILES])

@@ -83,3 +83,15 @@ def test_preset_user_errors(tmp_path, monkeypatch, args, needle):
     assert res.exit_code != 0
     assert needle in res.output and "Traceback" not in res.output
     assert not list(tmp_path.iterdir())
+
+
+def test_builtins_are_framed_from_their_front_by_default(tmp_path):
+    """Spot faces -z: without --eye/--view the CLI uses the built-in's front view."""
+    from renderer.models import builtin_view
+
+    assert builtin_view("builtin:spot") == (-1.0, 0.4, -1.0)
+    assert builtin_view("builtin:sphere") is None and builtin_view("cow.obj") is None
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    assert _run("builtin:spot", "--size", "32x32", "-o", a).exit_code == 0
+    assert _run("builtin:spot", "--size", "32x32", "--view=-1,0.4,-1", "-o", b).exit_code == 0
+    assert a.read_bytes() == b.read_bytes()

@@ -290,7 +290,7 @@ class _OneLineErrors(click.Command):
     type=VECTOR3,
     default=None,
     help="Without --eye: frame the model seen from this direction X,Y,Z "
-    "(from the model toward the camera; default 0.3,0.2,1).",
+    "(from the model toward the camera; default: the built-in's front, else 0.3,0.2,1).",
 )
 @click.option("--up", type=VECTOR3, default=None, help="Camera up X,Y,Z.")
 @click.option(
@@ -411,6 +411,7 @@ def render(
     import numpy as np
 
     from renderer import Look, Outline, Renderer, RendererError, load_model, model_bounds
+    from renderer.models import builtin_view
 
     if not math.isfinite(time_):
         raise _bad("--time", time_, "must be finite")
@@ -496,6 +497,8 @@ def render(
     bounds = model_bounds(meshes).astype(np.float64)
     if view is not None and eye is not None:
         raise click.UsageError("give --eye or --view, not both")
+    if view is None and eye is None:
+        view = builtin_view(model)  # e.g. Spot from its front, not its back
     camera = _camera(bounds, size, eye, target, up, fov, near, far, view)
     animated_out = out_ext in (".gif", ".mp4") or frames is not None
     if chosen is not None:
