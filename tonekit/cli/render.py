@@ -447,7 +447,7 @@ def render(
         chosen = chosen.override(
             _preset_overrides(
                 given,
-                locals_=dict(
+                options=dict(
                     x_source=x_source,
                     detail_source=detail_source,
                     shape=shape,
@@ -536,7 +536,8 @@ def render(
                 time=t,
                 aovs=aov is not None and i == 0,
             )
-            first = first or f
+            if first is None:
+                first = f
             images.append(f.color)
     if not animated_out:
         save_frame(first, output, aov)
@@ -579,15 +580,15 @@ _PRESET_KEYS = {
 
 
 def _preset_overrides(
-    given: set[str], *, locals_: dict, look_params: dict, fields: dict, sets, preset
+    given: set[str], *, options: dict, look_params: dict, fields: dict, sets, preset
 ) -> dict:
     """The preset changes that the options the user gave ask for.
 
     ``--set`` without ``--generator`` sets the preset's own generator parameters.
     """
-    changes = {key: locals_[opt] for opt, key in _PRESET_KEYS.items() if opt in given}
+    changes = {key: options[opt] for opt, key in _PRESET_KEYS.items() if opt in given}
     if "background" in given:
-        changes["look.background"] = list(locals_["background"])
+        changes["look.background"] = list(options["background"])
     if sets and "generator" not in given and "texture" not in given:
         name = preset.texture["generator"]
         if name is None:
@@ -595,10 +596,10 @@ def _preset_overrides(
         gen_params = parse_generator_sets(generators.get(name), sets)
         changes.update({f"texture.params.{k}": v for k, v in gen_params.items()})
     if "texture_size" in given:
-        w, h = locals_["texture_size"]
+        w, h = options["texture_size"]
         changes["texture.shape"] = [h, w]
     if "outline" in given or "outline_width" in given:
-        changes["look.outline"] = {"width": locals_["outline_width"]} if locals_["outline"] else {}
+        changes["look.outline"] = {"width": options["outline_width"]} if options["outline"] else {}
     changes.update({f"look.params.{k}": v for k, v in look_params.items()})
     changes.update({f"look.{k}": v for k, v in fields.items()})
     return changes
