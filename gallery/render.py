@@ -10,7 +10,7 @@ import numpy as np
 
 from tonekit.presets import Preset, RenderSettings, load_preset
 
-from .scene import RenderSpec, Scene
+from .scene import RenderSpec, Scene, SceneError
 
 
 @dataclass
@@ -90,9 +90,7 @@ def surface_depth_range(
     fr = renderer.render(model, s.texture, camera=camera, lights=list(s.lights[0]), look=s.look)
     depth = fr.aovs["depth"][fr.aovs["coverage"] > 0.5]
     if depth.size == 0:
-        from tonekit.presets import PresetError
-
-        raise PresetError("scene.depth_range: the model is not in view")
+        raise SceneError("scene.depth_range: the model is not in view")
     lo, hi = np.percentile(depth, list(percentiles))
     return float(lo), float(max(hi, lo * 1.001))
 

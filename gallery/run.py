@@ -7,11 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tonekit.analysis import AnalysisError
-from tonekit.presets import PresetError
 
 from . import report
 from .render import ModelCache, frame_count, render_scene
-from .scene import load_scene, scene_names
+from .scene import SceneError, load_scene, scene_names
 from .signatures import SIGNATURES
 from .table1 import load_table_spec, measure_table1, table1_markdown
 
@@ -51,12 +50,12 @@ def _select(only) -> list[str]:
     names = scene_names()
     if not only:
         return names
-    from tonekit.presets._errors import unknown
+    from tonekit.schema import unknown
 
     picked = []
     for name in only:
         if name not in names:
-            raise PresetError("--only: " + unknown("figure", name, names))
+            raise SceneError("--only: " + unknown("figure", name, names))
         picked.append(name)
     return picked
 
@@ -75,7 +74,7 @@ def run_gallery(
     t_start = time.perf_counter()
     size = DEFAULT_SIZE if size is None else int(size)
     if size < 16:
-        raise PresetError(f"size: expected at least 16 pixels, got {size}")
+        raise SceneError(f"size: expected at least 16 pixels, got {size}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     scenes = [load_scene(n) for n in _select(only)]

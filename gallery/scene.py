@@ -13,9 +13,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tonekit.presets import PresetError
-from tonekit.presets._errors import unknown
-from tonekit.presets._schema import REQUIRED, Key, check_table
+from tonekit.schema import REQUIRED, Key, SchemaError, check_table, unknown
+
+
+class SceneError(SchemaError):
+    """A gallery scene file (or gallery option) holds a bad key or value."""
+
 
 #: Folder of the shipped scene files.
 SCENE_DIR = Path(__file__).parent / "scenes"
@@ -156,32 +159,32 @@ def load_scene(name_or_path) -> Scene:
     path = Path(s) if (s.endswith(".toml") or "/" in s) else SCENE_DIR / f"{s}.toml"
     if not path.is_file():
         if path.parent == SCENE_DIR:
-            raise PresetError(unknown("gallery figure", s, scene_names()))
-        raise PresetError(f"scene file not found: {s!r}")
+            raise SceneError(unknown("gallery figure", s, scene_names()))
+        raise SceneError(f"scene file not found: {s!r}")
     where = str(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
-        raise PresetError(f"{where}: invalid TOML: {exc}") from None
-    v = check_table(data, SCENE_SCHEMA, where)
+        raise SceneError(f"{where}: invalid TOML: {exc}") from None
+    v = check_table(data, SCENE_SCHEMA, where, error=SceneError)
     sc, fig = v["scene"], v["figure"]
     if sc["signature"] not in signatures.SIGNATURES:
         msg = unknown("signature", sc["signature"], signatures.SIGNATURES)
-        raise PresetError(f"{where}: scene.signature: {msg}")
+        raise SceneError(f"{where}: scene.signature: {msg}")
     lo, hi = sc["depth_percentiles"]
     if not lo < hi:
-        raise PresetError(
+        raise SceneError(
             f"{where}: scene.depth_percentiles: expected [low, high] with low < high, "
             f"got {[lo, hi]}"
         )
     renders = tuple(RenderSpec(**r) for r in v["renders"])
     names = [r.name for r in renders]
     if len(set(names)) != len(names):
-        raise PresetError(f"{where}: renders: names must be unique, got {names}")
+        raise SceneError(f"{where}: renders: names must be unique, got {names}")
     expect = []
     for i, e in enumerate(v["expect"]):
         if e["min"] is None and e["max"] is None:
-            raise PresetError(f"{where}: expect[{i}]: give min, max or both")
+            raise SceneError(f"{where}: expect[{i}]: give min, max or both")
         expect.append(Expectation(e["metric"], e["min"], e["max"], e["why"]))
     return Scene(
         id=path.stem,

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tonekit.presets import PresetError, load_preset
-from tonekit.presets._schema import REQUIRED, Key, check_table
+from tonekit.presets import load_preset
+from tonekit.schema import REQUIRED, Key, check_table
 
 from .render import ModelCache, scene_camera
-from .scene import SCENE_DIR
+from .scene import SCENE_DIR, SceneError
 
 _METHOD = {
     "name": Key("str", REQUIRED, "row label"),
@@ -72,10 +72,10 @@ def load_table_spec(path: Path | None = None) -> dict:
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
-        raise PresetError(f"{path}: invalid TOML: {exc}") from None
-    spec = check_table(data, _SCHEMA, str(path))
+        raise SceneError(f"{path}: invalid TOML: {exc}") from None
+    spec = check_table(data, _SCHEMA, str(path), error=SceneError)
     if not spec["methods"]:
-        raise PresetError(f"{path}: methods: at least one method is needed")
+        raise SceneError(f"{path}: methods: at least one method is needed")
     return spec
 
 

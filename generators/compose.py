@@ -334,9 +334,7 @@ def colorize_generator(
     category="compose",
     figure="1",
 )
-def quantize_generator(
-    shape, *, base="noise", levels=4, mode="value", alpha=False, rng=None
-):
+def quantize_generator(shape, *, base="noise", levels=4, mode="value", alpha=False, rng=None):
     """Registered as ``quantize``: :func:`quantize` applied to the output of ``base``.
 
     Examples

@@ -7,10 +7,10 @@ import math
 import pytest
 
 from gallery import load_scene, scene_names
-from gallery.scene import Expectation
+from gallery.scene import Expectation, SceneError
 from gallery.signatures import SIGNATURES
 from gallery.table1 import load_table_spec
-from tonekit.presets import PresetError, load_preset
+from tonekit.presets import load_preset
 
 FIGURES = ["fig01", "fig03", "fig04", "fig07", "fig08", "fig09", "fig11", "fig12", "fig13",
            "fig14", "fig16", "fig17", "fig18", "fig19", "fig20"]  # fmt: skip
@@ -74,18 +74,18 @@ min = 1
 
 def test_scene_errors_name_the_key(tmp_path):
     load_scene(write(tmp_path, SCENE))  # the base text is valid
-    with pytest.raises(PresetError, match=r"scene.signatur.*did you mean 'signature'"):
+    with pytest.raises(SceneError, match=r"scene.signatur.*did you mean 'signature'"):
         load_scene(write(tmp_path, SCENE.replace("signature =", "signatur =")))
-    with pytest.raises(PresetError, match=r"scene.signature: unknown signature 'tone_level'"):
+    with pytest.raises(SceneError, match=r"scene.signature: unknown signature 'tone_level'"):
         load_scene(write(tmp_path, SCENE.replace('"tone_levels"', '"tone_level"', 1)))
-    with pytest.raises(PresetError, match=r"expect\[0\]: give min, max or both"):
+    with pytest.raises(SceneError, match=r"expect\[0\]: give min, max or both"):
         load_scene(write(tmp_path, SCENE.replace("min = 1", "")))
-    with pytest.raises(PresetError, match="invalid TOML"):
+    with pytest.raises(SceneError, match="invalid TOML"):
         load_scene(write(tmp_path, SCENE + "\n[[expect]\n"))
-    with pytest.raises(PresetError, match="did you mean 'fig12'"):
+    with pytest.raises(SceneError, match="did you mean 'fig12'"):
         load_scene("fig121")
     bad_pct = SCENE.replace("[scene]\n", "[scene]\ndepth_percentiles = [90.0, 10.0]\n", 1)
-    with pytest.raises(PresetError, match=r"scene.depth_percentiles: expected \[low, high\]"):
+    with pytest.raises(SceneError, match=r"scene.depth_percentiles: expected \[low, high\]"):
         load_scene(write(tmp_path, bad_pct))
 
 

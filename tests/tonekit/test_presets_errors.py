@@ -7,7 +7,7 @@ import pytest
 
 from tonekit.errors import TonekitError, user_error_types
 from tonekit.presets import Preset, PresetError, load_preset
-from tonekit.presets._errors import closest
+from tonekit.schema import closest
 
 GOOD = """
 [preset]

@@ -7,8 +7,7 @@ never name a source the renderer does not have.
 from __future__ import annotations
 
 from renderer.look import ALPHA_MODES, DETAIL_SOURCES, SAMPLE_COUNTS, SHAPES, X_SOURCES
-
-from ._schema import REQUIRED, Key
+from tonekit.schema import REQUIRED, Key
 
 _PRESET = {
     "summary": Key("str", REQUIRED, "one line: what the effect looks like"),

@@ -18,10 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from ._errors import PresetError, unknown
+from tonekit.schema import check_table, check_value, unknown
+
+from ._errors import PresetError
 from ._lights import light_angle, world_lights
 from ._preset_schema import DEFAULT_LIGHTS, LOOK_PARAMS, PRESET_SCHEMA
-from ._schema import check_table, check_value
 
 #: Folder of the presets shipped with tonekit.
 DATA_DIR = Path(__file__).parent / "data"
@@ -114,7 +115,7 @@ class Preset:
     @classmethod
     def _from_data(cls, data: dict, *, name: str, path: Path | None, source: str) -> Preset:
         where = str(path) if path is not None else name
-        v = check_table(data, PRESET_SCHEMA, where)
+        v = check_table(data, PRESET_SCHEMA, where, error=PresetError)
         texture = _check_texture(v["texture"], where, path)
         look = _check_look(v["look"], where)
         lights = v["lights"] if v["lights"] is not None else DEFAULT_LIGHTS
@@ -351,7 +352,9 @@ def _check_look(look: dict, where: str) -> dict:
             raise PresetError(f"{where}: look.params.{key}: {msg}")
         spec = LOOK_PARAMS.get(key)
         params[key] = (
-            value if spec is None else check_value(spec, value, where, f"look.params.{key}")
+            value
+            if spec is None
+            else check_value(spec, value, where, f"look.params.{key}", error=PresetError)
         )
     look["params"] = params
     return look

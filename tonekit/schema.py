@@ -1,21 +1,78 @@
 """A small declarative schema for TOML data: keys, types, ranges and defaults.
 
-Used for preset files and gallery scene files. Validation walks the parsed
-TOML and the schema together and fails on the first problem with a message
-that names the key by its table path (``look.params.z_min``), echoes the
-value and says what was expected; an unknown key gets the closest valid one.
+The one schema engine and "did you mean" helper of tonekit, used by preset files
+(:class:`~tonekit.presets.PresetError`), gallery scene files (``SceneError``) and the
+render CLI. Validation walks the parsed TOML and the schema together and fails on the
+first problem with a message that names the key by its table path
+(``look.params.z_min``), echoes the value and says what was expected; an unknown key
+gets the closest valid one.
+
+Every function takes ``error``: the :class:`SchemaError` subclass to raise, so that a
+preset problem is a ``PresetError`` and a scene problem a ``SceneError``.
+
+Examples
+--------
+>>> keys = {"alpha": Key("choice", "opaque", "alpha mode", choices=("opaque", "front"))}
+>>> check_table({"alpha": "front"}, keys, "look.toml")
+{'alpha': 'front'}
+>>> check_table({"alhpa": "front"}, keys, "look.toml")  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+tonekit.schema.SchemaError: look.toml: alhpa: unknown key 'alhpa'; did you mean 'alpha'? ...
 """
 
 from __future__ import annotations
 
 import copy
+import difflib
 import math
 import numbers
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from ._errors import PresetError, unknown
+from .errors import TonekitError
+
+
+class SchemaError(TonekitError):
+    """A TOML data file holds a bad key or value (base of PresetError and SceneError)."""
+
+
+def closest(name: str, valid: Iterable[str]) -> str | None:
+    """The valid name closest to ``name``, or None when nothing is close.
+
+    Compares against whole names and against their first ``_`` word, so that
+    ``detial`` finds ``detail_source`` (difflib alone rates that pair too low).
+
+    >>> closest("detial", ["detail_source", "x_source"])
+    'detail_source'
+    """
+    valid = list(valid)
+    best = difflib.get_close_matches(name, valid, n=1, cutoff=0.6)
+    if best:
+        return best[0]
+    heads = {}
+    for v in valid:
+        heads.setdefault(v.split("_")[0], v)
+    best = difflib.get_close_matches(name, list(heads), n=1, cutoff=0.6)
+    if best:
+        return heads[best[0]]
+    best = difflib.get_close_matches(name, valid, n=1, cutoff=0.45)
+    return best[0] if best else None
+
+
+def unknown(what: str, name: str, valid: Iterable[str], *, owner: str = "") -> str:
+    """``unknown key 'detial'; did you mean 'detail_source'? (valid: ...)``.
+
+    ``owner`` follows the name: ``unknown parameter 'level' for generator 'cel'``.
+    """
+    valid = sorted(valid)
+    msg = f"unknown {what} {name!r}" + (f" {owner}" if owner else "")
+    near = closest(str(name), valid)
+    if near is not None:
+        msg += f"; did you mean {near!r}?"
+    return msg + f" (valid: {', '.join(valid)})"
+
 
 #: Marks a key without a default: it must be present.
 REQUIRED = object()
@@ -57,7 +114,7 @@ class Key:
 
 
 def _fail(where: str, path: str, msg: str):
-    raise PresetError(f"{where}: {path}: {msg}")
+    raise SchemaError(f"{where}: {path}: {msg}" if path else f"{where}: {msg}")
 
 
 def _is_number(v) -> bool:
@@ -86,8 +143,7 @@ def _numbers(value, n: int, where: str, path: str, what: str):
     return out
 
 
-def check_value(key: Key, value, where: str, path: str):
-    """Validate one value against its key; return it normalised (tuples, floats)."""
+def _check_value(key: Key, value, where: str, path: str):
     k = key.kind
     if k == "str":
         if not isinstance(value, str):
@@ -149,13 +205,13 @@ def check_value(key: Key, value, where: str, path: str):
     if k == "table":
         if not isinstance(value, dict):
             _fail(where, path, f"expected a table, got {value!r}")
-        return check_table(value, key.keys, where, path)
+        return _check_table(value, key.keys, where, path)
     if k == "tables":
         if isinstance(value, dict):
             value = [value]
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
             _fail(where, path, f"expected an array of tables ([[{path}]]), got {value!r}")
-        return tuple(check_table(v, key.keys, where, f"{path}[{i}]") for i, v in enumerate(value))
+        return tuple(_check_table(v, key.keys, where, f"{path}[{i}]") for i, v in enumerate(value))
     if k == "free":
         if not isinstance(value, dict):
             _fail(where, path, f"expected a table, got {value!r}")
@@ -163,8 +219,7 @@ def check_value(key: Key, value, where: str, path: str):
     raise AssertionError(k)  # unreachable: kinds are checked in Key.__post_init__
 
 
-def check_table(data: Mapping, keys: Mapping[str, Key], where: str, path: str = "") -> dict:
-    """Validate a table; fill defaults; fail on unknown or missing keys."""
+def _check_table(data: Mapping, keys: Mapping[str, Key], where: str, path: str = "") -> dict:
     prefix = f"{path}." if path else ""
     for name in data:
         if name not in keys:
@@ -172,15 +227,49 @@ def check_table(data: Mapping, keys: Mapping[str, Key], where: str, path: str = 
     out = {}
     for name, key in keys.items():
         if name in data:
-            out[name] = check_value(key, data[name], where, f"{prefix}{name}")
+            out[name] = _check_value(key, data[name], where, f"{prefix}{name}")
         elif key.default is REQUIRED:
             _fail(where, f"{prefix}{name}", "missing required key")
         elif key.kind in ("table", "tables") and key.default is None:
             out[name] = None
         elif key.kind == "table":
-            out[name] = check_table(dict(key.default), key.keys, where, f"{prefix}{name}")
+            out[name] = _check_table(dict(key.default), key.keys, where, f"{prefix}{name}")
         elif key.kind == "tables":  # a default array of tables gets its own defaults filled
-            out[name] = check_value(key, [dict(t) for t in key.default], where, f"{prefix}{name}")
+            out[name] = _check_value(key, [dict(t) for t in key.default], where, f"{prefix}{name}")
         else:
             out[name] = copy.deepcopy(key.default)  # never share a mutable default
     return out
+
+
+def check_value(key: Key, value, where: str, path: str, *, error: type[SchemaError] = SchemaError):
+    """Validate one value against its key; return it normalised (tuples, floats).
+
+    Raises ``error`` (a :class:`SchemaError` subclass) naming ``where`` and ``path``.
+    """
+    return _guarded(_check_value, error, where, key, value, where, path)
+
+
+def check_table(
+    data: Mapping,
+    keys: Mapping[str, Key],
+    where: str,
+    path: str = "",
+    *,
+    error: type[SchemaError] = SchemaError,
+) -> dict:
+    """Validate a table; fill defaults; fail on unknown or missing keys.
+
+    Raises ``error`` (a :class:`SchemaError` subclass) naming ``where`` and the key path.
+    """
+    return _guarded(_check_table, error, where, data, keys, where, path)
+
+
+def _guarded(fn, error: type[SchemaError], where: str, *args):
+    try:
+        return fn(*args)
+    except SchemaError as exc:
+        if type(exc) is error:
+            raise
+        raise error(str(exc)) from None
+    except RecursionError:  # a pathologically nested file: still a user error, one line
+        raise error(f"{where}: tables nested too deeply") from None
