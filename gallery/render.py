@@ -95,24 +95,82 @@ def surface_depth_range(
     return float(lo), float(max(hi, lo * 1.001))
 
 
-def render_scene(scene: Scene, renderer, models: ModelCache, *, on_frame=None) -> dict:
-    """Render every render of ``scene``; returns ``{name: Rendered}`` in file order."""
+@dataclass
+class Prepared:
+    """What every render of a scene shares: its preset, model, camera and depth range."""
+
+    base: Preset
+    model: list
+    bounds: np.ndarray
+    camera: object
+    depth_range: tuple[float, float] | None  # (z_min, z_max) with depth_range = "surface"
+
+
+def prepare_scene(scene: Scene, renderer, models: ModelCache) -> Prepared:
+    """Load the scene's preset and model, frame the camera, measure the surface's depth."""
     base = scene_preset(scene)
     model, bounds = models.get(scene.model or base.model)
     camera = scene_camera(scene.camera, bounds)
+    z = None
     if scene.depth_range == "surface":
-        z_min, z_max = surface_depth_range(
-            base, renderer, model, camera, bounds, scene.depth_percentiles
-        )
-        base = base.override({"look.params.z_min": z_min, "look.params.z_max": z_max})
-    textures: dict[str, np.ndarray] = {}
+        if base.look().detail_source != "depth":
+            raise SceneError(
+                f"{scene.path}: scene.depth_range = 'surface' sets the depth map's z_min and "
+                f"z_max, but the preset's detail_source is {base.look().detail_source!r}"
+            )
+        z = surface_depth_range(base, renderer, model, camera, bounds, scene.depth_percentiles)
+    return Prepared(base, model, bounds, camera, z)
+
+
+def render_preset(scene: Scene, prepared: Prepared, spec: RenderSpec, control=None) -> Preset:
+    """The preset of one render: the scene's, then the render's overrides, then the
+    control's; the surface depth range goes to every render that still uses depth."""
+    preset = prepared.base
+    changes = [spec.overrides] + ([] if control is None else control.overrides_for(spec.name))
+    for c in changes:
+        if c:
+            preset = preset.override(c)
+    if prepared.depth_range is not None and preset.look().detail_source == "depth":
+        z_min, z_max = prepared.depth_range
+        preset = preset.override({"look.params.z_min": z_min, "look.params.z_max": z_max})
+    return preset
+
+
+class TextureCache:
+    """Tone textures by recipe, shape and seed: renders and controls that share one share it."""
+
+    def __init__(self):
+        self._textures: dict[str, np.ndarray] = {}
+
+    def get(self, preset: Preset, shape, seed) -> np.ndarray:
+        key = json.dumps([preset.to_dict()["texture"], shape, seed], sort_keys=True)
+        if key not in self._textures:
+            self._textures[key] = preset.make_texture(shape, seed=seed)
+        return self._textures[key]
+
+
+def render_scene(
+    scene: Scene,
+    renderer,
+    models: ModelCache,
+    *,
+    control=None,
+    prepared: Prepared | None = None,
+    textures: TextureCache | None = None,
+    on_frame=None,
+) -> dict:
+    """Render every render of ``scene`` (with ``control``'s overrides when given).
+
+    Returns ``{name: Rendered}`` in file order.
+    """
+    prepared = prepared or prepare_scene(scene, renderer, models)
+    textures = textures or TextureCache()
+    camera, model = prepared.camera, prepared.model
     out = {}
     for spec in scene.renders:
-        preset = base.override(spec.overrides) if spec.overrides else base
-        key = json.dumps(preset.to_dict()["texture"], sort_keys=True)
-        if key not in textures:  # renders that share a recipe share the texture
-            textures[key] = preset.make_texture(scene.texture_shape, seed=scene.seed)
-        settings = preset.render_settings(camera=camera, bounds=bounds, texture=textures[key])
+        preset = render_preset(scene, prepared, spec, control)
+        tex = textures.get(preset, scene.texture_shape, scene.seed)
+        settings = preset.render_settings(camera=camera, bounds=prepared.bounds, texture=tex)
         t0 = time.perf_counter()
         frames = []
         for k in range(settings.frames):
@@ -135,44 +193,20 @@ def render_scene(scene: Scene, renderer, models: ModelCache, *, on_frame=None) -
             frames=frames,
             camera=camera,
             model=model,
-            bounds=bounds,
+            bounds=prepared.bounds,
             seconds=time.perf_counter() - t0,
         )
     return out
 
 
 def frame_count(scene: Scene) -> int:
-    """How many frames the scene renders (for the progress bar), without rendering."""
+    """How many frames the scene and its controls render (for the progress bar)."""
     base = scene_preset(scene)
     total = 0
-    for spec in scene.renders:
-        preset = base.override(spec.overrides) if spec.overrides else base
-        total += preset.frames
+    for control in (None, *scene.controls):
+        for spec in scene.renders:
+            preset = base.override(spec.overrides) if spec.overrides else base
+            for c in [] if control is None else control.overrides_for(spec.name):
+                preset = preset.override(c)
+            total += preset.frames
     return total
-
-
-def view_rotation(camera) -> np.ndarray:
-    """(3, 3) world -> view rotation (rows: right, up, -forward)."""
-    return np.asarray(camera.view_matrix())[:3, :3]
-
-
-def world_positions(frame, camera) -> np.ndarray:
-    """(H, W, 3) world position of the nearest surface per pixel, from the depth AOV."""
-    depth = frame.aovs["depth"]
-    h, w = depth.shape
-    rays = camera.ray_directions((w, h))
-    f = np.asarray(camera.forward)
-    t = depth / np.clip(rays @ f, 1e-6, None)  # depth is along the view axis
-    return np.asarray(camera.eye)[None, None, :] + rays * t[..., None]
-
-
-def world_normals(frame, camera) -> np.ndarray:
-    """(H, W, 3) world-space unit normal from the view-space normal AOV."""
-    n = frame.aovs["normal"] @ view_rotation(camera)  # R^T n for each pixel
-    norm = np.linalg.norm(n, axis=-1, keepdims=True)
-    return n / np.clip(norm, 1e-9, None)
-
-
-def angle_of_view(frame) -> np.ndarray:
-    """X^2-Toon Eq. 1 per pixel, degrees: a = acos(-f . n); in view space -f . n = n_z."""
-    return np.degrees(np.arccos(np.clip(frame.aovs["normal"][..., 2], -1.0, 1.0)))

@@ -9,7 +9,7 @@ from pathlib import Path
 from tonekit.analysis import AnalysisError
 
 from . import report
-from .render import ModelCache, frame_count, render_scene
+from .render import ModelCache, TextureCache, frame_count, prepare_scene, render_scene
 from .scene import SceneError, load_scene, scene_names
 from .signatures import SIGNATURES
 from .table1 import load_table_spec, measure_table1, table1_markdown
@@ -38,10 +38,16 @@ class GallerySummary:
             tail = f"  (failed: {', '.join(failed)})" if failed else ""
             if r.error:
                 tail = f"  (error: {r.error})"
+            kept = [c.control.name for c in r.controls if not c.rejected]
+            if kept:
+                tail += f"  (negative control not rejected: {', '.join(kept)})"
             lines.append(f"{r.scene.id}  {flag}  {r.seconds:5.2f} s  {r.scene.title}{tail}")
         n = sum(r.passed for r in self.results)
+        controls = [c for r in self.results for c in r.controls]
         lines.append(
-            f"{n}/{len(self.results)} figures pass; {self.seconds:.1f} s; outputs in {self.out}"
+            f"{n}/{len(self.results)} figures pass; "
+            f"{sum(c.rejected for c in controls)}/{len(controls)} negative controls rejected; "
+            f"{self.seconds:.1f} s; outputs in {self.out}"
         )
         return "\n".join(lines)
 
@@ -90,17 +96,7 @@ def run_gallery(
             device = _device(r)
             for scene in scenes:
                 bar.set_description(scene.id)
-                res = report.FigureResult(scene=scene)
-                t0 = time.perf_counter()
-                renders = render_scene(scene, r, models, on_frame=lambda: bar.update(1))
-                try:
-                    res.metrics = SIGNATURES[scene.signature](renders, **scene.signature_params)
-                except AnalysisError as exc:  # e.g. an empty region at a tiny size: a failure
-                    res.error = f"{scene.signature}: {exc}"
-                res.seconds = time.perf_counter() - t0
-                res.checks = report.check_expectations(scene, res.metrics)
-                report.write_figure_files(res, renders, out)
-                results.append(res)
+                results.append(_run_scene(scene, r, models, out, tick=lambda: bar.update(1)))
             render_seconds = time.perf_counter() - t_start
             if table_spec is not None:
                 bar.set_description("table1")
@@ -121,6 +117,39 @@ def run_gallery(
     return GallerySummary(
         out=out, results=results, seconds=time.perf_counter() - t_start, table1=table
     )
+
+
+def _measure(scene, renders, res) -> None:
+    """The scene's signature of ``renders`` into ``res`` (metrics, checks, error)."""
+    try:
+        res.metrics = SIGNATURES[scene.signature](renders, **scene.signature_params)
+    except AnalysisError as exc:  # e.g. an empty region at a tiny size: a failure
+        res.error = f"{scene.signature}: {exc}"
+    res.checks = report.check_expectations(scene, res.metrics)
+
+
+def _run_scene(scene, renderer, models, out: Path, *, tick) -> report.FigureResult:
+    """Render, measure and write one figure, then each of its negative controls."""
+    res = report.FigureResult(scene=scene)
+    t0 = time.perf_counter()
+    prepared = prepare_scene(scene, renderer, models)
+    textures = TextureCache()
+    common = dict(prepared=prepared, textures=textures, on_frame=tick)
+    renders = render_scene(scene, renderer, models, **common)
+    _measure(scene, renders, res)
+    res.seconds = time.perf_counter() - t0
+    report.write_figure_files(res, renders, out)
+    del renders  # an animation's frames and AOVs are large: one scene's renders at a time
+    for control in scene.controls:
+        c = report.ControlResult(control=control)
+        t1 = time.perf_counter()
+        renders = render_scene(scene, renderer, models, control=control, **common)
+        _measure(scene, renders, c)
+        c.seconds = time.perf_counter() - t1
+        report.write_control_files(c, scene.id, renders, out)
+        del renders
+        res.controls.append(c)
+    return res
 
 
 def _device(r) -> str:

@@ -4,10 +4,17 @@ A scene names a preset, a model and a camera, lists the renders the figure
 needs (fig. 8 is blending off *and* on, fig. 11 naive *and* ``front``), the
 signature function that measures it and the documented expectation of every
 measured value (thresholds are data here, never constants in Python).
+
+Its ``[[controls]]`` are negative controls: deliberately wrong renders of the
+same scene (the wrong detail source, no blending, a static light...) that the
+signature must reject. Each names the expectation (``rejected_by``) whose failure
+is the point; the gallery renders them, measures them like the figure and
+reports whether they were rejected.
 """
 
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,7 +50,8 @@ _SCENE = {
         "preset",
         "preset: the look's own z_min/z_max; surface: "
         "z_min/z_max = the 1st/99th percentile of the visible surface's depth "
-        "(measured by a first render), so D spans [0, 1] on the model",
+        "(measured by a first render), so D spans [0, 1] on the model; it applies to "
+        "every render (and control) whose detail source is depth",
         choices=("preset", "surface"),
     ),
     "depth_percentiles": Key(
@@ -78,6 +86,21 @@ _EXPECT = {
     "why": Key("str", "", "what the bound means for the figure"),
 }
 
+_CONTROL = {
+    "name": Key("str", REQUIRED, "file-name part (letters, digits, _ and -)"),
+    "label": Key("str", REQUIRED, "what is deliberately wrong in this render"),
+    "overrides": Key(
+        "free", {}, "preset overrides for every render, applied after the render's own"
+    ),
+    "renders": Key(
+        "free",
+        {},
+        "per-render preset overrides, {render name = {dotted key = value}}, applied last",
+    ),
+    "rejected_by": Key("str", REQUIRED, "the [[expect]] metric that must fail for this render"),
+    "why": Key("str", "", "why that expectation rejects it"),
+}
+
 SCENE_SCHEMA = {
     "figure": Key("table", REQUIRED, keys=_FIGURE),
     "scene": Key("table", REQUIRED, keys=_SCENE),
@@ -85,7 +108,10 @@ SCENE_SCHEMA = {
     "renders": Key("tables", ({"name": "main"},), keys=_RENDER),
     "signature": Key("free", {}, "parameters of the signature function"),
     "expect": Key("tables", REQUIRED, keys=_EXPECT),
+    "controls": Key("tables", (), keys=_CONTROL),
 }
+
+_NAME = re.compile(r"[A-Za-z0-9_-]+")
 
 
 @dataclass(frozen=True)
@@ -120,6 +146,22 @@ class RenderSpec:
 
 
 @dataclass(frozen=True)
+class Control:
+    """A negative control: the scene rendered deliberately wrong, to be rejected."""
+
+    name: str
+    label: str
+    overrides: dict
+    renders: dict  # render name -> overrides
+    rejected_by: str
+    why: str
+
+    def overrides_for(self, render: str) -> list[dict]:
+        """The override tables for ``render``, in the order they apply."""
+        return [o for o in (self.overrides, self.renders.get(render, {})) if o]
+
+
+@dataclass(frozen=True)
 class Scene:
     """A validated scene file."""
 
@@ -142,6 +184,7 @@ class Scene:
     renders: tuple[RenderSpec, ...]
     signature_params: dict
     expect: tuple[Expectation, ...]
+    controls: tuple[Control, ...] = ()
 
     def preset_ref(self) -> str:
         """The preset name, or its file resolved against the scene file."""
@@ -186,6 +229,7 @@ def load_scene(name_or_path) -> Scene:
         if e["min"] is None and e["max"] is None:
             raise SceneError(f"{where}: expect[{i}]: give min, max or both")
         expect.append(Expectation(e["metric"], e["min"], e["max"], e["why"]))
+    controls = _controls(v["controls"], names, [e.metric for e in expect], where)
     return Scene(
         id=path.stem,
         path=path.resolve(),
@@ -206,7 +250,35 @@ def load_scene(name_or_path) -> Scene:
         renders=renders,
         signature_params=v["signature"],
         expect=tuple(expect),
+        controls=controls,
     )
+
+
+def _controls(tables, render_names: list[str], metrics: list[str], where: str):
+    out = []
+    for i, c in enumerate(tables):
+        at = f"{where}: controls[{i}]"
+        if not _NAME.fullmatch(c["name"]):
+            raise SceneError(
+                f"{at}.name: expected letters, digits, _ or - (a file-name part), "
+                f"got {c['name']!r}"
+            )
+        if c["rejected_by"] not in metrics:
+            raise SceneError(f"{at}.rejected_by: " + unknown("expect metric", c["rejected_by"], metrics))
+        for render, changes in c["renders"].items():
+            if render not in render_names:
+                raise SceneError(f"{at}.renders: " + unknown("render", render, render_names))
+            if not isinstance(changes, dict):
+                raise SceneError(
+                    f"{at}.renders.{render}: expected a table of overrides, got {changes!r}"
+                )
+        if not (c["overrides"] or c["renders"]):
+            raise SceneError(f"{at}: give overrides or renders: a control must change something")
+        out.append(Control(**c))
+    names = [c.name for c in out]
+    if len(set(names)) != len(names):
+        raise SceneError(f"{where}: controls: names must be unique, got {names}")
+    return tuple(out)
 
 
 def scene_names() -> list[str]:

@@ -5,6 +5,11 @@ Each function takes the scene's renders (``{name: Rendered}``) and the
 named values. Which values must lie where is the scene file's ``[[expect]]``:
 no threshold lives here. Every measurement goes through
 :mod:`tonekit.analysis`.
+
+A value that checks a shader formula is recomputed from the model's geometry
+(:func:`gallery.geometry.mesh_normals`: the mesh's own normals at each pixel's
+surface point), not from an AOV the shader wrote from the same inputs, so the
+check can fail when the shader is wrong.
 """
 
 from __future__ import annotations
@@ -15,7 +20,13 @@ import numpy as np
 from generators.color import linear_to_srgb, srgb_to_linear
 from tonekit import analysis as an
 
-from .render import angle_of_view, view_rotation, world_normals, world_positions
+from .geometry import (
+    angle_of_view,
+    light_vectors,
+    mesh_normals,
+    world_normals,
+    world_positions,
+)
 
 SIGNATURES: dict = {}
 
@@ -66,11 +77,13 @@ def eq2_dir(frame, camera, lights) -> np.ndarray:
     return d / np.clip(np.linalg.norm(d, axis=-1, keepdims=True), 1e-9, None)
 
 
-def eq2_x(frame, camera, lights, reading: str) -> np.ndarray:
-    """The tone x of Eq. 2 recomputed from the AOVs, for one reading of the paper."""
+def eq2_x(frame, camera, lights, reading: str, normals=None) -> np.ndarray:
+    """The tone x of Eq. 2 for one reading of the paper, from the positions (depth AOV)
+    and ``normals`` (world space; default: the normal AOV's)."""
     d = eq2_dir(frame, camera, lights)
     if reading == "light_direction_normal":  # x = max(n . Dir, 0)
-        return np.clip(np.sum(world_normals(frame, camera) * d, axis=-1), 0.0, 1.0)
+        n = world_normals(frame, camera) if normals is None else normals
+        return np.clip(np.sum(n * d, axis=-1), 0.0, 1.0)
     key = lights[0]  # light_direction_key: x = max(Dir . l_key, 0)
     p = world_positions(frame, camera)
     l_key = np.asarray(key.vector)[None, None, :] - (p if key.kind == "point" else 0.0)
@@ -78,15 +91,29 @@ def eq2_x(frame, camera, lights, reading: str) -> np.ndarray:
     return np.clip(np.sum(d * l_key, axis=-1), 0.0, 1.0)
 
 
-def lambert_key(frame, camera, light) -> np.ndarray:
-    """n . l for the key light per pixel (unclamped), from the normal AOV."""
-    n = world_normals(frame, camera)
-    if light.kind == "directional":
-        l_vec = np.broadcast_to(np.asarray(light.vector), n.shape)
-    else:
-        l_vec = np.asarray(light.vector)[None, None, :] - world_positions(frame, camera)
-        l_vec = l_vec / np.clip(np.linalg.norm(l_vec, axis=-1, keepdims=True), 1e-9, None)
-    return np.sum(n * l_vec, axis=-1)
+def lambert_key(frame, camera, light, normals=None) -> np.ndarray:
+    """n . l for the key light per pixel (unclamped); ``normals`` default: the normal AOV's."""
+    n = world_normals(frame, camera) if normals is None else normals
+    return np.sum(n * light_vectors(light, world_positions(frame, camera)), axis=-1)
+
+
+def lambert_x(frame, camera, lights, source: str, normals) -> np.ndarray:
+    """The tone x of the Lambert sources (DESIGN.md) for ``lights`` and world ``normals``."""
+    p = world_positions(frame, camera)
+    dots = [np.sum(normals * light_vectors(li, p), axis=-1) for li in lights]
+    if source == "lambert":
+        return np.clip(dots[0], 0.0, 1.0)
+    if source == "half_lambert":
+        return np.clip(0.5 * dots[0] + 0.5, 0.0, 1.0)
+    if source == "lambert_sum":
+        total = sum(li.intensity * np.clip(d, 0.0, None) for li, d in zip(lights, dots, strict=True))
+        return np.clip(total, 0.0, 1.0)
+    raise an.AnalysisError(f"lambert_x: x_source {source!r} is not a Lambert source")
+
+
+def geometry_normals(rendered, frame, mask) -> np.ndarray:
+    """The model's own normals at the pixels of ``mask`` (see :mod:`gallery.geometry`)."""
+    return mesh_normals(frame, rendered.camera, rendered.model, mask=mask)[0]
 
 
 def light_term(rendered, frame) -> np.ndarray:
@@ -144,21 +171,49 @@ def _far_fade(frame, mask, far_share: float) -> dict:
 
 
 # ------------------------------------------------------------------ figures
+def requested_levels(preset) -> int:
+    """The band count the preset's texture recipe asks for (its ``levels``, else the
+    generator's default): read from the recipe, not from the texture made of it."""
+    import generators
+
+    t = preset.to_dict()["texture"]
+    if t.get("generator") is None:
+        raise an.AnalysisError("tone_levels: the texture is a file; give [signature] levels")
+    params = t.get("params") or {}
+    if "levels" in params:
+        return int(params["levels"])
+    for p in generators.get(t["generator"]).params:
+        if p.name == "levels":
+            return int(p.default)
+    raise an.AnalysisError(
+        f"tone_levels: generator {t['generator']!r} has no levels; give [signature] levels"
+    )
+
+
 @signature("tone_levels")
-def tone_level_count(renders, *, rim: int = 2):
-    """Fig. 1: distinct tone levels on the model = the bands of the ramp row in use."""
+def tone_level_count(renders, *, rim: int = 2, levels: int | None = None, peak_width=0.02):
+    """Fig. 1: the distinct, flat tone levels of the render = the bands the preset asks for.
+
+    ``tone_levels`` counts the modes of the render's luma histogram on the model;
+    ``flat_share`` is the share of the model's pixels within ``peak_width`` of one
+    of them (hard cel bands: nearly all; a smooth ramp: few). ``levels`` (default:
+    the preset's recipe) is the band count asked for.
+    """
     r = renders["main"]
     fr = r.frame
     m = interior(coverage(fr), rim)
-    levels = an.tone_levels(fr.color, mask=m)
-    tex = r.texture if r.texture.ndim == 3 else r.texture[0]
-    d = float(np.median(fr.aovs["D"][m]))
-    row = tex[int(round((1.0 - d) * (tex.shape[0] - 1)))]
-    bands = len(np.unique(np.round(row[:, :3] * 255.0), axis=0))
+    asked = requested_levels(r.preset) if levels is None else int(levels)
+    found, _ = an.tone_modes(fr.color, mask=m, peak_width=peak_width)
+    y = an.luma(fr.color)[m]
+    if len(found):
+        flat = float(np.mean(np.min(np.abs(y[:, None] - found[None, :]), axis=1) <= peak_width))
+    else:
+        flat = 0.0
     return {
-        "tone_levels": float(levels),
-        "ramp_bands": float(bands),
-        "levels_minus_bands": float(levels - bands),
+        "tone_levels": float(len(found)),
+        "requested_levels": float(asked),
+        "levels_minus_requested": float(len(found) - asked),
+        "flat_share": flat,
     }
 
 
@@ -172,11 +227,16 @@ def alpha_vs_depth(renders, *, far_share: float = 0.2):
 
 
 @signature("alpha_vs_angle")
-def alpha_vs_angle(renders, *, share: float = 0.2):
-    """Fig. 4: alpha falls with the angle to the look-at vector (Eq. 1)."""
-    fr = renders["main"].frame
-    m = coverage(fr)
-    angle = angle_of_view(fr)
+def alpha_vs_angle(renders, *, share: float = 0.2, rim: int = 1):
+    """Fig. 4: alpha falls with the angle to the look-at vector (Eq. 1).
+
+    The angle is Eq. 1 with the mesh's own normals (not the normal AOV);
+    ``d_matches_eq1`` compares the D AOV with 1 - a / 180 deg from it.
+    """
+    r = renders["main"]
+    fr = r.frame
+    m = interior(coverage(fr), rim)
+    angle = angle_of_view(geometry_normals(r, fr, m), r.camera)
     alpha = fr.aovs["alpha"]
     q = np.quantile(angle[m], [share, 1.0 - share])
     return {
@@ -188,8 +248,14 @@ def alpha_vs_angle(renders, *, share: float = 0.2):
 
 
 @signature("light_direction")
-def light_direction(renders, *, rim: int = 2):
-    """Fig. 7: the x AOV equals Eq. 2 recomputed from positions; moving the lights changes it."""
+def light_direction(renders, *, rim: int = 2, readings: dict | None = None):
+    """Fig. 7: the x AOV equals Eq. 2 recomputed from positions and the mesh's normals;
+    moving the lights changes the image.
+
+    ``readings`` maps a render name to the reading of Eq. 2 it shows
+    (default ``light_direction_normal``).
+    """
+    reading_of = dict(readings or {})
     out = {}
     main = renders["main"]
     for name, r in renders.items():
@@ -197,23 +263,24 @@ def light_direction(renders, *, rim: int = 2):
             continue
         fr = r.frame
         m = interior(coverage(fr), rim)
-        reading = r.settings.look.x_source
+        # Eq. 2 of the reading the figure names for this render (the scene's, not the
+        # look's: a render that computes something else must not match)
+        reading = reading_of.get(name, "light_direction_normal")
         lights = list(r.settings.lights[0])
-        err = np.abs(fr.aovs["x"] - eq2_x(fr, r.camera, lights, reading))[m]
+        n = geometry_normals(r, fr, m)
+        err = np.abs(fr.aovs["x"] - eq2_x(fr, r.camera, lights, reading, n))[m]
         out[f"eq2_error_{name}"] = float(err.mean())
         out[f"eq2_error_p99_{name}"] = float(np.quantile(err, 0.99))
     # the two readings really differ on this scene (else the choice would not matter)
     fr = main.frame
     m = interior(coverage(fr), rim)
-    other = (
-        "light_direction_key"
-        if main.settings.look.x_source == "light_direction_normal"
-        else "light_direction_normal"
-    )
+    lights = list(main.settings.lights[0])
+    n = geometry_normals(main, fr, m)
     out["readings_difference"] = float(
-        np.abs(fr.aovs["x"] - eq2_x(fr, main.camera, list(main.settings.lights[0]), other))[
-            m
-        ].mean()
+        np.abs(
+            eq2_x(fr, main.camera, lights, "light_direction_normal", n)
+            - eq2_x(fr, main.camera, lights, "light_direction_key", n)
+        )[m].mean()
     )
     moved = renders["moved"].frame
     both = coverage(fr) | coverage(moved)
@@ -305,18 +372,28 @@ def hf_vs_detail(renders, *, rim: int = 3, share: float = 0.3):
 
 @signature("inverse_lighting")
 def inverse_lighting(renders, *, reference_preset: str = "classic_toon", rim: int = 2):
-    """Fig. 13: luminance falls where n.l rises, with the lights of the reference preset."""
+    """Fig. 13: luminance falls where n.l of the reference preset's lights rises, and the
+    render is lit by those very lights.
+
+    n . l comes from the mesh's normals and the reference's lights resolved for this
+    camera. ``x_error_reference_lights`` compares the x AOV (the tone the shader used)
+    with the reference look's x for those lights: near 0 only when the render's lights
+    (and tone source) are the reference's, whatever its light tables say.
+    """
     from tonekit.presets import load_preset
 
     r = renders["main"]
     fr = r.frame
     m = interior(coverage(fr), rim)
-    ndotl = lambert_key(fr, r.camera, r.settings.lights[0][0])
     ref = load_preset(reference_preset)
-    same = ref.light_specs == r.preset.light_specs
+    lights = ref.lights(0, camera=r.camera, bounds=r.bounds)
+    n = geometry_normals(r, fr, m)
+    x_ref = lambert_x(fr, r.camera, lights, ref.look().x_source, n)
     return {
-        "rho_lum_ndotl": an.spearman(an.luminance(fr.color), ndotl, mask=m),
-        "lights_unchanged": 1.0 if same else 0.0,
+        "rho_lum_ndotl": an.spearman(
+            an.luminance(fr.color), lambert_key(fr, r.camera, lights[0], n), mask=m
+        ),
+        "x_error_reference_lights": float(np.abs(fr.aovs["x"] - x_ref)[m].mean()),
     }
 
 
@@ -491,4 +568,4 @@ def sheen(renders, *, bright: float = 0.6):
     }
 
 
-__all__ = ["SIGNATURES", "view_rotation"]
+__all__ = ["SIGNATURES", "signature"]

@@ -58,6 +58,11 @@ _SCHEMA = {
 
 @dataclass(frozen=True)
 class Row:
+    """One method. The spread is the interquartile range [q1, q3] of the per-round paired
+    % differences: ``significant`` when 0 lies outside it (the method is measurably
+    faster or slower than base X-Toon here), ``far_from_paper`` when the paper's
+    % difference lies outside it. None for the base row (and without a paper value)."""
+
     name: str
     fps_median: float
     fps_max: float
@@ -65,6 +70,41 @@ class Row:
     diff_iqr: float | None  # interquartile range of that per-round % difference
     paper_fps: float | None
     paper_diff: float | None
+    diff_q1: float | None = None
+    diff_q3: float | None = None
+
+    @property
+    def significant(self) -> bool | None:
+        if self.diff_q1 is None:
+            return None
+        return self.diff_q1 > 0.0 or self.diff_q3 < 0.0
+
+    @property
+    def far_from_paper(self) -> bool | None:
+        if self.diff_q1 is None or self.paper_diff is None:
+            return None
+        return not self.diff_q1 <= self.paper_diff <= self.diff_q3
+
+    @property
+    def flagged(self) -> bool:
+        """Significant here and far from the paper's figure."""
+        return bool(self.significant and self.far_from_paper)
+
+    def verdict(self) -> str:
+        if self.significant is None:
+            return "-"
+        words = ["significant" if self.significant else "within the spread"]
+        if self.far_from_paper:
+            words.append("far from the paper")
+        return ", ".join(words)
+
+    def to_json(self) -> dict:
+        return dict(
+            self.__dict__,
+            significant=self.significant,
+            far_from_paper=self.far_from_paper,
+            flagged=self.flagged,
+        )
 
 
 def load_table_spec(path: Path | None = None) -> dict:
@@ -126,10 +166,10 @@ def measure_table1(renderer, models: ModelCache, *, spec: dict | None = None) ->
     ratio = 100.0 * (fps / fps[:, :1] - 1.0)
     rows = []
     for j, (m, _) in enumerate(jobs):
-        diff = iqr = None
+        diff = iqr = q1 = q3 = None
         if j:
-            q1, q2, q3 = np.percentile(ratio[:, j], [25, 50, 75])
-            diff, iqr = float(q2), float(q3 - q1)
+            q1, q2, q3 = (float(q) for q in np.percentile(ratio[:, j], [25, 50, 75]))
+            diff, iqr = q2, q3 - q1
         rows.append(
             Row(
                 m["name"],
@@ -139,6 +179,8 @@ def measure_table1(renderer, models: ModelCache, *, spec: dict | None = None) ->
                 iqr,
                 m["paper_fps"],
                 m["paper_diff"],
+                q1,
+                q3,
             )
         )
     return {
@@ -162,20 +204,23 @@ def table1_markdown(result: dict, *, device: str) -> str:
         f"{result['rounds']} interleaved rounds of {result['frames_per_round']} frames per "
         f"method, GPU work only (draw + finish, no read-back). FPS: median and best round; "
         f"% difference: median over rounds of the paired ratio to Original X-Toon, with its "
-        f"interquartile range (IQR) as the spread. A shared CPU machine is noisy: differences "
-        f"inside the IQR are not significant.",
+        f"interquartile range (IQR) as the spread. A shared CPU machine is noisy: a difference "
+        f"is marked significant only when 0 lies outside its IQR, and far from the paper when "
+        f"the paper's % difference lies outside it too; **bold** rows are both.",
         "",
         "| Method | FPS (median) | FPS (max) | % difference | IQR | paper FPS (avg) "
-        "| paper % difference |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| paper % difference | verdict |",
+        "|---|---:|---:|---:|---:|---:|---:|---|",
     ]
     for r in result["rows"]:
         diff = "-" if r.diff_percent is None else f"{r.diff_percent:+.2f}"
         iqr = "-" if r.diff_iqr is None else f"{r.diff_iqr:.2f}"
         pf = "-" if r.paper_fps is None else f"{r.paper_fps:g}"
         pd = "-" if r.paper_diff is None else f"{r.paper_diff:+.2f}"
+        name = f"**{r.name}**" if r.flagged else r.name
         lines.append(
-            f"| {r.name} | {r.fps_median:.1f} | {r.fps_max:.1f} | {diff} | {iqr} | {pf} | {pd} |"
+            f"| {name} | {r.fps_median:.1f} | {r.fps_max:.1f} | {diff} | {iqr} | {pf} | {pd} "
+            f"| {r.verdict()} |"
         )
     lines += ["", f"Measured in {result['seconds']:.1f} s.", ""]
     return "\n".join(lines)

@@ -201,8 +201,11 @@ def lloyd_relax(
     weights: np.ndarray | None = None,
     iterations: int = 1,
     wrap=(True, True),
+    progress=None,
 ) -> np.ndarray:
     """Weighted Lloyd relaxation (Secord 2002) on the pixel grid.
+
+    ``progress(done, iterations)``, if given, is called after each iteration.
 
     Every pixel centre is assigned to its nearest site (cKDTree, periodic on
     wrapped axes) and each site moves to the ``weights``-weighted centroid of
@@ -218,7 +221,7 @@ def lloyd_relax(
     pix = np.column_stack([xx.ravel() + 0.5, yy.ravel() + 0.5])
     wts = np.ones(h * wdt) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
     size = (float(wdt), float(h))
-    for _ in range(iterations):
+    for i in range(iterations):
         pts = _wrap_points(pts, size, wrap)
         _, owner = _tree(pts, size, wrap).query(pix, workers=-1)
         off = pix - pts[owner]
@@ -232,6 +235,8 @@ def lloyd_relax(
         ok = mass > 0
         pts[ok, 0] += sx[ok] / mass[ok]
         pts[ok, 1] += sy[ok] / mass[ok]
+        if progress is not None:
+            progress(i + 1, iterations)
     return _wrap_points(pts, size, wrap)
 
 

@@ -139,6 +139,8 @@ class Generator:
     category: str
     animated: bool = False
     figure: str | None = None
+    #: The function takes ``progress(done, total)`` (see :meth:`__call__`).
+    reports_progress: bool = False
     _by_name: dict = field(default_factory=dict, compare=False, repr=False)
 
     def param(self, name: str) -> Param:
@@ -158,10 +160,19 @@ class Generator:
             out[key] = self.param(key).validate(value)
         return out
 
-    def __call__(self, shape, *, rng=None, frames: int | None = None, **params) -> np.ndarray:
+    def __call__(
+        self, shape, *, rng=None, frames: int | None = None, progress=None, **params
+    ) -> np.ndarray:
+        """Make the texture; ``progress(done, total)``, if given, is called as work completes.
+
+        Only generators with :attr:`reports_progress` call it (per frame, per relaxation
+        iteration...); for the others it is ignored. It never changes the result.
+        """
         shape = check_shape(shape)
         rng = as_rng(rng)  # validated here once, so every generator gets a Generator
         values = self.validate(params)
+        if progress is not None and self.reports_progress:
+            values["progress"] = progress
         if frames is not None:
             frames = check_frames(frames)
             if not self.animated:
@@ -197,13 +208,14 @@ def register(
     """Decorator that adds a generator function to the registry.
 
     The function must have the signature ``func(shape, *, <params>, rng=None)``
-    (plus ``frames=None`` for an animated generator); the parameter names in
-    ``params`` must match its keyword arguments exactly.
+    (plus ``frames=None`` for an animated generator, and optionally
+    ``progress=None``, a ``progress(done, total)`` callback for long work); the
+    parameter names in ``params`` must match its other keyword arguments exactly.
     """
 
     def deco(func):
         sig = inspect.signature(func)
-        kw = {p for p in sig.parameters if p not in ("shape", "rng", "frames")}
+        kw = {p for p in sig.parameters if p not in ("shape", "rng", "frames", "progress")}
         declared = {p.name for p in params}
         if kw != declared:
             raise ValueError(
@@ -224,6 +236,7 @@ def register(
             category=category,
             animated="frames" in sig.parameters,
             figure=figure,
+            reports_progress="progress" in sig.parameters,
         )
         return func
 

@@ -318,6 +318,7 @@ def noise(
     light=(1.0, 1.0, 1.0),
     rng=None,
     frames=None,
+    progress=None,
 ):
     """Noise tone texture: tileable, animatable noise thresholded against x.
 
@@ -378,6 +379,8 @@ def noise(
     frames : int or None
         If an int, return a seamlessly looping ``(frames, H, W, 4)`` sequence
         (see :func:`noise_frames`).
+    progress : callable, optional
+        ``progress(done, frames)`` after the noise field of each frame.
 
     Returns
     -------
@@ -424,7 +427,12 @@ def noise(
     octs = _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng)
     weights = _octave_weights(len(octs), gain, v["detail"], d_rows)
     times = [0.0] if frames is None else [f / frames for f in range(frames)]
-    field = np.stack([_combine([o.layer(t) for o in octs], weights, ridged) for t in times])
+    layers = []
+    for t in times:
+        layers.append(_combine([o.layer(t) for o in octs], weights, ridged))
+        if progress is not None:
+            progress(len(layers), len(times))
+    field = np.stack(layers)
     u = equalise(field)
     amount = np.float32(v["contrast"]) * (d_rows if v["detail"] == "fade" else np.float32(1))
     lut = luminance_lut(v["dark"], v["light"])

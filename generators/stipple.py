@@ -167,7 +167,14 @@ def dot_count(shape, darkness: float, dot_radius: float) -> int:
 
 
 def stipple_points(
-    shape, *, darkness=0.6, dot_radius=1.25, relax_iterations=0, wrap=True, rng=None
+    shape,
+    *,
+    darkness=0.6,
+    dot_radius=1.25,
+    relax_iterations=0,
+    wrap=True,
+    rng=None,
+    progress=None,
 ) -> np.ndarray:
     """The dot centres :func:`stipple` draws, ``(N, 2)`` as ``(x, y)`` pixels.
 
@@ -192,7 +199,14 @@ def stipple_points(
     pts = pts[keep]
     if relax_iterations:
         weights = np.broadcast_to(density[None, :], (h, w))
-        pts = lloyd_relax(pts, (h, w), weights=weights, iterations=relax_iterations, wrap=wraps)
+        pts = lloyd_relax(
+            pts,
+            (h, w),
+            weights=weights,
+            iterations=relax_iterations,
+            wrap=wraps,
+            progress=progress,
+        )
     return pts
 
 
@@ -225,6 +239,7 @@ def stipple(
     detail_gamma=1.0,
     wrap=True,
     rng=None,
+    progress=None,
 ) -> np.ndarray:
     """Stipple tone-detail texture: blue-noise dots, density rising toward x = 0.
 
@@ -252,6 +267,8 @@ def stipple(
         Dots wrap across the top and bottom edges (tileable along y).
     rng : None, int or numpy.random.Generator
         Randomness; the same seed gives the same bytes.
+    progress : callable, optional
+        ``progress(done, relax_iterations)`` after each relaxation iteration.
 
     Returns
     -------
@@ -276,6 +293,7 @@ def stipple(
         relax_iterations=p["relax_iterations"],
         wrap=p["wrap"],
         rng=rng,
+        progress=progress,
     )
     s = detail_axis(h).astype(np.float64) ** p["detail_gamma"]
     mode = p["detail_mode"]

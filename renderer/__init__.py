@@ -1,13 +1,15 @@
 """moderngl offscreen X-Toon / X^2-Toon renderer.
 
-See ``/work/notes/renderer_api.md`` (the public API) and DESIGN.md ("Renderer shape").
+The public API is this module's ``__all__``: :class:`Renderer` renders a model with a
+tone texture under a :class:`Look` (described once by the Look table,
+:data:`renderer.look.LOOK_FIELDS`, over the source tables of :mod:`renderer.sources`).
 Imports only moderngl, trimesh and NumPy; never tonekit or generators.
 """
 
 from .camera import Camera, Light
 from .errors import RendererError, ShaderError
 from .frame import Frame
-from .look import ALPHA_MODES, DETAIL_SOURCES, X_SOURCES, Look, Outline
+from .look import ALPHA_MODES, DETAIL_SOURCES, LOOK_FIELDS, X_SOURCES, Look, LookError, Outline
 from .mesh import Mesh, MeshError, model_bounds
 from .models import builtin_names, load_model, smoothed_normals
 from .renderer import Renderer
@@ -15,7 +17,9 @@ from .renderer import Renderer
 __all__ = [
     "ALPHA_MODES",
     "DETAIL_SOURCES",
+    "LOOK_FIELDS",
     "X_SOURCES",
+    "LookError",
     "Camera",
     "Frame",
     "Light",

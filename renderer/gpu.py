@@ -34,6 +34,124 @@ def create_context(backend: str | None = "egl") -> moderngl.Context:
     return ctx
 
 
+#: Bytes per pixel of the renderer's single-sample targets (see ``Renderer._make_targets``):
+#: AOV MRT (3 RGBA float32) + its depth, the resolve targets (colour + OIT weight, RGBA
+#: float32), the RGBA float32 output. Depth buffers count 4 bytes (24-bit depth, padded).
+SINGLE_TARGET_BYTES_PER_PIXEL = 3 * 16 + 4 + 2 * 16 + 16
+#: Bytes per pixel *per sample* of the multisampled targets (``Renderer._msaa_targets``):
+#: colour and OIT weight (RGBA float32) and depth. ``samples=1`` still allocates them once.
+MSAA_TARGET_BYTES_PER_SAMPLE = 2 * 16 + 4
+#: Bytes per pixel of one read-back :class:`~renderer.frame.Frame`: the colour (RGBA
+#: float32) and the AOVs (alpha, x, D, depth, coverage, normal xyz, uv: 10 float32).
+FRAME_BYTES_PER_PIXEL = 16 + 10 * 4
+#: Transient bytes per pixel while reading back: each of the 4 attachments (colour + 3 AOV
+#: targets) is held as the raw buffer and its row-flipped copy.
+READBACK_BYTES_PER_PIXEL = 4 * 2 * 16
+
+
+def _size_pixels(size) -> int:
+    try:
+        w, h = (int(v) for v in size)
+    except (TypeError, ValueError):
+        raise RendererError(f"size must be (width, height), got {size!r}") from None
+    if w < 1 or h < 1:
+        raise RendererError(f"size must be (width, height) >= 1, got {size!r}")
+    return w * h
+
+
+def render_target_bytes(size, *, samples: int = 4, aovs: bool = True) -> int:
+    """Bytes a :class:`~renderer.Renderer` of ``size`` allocates for one render.
+
+    A pure estimate (no GL): the single-sample targets made by the constructor, the
+    multisampled targets of ``samples`` (allocated on the first render with that
+    count), and the read-back of one frame (the transient buffers and the returned
+    :class:`~renderer.frame.Frame`; colour only when ``aovs`` is False). On a GPU the
+    targets live in its memory, on llvmpipe in the process's: both are counted.
+    ``tonekit.budget.render_bytes`` builds on this, so there is one source of truth;
+    keep the constants above in step with the renderer's targets.
+
+    Examples
+    --------
+    >>> render_target_bytes((512, 512), samples=4) / 2**20  # MiB
+    107.0
+    >>> render_target_bytes((8192, 8192)) > 16 * 2**30
+    True
+    """
+    px = _size_pixels(size)
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 0:
+        raise RendererError(f"samples must be an integer >= 0, got {samples!r}")
+    gpu = px * (SINGLE_TARGET_BYTES_PER_PIXEL + MSAA_TARGET_BYTES_PER_SAMPLE * max(samples, 1))
+    readback = px * (READBACK_BYTES_PER_PIXEL if aovs else 2 * 16)
+    kept = px * (FRAME_BYTES_PER_PIXEL if aovs else 16)
+    return int(gpu + readback + kept)
+
+
+#: ``ctx.info`` keys that bound the framebuffer size: (key, what it limits, axes it bounds).
+_SIZE_LIMITS = (
+    ("GL_MAX_TEXTURE_SIZE", "texture size", "wh"),
+    ("GL_MAX_RENDERBUFFER_SIZE", "renderbuffer size", "wh"),
+    ("GL_MAX_VIEWPORT_DIMS", "viewport size", "wh"),
+    ("GL_MAX_FRAMEBUFFER_WIDTH", "framebuffer width", "w"),
+    ("GL_MAX_FRAMEBUFFER_HEIGHT", "framebuffer height", "h"),
+)
+
+
+def gl_limits(info) -> dict[str, tuple[int | None, int | None]]:
+    """The size limits in a context's ``info`` as ``{key: (max width, max height)}``.
+
+    ``None`` for an axis the key does not bound; keys the driver does not report
+    (or reports unreadably) are left out.
+
+    Examples
+    --------
+    >>> gl_limits({"GL_MAX_TEXTURE_SIZE": 16384, "GL_MAX_VIEWPORT_DIMS": (8192, 4096)})
+    {'GL_MAX_TEXTURE_SIZE': (16384, 16384), 'GL_MAX_VIEWPORT_DIMS': (8192, 4096)}
+    """
+    limits: dict[str, tuple[int | None, int | None]] = {}
+    for key, _, axes in _SIZE_LIMITS:
+        value = info.get(key)
+        try:
+            pair = (int(value[0]), int(value[1])) if isinstance(value, tuple | list) else None
+            pair = pair or (int(value), int(value))
+        except (TypeError, ValueError, IndexError):
+            continue
+        limits[key] = (pair[0] if "w" in axes else None, pair[1] if "h" in axes else None)
+    return limits
+
+
+def check_size_limits(size: tuple[int, int], info) -> None:
+    """Raise :class:`RendererError` when ``size`` exceeds a GL limit in ``info`` (``ctx.info``).
+
+    Checked before anything is allocated, so an oversized render fails at once naming
+    the limit instead of with moderngl's ``INCOMPLETE_ATTACHMENT``.
+    """
+    w, h = size
+    for key, (max_w, max_h) in gl_limits(info).items():
+        if (max_w is not None and w > max_w) or (max_h is not None and h > max_h):
+            what = next(t for k, t, _ in _SIZE_LIMITS if k == key)
+            shown = "x".join(str(v) for v in (max_w, max_h) if v is not None)
+            if max_w == max_h:
+                shown = str(max_w)
+            raise RendererError(
+                f"size={w}x{h} exceeds this OpenGL driver's maximum {what} "
+                f"({key} = {shown}, {info.get('GL_RENDERER', 'unknown renderer')}); "
+                "render smaller"
+            )
+
+
+def allocation_error(exc: BaseException, size: tuple[int, int], what: str) -> RendererError:
+    """A :class:`RendererError` for a failed target allocation (moderngl's bare ``Error``).
+
+    llvmpipe refuses single resources past a few GiB with ``INCOMPLETE_ATTACHMENT``
+    even below ``GL_MAX_TEXTURE_SIZE``; the message names ``size`` and the estimate.
+    """
+    need = render_target_bytes(size, samples=1, aovs=False) / 2**30
+    return RendererError(
+        f"size={size[0]}x{size[1]}: the OpenGL driver could not allocate the {what} "
+        f"(about {need:.1f} GiB of render targets before multisampling): {exc}; render smaller"
+    )
+
+
 def srgb_to_linear(c: np.ndarray) -> np.ndarray:
     """IEC 61966-2-1 decoding (same curve as the shaders and generators.color)."""
     c = np.clip(c, 0.0, 1.0)

@@ -1,297 +1,483 @@
-"""The look of a render: tone source, detail source and their parameters, blending, alpha mode.
+"""The look of a render, described once: the Look table.
 
-Pure data with validation; :func:`resolve_params` fills the automatic defaults
-(depth range, focus distance) from the camera and the model bounds at render time.
+:data:`LOOK_FIELDS` (and :data:`OUTLINE_FIELDS` for the outline's own fields) is the
+one description of every Look field: name, kind, default, range or choices, one-line
+doc, the CLI option that sets it and the GLSL define or uniform it drives. From it
+come :class:`Look` and :class:`Outline` themselves (their fields, defaults, validation
+and docstrings), their data form (:meth:`Look.to_data` / :meth:`Look.from_data`, the
+``[look]`` table of a preset and the JSON of an export), the render CLI's options and
+their ``--help`` (``tonekit.cli._look_options``), and the program's define set
+(:func:`look_defines`). The sources a field chooses from (x, D, shape) are the tables
+of :mod:`renderer.sources`.
+
+:func:`resolve_params` fills the automatic parameters (depth range, focus distance)
+from the camera and the model bounds at render time.
 """
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import RendererError
+from ._validate import LookError, check_bool, check_choice, check_color, check_number, unknown
+from .sources import (
+    DETAIL_SOURCE,
+    DETAIL_SOURCE_TABLE,
+    SHAPE,
+    SHAPE_TABLE,
+    X_SOURCE,
+    X_SOURCE_TABLE,
+    Source,
+)
 
-X_SOURCES = (
-    "lambert",
-    "lambert_sum",
-    "half_lambert",
-    "light_direction_key",
-    "light_direction_normal",
-)
-DETAIL_SOURCES = (
-    "constant",
-    "depth",
-    "focus",
-    "orientation",
-    "highlight",
-    "angle",
-    "light_direction",
-)
-SHAPES = (None, "sphere", "ellipsoid", "smooth")
 ALPHA_MODES = ("opaque", "naive", "front", "layered")
-HIGHLIGHT_MODELS = ("phong", "blinn")
 SAMPLE_COUNTS = (1, 2, 4, 8, 16)
 
-#: Parameters each detail source accepts and their defaults (None = automatic, see
-#: :func:`resolve_params`).
-DETAIL_PARAMS: dict[str, dict[str, object]] = {
-    "constant": {"c": 1.0},
-    "depth": {"z_min": None, "z_max": None, "r": None},
-    "focus": {"focus": None, "z_min": None, "r": 4.0},
-    "orientation": {"r": 1.0},
-    "highlight": {"s": 16.0, "highlight_model": "phong"},
-    "angle": {},
-    "light_direction": {"r": 1.0},
-}
-#: Parameters accepted whatever the sources.
-COMMON_PARAMS: dict[str, object] = {}
-#: Accepted when ``shape == "smooth"``: Laplacian smoothing passes of the normals.
-SMOOTH_PARAMS: dict[str, object] = {"smooth_iterations": 10}
+
+@dataclass(frozen=True)
+class Field:
+    """One field of the Look (or of its Outline).
+
+    kind: ``choice`` (one of ``choices``; ``None`` is written ``"none"`` in data),
+    ``bool``, ``number`` (``low``/``high``; default ``None`` = automatic, see ``auto``),
+    ``color`` (``sizes`` components in [0, 1]), ``params`` (the detail source's and the
+    shape's :class:`~renderer.sources.Param`), ``outline`` (an :class:`Outline`, from
+    :data:`OUTLINE_FIELDS`). ``option`` is the CLI flag; ``define``/``uniform`` what the
+    field drives in the GLSL (``drives`` says it in words when it is more than one).
+    """
+
+    name: str
+    kind: str
+    default: object
+    doc: str
+    choices: tuple = ()
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    sizes: tuple[int, ...] = (3,)
+    auto: str = ""
+    option: str = ""
+    define: str = ""
+    uniform: str = ""
+    drives: str = ""
+
+    def check(self, value, *, where: str | None = None):
+        """The validated, normalised value (tuples for colours); :class:`LookError` else."""
+        where = where or self.name
+        if self.kind == "choice":
+            return check_choice(value, self.choices, where=where)
+        if self.kind == "bool":
+            return check_bool(value, where=where)
+        if self.kind == "number":
+            if value is None and self.default is None:
+                return None
+            return check_number(
+                value, where=where, low=self.low, high=self.high, low_open=self.low_open
+            )
+        if self.kind == "color":
+            c = check_color(value, where=where, sizes=self.sizes)
+            return c + (1.0,) * (max(self.sizes) - len(c))  # RGB -> RGBA with alpha 1
+        raise AssertionError(self.kind)  # params and outline are checked by Look itself
+
+    @property
+    def choice_names(self) -> tuple[str, ...]:
+        """``choices`` as users write them (``None`` -> ``"none"``, numbers as text)."""
+        return tuple("none" if c is None else str(c) for c in self.choices)
+
+    def describe(self) -> str:
+        """One line for help texts: the doc, the choices or range, the default."""
+        if self.kind == "choice":
+            what = "one of " + ", ".join(self.choice_names)
+        elif self.kind == "number":
+            lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low:g}"
+            hi = "" if self.high is None else f"<= {self.high:g}"
+            what = " and ".join(s for s in (lo, hi) if s) or "a number"
+        elif self.kind == "color":
+            what = " or ".join(f"{n} values" for n in self.sizes) + " in [0, 1]"
+        else:
+            what = ""
+        dflt = self.default
+        dflt = f"automatic: {self.auto}" if dflt is None and self.auto else _data(dflt)
+        return f"{self.doc} ({what + '; ' if what else ''}default {dflt})"
+
+    @property
+    def drives_text(self) -> str:
+        return self.drives or self.define or self.uniform
 
 
-def _choice(value, name, choices):
-    if value not in choices:
-        shown = ", ".join(repr(c) for c in choices)
-        raise RendererError(f"{name} must be one of {shown}; got {value!r}")
+def _names(table: tuple[Source, ...]) -> tuple[str, ...]:
+    return tuple(s.name for s in table)
+
+
+#: The outline's fields (``Look.outline``), drawn from AOV discontinuities.
+OUTLINE_FIELDS: tuple[Field, ...] = (
+    Field(
+        "width",
+        "number",
+        1.0,
+        "line width in pixels",
+        low=0.0,
+        low_open=True,
+        high=16.0,
+        option="--outline-width",
+        uniform="u_outline_r2",
+    ),
+    Field(
+        "color",
+        "color",
+        (0.0, 0.0, 0.0),
+        "line colour (sRGB)",
+        sizes=(3,),
+        option="--outline-color",
+        uniform="u_outline_color",
+    ),
+    Field(
+        "depth_threshold",
+        "number",
+        0.05,
+        "relative depth jump |dz| / z that makes an edge",
+        low=0.0,
+        low_open=True,
+        option="--outline-depth-threshold",
+        uniform="u_depth_threshold",
+    ),
+    Field(
+        "normal_threshold",
+        "number",
+        40.0,
+        "angle in degrees between neighbouring normals that makes a crease",
+        low=0.0,
+        low_open=True,
+        high=180.0,
+        option="--outline-normal-threshold",
+        uniform="u_normal_cos",
+    ),
+)
+
+#: Every field of the Look, in order.
+LOOK_FIELDS: tuple[Field, ...] = (
+    Field(
+        "x_source",
+        "choice",
+        "lambert",
+        "tone axis x",
+        choices=_names(X_SOURCE_TABLE),
+        option="--x",
+        drives="X_SOURCE_<NAME>",
+    ),
+    Field(
+        "detail_source",
+        "choice",
+        "constant",
+        "detail axis D (attribute map)",
+        choices=_names(DETAIL_SOURCE_TABLE),
+        option="--detail",
+        drives="D_SOURCE_<NAME>",
+    ),
+    Field(
+        "params",
+        "params",
+        {},
+        "parameters of the detail source (and of shape 'smooth')",
+        option="--param",
+        drives="the detail source's uniforms",
+    ),
+    Field(
+        "shape",
+        "choice",
+        None,
+        "shape abstraction of the normals",
+        choices=(None, *_names(SHAPE_TABLE)),
+        option="--shape",
+        drives="SHAPE_<NAME>",
+    ),
+    Field(
+        "shape_amount",
+        "number",
+        None,
+        "shape abstraction amount s",
+        low=0.0,
+        high=1.0,
+        auto="1 with a shape, else 0",
+        option="--shape-amount",
+        uniform="u_shape_amount",
+    ),
+    Field(
+        "shape_detail",
+        "bool",
+        False,
+        "drive the shape amount by the detail: s (1 - D)",
+        option="--shape-detail",
+        define="SHAPE_FROM_DETAIL",
+    ),
+    Field(
+        "per_vertex",
+        "bool",
+        False,
+        "evaluate x and D per vertex (the paper's shader)",
+        option="--per-vertex",
+        define="PER_VERTEX",
+    ),
+    Field(
+        "blend",
+        "bool",
+        False,
+        "multiply the tone colour with the model's (linear light)",
+        option="--blend",
+        define="USE_BLEND",
+    ),
+    Field(
+        "alpha",
+        "choice",
+        "opaque",
+        "transparency mode",
+        choices=ALPHA_MODES,
+        option="--alpha",
+        drives="USE_ALPHA and the render passes",
+    ),
+    Field(
+        "outline",
+        "outline",
+        None,
+        "silhouette and crease lines (absent = none)",
+        option="--outline",
+        drives="USE_OUTLINE",
+    ),
+    Field(
+        "background",
+        "color",
+        (1.0, 1.0, 1.0, 1.0),
+        "background RGBA, sRGB, straight alpha (alpha 0 = transparent)",
+        sizes=(3, 4),
+        option="--background",
+        drives="the clear colour",
+    ),
+    Field(
+        "samples",
+        "choice",
+        4,
+        "MSAA samples of the colour image (1 = off)",
+        choices=SAMPLE_COUNTS,
+        option="--samples",
+        drives="the colour target",
+    ),
+)
+
+FIELD = {f.name: f for f in LOOK_FIELDS}
+#: The names users write, from the tables.
+X_SOURCES = FIELD["x_source"].choices
+DETAIL_SOURCES = FIELD["detail_source"].choices
+SHAPES = FIELD["shape"].choices
+OUTLINE_FIELD = {f.name: f for f in OUTLINE_FIELDS}
+
+
+def _data(value):
+    """A field value in data form (TOML/JSON): tuples as lists, None as "none"."""
+    if value is None:
+        return "none"
+    if isinstance(value, tuple):
+        return [_data(v) for v in value]
     return value
 
 
-def _num(value, name, *, low=None, high=None, low_open=False, high_open=False) -> float:
-    if isinstance(value, bool):
-        raise RendererError(f"{name} must be a number, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise RendererError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise RendererError(f"{name} must be finite, got {value!r}")
-    if low is not None and (v <= low if low_open else v < low):
-        raise RendererError(f"{name} must be {'>' if low_open else '>='} {low:g}, got {v:g}")
-    if high is not None and (v >= high if high_open else v > high):
-        raise RendererError(f"{name} must be {'<' if high_open else '<='} {high:g}, got {v:g}")
-    return v
+def _docstring(title: str, fields: tuple[Field, ...], tail: str = "") -> str:
+    lines = [title, "", "Parameters (keyword-only; the Look table)", "----------"]
+    for f in fields:
+        lines.append(f"{f.name} : {f.describe()}")
+    return "\n".join(lines) + tail
 
 
-def _color(value, name, n_min, n_max) -> tuple[float, ...]:
-    try:
-        arr = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise RendererError(f"{name} must be {n_min} to {n_max} numbers, got {value!r}") from None
-    if not (n_min <= arr.size <= n_max) or not np.isfinite(arr).all():
-        raise RendererError(f"{name} must be {n_min} to {n_max} finite numbers, got {value!r}")
-    if arr.min() < 0.0 or arr.max() > 1.0:
-        raise RendererError(f"{name} components must be in [0, 1], got {value!r}")
-    return tuple(float(c) for c in arr)
+# ------------------------------------------------------------------------- Outline
+def _outline_post_init(self) -> None:
+    for f in OUTLINE_FIELDS:
+        object.__setattr__(self, f.name, f.check(getattr(self, f.name), where=f"outline.{f.name}"))
 
 
-@dataclass(frozen=True)
-class Outline:
-    """Silhouette + crease lines drawn from AOV discontinuities.
+Outline = dataclasses.make_dataclass(
+    "Outline",
+    [(f.name, object, dataclasses.field(default=f.default)) for f in OUTLINE_FIELDS],
+    frozen=True,
+    kw_only=True,
+    namespace={
+        "__post_init__": _outline_post_init,
+        "__doc__": _docstring(
+            "Silhouette + crease lines drawn from AOV discontinuities.", OUTLINE_FIELDS
+        ),
+        "__module__": __name__,
+    },
+)
 
-    Parameters
-    ----------
-    width : line width in pixels, (0, 16].
-    color : sRGB line colour.
-    depth_threshold : relative depth jump (|dz| / z) that counts as an edge.
-    normal_threshold : angle in degrees between neighbouring normals that counts as a crease.
-    """
 
-    width: float = 1.0
-    color: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    depth_threshold: float = 0.05
-    normal_threshold: float = 40.0
+def _outline_from(value, where: str = "outline"):
+    """None/False (no outline), True (the default one), an Outline, or a table of its fields."""
+    if value is None or value is False:
+        return None
+    if value is True:
+        return Outline()
+    if isinstance(value, Outline):
+        return value
+    if isinstance(value, Mapping):
+        for key in value:
+            if key not in OUTLINE_FIELD:
+                raise LookError(f"{where}.{key}", unknown("key", key, OUTLINE_FIELD))
+        return Outline(**value)
+    raise LookError(where, f"expected true, false or a table of outline fields, got {value!r}")
 
-    def __post_init__(self):
-        s = object.__setattr__
-        s(self, "width", _num(self.width, "outline width", low=0.0, low_open=True, high=16.0))
-        s(self, "color", _color(self.color, "outline color", 3, 3))
-        s(
-            self,
-            "depth_threshold",
-            _num(self.depth_threshold, "outline depth_threshold", low=0.0, low_open=True),
+
+# ---------------------------------------------------------------------------- Look
+def _look_post_init(self) -> None:
+    s = object.__setattr__
+    for f in LOOK_FIELDS:
+        if f.kind not in ("params", "outline"):
+            s(self, f.name, f.check(getattr(self, f.name)))
+    s(self, "outline", _outline_from(self.outline))
+    if self.shape_amount is None:
+        s(self, "shape_amount", 1.0 if self.shape else 0.0)
+    elif self.shape is None and self.shape_amount != 0.0:
+        raise LookError(
+            "shape_amount", f"{self.shape_amount:g} needs a shape (sphere, ellipsoid, smooth)"
         )
-        s(
-            self,
-            "normal_threshold",
-            _num(
-                self.normal_threshold,
-                "outline normal_threshold",
-                low=0.0,
-                low_open=True,
-                high=180.0,
-            ),
-        )
+    if self.shape_detail and self.shape is None:
+        raise LookError("shape_detail", "needs a shape (sphere, ellipsoid, smooth)")
+    s(self, "params", _check_params(self))
 
 
-@dataclass(frozen=True)
-class Look:
-    """Everything about how a model is shaded (see ``/renderer_api.md``).
-
-    Parameters
-    ----------
-    x_source : tone axis, one of :data:`X_SOURCES`.
-    detail_source : detail axis D, one of :data:`DETAIL_SOURCES`.
-    params : parameters of the detail source (:data:`DETAIL_PARAMS`), plus
-        ``smooth_iterations`` with ``shape="smooth"``. Unknown keys raise.
-    shape : shape abstraction, None | "sphere" | "ellipsoid" | "smooth".
-    shape_amount : s in [0, 1]; default 1 when ``shape`` is set, else 0.
-    shape_detail : drive s by the detail: s = shape_amount * (1 - D).
-    per_vertex : evaluate x and D per vertex (the paper's XNA shader) instead of per pixel.
-    blend : multiply the tone colour with the model colour, in linear light.
-    alpha : "opaque" | "naive" | "front" | "layered".
-    outline : None or :class:`Outline` (``True`` gives the default outline).
-    background : RGBA (or RGB) sRGB straight alpha; alpha 0 = transparent background.
-    samples : MSAA samples for the colour image (1 = off).
-
-    Examples
-    --------
-    >>> Look(detail_source="depth", params={"z_min": 1.0, "r": 3.0}).params["r"]
-    3.0
-    """
-
-    x_source: str = "lambert"
-    detail_source: str = "constant"
-    params: Mapping[str, object] = field(default_factory=dict)
-    shape: str | None = None
-    shape_amount: float | None = None
-    shape_detail: bool = False
-    per_vertex: bool = False
-    blend: bool = False
-    alpha: str = "opaque"
-    outline: Outline | None = None
-    background: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
-    samples: int = 4
-
-    def __post_init__(self):
-        s = object.__setattr__
-        _choice(self.x_source, "x_source", X_SOURCES)
-        _choice(self.detail_source, "detail_source", DETAIL_SOURCES)
-        _choice(self.shape, "shape", SHAPES)
-        _choice(self.alpha, "alpha", ALPHA_MODES)
-        for name in ("shape_detail", "per_vertex", "blend"):
-            if not isinstance(getattr(self, name), bool | np.bool_):
-                raise RendererError(f"{name} must be True or False, got {getattr(self, name)!r}")
-            s(self, name, bool(getattr(self, name)))
-        if self.shape_amount is None:
-            s(self, "shape_amount", 1.0 if self.shape else 0.0)
-        else:
-            s(self, "shape_amount", _num(self.shape_amount, "shape_amount", low=0.0, high=1.0))
-            if self.shape is None and self.shape_amount != 0.0:
-                raise RendererError(
-                    f"shape_amount={self.shape_amount:g} needs a shape (sphere, ellipsoid, smooth)"
-                )
-        if self.shape_detail and self.shape is None:
-            raise RendererError("shape_detail=True needs a shape (sphere, ellipsoid, smooth)")
-        if self.outline is True:
-            s(self, "outline", Outline())
-        elif self.outline is False:
-            s(self, "outline", None)
-        elif self.outline is not None and not isinstance(self.outline, Outline):
-            raise RendererError(f"outline must be None, True or an Outline, got {self.outline!r}")
-        bg = _color(self.background, "background", 3, 4)
-        s(self, "background", bg if len(bg) == 4 else (*bg, 1.0))
-        if isinstance(self.samples, bool) or self.samples not in SAMPLE_COUNTS:
-            raise RendererError(f"samples must be one of {SAMPLE_COUNTS}, got {self.samples!r}")
-        s(self, "samples", int(self.samples))
-        s(self, "params", _validate_params(self))
-
-    def replace(self, **changes) -> Look:
-        """A copy with some fields changed (validated again)."""
-        return replace(self, **changes)
-
-    @property
-    def accepted_params(self) -> dict[str, object]:
-        """Parameter names this look accepts, with their defaults (None = automatic)."""
-        out = dict(COMMON_PARAMS)
-        out.update(DETAIL_PARAMS[self.detail_source])
-        if self.shape == "smooth":
-            out.update(SMOOTH_PARAMS)
-        return out
-
-
-def _validate_params(look: Look) -> dict[str, object]:
+def _check_params(look) -> dict[str, object]:
     if not isinstance(look.params, Mapping):
-        raise RendererError(f"params must be a mapping, got {type(look.params).__name__}")
-    accepted = look.accepted_params
+        raise LookError("params", f"expected a mapping, got {type(look.params).__name__}")
+    sources = look.sources
+    accepted = {p.name: p for src in sources for p in src.params}
     out: dict[str, object] = {}
     for key, value in look.params.items():
         if key not in accepted:
-            names = ", ".join(sorted(accepted)) or "none"
-            raise RendererError(
-                f"param {key!r} is not used by detail_source={look.detail_source!r}"
-                f"{' with shape=smooth' if look.shape == 'smooth' else ''} (accepted: {names})"
+            owner = f"for detail_source {look.detail_source!r}" + (
+                f" with shape {look.shape!r}" if look.shape else ""
             )
-        name = f"param {key}"
-        if key == "highlight_model":
-            out[key] = _choice(value, name, HIGHLIGHT_MODELS)
-        elif key == "smooth_iterations":
-            if isinstance(value, bool) or int(_num(value, name, low=0, high=1000)) != float(value):
-                raise RendererError(f"{name} must be an integer in [0, 1000], got {value!r}")
-            out[key] = int(value)
-        elif key == "c":
-            out[key] = _num(value, name, low=0.0, high=1.0)
-        elif key == "r" and look.detail_source in ("depth", "focus"):
-            out[key] = _num(value, name, low=1.0, low_open=True)
-        else:  # z_min, z_max, focus, r (exponents), s
-            out[key] = _num(value, name, low=0.0, low_open=True)
-    p = out
-    if look.detail_source == "depth":
-        if "z_max" in p and "r" in p:
-            raise RendererError("depth: give param z_max or r, not both (r = z_max / z_min)")
-        if "z_max" in p and "z_min" in p and p["z_max"] <= p["z_min"]:
-            raise RendererError(f"depth: z_max ({p['z_max']:g}) must be > z_min ({p['z_min']:g})")
-    if look.detail_source == "focus" and "focus" in p and "z_min" in p:
-        _check_focus(p["focus"], p["z_min"], p.get("r", DETAIL_PARAMS["focus"]["r"]))
+            raise LookError(f"params.{key}", unknown("parameter", key, accepted, owner=owner))
+        if value == "auto":
+            value = None  # the data form of "automatic"
+        checked = accepted[key].check(value, where=f"params.{key}")
+        if checked is not None:
+            out[key] = checked
+    for src in sources:
+        if src.check is not None:
+            src.check(out)
     return out
 
 
-def _check_focus(zc: float, zmin: float, r: float) -> None:
-    if zc - r * zmin <= 0.0:
-        raise RendererError(
-            f"focus: need focus - r * z_min > 0 (near side of the focus formula), got "
-            f"focus={zc:g}, z_min={zmin:g}, r={r:g}"
-        )
+def _replace(self, **changes):
+    """A copy with some fields changed (validated again)."""
+    return dataclasses.replace(self, **changes)
 
 
-def resolve_params(look: Look, *, camera, bounds: np.ndarray) -> dict[str, float | str]:
+def _sources(self) -> tuple[Source, ...]:
+    """The tables entries this look uses: its x source, its detail source, its shape."""
+    out = (X_SOURCE[self.x_source], DETAIL_SOURCE[self.detail_source])
+    return out + ((SHAPE[self.shape],) if self.shape else ())
+
+
+def _accepted_params(self) -> dict[str, object]:
+    """Parameter names this look accepts, with their defaults (None = automatic)."""
+    out: dict[str, object] = {}
+    for src in self.sources:
+        out.update(src.defaults())
+    return out
+
+
+def _to_data(self) -> dict:
+    """The look as plain data (a preset's ``[look]`` table, JSON): defaults included,
+    automatic values omitted (TOML has no null), ``shape = "none"`` for no shape."""
+    out: dict = {}
+    for f in LOOK_FIELDS:
+        value = getattr(self, f.name)
+        if f.kind == "params":
+            out[f.name] = dict(value)
+        elif f.kind == "outline":
+            if value is not None:
+                out[f.name] = {g.name: _data(getattr(value, g.name)) for g in OUTLINE_FIELDS}
+        else:
+            out[f.name] = _data(value)
+    return out
+
+
+def _from_data(cls, data: Mapping, **changes):
+    """A Look from plain data (:meth:`to_data`'s form): unknown keys get a suggestion,
+    ``"none"`` is no shape, ``"auto"`` an automatic parameter; ``changes`` win."""
+    if not isinstance(data, Mapping):
+        raise LookError("look", f"expected a table, got {data!r}")
+    kwargs = {}
+    for key, value in data.items():
+        if key not in FIELD:
+            raise LookError(key, unknown("key", key, FIELD))
+        f = FIELD[key]
+        if f.kind == "choice" and None in f.choices and value == "none":
+            value = None
+        elif f.kind == "color" and isinstance(value, list):
+            value = tuple(value)
+        kwargs[key] = value
+    kwargs.update(changes)
+    return cls(**kwargs)
+
+
+Look = dataclasses.make_dataclass(
+    "Look",
+    [
+        (f.name, object, dataclasses.field(default_factory=dict))
+        if f.kind == "params"
+        else (f.name, object, dataclasses.field(default=f.default))
+        for f in LOOK_FIELDS
+    ],
+    frozen=True,
+    kw_only=True,
+    namespace={
+        "__post_init__": _look_post_init,
+        "__module__": __name__,
+        "__doc__": _docstring(
+            "Everything about how a model is shaded: tone and detail sources, their\n"
+            "parameters, shape abstraction, blending, transparency, outline, background.",
+            LOOK_FIELDS,
+            "\n\nExamples\n--------\n"
+            '>>> Look(detail_source="depth", params={"z_min": 1.0, "r": 3.0}).params["r"]\n'
+            "3.0\n"
+            '>>> Look.from_data({"alpha": "front", "shape": "none"}).alpha\n'
+            "'front'\n",
+        ),
+        "replace": _replace,
+        "sources": property(_sources),
+        "accepted_params": property(_accepted_params),
+        "to_data": _to_data,
+        "from_data": classmethod(_from_data),
+    },
+)
+
+
+def look_defines(look, *, animated: bool) -> dict[str, object]:
+    """The define set of a look (without the pass): its sources' and its flags' defines."""
+    d: dict[str, object] = {}
+    for src in look.sources:
+        d.update(src.defines(look.params))
+    for f in LOOK_FIELDS:
+        if f.kind == "bool" and f.define and getattr(look, f.name):
+            d[f.define] = None
+    if animated:
+        d["ANIMATED"] = None
+    return d
+
+
+def resolve_params(look, *, camera, bounds: np.ndarray) -> dict[str, float | str]:
     """Every parameter of ``look`` with its value for this camera and model.
 
-    Automatic values: depth ``z_min`` / ``z_max`` = nearest / farthest view depth of the
-    bounding-box corners (``z_min`` at least the near plane); ``r = z_max / z_min``.
-    focus: ``focus`` = distance from the eye to the bounds centre, ``z_min = focus / 20``.
+    Automatic values (see each :class:`~renderer.sources.Param`'s ``auto``): depth
+    ``z_min`` / ``z_max`` = nearest / farthest view depth of the bounding-box corners
+    (``z_min`` at least the near plane), ``r = z_max / z_min``; focus ``focus`` = distance
+    from the eye to the bounds centre, ``z_min = focus / 20``.
     """
-    p = {k: v for k, v in look.accepted_params.items()}
+    p = look.accepted_params
     p.update(look.params)
-    src = look.detail_source
-    eye = np.asarray(camera.eye)
-    if src == "depth":
-        corners = np.array(
-            [
-                [bounds[i, 0], bounds[j, 1], bounds[k, 2]]
-                for i in (0, 1)
-                for j in (0, 1)
-                for k in (0, 1)
-            ]
-        )
-        depths = (corners - eye) @ np.asarray(camera.forward)
-        if p["z_min"] is None:
-            p["z_min"] = max(float(depths.min()), camera.near)
-        if p["r"] is None:
-            z_max = p["z_max"] if p["z_max"] is not None else float(depths.max())
-            if z_max <= p["z_min"] * (1 + 1e-6):
-                raise RendererError(
-                    f"depth: z_max ({z_max:g}) must be > z_min ({p['z_min']:g}); set params "
-                    "z_min and z_max (the automatic range from the model bounds is empty)"
-                )
-            p["r"] = z_max / p["z_min"]
-        p["z_max"] = p["z_min"] * p["r"]
-    elif src == "focus":
-        if p["focus"] is None:
-            p["focus"] = float(np.linalg.norm(bounds.mean(axis=0) - eye))
-        if p["z_min"] is None:
-            p["z_min"] = p["focus"] / 20.0
-        _check_focus(p["focus"], p["z_min"], p["r"])
+    for src in look.sources:
+        if src.resolve is not None:
+            src.resolve(p, camera, bounds)
     return p

@@ -25,13 +25,17 @@ from .camera import Camera, Light
 from .errors import RendererError
 from .frame import Frame
 from .gpu import LRU, GpuMesh, GpuTexture, Tracker, create_context, srgb_to_linear
-from .look import Look, resolve_params
+from .look import Look, look_defines, resolve_params
 from .mesh import Mesh, model_bounds
 from .models import smoothed_normals
 from .programs import ProgramCache, UniformSpec
+from .sources import BY_DEFINE, MAX_LIGHTS
 
-#: Most lights the ``lambert_sum`` tone source loops over (light_direction has no limit).
-MAX_LIGHTS = 16
+#: The default key light, in camera axes (x right, y up, z toward the viewer): from the
+#: upper left, slightly in front. Presets without lights use the same one.
+DEFAULT_KEY_LIGHT = (-0.5, 0.7, 0.6)
+
+__all__ = ["DEFAULT_KEY_LIGHT", "MAX_LIGHTS", "Renderer", "look_defines", "xtoon_uniforms"]
 
 _TONE_UNIT, _BASE_UNIT = 0, 1
 _BLEND_OVER = (
@@ -49,7 +53,8 @@ def _flag_set(dset) -> set[str]:
 
 
 def xtoon_uniforms(dset) -> UniformSpec:
-    """Uniforms the uber-program requires for a define set (mirrors the #ifdefs of the GLSL)."""
+    """Uniforms the uber-program requires for a define set: each pass's own, plus those of
+    every source the set selects (read from the source tables, like the GLSL's #ifdefs)."""
     d = _flag_set(dset)
     req = {"u_view_proj"}
     optional = {"u_eye", "u_forward"}
@@ -58,33 +63,10 @@ def xtoon_uniforms(dset) -> UniformSpec:
     req.add("u_tone")
     if "ANIMATED" in d:
         req.add("u_tone_frames")
-    ld = {"u_ld_sum", "u_ld_count"}
-    if d & {"X_SOURCE_LAMBERT", "X_SOURCE_HALF_LAMBERT"}:
-        req.add("u_key_light")
-    elif "X_SOURCE_LAMBERT_SUM" in d:
-        req |= {"u_light_count", "u_lights", "u_light_weights"}
-    elif "X_SOURCE_LIGHT_DIRECTION_KEY" in d:
-        req |= {"u_key_light"} | ld
-    elif "X_SOURCE_LIGHT_DIRECTION_NORMAL" in d:
-        req |= ld
-    detail = {
-        "D_SOURCE_CONSTANT": {"u_c"},
-        "D_SOURCE_DEPTH": {"u_z_min", "u_log_r", "u_eye", "u_forward"},
-        "D_SOURCE_FOCUS": {"u_focus", "u_eye"},
-        "D_SOURCE_ORIENTATION": {"u_exponent", "u_eye"},
-        "D_SOURCE_HIGHLIGHT": {"u_exponent", "u_eye", "u_key_light"},
-        "D_SOURCE_ANGLE": {"u_forward"},
-        "D_SOURCE_LIGHT_DIRECTION": {"u_exponent"} | ld,
-    }
-    for flag, names in detail.items():
-        if flag in d:
-            req |= names
-    if d & {"SHAPE_SPHERE", "SHAPE_ELLIPSOID", "SHAPE_SMOOTH"}:
-        req.add("u_shape_amount")
-    if d & {"SHAPE_SPHERE", "SHAPE_ELLIPSOID"}:
-        req.add("u_shape_center")
-    if "SHAPE_ELLIPSOID" in d:
-        req.add("u_shape_inv_axes2")
+    for flag in d:
+        src = BY_DEFINE.get(flag)
+        if src is not None:
+            req |= src.uniforms
     if "USE_BLEND" in d:
         req |= {"u_base_texture", "u_base_color"}
     if "PASS_AOV" in d:
@@ -110,29 +92,6 @@ def composite_uniforms(dset) -> UniformSpec:
             "u_normal_cos",
         }
     return UniformSpec(frozenset(req))
-
-
-def look_defines(look: Look, *, animated: bool) -> dict[str, object]:
-    """The define set of a look (without the pass)."""
-    d: dict[str, object] = {
-        f"X_SOURCE_{look.x_source.upper()}": None,
-        f"D_SOURCE_{look.detail_source.upper()}": None,
-    }
-    if look.x_source == "lambert_sum":
-        d["MAX_LIGHTS"] = MAX_LIGHTS
-    if look.detail_source == "highlight" and look.params.get("highlight_model") == "blinn":
-        d["HIGHLIGHT_BLINN"] = None
-    if look.shape:
-        d[f"SHAPE_{look.shape.upper()}"] = None
-        if look.shape_detail:
-            d["SHAPE_FROM_DETAIL"] = None
-    if look.per_vertex:
-        d["PER_VERTEX"] = None
-    if look.blend:
-        d["USE_BLEND"] = None
-    if animated:
-        d["ANIMATED"] = None
-    return d
 
 
 def _as_meshes(model) -> list[Mesh]:
@@ -169,7 +128,8 @@ def check_tone_texture(tex) -> np.ndarray:
 def default_lights(camera: Camera) -> list[Light]:
     """A directional key light from the camera's upper left, slightly in front."""
     s, u, f = camera.basis()
-    return [Light.directional(tuple(-0.5 * s + 0.7 * u - 0.6 * f))]
+    x, y, z = DEFAULT_KEY_LIGHT
+    return [Light.directional(tuple(x * s + y * u - z * f))]
 
 
 def _in_context(method):
@@ -237,9 +197,16 @@ class Renderer:
         self._objs: list[tuple[str, object]] = []
         self._msaa: dict[int, dict] = {}
         self._fullscreen: dict[tuple, moderngl.VertexArray] = {}
+        from .gpu import allocation_error, check_size_limits
+
         try:
             with self.ctx:
-                self._make_targets()
+                # The driver's limits first, so nothing is allocated for an impossible size.
+                check_size_limits(self.size, self.ctx.info)
+                try:
+                    self._make_targets()
+                except moderngl.Error as exc:
+                    raise allocation_error(exc, self.size, "render targets") from None
         except BaseException:
             self.release()
             raise
@@ -437,9 +404,9 @@ class Renderer:
         lights = default_lights(camera) if lights is None else list(lights)
         if not lights or not all(isinstance(li, Light) for li in lights):
             raise RendererError("lights must be a non-empty list of renderer.Light")
-        if look.x_source == "lambert_sum" and len(lights) > MAX_LIGHTS:
+        if "u_light_count" in look.sources[0].uniforms and len(lights) > MAX_LIGHTS:
             raise RendererError(
-                f"x_source='lambert_sum' loops over at most {MAX_LIGHTS} lights, got "
+                f"x_source={look.x_source!r} loops over at most {MAX_LIGHTS} lights, got "
                 f"{len(lights)} (light_direction sources take any number)"
             )
         try:
@@ -539,25 +506,12 @@ class Renderer:
             "u_base_texture": _BASE_UNIT,
             "u_key_light": lights[0].to_vec4(),
         }
-        if look.x_source == "lambert_sum":
-            u["u_light_count"] = len(lights)
-            u["u_lights"] = np.array([li.to_vec4() for li in lights])
-            u["u_light_weights"] = np.array([li.intensity for li in lights])
+        u["u_light_count"] = len(lights)
+        u["u_lights"] = np.array([li.to_vec4() for li in lights])
+        u["u_light_weights"] = np.array([li.intensity for li in lights])
         u["u_ld_sum"], u["u_ld_count"] = light_direction_uniforms(lights)
-        src = look.detail_source
-        if src == "constant":
-            u["u_c"] = params["c"]
-        elif src == "depth":
-            u["u_z_min"] = params["z_min"]
-            u["u_log_r"] = math.log(params["r"])
-        elif src == "focus":
-            zc, zm, r = params["focus"], params["z_min"], params["r"]
-            lo, hi = zc - zm, zc + zm
-            u["u_focus"] = (lo, hi, math.log((zc + r * zm) / hi), math.log((zc - r * zm) / lo))
-        elif src in ("orientation", "light_direction"):
-            u["u_exponent"] = params["r"]
-        elif src == "highlight":
-            u["u_exponent"] = params["s"]
+        for src in look.sources:
+            u.update(src.values(params))
         centre = bounds.mean(axis=0)
         half = np.maximum((bounds[1] - bounds[0]) / 2.0, 1e-6 * max(np.ptp(bounds), 1e-12))
         u["u_shape_amount"] = look.shape_amount

@@ -35,7 +35,17 @@ from .errors import TonekitError
 
 
 class SchemaError(TonekitError):
-    """A TOML data file holds a bad key or value (base of PresetError and SceneError)."""
+    """A TOML data file holds a bad key or value (base of PresetError and SceneError).
+
+    ``key`` is the key's table path (``look.params.z_min``) and ``reason`` the message
+    without the file and key, when known: a caller that set the key from elsewhere (a
+    CLI option) names that instead.
+    """
+
+    def __init__(self, message: str, *, key: str | None = None, reason: str | None = None):
+        super().__init__(message)
+        self.key = key
+        self.reason = reason if reason is not None else message
 
 
 def closest(name: str, valid: Iterable[str]) -> str | None:
@@ -86,7 +96,6 @@ KINDS = (
     "vec3",  # three finite numbers
     "color3",  # RGB in [0, 1]
     "color4",  # RGBA in [0, 1] (RGB accepted, alpha 1)
-    "float_or_auto",  # a number, or the string "auto"
     "shape",  # [height, width], positive integers
     "pair",  # two finite numbers
     "table",  # a sub-table described by ``keys``
@@ -114,7 +123,8 @@ class Key:
 
 
 def _fail(where: str, path: str, msg: str):
-    raise SchemaError(f"{where}: {path}: {msg}" if path else f"{where}: {msg}")
+    message = f"{where}: {path}: {msg}" if path else f"{where}: {msg}"
+    raise SchemaError(message, key=path or None, reason=msg)
 
 
 def _is_number(v) -> bool:
@@ -160,12 +170,6 @@ def _check_value(key: Key, value, where: str, path: str):
     if k == "float":
         if not _is_number(value):
             _fail(where, path, f"expected a number, got {value!r}")
-        return float(_range(key, float(value), where, path))
-    if k == "float_or_auto":
-        if value == "auto":
-            return "auto"
-        if not _is_number(value):
-            _fail(where, path, f'expected a number or "auto", got {value!r}')
         return float(_range(key, float(value), where, path))
     if k == "choice":
         if value not in key.choices:
@@ -270,6 +274,6 @@ def _guarded(fn, error: type[SchemaError], where: str, *args):
     except SchemaError as exc:
         if type(exc) is error:
             raise
-        raise error(str(exc)) from None
+        raise error(str(exc), key=exc.key, reason=exc.reason) from None
     except RecursionError:  # a pathologically nested file: still a user error, one line
         raise error(f"{where}: tables nested too deeply") from None

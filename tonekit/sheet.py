@@ -9,6 +9,7 @@ import numpy as np
 
 from generators import all_generators
 from tonekit.io import to_uint
+from tonekit.progress import track
 
 
 def checkerboard(shape: tuple[int, int], *, cell: int = 8) -> np.ndarray:
@@ -30,6 +31,33 @@ def _label(canvas: np.ndarray, text: str, org: tuple[int, int], scale: float = 0
     cv2.putText(canvas, text, org, cv2.FONT_HERSHEY_SIMPLEX, scale, (25, 25, 25), 1, cv2.LINE_AA)
 
 
+_PAD, _CAPTION, _HEAD = 10, 22, 34  # pixels around tiles, under them, above the grid
+
+
+def _sheet_shape(n: int, tile_size: tuple[int, int], columns: int, title: str | None):
+    """``(height, width)`` of the sheet for ``n`` tiles of ``tile_size`` (width, height)."""
+    tw, th = tile_size
+    columns = max(1, min(columns, n))
+    rows = -(-n // columns)
+    height = (_HEAD if title else 0) + rows * (th + _CAPTION + _PAD) + _PAD
+    width = max(columns * (tw + _PAD) + _PAD, 11 * len(title or "") + 2 * _PAD)
+    return height, width
+
+
+def sheet_bytes(n: int, *, shape: tuple[int, int], columns: int = 4) -> int:
+    """Bytes :func:`generator_sheet` holds at its peak for ``n`` textures of ``shape`` (H, W).
+
+    The ``n`` RGBA float32 textures, then the float32 canvas and its 8-bit copy
+    (working copies of one tile at a time are in the budget's headroom).
+
+    >>> sheet_bytes(1, shape=(10, 10)) > 10 * 10 * 4 * 4
+    True
+    """
+    h, w = shape
+    height, width = _sheet_shape(n, (w, h), columns, _TITLE)
+    return n * h * w * 4 * 4 + height * width * 3 * (4 + 1)
+
+
 def contact_sheet(
     tiles: Sequence[tuple[str, np.ndarray]],
     *,
@@ -44,11 +72,9 @@ def contact_sheet(
     float32 sRGB.
     """
     tw, th = tile_size
-    pad, caption, head = 10, 22, 34 if title else 0
+    pad, caption, head = _PAD, _CAPTION, _HEAD if title else 0
     columns = max(1, min(columns, len(tiles)))
-    rows = -(-len(tiles) // columns)
-    height = head + rows * (th + caption + pad) + pad
-    width = max(columns * (tw + pad) + pad, 11 * len(title or "") + 2 * pad)
+    height, width = _sheet_shape(len(tiles), tile_size, columns, title)
     canvas = np.ones((height, width, 3), np.float32)
     for i, (_, tex) in enumerate(tiles):
         r, c = divmod(i, columns)
@@ -67,17 +93,24 @@ def contact_sheet(
     return out.astype(np.float32) / 255.0
 
 
+_TITLE = "tonekit generators - x: tone (unlit -> lit), y: detail (full -> coarse)"
+
+
 def generator_sheet(
-    *, shape: tuple[int, int] = (128, 256), seed: int = 0, columns: int = 4
+    *, shape: tuple[int, int] = (128, 256), seed: int = 0, columns: int = 4, quiet: bool = True
 ) -> np.ndarray:
-    """Contact sheet of every registered generator at its defaults (frame 0 if animated)."""
+    """Contact sheet of every registered generator at its defaults (frame 0 if animated).
+
+    ``quiet=False`` draws a bar on stderr (one tick per generator) when stderr is a
+    terminal; see :mod:`tonekit.progress`.
+    """
     tiles = []
-    for gen in all_generators():
+    for gen in track(all_generators(), desc="sheet", quiet=quiet):
         tex = gen(shape, rng=seed)
         tiles.append((f"{gen.name} ({gen.category})", tex))
     return contact_sheet(
         tiles,
         columns=columns,
         tile_size=(shape[1], shape[0]),
-        title="tonekit generators - x: tone (unlit -> lit), y: detail (full -> coarse)",
+        title=_TITLE,
     )

@@ -10,6 +10,9 @@ of the positions (see :mod:`._normals`), which gives the same smoothness.
 
 from __future__ import annotations
 
+import contextlib
+import logging
+import re
 import warnings
 from pathlib import Path
 
@@ -22,10 +25,15 @@ from trimesh.visual.texture import TextureVisuals
 from ..mesh import Mesh
 from . import _materials
 from ._errors import ModelError, ModelWarning
-from ._normals import flat_split, vertex_normals
+from ._normals import DEFAULT_CREASE_ANGLE, creased_normals, flat_split
 
 #: File extensions :func:`load_file` reads (lower case, with the dot).
 SUPPORTED_EXTENSIONS = (".glb", ".gltf", ".obj", ".ply", ".stl")
+
+#: Python module -> the package to install for it, for "needs package X" messages.
+_PIP_NAMES = {"PIL": "pillow", "DracoPy": "DracoPy", "yaml": "pyyaml", "lxml": "lxml"}
+#: glTF extensions that need an optional module, and that module.
+_GLTF_EXTENSION_MODULES = {"KHR_draco_mesh_compression": "DracoPy"}
 
 
 def _check_path(path: Path) -> str:
@@ -42,12 +50,66 @@ def _check_path(path: Path) -> str:
     return ext
 
 
-def _read_scene(path: Path, ext: str) -> trimesh.Scene:
+def _missing_module(path: Path, what: str, module: str) -> ModelError:
+    package = _PIP_NAMES.get(module, module)
+    return ModelError(
+        f"'{path}': reading {what} needs the Python package '{package}', which is not "
+        f"installed (pip install {package})"
+    )
+
+
+def _check_gltf_extensions(path: Path) -> None:
+    """A glTF that requires an extension whose module is missing: say so, not 'corrupt'."""
+    doc = _materials._gltf_json(path)
+    required = doc.get("extensionsRequired") if isinstance(doc, dict) else None
+    for name in required if isinstance(required, list) else []:
+        module = _GLTF_EXTENSION_MODULES.get(name) if isinstance(name, str) else None
+        if module is None:
+            continue
+        try:
+            __import__(module)
+        except ImportError:
+            raise _missing_module(path, f"its {name} data", module) from None
+
+
+class _Collect(logging.Handler):
+    """Keeps trimesh's log warnings of one load, to re-issue as ModelWarning lines."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = " ".join(record.getMessage().split())
+        if message not in self.messages:
+            self.messages.append(message)
+
+
+@contextlib.contextmanager
+def _trimesh_log(path: Path):
+    """Route trimesh's logging (which Python would print to stderr) into ModelWarnings."""
+    logger = logging.getLogger("trimesh")
+    handler = _Collect()
+    logger.addHandler(handler)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        for message in handler.messages:
+            warnings.warn(f"{path}: trimesh: {message}", ModelWarning, stacklevel=5)
+
+
+def _read_scene(path: Path, ext: str, max_pixels: int) -> trimesh.Scene:
     load_scene = getattr(trimesh, "load_scene", None)
     try:
-        if load_scene is not None:
-            return load_scene(str(path), file_type=ext[1:], process=False)
-        return trimesh.load(str(path), file_type=ext[1:], force="scene", process=False)
+        with _trimesh_log(path), _materials.pil_limit(max_pixels):
+            if load_scene is not None:
+                return load_scene(str(path), file_type=ext[1:], process=False)
+            return trimesh.load(str(path), file_type=ext[1:], force="scene", process=False)
+    except ImportError as exc:
+        # An optional module trimesh needs for this file, not a broken file.
+        module = (exc.name or str(exc)).split(".")[0]
+        raise _missing_module(path, f"this {ext[1:].upper()} file", module) from exc
     except Exception as exc:
         # trimesh's parsers raise anything from ValueError to struct.error and
         # IndexError on corrupt input; all of them mean "this file is broken".
@@ -86,7 +148,9 @@ class _Visual:
         self.base_color = np.ones(4)
 
 
-def _texture_visual(geom, vis: TextureVisuals, ext, obj_materials, path, label) -> _Visual:
+def _texture_visual(
+    geom, vis: TextureVisuals, ext, obj_materials, path, label, max_pixels
+) -> _Visual:
     out = _Visual()
     n = len(geom.vertices)
     if vis.uv is not None and len(vis.uv) == n:
@@ -111,9 +175,13 @@ def _texture_visual(geom, vis: TextureVisuals, ext, obj_materials, path, label) 
                 out.base_color[3] = np.clip(mtl.alpha, 0.0, 1.0)
             if image is None and texture_path is not None:
                 # trimesh could not resolve it (options in map_Kd, odd paths): load it here.
-                out.texture = _materials.load_image(texture_path, path)
+                out.texture = _materials.load_image(texture_path, path, max_pixels)
     if image is not None and not _materials.is_placeholder_image(image):
-        out.texture = _materials.image_to_float(image)
+        # trimesh's PIL images are still lazy (header only): check before decoding.
+        if hasattr(image, "size"):
+            _materials.check_image_size(image.size, max_pixels, f"of '{label}'", path)
+        with _materials.pil_limit(max_pixels):
+            out.texture = _materials.image_to_float(image)
     if out.texture is not None and out.uvs is None:
         warnings.warn(
             f"{path}: '{label}' has a texture but no UV coordinates; texture ignored",
@@ -174,6 +242,9 @@ def _geometry_to_mesh(
     obj_materials: dict,
     smooth_normals: bool,
     file_normals: bool,
+    crease_angle: float | None,
+    default_crease: float,
+    max_pixels: int,
 ) -> Mesh | None:
     positions = np.asarray(geom.vertices, dtype=np.float64)
     faces = np.asarray(geom.faces, dtype=np.int64).reshape(-1, 3)
@@ -192,13 +263,15 @@ def _geometry_to_mesh(
 
     vis = geom.visual
     if isinstance(vis, TextureVisuals):
-        visual = _texture_visual(geom, vis, ext, obj_materials, path, label)
+        visual = _texture_visual(geom, vis, ext, obj_materials, path, label, max_pixels)
     elif isinstance(vis, ColorVisuals):
         visual = _color_visual(vis, ext)
     else:
         visual = _Visual()
 
-    normals = _file_normals(geom) if smooth_normals and file_normals else None
+    # A crease angle asks for normals from the geometry: the file's own are replaced.
+    use_file = smooth_normals and file_normals and crease_angle is None
+    normals = _file_normals(geom) if use_file else None
 
     # Scene-graph transform; normals by the inverse transpose; a mirroring
     # transform flips the winding, so faces are reversed to stay front-facing.
@@ -231,7 +304,10 @@ def _geometry_to_mesh(
     if not smooth_normals:
         positions, normals, faces, (uvs, colors) = flat_split(positions, faces, uvs, colors)
     elif normals is None:
-        normals = vertex_normals(positions, faces)
+        angle = default_crease if crease_angle is None else crease_angle
+        positions, normals, faces, (uvs, colors) = creased_normals(
+            positions, faces, angle, uvs, colors
+        )
 
     return Mesh(
         positions=positions,
@@ -245,21 +321,71 @@ def _geometry_to_mesh(
     )
 
 
+_OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t][^\n#]*?(?<=[ \t/])[-+]?0+(?=[/ \t\r#]|$)", re.M)
+
+
+def _check_obj_indices(path: Path) -> None:
+    """OBJ indices start at 1 (negative ones count back): 0 is an error, not index -1.
+
+    trimesh turns a 0 into -1, the last vertex, silently; so the raw file is checked.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return  # trimesh reports an unreadable file
+    m = _OBJ_ZERO_INDEX.search(data)
+    if m is not None:
+        line = data.count(b"\n", 0, m.start()) + 1
+        text = m.group(0).decode("utf-8", "replace").strip()
+        raise ModelError(
+            f"'{path}' line {line}: face index 0 in '{text[:60]}' (OBJ indices start at 1, "
+            "negative ones count back from the last vertex)"
+        )
+
+
+def _check_textures(path: Path, ext: str, obj_materials: dict, max_pixels: int) -> None:
+    """Every texture a model references, checked against ``max_pixels`` from its header."""
+    if ext == ".obj":
+        sources = [(f"'{tex.name}'", tex) for _, tex, _ in obj_materials.values() if tex]
+    elif ext in (".gltf", ".glb"):
+        sources = list(_materials.gltf_images(path))
+    elif ext == ".ply":
+        found = [
+            _materials.resolve_reference(n, path.parent) for n in _materials.ply_texture_names(path)
+        ]
+        sources = [(f"'{p.name}'", p) for p in found if p is not None]
+    else:
+        sources = []
+    for label, source in sources:
+        _materials.check_header(label, source, max_pixels, path)
+
+
 def load_file(
-    path: str | Path, *, smooth_normals: bool = True, file_normals: bool = True
+    path: str | Path,
+    *,
+    smooth_normals: bool = True,
+    file_normals: bool = True,
+    crease_angle: float | None = None,
+    default_crease: float = DEFAULT_CREASE_ANGLE,
+    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
 ) -> list[Mesh]:
     """Load a model file; see :func:`renderer.models.load_model` for the rules.
 
-    ``file_normals=False`` ignores normals stored in the file and computes smooth ones.
+    ``file_normals=False`` ignores normals stored in the file and computes them.
+    ``default_crease`` is the crease angle for meshes without (used) normals when
+    ``crease_angle`` is None.
     """
     path = Path(path)
     ext = _check_path(path)
     obj_materials = {}
     if ext == ".obj":
+        _check_obj_indices(path)
         obj_materials = _materials.obj_materials(path)
     elif ext in (".gltf", ".glb"):
         _materials.warn_missing_gltf_images(path)
-    scene = _read_scene(path, ext)
+        _check_gltf_extensions(path)
+    _check_textures(path, ext, obj_materials, max_pixels)
+    scene = _read_scene(path, ext, max_pixels)
 
     meshes: list[Mesh] = []
     skipped: list[str] = []
@@ -279,6 +405,9 @@ def load_file(
             obj_materials=obj_materials,
             smooth_normals=smooth_normals,
             file_normals=file_normals,
+            crease_angle=crease_angle,
+            default_crease=default_crease,
+            max_pixels=max_pixels,
         )
         if mesh is None:
             skipped.append("empty mesh")

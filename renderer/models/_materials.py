@@ -9,10 +9,15 @@ warn about what does not exist.
 
 from __future__ import annotations
 
+import base64
+import binascii
+import contextlib
+import io
 import json
 import re
 import struct
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import unquote
@@ -20,7 +25,14 @@ from urllib.parse import unquote
 import numpy as np
 from PIL import Image
 
-from ._errors import ModelWarning
+from ._errors import ModelError, ModelWarning
+
+#: Most pixels (width x height) a model texture may have. Checked from the image
+#: header before anything is decoded: a 657 KB PNG declaring 20000 x 20000 pixels
+#: would otherwise take gigabytes once converted to float. The same default as
+#: ``tonekit.io.DEFAULT_MAX_PIXELS`` (64 Mpx, an 8192 x 8192 texture), kept here
+#: because the renderer does not import tonekit.
+DEFAULT_MAX_PIXELS = 64 * 1024 * 1024
 
 # Options of an MTL texture statement and how many arguments each takes
 # (Wavefront MTL spec); stripped so that the rest of the line is the file name.
@@ -247,10 +259,64 @@ def is_placeholder_image(image: Image.Image) -> bool:
     return np.array_equal(np.asarray(image.convert("RGBA")), np.asarray(color_image()))
 
 
-def load_image(path: Path, model_path: Path) -> np.ndarray | None:
-    """Read a texture file with PIL; warn and return None if it cannot be decoded."""
+def check_image_size(size, max_pixels: int, source: str, model_path: Path) -> None:
+    """Raise :class:`ModelError` when a ``(width, height)`` image is over ``max_pixels``."""
+    w, h = (int(v) for v in size)
+    if w * h > max_pixels:
+        raise ModelError(
+            f"'{model_path}': texture {source} is {w}x{h} ({w * h / 2**20:.1f} Mpx), over the "
+            f"pixel limit of {max_pixels / 2**20:.1f} Mpx (max_pixels={max_pixels})"
+        )
+
+
+@contextlib.contextmanager
+def pil_limit(max_pixels: int) -> Iterator[None]:
+    """PIL's own decompression-bomb limit raised to ``max_pixels`` for the block, warnings off.
+
+    Every image is checked against ``max_pixels`` from its header first (:func:`check_header`),
+    so PIL's lower default limit would only turn a permitted image into trimesh's silent
+    "texture failed" or a ``DecompressionBombError``. Not thread-safe (PIL's limit is global).
+    """
+    old = Image.MAX_IMAGE_PIXELS
+    if old is not None:
+        Image.MAX_IMAGE_PIXELS = max(old, int(max_pixels))
     try:
-        with Image.open(path) as im:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            yield
+    finally:
+        Image.MAX_IMAGE_PIXELS = old
+
+
+def check_header(source, data, max_pixels: int, model_path: Path) -> None:
+    """Check the pixel count of an image file or bytes from its header (nothing decoded).
+
+    Unreadable images pass: the loaders report those (a warning, the material untextured).
+    """
+    stream = io.BytesIO(data) if isinstance(data, bytes | bytearray) else data
+    try:
+        with pil_limit(max_pixels), Image.open(stream) as im:
+            size = im.size
+    except Image.DecompressionBombError:
+        raise ModelError(
+            f"'{model_path}': texture {source} is over twice the pixel limit of "
+            f"{max_pixels / 2**20:.1f} Mpx (max_pixels={max_pixels})"
+        ) from None
+    except Exception:  # noqa: BLE001 - PIL raises many types on garbage; not ours to judge
+        return
+    check_image_size(size, max_pixels, source, model_path)
+
+
+def load_image(
+    path: Path, model_path: Path, max_pixels: int = DEFAULT_MAX_PIXELS
+) -> np.ndarray | None:
+    """Read a texture file with PIL; warn and return None if it cannot be decoded.
+
+    Over ``max_pixels`` (checked from the header, before decoding) is a :class:`ModelError`.
+    """
+    check_header(f"'{path.name}'", path, max_pixels, model_path)
+    try:
+        with pil_limit(max_pixels), Image.open(path) as im:
             im.load()
             return image_to_float(im)
     except (OSError, ValueError) as exc:
@@ -267,3 +333,86 @@ def linear_to_srgb(c: np.ndarray) -> np.ndarray:
     """IEC 61966-2-1 encoding of linear values in [0, 1]."""
     c = np.clip(np.asarray(c, dtype=np.float64), 0.0, 1.0)
     return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+
+
+def _data_uri(uri: str) -> bytes | None:
+    try:
+        return base64.b64decode(uri.split(",", 1)[1], validate=False)
+    except (IndexError, ValueError, binascii.Error):
+        return None
+
+
+def _glb_bin(data: bytes) -> bytes | None:
+    """The BIN chunk of a GLB container, if any."""
+    offset = 12
+    while offset + 8 <= len(data):
+        length, kind = struct.unpack_from("<I4s", data, offset)
+        if kind == b"BIN\x00":
+            return data[offset + 8 : offset + 8 + length]
+        offset += 8 + length + (-length % 4)
+    return None
+
+
+def gltf_images(path: Path) -> Iterator[tuple[str, object]]:
+    """The images of a .gltf / .glb as ``(description, bytes or file path)``, best effort."""
+    doc = _gltf_json(path)
+    if doc is None:
+        return
+    data = path.read_bytes() if path.suffix.lower() == ".glb" else b""
+    buffers = doc.get("buffers") if isinstance(doc.get("buffers"), list) else []
+    views = doc.get("bufferViews") if isinstance(doc.get("bufferViews"), list) else []
+    loaded: dict[int, bytes | None] = {}
+
+    def buffer(i: int) -> bytes | None:
+        if i not in loaded:
+            b = buffers[i] if 0 <= i < len(buffers) and isinstance(buffers[i], dict) else {}
+            uri = b.get("uri")
+            if uri is None:
+                loaded[i] = _glb_bin(data) if i == 0 and data else None
+            elif isinstance(uri, str) and uri.startswith("data:"):
+                loaded[i] = _data_uri(uri)
+            elif isinstance(uri, str) and (path.parent / unquote(uri)).is_file():
+                loaded[i] = (path.parent / unquote(uri)).read_bytes()
+            else:
+                loaded[i] = None
+        return loaded[i]
+
+    images = doc.get("images") if isinstance(doc.get("images"), list) else []
+    for n, image in enumerate(images):
+        if not isinstance(image, dict):
+            continue
+        label = f"image {n}" + (f" '{image['name']}'" if isinstance(image.get("name"), str) else "")
+        uri, view = image.get("uri"), image.get("bufferView")
+        try:
+            if isinstance(uri, str) and uri.startswith("data:"):
+                blob = _data_uri(uri)
+            elif isinstance(uri, str):
+                target = path.parent / unquote(uri)
+                blob = target if target.is_file() else None
+                label = f"'{unquote(uri)}'"
+            elif isinstance(view, int) and 0 <= view < len(views):
+                v = views[view]
+                raw = buffer(int(v.get("buffer", 0)))
+                start = int(v.get("byteOffset", 0))
+                blob = None if raw is None else raw[start : start + int(v.get("byteLength", 0))]
+            else:
+                blob = None
+        except (TypeError, ValueError, AttributeError, OSError):
+            blob = None
+        if blob is not None:
+            yield label, blob
+
+
+def ply_texture_names(path: Path) -> list[str]:
+    """File names of a PLY header's ``comment TextureFile NAME`` lines."""
+    names = []
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(1 << 16)
+    except OSError:
+        return names
+    for line in head.split(b"end_header", 1)[0].splitlines():
+        parts = line.decode("latin-1").strip().split(None, 2)
+        if len(parts) == 3 and parts[0] == "comment" and parts[1].lower() == "texturefile":
+            names.append(parts[2].strip())
+    return names

@@ -13,6 +13,14 @@ import numpy as np
 #: Normal given to a vertex that touches only zero-area triangles (no direction to average).
 FALLBACK_NORMAL = np.array([0.0, 1.0, 0.0])
 
+#: Crease angle (degrees) for meshes loaded without normals: edges whose faces meet at
+#: more than this are shaded sharp. 45 splits the 90 degree edges of CAD parts and the
+#: rims of flat caps, and keeps any curved surface tessellated with 8 or more segments
+#: per turn (at most 45 degrees between neighbours) smooth. Blender's 30 would facet
+#: coarser cylinders and more of a scan's noise (the Stanford bunny has 1242 edges over
+#: 30 degrees, 549 over 45).
+DEFAULT_CREASE_ANGLE = 45.0
+
 
 def merge_positions(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique positions and, for every vertex, the index of its unique position.
@@ -127,3 +135,106 @@ def smoothed_vertex_normals(
     merged_faces = inverse[faces]
     smooth = laplacian_smooth(unique, merged_faces, iterations=iterations)
     return _angle_weighted(smooth, merged_faces)[inverse]
+
+
+def _components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Connected-component labels of ``n`` nodes joined by the edges ``a[i] - b[i]``.
+
+    Union-find in NumPy: every root hooks onto the smallest root it touches, then
+    paths are compressed; a few rounds suffice. Each label is the smallest node id
+    of its component.
+    """
+    parent = np.arange(n)
+    while True:
+        pa, pb = parent[a], parent[b]
+        differ = pa != pb
+        if not differ.any():
+            return parent
+        lo, hi = np.minimum(pa, pb)[differ], np.maximum(pa, pb)[differ]
+        np.minimum.at(parent, hi, lo)
+        while True:
+            grand = parent[parent]
+            if np.array_equal(grand, parent):
+                break
+            parent = grand
+
+
+def creased_normals(
+    positions: np.ndarray, faces: np.ndarray, crease_deg: float, *attributes: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray | None]]:
+    """Smooth normals that stay sharp where two faces meet at more than ``crease_deg``.
+
+    The corners around a (position-merged) vertex are grouped into *fans*: two
+    faces sharing an edge are in the same fan when the angle between their normals
+    is at most ``crease_deg`` (a tolerance of 1e-6 in the cosine keeps an exact
+    45 degree edge smooth at 45). Each fan gets the angle-weighted mean of its face
+    normals, so a flat face of a CAD part has one normal everywhere and a curved
+    surface stays smooth. Vertices are split where fans differ; UV seams and the
+    per-vertex ``attributes`` (uvs, colours; ``None`` passes through) are kept.
+    Zero-area faces join their neighbours' fans. ``crease_deg`` >= 180 gives
+    :func:`vertex_normals`, 0 makes every non-coplanar edge sharp.
+
+    Returns ``(positions, normals, faces, attributes)`` like :func:`flat_split`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> # Two triangles folded at 90 degrees along the x axis: a crease of 45 splits them.
+    >>> p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    >>> f = np.array([[0, 1, 2], [0, 3, 1]])
+    >>> pos, n, faces, _ = creased_normals(p, f, 45.0)
+    >>> len(pos), n[faces[0]].tolist()
+    (6, [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    positions = np.asarray(positions)
+    if crease_deg >= 180.0:
+        return positions, vertex_normals(positions, faces), faces, list(attributes)
+    unique, inverse = merge_positions(positions)
+    mf = inverse[faces]  # faces over merged positions
+    fn = face_normals(unique, mf)
+    nf = len(faces)
+    # Angle weight of each corner (same weighting as vertex_normals).
+    corners = unique[mf]
+    weight = np.empty((nf, 3))
+    for k in range(3):
+        e1 = corners[:, (k + 1) % 3] - corners[:, k]
+        e2 = corners[:, (k + 2) % 3] - corners[:, k]
+        weight[:, k] = np.arctan2(
+            np.linalg.norm(np.cross(e1, e2), axis=1), np.einsum("ij,ij->i", e1, e2)
+        )
+    # Every face edge k runs from corner k to corner k+1; pair the face edges that join
+    # the same two merged vertices (consecutive ones after sorting, for non-manifold edges).
+    face_of = np.repeat(np.arange(nf), 3)
+    k0 = np.tile(np.arange(3), nf)
+    k1 = (k0 + 1) % 3
+    u, v = mf[face_of, k0], mf[face_of, k1]
+    lo, hi = np.minimum(u, v), np.maximum(u, v)
+    order = np.lexsort((hi, lo))
+    same = (lo[order][1:] == lo[order][:-1]) & (hi[order][1:] == hi[order][:-1])
+    e1, e2 = order[:-1][same], order[1:][same]
+    f1, f2 = face_of[e1], face_of[e2]
+    cos_limit = np.cos(np.radians(min(max(float(crease_deg), 0.0), 180.0))) - 1e-6
+    degenerate = ~fn.any(axis=1)
+    smooth = (np.einsum("ij,ij->i", fn[f1], fn[f2]) >= cos_limit) | degenerate[f1] | degenerate[f2]
+    e1, e2 = e1[smooth], e2[smooth]
+    # Join the corners of the two faces at each shared vertex: the face edge's start
+    # corner joins whichever corner of the other edge holds the same merged vertex.
+    c1_start, c1_end = 3 * face_of[e1] + k0[e1], 3 * face_of[e1] + k1[e1]
+    c2_start, c2_end = 3 * face_of[e2] + k0[e2], 3 * face_of[e2] + k1[e2]
+    same_dir = u[e1] == u[e2]
+    a = np.concatenate([c1_start, c1_end])
+    b = np.concatenate([np.where(same_dir, c2_start, c2_end), np.where(same_dir, c2_end, c2_start)])
+    fan = _components(3 * nf, a, b)
+    # Fan normals: angle-weighted sums of the face normals of their corners.
+    contrib = np.repeat(fn, 3, axis=0) * weight.reshape(-1, 1)
+    sums = np.zeros((3 * nf, 3))
+    for c in range(3):
+        sums[:, c] = np.bincount(fan, weights=contrib[:, c], minlength=3 * nf)
+    fan_normal = _normalise_rows(sums)
+    # One output vertex per (input vertex, fan): UV seams stay split, creases split too.
+    keys = np.stack([faces.reshape(-1), fan], axis=1)
+    pairs, new_index = np.unique(keys, axis=0, return_inverse=True)
+    new_index = new_index.reshape(-1)
+    split = [None if att is None else np.asarray(att)[pairs[:, 0]] for att in attributes]
+    return positions[pairs[:, 0]], fan_normal[pairs[:, 1]], new_index.reshape(-1, 3), split

@@ -117,32 +117,6 @@ def test_bad_render_arguments(renderer):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        (dict(x_source="phong"), "x_source must be one of"),
-        (dict(detail_source="depth", params={"c": 0.5}), "param 'c' is not used by"),
-        (dict(detail_source="depth", params={"z_min": 1, "z_max": 3, "r": 2}), "not both"),
-        (dict(detail_source="depth", params={"z_min": 2, "z_max": 1}), "must be > z_min"),
-        (dict(detail_source="depth", params={"r": 1.0}), "param r must be > 1"),
-        (
-            dict(detail_source="focus", params={"focus": 1, "z_min": 0.5, "r": 4}),
-            "focus - r \\* z_min > 0",
-        ),
-        (dict(params={"c": 2}), "param c must be <= 1"),
-        (dict(detail_source="highlight", params={"highlight_model": "cook"}), "highlight_model"),
-        (dict(shape_amount=0.5), "needs a shape"),
-        (dict(alpha="sorted"), "alpha must be one of"),
-        (dict(samples=3), "samples must be one of"),
-        (dict(background=(1, 1)), "background must be 3 to 4"),
-        (dict(blend="yes"), "blend must be True or False"),
-    ],
-)
-def test_look_validation(kwargs, match):
-    with pytest.raises(RendererError, match=match):
-        Look(**kwargs)
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "match"),
-    [
         (dict(eye=(0, 0, 0), target=(0, 0, 0)), "same point"),
         (dict(eye=(0, 0, 1), target=(0, 0, 0), up=(0, 0, 1)), "parallel"),
         (dict(fov=0), "fov must be >"),

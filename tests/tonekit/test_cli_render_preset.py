@@ -73,7 +73,28 @@ def test_animated_preset_writes_every_frame(tmp_path):
     [
         (["--preset", "hologramm", "-o", "x.png"], "did you mean 'hologram'"),
         (["--preset", "classic_toon", "--set", "levls=3", "-o", "x.png"], "did you mean 'levels'"),
-        (["-o", "x.png"], "give a MODEL"),
+        (
+            ["builtin:sphere", "--preset", "hologram", "--outline-width", "2", "-o", "x.png"],
+            "--outline-width: the preset draws no outline; add --outline",
+        ),
+        (["builtin:sphere", "--outline-width", "0", "--outline", "-o", "x.png"], "--outline-width"),
+        (
+            ["builtin:sphere", "--detail", "depth", "--param", "r=0.5", "-o", "x.png"],
+            "Invalid value for --param: expected a value in (1, inf], got 0.5",
+        ),
+        (
+            ["builtin:sphere", "--detail", "depth", "--param", "zmin=1", "-o", "x.png"],
+            "did you mean 'z_min'",
+        ),
+        (["builtin:sphere", "--background", "2,0,0", "-o", "x.png"], "--background"),
+        (
+            ["builtin:sphere", "--shape-amount", "0.5", "-o", "x.png"],
+            "--shape-amount: 0.5 needs a shape",
+        ),
+        (
+            ["builtin:sphere", "--no-outline", "--outline-width", "2", "-o", "x.png"],
+            "cannot be combined with --no-outline",
+        ),
         (["builtin:sphere", "--eye", "0,0,3", "--view", "0,0,1", "-o", "x.png"], "not both"),
     ],
 )
@@ -82,6 +103,7 @@ def test_preset_user_errors(tmp_path, monkeypatch, args, needle):
     res = _run(*args)
     assert res.exit_code != 0
     assert needle in res.output and "Traceback" not in res.output
+    assert len(res.output.strip().splitlines()) == 1, res.output
     assert not list(tmp_path.iterdir())
 
 
@@ -95,3 +117,68 @@ def test_builtins_are_framed_from_their_front_by_default(tmp_path):
     assert _run("builtin:spot", "--size", "32x32", "-o", a).exit_code == 0
     assert _run("builtin:spot", "--size", "32x32", "--view=-1,0.4,-1", "-o", b).exit_code == 0
     assert a.read_bytes() == b.read_bytes()
+
+
+def _preset(preset=None, frames=None, **given):
+    """The preset `tonekit render` would use for these options (the rest not given)."""
+    from tonekit.cli.render import render, render_preset
+
+    opts = {p.name: None for p in render.params if p.name not in ("model", "preset", "output")}
+    opts.update({k: () for k in ("sets", "lights", "look__params")})
+    opts.update(given)
+    return render_preset(preset, opts, frames=frames)
+
+
+def test_without_a_preset_the_default_preset_renders(tmp_path):
+    """One path to the settings: no --preset is --preset default, byte for byte."""
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    assert _run("builtin:sphere", "--size", "32x32", "-o", a).exit_code == 0
+    res = _run("builtin:sphere", "--preset", "default", "--size", "32x32", "-o", b)
+    assert res.exit_code == 0, res.output
+    assert a.read_bytes() == b.read_bytes()
+    assert _preset().look() == _preset("default").look()
+
+
+def test_each_option_overrides_one_field_of_the_preset():
+    from renderer import Outline
+
+    base = _preset("texture_blend").look()
+    assert base.blend
+    assert _preset("texture_blend", look__blend=False).look() == base.replace(blend=False)
+    assert _preset("hologram", look__alpha="naive").look() == _preset("hologram").look().replace(
+        alpha="naive"
+    )
+    # --outline-width with --outline: a 2 px outline; with the preset's own outline: its
+    # other fields are kept.
+    assert _preset("hologram", look__outline=True, outline__width=2.0).look().outline == (
+        Outline(width=2.0)
+    )
+    with_outline = _preset("hologram", look__outline=True, outline__color="0.5,0,0")
+    kept = with_outline.override({"look.outline.width": 3.0})
+    assert kept.look().outline == Outline(width=3.0, color=(0.5, 0.0, 0.0))
+    assert _preset("hologram", look__outline=False).look().outline is None
+    p = _preset("xtoon_lod", look__params=("r=3",), texture_size=(64, 16), seed=5)
+    assert p.look().params["r"] == 3.0 and p.texture["shape"] == (16, 64)
+    assert p.texture["seed"] == 5
+
+
+def test_empty_table_override_clears_to_the_default():
+    """The bug: {"look.outline": {}} used to turn a 1 px outline on; {} clears."""
+    from tonekit.presets import load_preset
+
+    on = load_preset("hologram").override({"look.outline": {"width": 2.0}})
+    assert on.look().outline is not None and on.look().outline.width == 2.0
+    assert on.override({"look.outline": {}}).look().outline is None
+    assert load_preset("hologram").override({"look.outline": {}}).look().outline is None
+
+
+def test_render_help_lists_every_look_field_from_the_table():
+    from renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
+
+    res = CliRunner().invoke(cli, ["render", "--help"], terminal_width=200)
+    assert res.exit_code == 0
+    for f in (*LOOK_FIELDS, *OUTLINE_FIELDS):
+        assert f.option in res.output, f.option
+        if f.kind in ("bool", "outline"):
+            assert f"--no-{f.option[2:]}" in res.output
+    assert "light_direction_normal" in res.output and "highlight_model" in res.output

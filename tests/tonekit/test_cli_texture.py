@@ -1,6 +1,13 @@
 """`tonekit texture`: list, one texture, animated output, the sheet, and user errors."""
 
 import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -73,21 +80,85 @@ def test_sheet(run, tmp_path):
         (["texture", "cel", "--set", "levls=3", "-o", "x.png"], "did you mean 'levels'"),
         (["texture", "cel", "--set", "levels", "-o", "x.png"], "expected key=value"),
         (["texture", "cel", "--set", "levels=many", "-o", "x.png"], "levels: expected an integer"),
-        (["texture", "cel", "--size", "64by32", "-o", "x.png"], "WIDTHxHEIGHT"),
-        (["texture", "cel", "-o", "x.bmp2"], "unsupported extension"),
-        (["texture", "cel", "--frames", "3", "-o", "x.gif"], "not animated"),
-        (["texture", "cel", "-o", "no/such/dir/x.png"], "output folder does not exist"),
+        (["texture", "cel", "--size", "64by32", "-o", "x.png"], "'--size': expected WIDTHxHEIGHT"),
+        (["texture", "cel", "-o", "x.bmp2"], "-o/--output: cannot write 'x.bmp2'"),
+        (["texture", "noise", "--frames", "2", "-o", "x.png"], "-o/--output: cannot write"),
+        (["texture", "cel", "--frames", "3", "-o", "x.gif"], "--frames: generator 'cel' is not"),
+        (["texture", "cel", "-o", "no/such/dir/x.png"], "-o/--output: folder 'no/such/dir/'"),
+        (["texture", "cel", "--bit-depth", "16", "-o", "x.webp"], "--bit-depth: .webp"),
+        (["texture", "cel"], "Missing option '-o' / '--output'"),
+        (["texture", "sheet", "-o", "x.bmp2"], "-o/--output: cannot write 'x.bmp2'"),
+        (["texture", "noise", "--frames", "100000", "-o", "x.gif"], "--max-memory"),
+        (["texture", "cel", "--max-memory", "lots", "-o", "x.png"], "--max-memory: expected"),
+        (["texture", "cel", "--size", "512x512", "--max-memory", "1M", "-o", "x.png"], "4.0 MiB"),
+        (["texture", "sheet", "--max-memory", "1M", "-o", "x.png"], "contact sheet of"),
     ],
 )
-def test_user_errors_are_one_line_without_traceback(tmp_path, monkeypatch, args, needle):
+def test_user_errors_are_one_line_naming_the_option(tmp_path, monkeypatch, args, needle):
     monkeypatch.chdir(tmp_path)
     res = CliRunner().invoke(cli, args)
-    assert res.exit_code != 0
+    assert res.exit_code in (1, 2), res.output  # 2: usage errors, 1: the others
+    assert res.output.startswith("Error: ") and res.output.count("\n") == 1, res.output
     assert needle in res.output
-    assert "Traceback" not in res.output
-    assert not list(tmp_path.glob("x.*"))
-    # one readable error line (click's usage header aside)
-    assert len([ln for ln in res.output.splitlines() if ln.startswith("Error")]) == 1
+    assert "Traceback" not in res.output and "Usage:" not in res.output
+    assert not re.search(r"(?<![-\w])(path|frames|shape|bit_depth):", res.output)  # internal
+    assert list(tmp_path.iterdir()) == []  # nothing written, not even a temp
+
+
+def test_unknown_extension_lists_every_format_io_writes(tmp_path):
+    res = CliRunner().invoke(cli, ["texture", "cel", "-o", str(tmp_path / "x.bmp2")])
+    for ext in io.WRITE_FORMATS:
+        assert ext in res.output
+    res = CliRunner().invoke(
+        cli, ["texture", "noise", "--frames", "2", "-o", str(tmp_path / "x.png")]
+    )
+    assert ".mp4" in res.output and ".gif" in res.output and ".png" not in res.output.split(";")[1]
+
+
+def test_budget_refuses_before_work_and_can_be_raised(tmp_path, monkeypatch):
+    out = tmp_path / "x.png"
+    args = ["texture", "cel", "--size", "512x512", "-o", str(out)]  # 4 MiB of float32 RGBA
+    monkeypatch.setenv("TONEKIT_MAX_MEMORY", "1M")
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 1 and "TONEKIT_MAX_MEMORY" in res.output and not out.exists()
+    res = CliRunner().invoke(cli, [*args, "--max-memory", "5M"])
+    assert res.exit_code == 0, res.output
+    assert io.read_image(out).shape == (512, 512, 4)
+
+
+def test_detail_at_bottom_flips_the_rows(tmp_path):
+    top, bottom = tmp_path / "top.png", tmp_path / "bottom.png"
+    base = ["texture", "xtoon_lod", "--size", "32x16", "--seed", "2"]
+    assert CliRunner().invoke(cli, [*base, "-o", str(top)]).exit_code == 0
+    res = CliRunner().invoke(cli, [*base, "--detail-at", "bottom", "-o", str(bottom)])
+    assert res.exit_code == 0, res.output
+    a, b = io.read_image(top), io.read_image(bottom)
+    assert not np.array_equal(a, a[::-1])  # the test means something: rows differ
+    np.testing.assert_array_equal(b, a[::-1])
+    # what jot-lib style readers do: loading with detail_at="bottom" gives tonekit's layout back
+    np.testing.assert_array_equal(io.load_tone_texture(bottom, detail_at="bottom"), a)
+
+
+def test_detail_at_bottom_flips_every_frame(tmp_path):
+    top, bottom = tmp_path / "top.tif", tmp_path / "bottom.tif"
+    base = ["texture", "dissolve", "--size", "16x12", "--frames", "3"]
+    assert CliRunner().invoke(cli, [*base, "-o", str(top)]).exit_code == 0
+    assert (
+        CliRunner().invoke(cli, [*base, "--detail-at", "bottom", "-o", str(bottom)]).exit_code == 0
+    )
+    np.testing.assert_array_equal(io.read_frames(bottom), io.read_frames(top)[:, ::-1])
+
+
+def test_jpeg_output(tmp_path):
+    if ".jpg" not in io.WRITE_FORMATS:
+        pytest.skip("tonekit.io does not write JPEG yet")
+    out = tmp_path / "cel.jpg"
+    res = CliRunner().invoke(cli, ["texture", "cel", "--size", "64x32", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    img = io.read_image(out)
+    assert img.shape[:2] == (32, 64)
+    expected = generators.generate("cel", (32, 64), rng=0)[..., :3]
+    assert np.abs(img[..., :3] - expected).mean() < 0.03  # lossy, but the same picture
 
 
 def test_help_on_every_generator(run):
@@ -96,3 +167,117 @@ def test_help_on_every_generator(run):
         assert res.exit_code == 0
         for p in generators.get(name).params:
             assert p.name in res.output
+    assert "--detail-at" in res.output and "--quiet" in res.output and "--max-memory" in res.output
+
+
+# ---------------------------------------------------------------- progress bars
+
+
+def _tonekit(*args, tty: bool, env=None, timeout=120):
+    """Run the real ``tonekit`` script; stderr is a pseudo-terminal when ``tty``."""
+    exe = Path(sys.executable).with_name("tonekit")
+    full_env = {k: v for k, v in os.environ.items() if k != "TONEKIT_QUIET"} | (env or {})
+    if not tty:
+        res = subprocess.run(
+            [str(exe), *map(str, args)], capture_output=True, env=full_env, timeout=timeout
+        )
+        return res.returncode, res.stderr.decode()
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    master, slave = pty.openpty()
+    # a terminal of 0 columns (a fresh pty) would make tqdm draw nothing
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    proc = subprocess.Popen(
+        [str(exe), *map(str, args)], stdout=subprocess.PIPE, stderr=slave, env=full_env
+    )
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 65536)
+        except OSError:  # EIO: the child closed its end
+            break
+        if not data:
+            break
+        chunks.append(data)
+    proc.communicate(timeout=timeout)
+    os.close(master)
+    return proc.returncode, b"".join(chunks).decode(errors="replace")
+
+
+@pytest.mark.parametrize(
+    ("args", "bar"),
+    [
+        (["noise", "--size", "32x16", "--frames", "6", "-o", "n.gif"], "6/6"),
+        (["stipple", "--size", "64x32", "--set", "relax_iterations=4", "-o", "s.png"], "4/4"),
+        (["sheet", "--size", "32x16", "-o", "sheet.png"], "sheet:"),
+    ],
+)
+def test_progress_bar_on_a_terminal_only(tmp_path, args, bar):
+    *opts, out = [str(tmp_path / a) if a.endswith((".gif", ".png")) else a for a in args]
+    rc, err = _tonekit("texture", *opts, out, tty=True)
+    assert rc == 0, err
+    assert bar in err and "%|" in err, err  # a bar that counts the work, to its total
+    drawn = Path(out).read_bytes()
+    rc, err = _tonekit("texture", *opts, out, tty=False)
+    assert rc == 0 and err == ""  # stderr a pipe: nothing at all
+    assert Path(out).read_bytes() == drawn  # the bar does not change the result
+
+
+def test_quiet_silences_the_bar_on_a_terminal(tmp_path):
+    out = str(tmp_path / "s.png")
+    opts = ["stipple", "--size", "32x16", "--set", "relax_iterations=2", "-o", out]
+    for args, env in [
+        (["texture", "-q", *opts], None),  # the command's own -q
+        (["-q", "texture", *opts], None),  # the group's -q
+        (["texture", *opts], {"TONEKIT_QUIET": "1"}),
+    ]:
+        rc, err = _tonekit(*args, tty=True, env=env)
+        assert rc == 0 and err.strip() == "", (args, err)
+
+
+# ---------------------------------------------------------------- signals
+
+
+@pytest.mark.parametrize(("signame", "status"), [("SIGINT", 130), ("SIGTERM", 143)])
+def test_signal_stops_with_one_line_and_no_files(tmp_path, signame, status):
+    exe = Path(sys.executable).with_name("tonekit")
+    out = tmp_path / "long.tif"
+    proc = subprocess.Popen(
+        [str(exe), "texture", "noise", "--size", "256x128", "--frames", "1000", "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env={k: v for k, v in os.environ.items() if k != "TONEKIT_MAX_MEMORY"},
+    )
+    time.sleep(4)  # past the imports, inside the generator
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(getattr(signal, signame))
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == status, stderr
+    if signame == "SIGINT":
+        assert stderr.decode().strip() == "Error: interrupted"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_warnings_are_one_line(capsys):
+    import warnings
+
+    import click
+
+    from tonekit.cli import _Main
+
+    @click.group(cls=_Main)
+    def group():
+        pass
+
+    @group.command()
+    def warn():
+        warnings.warn("something odd\nover two lines", UserWarning, stacklevel=1)
+
+    with pytest.raises(SystemExit) as exit_:
+        group.main(["warn"], prog_name="tonekit")
+    assert exit_.value.code == 0
+    assert capsys.readouterr().err == "warning: something odd over two lines\n"

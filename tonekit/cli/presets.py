@@ -8,8 +8,10 @@ import click
 from rich.console import Console
 from rich.table import Table
 
+from ._common import OneLineGroup
 
-@click.group(name="presets")
+
+@click.group(name="presets", cls=OneLineGroup)
 def presets():
     """Effect presets: texture recipe + look + lights + animation, as TOML."""
 
@@ -48,7 +50,8 @@ def list_command(as_json):
 @click.option(
     "--resolved",
     is_flag=True,
-    help="Print the validated values with every default filled in (TOML text otherwise).",
+    help="Print TOML with every default filled in; it can be pasted back into a preset "
+    "file (keys without a value are left out).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the resolved values as JSON.")
 def show_command(name, resolved, as_json):
@@ -59,25 +62,39 @@ def show_command(name, resolved, as_json):
     if as_json:
         click.echo(json.dumps(preset.to_dict(), indent=2))
     elif resolved:
-        click.echo(_resolved_text(preset.to_dict()))
+        click.echo(resolved_toml(preset), nl=False)
     else:
         click.echo(f"# {preset.path}")
         click.echo(preset.source.rstrip("\n"))
 
 
-def _resolved_text(d: dict) -> str:
-    lines = [
-        f"{d['name']}: {d['summary']}",
-        f"  figure: {d['figure'] or '-'}",
-        f"  model: {d['model']}",
-    ]
-    for table in ("texture", "look", "animation"):
-        lines.append(f"[{table}]")
-        for key, value in d[table].items():
-            lines.append(f"  {key} = {value!r}")
-    for i, light in enumerate(d["lights"]):
-        lines.append(f"[lights[{i}]]")
-        for key, value in light.items():
-            if value is not None:
-                lines.append(f"  {key} = {value!r}")
-    return "\n".join(lines)
+#: Keys of ``Preset.to_dict()`` that are tables of their own in a preset file.
+_TABLES = ("texture", "look", "lights", "animation")
+#: Keys of ``Preset.to_dict()`` that say where the preset came from, not what it is.
+_ORIGIN = ("name", "path")
+
+
+def _drop_none(value):
+    """TOML has no null: leave out keys whose value is None (they take their default)."""
+    if isinstance(value, dict):
+        return {k: _drop_none(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list | tuple):
+        return [_drop_none(v) for v in value if v is not None]
+    return value
+
+
+def resolved_toml(preset) -> str:
+    """The preset's resolved values as preset-file TOML (loads back to the same values).
+
+    ``[preset]`` holds the metadata, then ``[texture]``, ``[look]``, ``[[lights]]`` and
+    ``[animation]`` with every default filled in. A relative ``texture.file`` is written
+    as the absolute path it resolved to, so the text works from any folder.
+    """
+    import tomli_w
+
+    d = preset.to_dict()
+    doc = {"preset": {k: v for k, v in d.items() if k not in _TABLES + _ORIGIN}}
+    doc.update({k: d[k] for k in _TABLES})
+    where = d["path"] or d["name"]
+    header = f"# {where}: resolved (every default filled in)\n"
+    return header + tomli_w.dumps(_drop_none(doc), multiline_strings=True)

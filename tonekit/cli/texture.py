@@ -1,20 +1,76 @@
-"""``tonekit texture``: list, make and contact-sheet the procedural generators."""
+"""``tonekit texture``: list, make and contact-sheet the procedural generators.
+
+Long work draws a progress bar on stderr when it is a terminal (frames of ``--frames``,
+relaxation iterations of ``stipple``, one tick per generator for ``sheet``); ``-q`` or
+``TONEKIT_QUIET=1`` silences it. Errors name the option (``-o/--output``, ``--frames``).
+"""
 
 from __future__ import annotations
 
 import json
 
 import click
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
 import generators
 from generators._registry import unknown_message
-from tonekit import io
+from tonekit import budget, io
+from tonekit.outputs import Outputs
+from tonekit.progress import enabled as progress_enabled
+from tonekit.progress import progress
 
+from ._common import (
+    OneLineCommand,
+    OneLineGroup,
+    max_memory_option,
+    option_errors,
+    quiet_option,
+)
 from ._options import SIZE, parse_generator_sets
 
 _RESERVED = ("list", "sheet")
+
+#: Library parameter names -> the options of ``tonekit texture NAME``.
+_OPTION_NAMES = {
+    "path": "-o/--output",
+    "frames": "--frames",
+    "fps": "--fps",
+    "bit_depth": "--bit-depth",
+    "shape": "--size",
+}
+
+
+def single_extensions() -> list[str]:
+    """Extensions ``-o`` accepts for one texture (whatever :mod:`tonekit.io` writes)."""
+    return list(io.WRITE_FORMATS)
+
+
+def sequence_extensions() -> list[str]:
+    """Extensions ``-o`` accepts with ``--frames``."""
+    return [e for e, f in io.WRITE_FORMATS.items() if f.multi] + [".mp4"]
+
+
+def detail_at_bottom(texture: np.ndarray) -> np.ndarray:
+    """Flip the detail axis: row 0 (full detail) becomes the last row, for every frame.
+
+    >>> t = np.arange(3, dtype=np.float32).reshape(3, 1, 1) * np.ones((1, 2, 4), np.float32)
+    >>> detail_at_bottom(t)[:, 0, 0].tolist()
+    [2.0, 1.0, 0.0]
+    """
+    return np.ascontiguousarray(np.flip(texture, axis=-3))
+
+
+def _reporter(bar):
+    """``progress(done, total)`` callback for a generator, driving ``bar``."""
+
+    def report(done: int, total: int) -> None:
+        if bar.total != total:
+            bar.reset(total=total)
+        bar.update(done - bar.n)
+
+    return report
 
 
 def _generator_command(name: str) -> click.Command:
@@ -27,7 +83,7 @@ def _generator_command(name: str) -> click.Command:
         lines.append(f"      {p.doc}")
     help_text = gen.summary + "\n\n" + "\n".join(lines)
 
-    @click.command(name=name, help=help_text, short_help=gen.summary)
+    @click.command(name=name, cls=OneLineCommand, help=help_text, short_help=gen.summary)
     @click.option(
         "--size",
         "size",
@@ -70,27 +126,62 @@ def _generator_command(name: str) -> click.Command:
         help="Storage depth (format default when omitted).",
     )
     @click.option(
+        "--detail-at",
+        type=click.Choice(["top", "bottom"]),
+        default="top",
+        show_default=True,
+        help="Row of the file that holds full detail: top (tonekit, the paper's Fig. 2) or "
+        "bottom (jot-lib and the X-Toon authors' code).",
+    )
+    @click.option(
         "-o",
         "--output",
         type=click.Path(dir_okay=False),
         required=True,
-        help="Output file: .png .tif .exr .webp (.gif/.mp4 for --frames).",
+        help=f"Output file: {' '.join(single_extensions())} "
+        f"({' '.join(sequence_extensions())} with --frames).",
     )
-    def command(size, seed, sets, frames, fps, bit_depth, output):
+    @max_memory_option
+    @quiet_option
+    def command(size, seed, sets, frames, fps, bit_depth, detail_at, output, max_memory, quiet):
+        formats = single_extensions() if frames is None else sequence_extensions()
+        outs = Outputs()
+        target = outs.add(output, option="-o/--output", formats=formats)
         params = parse_generator_sets(gen, sets)
+        if frames is not None and not gen.animated:
+            animated = ", ".join(g.name for g in generators.all_generators() if g.animated)
+            raise click.ClickException(
+                f"--frames: generator {name!r} is not animated; animated generators: {animated}"
+            )
         w, h = size
-        tex = gen((h, w), rng=seed, frames=frames, **params)
+        budget.check_memory(
+            budget.texture_bytes((h, w), frames=frames),
+            what=f"texture {name} {budget.describe((h, w), frames=frames)}",
+            limit=max_memory,
+        )
         depth = int(bit_depth) if bit_depth in ("8", "16") else bit_depth
-        if frames is None:
-            io.write_image(output, tex, bit_depth=depth)
-        else:
-            io.write_frames(output, tex, fps=fps, bit_depth=depth)
-        click.echo(f"wrote {output} ({w}x{h}{f', {frames} frames' if frames else ''})")
+        desc = f"{name} {w}x{h}" + (f", {frames} frames" if frames else "")
+        with (
+            option_errors(_OPTION_NAMES),
+            progress(total=None, desc=desc, quiet=quiet) as bar,
+            outs.commit(),
+        ):
+            report = _reporter(bar) if progress_enabled(quiet=quiet) else None
+            tex = gen((h, w), rng=seed, frames=frames, progress=report, **params)
+            if detail_at == "bottom":
+                tex = detail_at_bottom(tex)
+            bar.set_postfix_str(f"writing {target.name}")
+            if frames is None:
+                io.write_image(outs.stage(target), tex, bit_depth=depth)
+            else:
+                io.write_frames(outs.stage(target), tex, fps=fps, bit_depth=depth)
+        detail = ", full detail at the bottom" if detail_at == "bottom" else ""
+        click.echo(f"wrote {output} ({w}x{h}{f', {frames} frames' if frames else ''}{detail})")
 
     return command
 
 
-class _TextureGroup(click.Group):
+class _TextureGroup(OneLineGroup):
     """Sub-commands: ``list``, ``sheet`` and one per registered generator."""
 
     def list_commands(self, ctx):
@@ -151,13 +242,23 @@ def list_generators(as_json):
     "--output",
     type=click.Path(dir_okay=False),
     required=True,
-    help="Output image (.png recommended).",
+    help=f"Output image: {' '.join(single_extensions())} (.png recommended).",
 )
-def sheet(size, seed, columns, output):
+@max_memory_option
+@quiet_option
+def sheet(size, seed, columns, output, max_memory, quiet):
     """Write a labelled contact sheet of every generator at its defaults."""
-    from tonekit.sheet import generator_sheet
+    from tonekit.sheet import generator_sheet, sheet_bytes
 
+    outs = Outputs()
+    target = outs.add(output, option="-o/--output", formats=single_extensions())
     w, h = size
-    image = generator_sheet(shape=(h, w), seed=seed, columns=columns)
-    io.write_image(output, image)
+    budget.check_memory(
+        sheet_bytes(len(generators.names()), shape=(h, w), columns=columns),
+        what=f"contact sheet of {len(generators.names())} textures of {w}x{h}",
+        limit=max_memory,
+    )
+    with option_errors(_OPTION_NAMES), outs.commit():
+        image = generator_sheet(shape=(h, w), seed=seed, columns=columns, quiet=quiet)
+        io.write_image(outs.stage(target), image)
     click.echo(f"wrote {output} ({len(generators.names())} generators)")

@@ -4,7 +4,7 @@ All writes are atomic (temporary file, then rename). Errors are
 :class:`tonekit.errors.ImageIOError` naming the parameter and the value.
 """
 
-from ._atomic import atomic_path
+from ._atomic import STALE_AFTER_S, atomic_path, clean_stale_temps, install_signal_cleanup
 from ._convert import to_uint
 from .images import (
     DEFAULT_MAX_PIXELS,
@@ -21,10 +21,13 @@ from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
 __all__ = [
     "DEFAULT_MAX_PIXELS",
+    "STALE_AFTER_S",
     "READ_EXTENSIONS",
     "WRITE_FORMATS",
     "as_tone_texture",
     "atomic_path",
+    "clean_stale_temps",
+    "install_signal_cleanup",
     "load_tone_sequence",
     "load_tone_texture",
     "read_channels",

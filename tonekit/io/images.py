@@ -14,7 +14,10 @@ returns the values exactly as stored.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,8 +47,13 @@ WRITE_FORMATS = {
     ".exr": _Format(("half", "float"), "half", True),
     ".webp": _Format((8,), 8, False),
     ".gif": _Format((8,), 8, True),
+    ".jpg": _Format((8,), 8, False),
+    ".jpeg": _Format((8,), 8, False),
 }
-READ_EXTENSIONS = (*WRITE_FORMATS, ".jpg", ".jpeg")
+READ_EXTENSIONS = tuple(WRITE_FORMATS)
+#: JPEG quality used when ``write_image`` is not given one.
+DEFAULT_JPEG_QUALITY = 95
+_JPEG = (".jpg", ".jpeg")
 _OIIO_TYPE = {8: "uint8", 16: "uint16", "half": "half", "float": "float"}
 _LINEAR_NAMES = ("linear", "lin_", "scene_linear", "acescg", "aces2065")
 
@@ -77,6 +85,45 @@ def _oiio_error(inp=None) -> str:
     return " ".join(msg.split()) or "unknown OpenImageIO error"
 
 
+_quiet_depth = 0
+
+
+@contextlib.contextmanager
+def quiet_stderr():
+    """Silence file descriptor 2 (C libraries' own messages) for the duration of the block.
+
+    libpng prints ``libpng error: ...`` / ``libpng warning: ...`` lines to the process's
+    stderr before OpenImageIO reports the same problem, which tonekit turns into its
+    own one-line error; OpenImageIO has no option to stop libpng doing so. Re-entrant;
+    Python's ``sys.stderr`` is flushed first so nothing of ours is lost. The redirect
+    is process-wide: other threads' stderr output during a read is dropped too.
+    """
+    global _quiet_depth
+    if _quiet_depth:
+        _quiet_depth += 1
+        try:
+            yield
+        finally:
+            _quiet_depth -= 1
+        return
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, AttributeError, ValueError):
+        yield  # no usable fd 2 (embedded interpreters): nothing to silence
+        return
+    sink = tempfile.TemporaryFile()
+    try:
+        os.dup2(sink.fileno(), 2)
+        _quiet_depth = 1
+        yield
+    finally:
+        _quiet_depth = 0
+        os.dup2(saved, 2)
+        os.close(saved)
+        sink.close()
+
+
 def _open(path, *, max_pixels: int, what: str = "image"):
     path = Path(path)
     _ext(path, READ_EXTENSIONS, what)
@@ -91,14 +138,19 @@ def _open(path, *, max_pixels: int, what: str = "image"):
     # Keep straight alpha as stored: OpenImageIO premultiplies PNG/TIFF colour on read otherwise.
     config = oiio.ImageSpec()
     config.attribute("oiio:UnassociatedAlpha", 1)
-    inp = oiio.ImageInput.open(str(path), config)
+    with quiet_stderr():
+        inp = oiio.ImageInput.open(str(path), config)
     if inp is None:
         raise ImageIOError(f"path: cannot read '{path}': {_oiio_error()}")
     spec = inp.spec()
-    if spec.width <= 0 or spec.height <= 0 or spec.nchannels <= 0:
+    try:
+        if spec.width <= 0 or spec.height <= 0 or spec.nchannels <= 0:
+            raise ImageIOError(f"path: image has zero size ({spec.width}x{spec.height}): '{path}'")
+        # From the header, before any pixel is decoded.
+        _check_pixels(spec.width * spec.height, max_pixels, path)
+    except ImageIOError:
         inp.close()
-        raise ImageIOError(f"path: image has zero size ({spec.width}x{spec.height}): '{path}'")
-    _check_pixels(spec.width * spec.height, max_pixels, path)
+        raise
     return path, inp
 
 
@@ -112,7 +164,8 @@ def _check_pixels(n: int, max_pixels: int, path: Path) -> None:
 
 def _read_current(inp, path: Path, subimage: int, colorspace: str) -> np.ndarray:
     spec = inp.spec()
-    data = inp.read_image(subimage, 0, 0, spec.nchannels, "float")
+    with quiet_stderr():
+        data = inp.read_image(subimage, 0, 0, spec.nchannels, "float")
     if data is None:
         raise ImageIOError(f"path: '{path}' is corrupt or truncated: {_oiio_error(inp)}")
     data = np.asarray(data, dtype=np.float32).reshape(spec.height, spec.width, spec.nchannels)
@@ -177,8 +230,12 @@ def read_frames(
     frames = []
     try:
         first = inp.spec()
+        declared = first.get_int_attribute("oiio:subimages", 0)
         index = 0
-        while inp.seek_subimage(index, 0):
+        while True:
+            with quiet_stderr():
+                if not inp.seek_subimage(index, 0):
+                    break
             spec = inp.spec()
             if (spec.width, spec.height, spec.nchannels) != (
                 first.width,
@@ -189,8 +246,20 @@ def read_frames(
             _check_pixels(spec.width * spec.height * (index + 1), max_pixels, path)
             frames.append(_read_current(inp, path, index, colorspace))
             index += 1
+        # The loop ends when seeking fails: at the end of the file, or where a truncated
+        # or corrupt file stops (GIF readers then report an I/O error, not an end).
+        end_error = " ".join(inp.geterror().split()) if inp.has_error else ""
+        if end_error.lower().startswith(f"could not seek to subimage {index}"):
+            end_error = ""  # TIFF's way of saying "no more subimages"
+        if end_error or (declared and index < declared):
+            raise ImageIOError(
+                f"path: '{path}' is truncated or corrupt after frame {index} "
+                f"({end_error or f'{declared} frames declared'})"
+            )
     finally:
-        inp.close()
+        with quiet_stderr():
+            inp.close()
+        oiio.geterror()  # never leave a pending global error (OIIO prints it at exit)
     return np.stack(frames)
 
 
@@ -220,6 +289,9 @@ def _spec(
 ) -> oiio.ImageSpec:
     h, w, c = frame.shape
     spec = oiio.ImageSpec(w, h, c, _OIIO_TYPE[depth])
+    # OpenImageIO stamps EXR, TIFF and JPEG (Exif) files with the current time unless
+    # DateTime is set; an empty value writes none, so the same pixels give the same bytes.
+    spec.attribute("DateTime", "")
     if channel_names is not None:
         spec.channelnames = tuple(channel_names)
     if c in (2, 4) and channel_names is None:
@@ -256,26 +328,80 @@ def _write_subimages(path: Path, frames: list[np.ndarray], specs: list[oiio.Imag
             out.close()
 
 
-def write_image(path, image, *, bit_depth=None, colorspace: str = "srgb") -> None:
+def _check_quality(quality, ext: str) -> int | None:
+    if quality is None:
+        return DEFAULT_JPEG_QUALITY if ext in _JPEG else None
+    if ext not in _JPEG:
+        raise ImageIOError(f"quality: applies to .jpg/.jpeg files only, got it for '{ext}'")
+    if isinstance(quality, bool) or not isinstance(quality, int | np.integer):
+        raise ImageIOError(f"quality: expected an integer in [1, 100], got {quality!r}")
+    if not 1 <= quality <= 100:
+        raise ImageIOError(f"quality: expected an integer in [1, 100], got {quality}")
+    return int(quality)
+
+
+def _opaque_for_jpeg(frame: np.ndarray, path: Path) -> np.ndarray:
+    """Drop an alpha that is opaque everywhere; refuse any other (JPEG has no alpha)."""
+    c = frame.shape[-1]
+    if c not in (1, 2, 3, 4):
+        raise ImageIOError(f"image: JPEG holds grey or RGB, got {c} channels for '{path}'")
+    if c in (2, 4):
+        alpha = frame[..., -1]
+        # Opaque as stored: alpha rounds to 255 in 8 bits.
+        if float(alpha.min()) < 1.0 - 0.5 / 255.0:
+            raise ImageIOError(
+                f"image: JPEG has no alpha channel and this image is not opaque (minimum "
+                f"alpha {float(alpha.min()):.3g}) for '{path}'; write .png, .webp or .tif to "
+                "keep the transparency, or render over an opaque background"
+            )
+        frame = frame[..., :-1]
+    return np.ascontiguousarray(frame)
+
+
+def write_image(
+    path, image, *, bit_depth=None, colorspace: str = "srgb", quality: int | None = None
+) -> None:
     """Write one image atomically; the format comes from the extension.
 
     Parameters
     ----------
     path : str or Path
         ``.png`` (8 or 16 bit), ``.tif`` (8, 16, 'half', 'float'), ``.exr``
-        ('half' or 'float'), ``.webp`` or ``.gif`` (8 bit).
+        ('half' or 'float'), ``.webp``, ``.gif`` or ``.jpg``/``.jpeg`` (8 bit).
     image : (H, W) or (H, W, C) float array in [0, 1]
-        C = 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA (straight alpha).
+        C = 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA (straight alpha). JPEG has no alpha:
+        an alpha channel that is opaque everywhere is dropped, any other is refused
+        with :class:`ImageIOError` (tonekit does not guess a background to composite on).
     bit_depth : int or str, optional
         Storage depth; the format's default when omitted (PNG 8, TIFF 16, EXR half).
     colorspace : {'srgb', 'linear'}
         Encoding of ``image``'s colour; converted to the file's encoding.
+    quality : int in [1, 100], optional
+        JPEG quality (default :data:`DEFAULT_JPEG_QUALITY`, 95); JPEG files only.
+
+    Files are reproducible: the same array gives the same bytes on every run (no
+    timestamp is embedded).
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "a.jpg")
+    >>> write_image(p, np.full((8, 8, 3), 0.5, np.float32), quality=90)
+    >>> read_image(p).shape
+    (8, 8, 3)
     """
     _check_colorspace(colorspace, native_ok=False)
     path = Path(path)
     ext = _ext(path, WRITE_FORMATS, "image")
     depth = _depth(ext, bit_depth)
+    quality = _check_quality(quality, ext)
     frame = check_image_array(image)
+    if ext in _JPEG:
+        frame = _opaque_for_jpeg(frame, path)
+        spec = _spec(frame, depth)
+        spec.attribute("Compression", f"jpeg:{quality}")
+        _write_subimages(path, [_encode(frame, depth, colorspace)], [spec])
+        return
     if ext == ".gif":
         from .gif import write_gif
 

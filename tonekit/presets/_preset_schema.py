@@ -1,19 +1,36 @@
 """The schema of a preset file (every table, key, type, range and default).
 
-The look's choices come from the renderer's own lists so that a preset can
-never name a source the renderer does not have.
+The ``[look]`` table is not restated here: it is the renderer's Look table, checked by
+:meth:`renderer.Look.from_data`, so that a preset can never name a field, a source or a
+range the renderer does not have.
 """
 
 from __future__ import annotations
 
-from renderer.look import ALPHA_MODES, DETAIL_SOURCES, SAMPLE_COUNTS, SHAPES, X_SOURCES
+from renderer.renderer import DEFAULT_KEY_LIGHT
 from tonekit.schema import REQUIRED, Key
 
 _PRESET = {
     "summary": Key("str", REQUIRED, "one line: what the effect looks like"),
     "figure": Key("str", "", "paper figure(s) the preset reproduces, e.g. '12' or '16, 17'"),
     "description": Key("str", "", "longer description: how the effect is made"),
-    "model": Key("str", "builtin:spot", "model the preset is meant for (render default)"),
+    "model": Key(
+        "str",
+        "builtin:spot",
+        "model the preset is meant for (render default): builtin:NAME, or a file relative "
+        "to the preset file",
+    ),
+    "up_axis": Key(
+        "choice", "y", "the model file's up axis (z: CAD, STL, Blender)", choices=("y", "z")
+    ),
+    "crease": Key(
+        "float",
+        None,
+        "crease angle in degrees: normals are split across edges "
+        "sharper than this (absent: the model's own normals)",
+        low=0.0,
+        high=180.0,
+    ),
 }
 
 _TEXTURE = {
@@ -28,54 +45,9 @@ _TEXTURE = {
     "params": Key("free", {}, "generator parameters, validated by the generator registry"),
 }
 
-_OUTLINE = {
-    "width": Key("float", 1.0, "line width in pixels", low=0.0, low_open=True, high=16.0),
-    "color": Key("color3", (0.0, 0.0, 0.0), "line colour (sRGB)"),
-    "depth_threshold": Key(
-        "float", 0.05, "relative depth jump that makes an edge", low=0.0, low_open=True
-    ),
-    "normal_threshold": Key(
-        "float", 40.0, "crease angle in degrees", low=0.0, low_open=True, high=180.0
-    ),
-}
-
-#: Look parameters (``[look.params]``): the renderer decides which apply to which
-#: detail source; these are the types and ranges. "auto" = the renderer's automatic value.
-LOOK_PARAMS = {
-    "c": Key("float", None, "constant detail", low=0.0, high=1.0),
-    "z_min": Key("float_or_auto", None, "depth at full detail", low=0.0, low_open=True),
-    "z_max": Key("float_or_auto", None, "depth at the coarsest detail", low=0.0, low_open=True),
-    "r": Key(
-        "float",
-        None,
-        "depth/focus: z_max / z_min (> 1); orientation, light_direction: exponent",
-        low=0.0,
-        low_open=True,
-    ),
-    "focus": Key("float_or_auto", None, "focus distance z_c", low=0.0, low_open=True),
-    "s": Key("float", None, "highlight shininess", low=0.0, low_open=True),
-    "highlight_model": Key("choice", None, "highlight formula", choices=("phong", "blinn")),
-    "smooth_iterations": Key("int", None, "smoothing passes (shape = smooth)", low=0, high=1000),
-}
-
-_LOOK = {
-    "x_source": Key("choice", "lambert", "tone axis x", choices=X_SOURCES),
-    "detail_source": Key(
-        "choice", "constant", "detail axis D (attribute map)", choices=DETAIL_SOURCES
-    ),
-    "params": Key("free", {}, "parameters of the detail source"),
-    "shape": Key(
-        "choice", "none", "shape abstraction", choices=("none", *(s for s in SHAPES if s))
-    ),
-    "shape_amount": Key("float", None, "shape abstraction amount s", low=0.0, high=1.0),
-    "shape_detail": Key("bool", False, "drive the shape amount by D"),
-    "per_vertex": Key("bool", False, "evaluate per vertex (the paper's shader)"),
-    "blend": Key("bool", False, "multiply the tone colour with the model colour"),
-    "alpha": Key("choice", "opaque", "alpha mode", choices=ALPHA_MODES),
-    "outline": Key("table", None, "outline lines; absent = none", keys=_OUTLINE),
-    "background": Key("color4", (1.0, 1.0, 1.0, 1.0), "background RGBA (sRGB)"),
-    "samples": Key("int", 4, "MSAA samples", low=1, high=max(SAMPLE_COUNTS)),
-}
+#: ``[look]`` is the Look table (``renderer.look.LOOK_FIELDS``): :meth:`renderer.Look.from_data`
+#: checks its keys, types and ranges, once, and names a bad key with the closest valid one.
+LOOK_DOC = "how the model is shaded: the fields of renderer.look.LOOK_FIELDS"
 
 LIGHT_SPACES = ("world", "camera", "model", "view")
 
@@ -123,16 +95,17 @@ _ANIMATION = {
 PRESET_SCHEMA = {
     "preset": Key("table", REQUIRED, "name, summary, paper figure", keys=_PRESET),
     "texture": Key("table", REQUIRED, "tone-detail texture recipe", keys=_TEXTURE),
-    "look": Key("table", {}, "how the model is shaded", keys=_LOOK),
+    "look": Key("free", {}, LOOK_DOC),
     "lights": Key("tables", None, "lights, key light first", keys=_LIGHT),
     "animation": Key("table", {}, "frames, time range, light motion", keys=_ANIMATION),
 }
 
-#: Used when a preset has no [[lights]]: one key light from the upper left, in front.
+#: Used when a preset has no [[lights]]: the renderer's default key light (upper left, in
+#: front), so a preset without lights renders like the renderer without lights.
 DEFAULT_LIGHTS = (
     {
         "kind": "directional",
-        "direction": (-0.5, 0.6, 0.8),
+        "direction": DEFAULT_KEY_LIGHT,
         "position": None,
         "space": "camera",
         "intensity": 1.0,

@@ -1,9 +1,11 @@
 """Effect presets: TOML files that say how to make a texture and shade a model.
 
 A preset is data only. It is read with :mod:`tomllib` (nothing in it is ever
-executed), checked against :data:`~tonekit.presets._preset_schema.PRESET_SCHEMA`
-and its generator parameters against the generator registry. Every problem is
-a :class:`PresetError` naming the file and the key by its table path.
+executed), checked against :data:`~tonekit.presets._preset_schema.PRESET_SCHEMA`,
+its generator parameters against the generator registry and its ``[look]`` against
+the renderer's Look table. Each value is checked once, when the preset is built (or
+overridden): the :class:`renderer.Look` made then is the one every render uses. Every
+problem is a :class:`PresetError` naming the file and the key by its table path.
 """
 
 from __future__ import annotations
@@ -18,11 +20,14 @@ from typing import Any
 
 import numpy as np
 
-from tonekit.schema import check_table, check_value, unknown
+from tonekit.schema import check_table, unknown
 
 from ._errors import PresetError
 from ._lights import light_angle, world_lights
-from ._preset_schema import DEFAULT_LIGHTS, LOOK_PARAMS, PRESET_SCHEMA
+from ._preset_schema import DEFAULT_LIGHTS, PRESET_SCHEMA
+
+#: Formats a texture file may hold an animated (multi-frame) tone texture in.
+SEQUENCE_EXTENSIONS = (".gif", ".tif", ".tiff", ".exr")
 
 #: Folder of the presets shipped with tonekit.
 DATA_DIR = Path(__file__).parent / "data"
@@ -75,8 +80,10 @@ class Preset:
     ----------
     name : file stem.
     path : the file, or None for a preset made from text.
-    summary, figure, description, model : the ``[preset]`` table.
-    texture, look_spec, light_specs, animation : the validated tables (read-only).
+    summary, figure, description, model, up_axis, crease : the ``[preset]`` table
+        (``model`` is resolved relative to the preset file unless it is ``builtin:``).
+    texture, light_specs, animation : the validated tables (read-only).
+    look_spec : the look in data form (:meth:`renderer.Look.to_data`), read-only.
     source : the TOML text.
 
     Examples
@@ -94,12 +101,15 @@ class Preset:
     figure: str
     description: str
     model: str
+    up_axis: str
+    crease: float | None
     texture: Mapping[str, Any]
     look_spec: Mapping[str, Any]
     light_specs: tuple[Mapping[str, Any], ...]
     animation: Mapping[str, Any]
     source: str = field(repr=False)
     raw: Mapping[str, Any] = field(repr=False, compare=False)
+    look_obj: Any = field(repr=False, compare=False, default=None)  # the renderer.Look
 
     # ---------------------------------------------------------------- building
     @classmethod
@@ -117,7 +127,7 @@ class Preset:
         where = str(path) if path is not None else name
         v = check_table(data, PRESET_SCHEMA, where, error=PresetError)
         texture = _check_texture(v["texture"], where, path)
-        look = _check_look(v["look"], where)
+        look = _make_look(v["look"], where)
         lights = v["lights"] if v["lights"] is not None else DEFAULT_LIGHTS
         lights = tuple(_check_light(spec, where, i) for i, spec in enumerate(lights))
         if not lights:
@@ -126,22 +136,23 @@ class Preset:
         if anim["time"] is None:
             anim["time"] = (0.0, float(texture["frames"]))
         meta = v["preset"]
-        preset = cls(
+        return cls(
             name=name,
             path=path,
             summary=meta["summary"],
             figure=meta["figure"],
             description=meta["description"],
-            model=meta["model"],
+            model=_model_path(meta["model"], path),
+            up_axis=meta["up_axis"],
+            crease=meta["crease"],
             texture=_freeze(texture),
-            look_spec=_freeze(look),
+            look_spec=_freeze(look.to_data()),
             light_specs=_freeze(lights),
             animation=_freeze(anim),
             source=source,
             raw=_freeze(data),
+            look_obj=look,
         )
-        preset.look()  # the renderer's own checks (parameter/source combinations), now
-        return preset
 
     def override(self, changes: Mapping[str, Any]) -> Preset:
         """A copy with values replaced, validated again like a file.
@@ -149,8 +160,9 @@ class Preset:
         ``changes`` maps dotted keys to values, e.g.
         ``{"look.alpha": "front", "texture.params.levels": 4, "animation.frames": 8}``.
         Nested tables are merged key by key (``{"look": {"alpha": "front"}}`` changes only
-        ``look.alpha``); an empty table clears the table at its path
-        (``{"look.params": {}}``); an array (``lights``) is replaced as a whole.
+        ``look.alpha``); an empty table clears the key at its path back to its default
+        (``{"look.params": {}}``: no parameters; ``{"look.outline": {}}``: no outline); an
+        array (``lights``) is replaced as a whole.
 
         Examples
         --------
@@ -166,7 +178,10 @@ class Preset:
                 if not isinstance(nxt, dict):
                     raise PresetError(f"{self._where()}: override {dotted!r}: {k!r} is not a table")
                 node = nxt
-            node[keys[-1]] = copy.deepcopy(_thaw(value))
+            if isinstance(value, Mapping) and not value:
+                node.pop(keys[-1], None)  # {} clears: the key's default applies again
+            else:
+                node[keys[-1]] = copy.deepcopy(_thaw(value))
         return Preset._from_data(data, name=self.name, path=self.path, source=self.source)
 
     # ---------------------------------------------------------------- using
@@ -190,8 +205,9 @@ class Preset:
         if t["file"] is not None:
             from tonekit import io
 
-            if t["frames"] > 0:
-                return io.load_tone_sequence(t["file"], detail_at=t["detail_at"])
+            if t["frames"] > 0 or Path(t["file"]).suffix.lower() in SEQUENCE_EXTENSIONS:
+                seq = io.load_tone_sequence(t["file"], detail_at=t["detail_at"])
+                return seq if len(seq) > 1 else seq[0]  # a one-frame GIF is a still
             return io.load_tone_texture(t["file"], detail_at=t["detail_at"])
         shape = tuple(t["shape"]) if shape is None else tuple(shape)
         rng = t["seed"] if seed is None else seed
@@ -201,30 +217,18 @@ class Preset:
 
     def look(self, **changes):
         """The :class:`renderer.Look` (``changes`` replace fields, e.g. ``alpha="front"``)."""
-        from renderer import Look, Outline, RendererError
+        if not changes:
+            return self.look_obj
+        from renderer import RendererError
 
-        s = self.look_spec
-        params = {k: v for k, v in s["params"].items() if v != "auto"}
-        outline = None if s["outline"] is None else Outline(**dict(s["outline"]))
-        kwargs = dict(
-            x_source=s["x_source"],
-            detail_source=s["detail_source"],
-            params=params,
-            shape=None if s["shape"] == "none" else s["shape"],
-            shape_amount=s["shape_amount"],
-            shape_detail=s["shape_detail"],
-            per_vertex=s["per_vertex"],
-            blend=s["blend"],
-            alpha=s["alpha"],
-            outline=outline,
-            background=tuple(s["background"]),
-            samples=s["samples"],
-        )
-        kwargs.update(changes)
         try:
-            return Look(**kwargs)
+            return self.look_obj.replace(**changes)
         except RendererError as exc:
             raise PresetError(f"{self._where()}: look: {exc}") from None
+
+    def model_options(self) -> dict:
+        """Keyword arguments of :func:`renderer.load_model` for this preset's model."""
+        return {"up_axis": self.up_axis, "crease_angle": self.crease}
 
     def lights(self, frame: int = 0, *, camera=None, bounds=None) -> list:
         """Renderer lights at ``frame`` (camera/bounds needed for camera/model space lights)."""
@@ -275,6 +279,8 @@ class Preset:
             "figure": self.figure,
             "description": self.description,
             "model": self.model,
+            "up_axis": self.up_axis,
+            "crease": self.crease,
             "texture": _thaw(self.texture),
             "look": _thaw(self.look_spec),
             "lights": _thaw(self.light_specs),
@@ -324,11 +330,18 @@ def _check_texture(t: dict, where: str, path: Path | None) -> dict:
     for key in t["params"]:
         if key not in valid:
             msg = unknown("parameter", key, valid, owner=f"for generator {name!r}")
-            raise PresetError(f"{where}: texture.params.{key}: {msg}")
+            raise PresetError(
+                f"{where}: texture.params.{key}: {msg}", key=f"texture.params.{key}", reason=msg
+            )
     try:
         t["params"] = gen.validate(t["params"])
     except ParameterError as exc:
-        raise PresetError(f"{where}: texture.params.{exc}") from None
+        name_ = str(exc).split(":")[0]
+        raise PresetError(
+            f"{where}: texture.params.{exc}",
+            key=f"texture.params.{name_}",
+            reason=str(exc)[len(name_) + 1 :].strip(),
+        ) from None
     if t["frames"] > 0 and not gen.animated:
         raise PresetError(
             f"{where}: texture.frames: generator {name!r} is not animated "
@@ -337,27 +350,22 @@ def _check_texture(t: dict, where: str, path: Path | None) -> dict:
     return t
 
 
-def _check_look(look: dict, where: str) -> dict:
-    from renderer.look import DETAIL_PARAMS, SMOOTH_PARAMS
+def _make_look(data: dict, where: str):
+    """The renderer.Look of a ``[look]`` table: the Look table checks every key, once."""
+    from renderer import Look, LookError
 
-    src = look["detail_source"]
-    accepted = dict(DETAIL_PARAMS[src])
-    if look["shape"] == "smooth":
-        accepted.update(SMOOTH_PARAMS)
-    params = {}
-    for key, value in look["params"].items():
-        if key not in accepted:
-            names = list(accepted) or ["(none)"]
-            msg = unknown("parameter", key, names, owner=f"for detail_source {src!r}")
-            raise PresetError(f"{where}: look.params.{key}: {msg}")
-        spec = LOOK_PARAMS.get(key)
-        params[key] = (
-            value
-            if spec is None
-            else check_value(spec, value, where, f"look.params.{key}", error=PresetError)
-        )
-    look["params"] = params
-    return look
+    try:
+        return Look.from_data(data)
+    except LookError as exc:
+        key = f"look.{exc.field}"
+        raise PresetError(f"{where}: {key}: {exc.reason}", key=key, reason=exc.reason) from None
+
+
+def _model_path(model: str, path: Path | None) -> str:
+    """``builtin:NAME`` as it is; a file relative to the preset file (like texture.file)."""
+    if model.startswith("builtin:") or path is None or Path(model).is_absolute():
+        return model
+    return str((path.parent / model).resolve())
 
 
 def _check_light(spec: Mapping, where: str, i: int) -> dict:

@@ -1,0 +1,387 @@
+"""The tone sources (x), detail sources (D) and shape abstractions, one table entry each.
+
+Each entry says everything the rest of tonekit needs to know about one source:
+its name and one-line doc, its parameters (:class:`Param`: kind, default, range,
+doc), the GLSL define that selects its code in ``shaders/xtoon.glsl``
+(``X_SOURCE_<NAME>``, ``D_SOURCE_<NAME>``, ``SHAPE_<NAME>``), the uniforms that
+code reads, how the uniform values follow from the parameters, the automatic
+defaults, the cross-parameter rules, and which surface attributes it reads
+(for passes that do not come from a mesh). The Look table (:mod:`renderer.look`),
+the program's uniform check, the preset schema, the CLI's ``--param`` help and the
+exporters read these tables; nothing else lists the sources.
+
+Adding a detail source is one :class:`Source` entry in :data:`DETAIL_SOURCE_TABLE` plus
+its ``#elif defined(D_SOURCE_<NAME>)`` branch in ``xtoon_detail()``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import LookError, check_choice, check_number
+
+#: Uniforms of the light-direction vector Dir = normalize(S - n P) (X^2-Toon Eq. 2).
+LIGHT_DIRECTION_UNIFORMS = frozenset({"u_ld_sum", "u_ld_count"})
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a source.
+
+    ``default=None`` means automatic (``auto`` says from what); ``kind`` is
+    ``"number"``, ``"int"`` or ``"choice"``.
+    """
+
+    name: str
+    kind: str
+    default: object
+    doc: str
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    choices: tuple[str, ...] = ()
+    auto: str = ""
+
+    def check(self, value, *, where: str):
+        """The validated value (float, int or str); raises :class:`LookError` at ``where``."""
+        if value is None and self.default is None:
+            return None  # automatic
+        if self.kind == "choice":
+            return check_choice(value, self.choices, where=where)
+        v = check_number(value, where=where, low=self.low, high=self.high, low_open=self.low_open)
+        if self.kind == "int":
+            if v != int(v):
+                raise LookError(where, f"expected an integer, got {value!r}")
+            return int(v)
+        return v
+
+    def describe(self) -> str:
+        """``r (number > 1; default: automatic from the model's depth range)``."""
+        if self.kind == "choice":
+            rng = " | ".join(self.choices)
+        else:
+            lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low:g}"
+            hi = "" if self.high is None else f"<= {self.high:g}"
+            rng = f"{self.kind} {' and '.join(s for s in (lo, hi) if s)}".strip()
+        dflt = f"automatic ({self.auto})" if self.default is None else repr(self.default)
+        return f"{self.name} ({rng}; default {dflt}): {self.doc}"
+
+
+def _no_uniforms(params: Mapping) -> dict:
+    return {}
+
+
+@dataclass(frozen=True)
+class Source:
+    """One tone source, detail source or shape abstraction.
+
+    Attributes
+    ----------
+    name, doc : the value users write and what it means.
+    params : its parameters.
+    uniforms : uniforms its GLSL branch reads (the program requires exactly these).
+    values : resolved params -> uniform values (those that depend on the params only).
+    reads : surface attributes it needs: ``normal``, ``position``, ``eye`` (the view
+        vector), ``forward`` (the camera's look-at vector), ``lights``.
+    resolve : fills the automatic params from ``(params, camera, bounds)``.
+    check : cross-parameter rules on the given params.
+    extra_defines : params -> defines besides the source's own.
+    """
+
+    name: str
+    doc: str
+    params: tuple[Param, ...] = ()
+    uniforms: frozenset[str] = frozenset()
+    values: Callable[[Mapping], dict] = _no_uniforms
+    reads: frozenset[str] = frozenset({"normal"})
+    resolve: Callable | None = None
+    check: Callable[[Mapping], None] | None = None
+    extra_defines: Callable[[Mapping], dict] | None = None
+    define_prefix: str = field(default="", repr=False)
+
+    @property
+    def define(self) -> str:
+        """The GLSL define that selects this source: ``D_SOURCE_DEPTH``."""
+        return f"{self.define_prefix}_{self.name.upper()}"
+
+    def param(self, name: str) -> Param | None:
+        return next((p for p in self.params if p.name == name), None)
+
+    def defaults(self) -> dict[str, object]:
+        return {p.name: p.default for p in self.params}
+
+    def defines(self, params: Mapping) -> dict[str, object]:
+        out: dict[str, object] = {self.define: None}
+        if self.extra_defines is not None:
+            out.update(self.extra_defines(params))
+        return out
+
+
+# ------------------------------------------------------------------------- detail D
+def _bounds_depths(camera, bounds: np.ndarray) -> np.ndarray:
+    corners = np.array(
+        [[bounds[i, 0], bounds[j, 1], bounds[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+    )
+    return (corners - np.asarray(camera.eye)) @ np.asarray(camera.forward)
+
+
+def _resolve_depth(p: dict, camera, bounds) -> None:
+    depths = _bounds_depths(camera, bounds)
+    if p["z_min"] is None:
+        p["z_min"] = max(float(depths.min()), camera.near)
+    if p["r"] is None:
+        z_max = p["z_max"] if p["z_max"] is not None else float(depths.max())
+        if z_max <= p["z_min"] * (1 + 1e-6):
+            raise LookError(
+                "params.z_max",
+                f"z_max ({z_max:g}) must be > z_min ({p['z_min']:g}); set params z_min and "
+                "z_max (the automatic range from the model bounds is empty)",
+            )
+        p["r"] = z_max / p["z_min"]
+    p["z_max"] = p["z_min"] * p["r"]
+
+
+def _check_depth(p: Mapping) -> None:
+    if p.get("z_max") is not None and p.get("r") is not None:
+        raise LookError("params.z_max", "give z_max or r, not both (r = z_max / z_min)")
+    if p.get("z_max") is not None and p.get("z_min") is not None and p["z_max"] <= p["z_min"]:
+        raise LookError("params.z_max", f"z_max ({p['z_max']:g}) must be > z_min ({p['z_min']:g})")
+
+
+def _check_focus(p: Mapping) -> None:
+    zc, zmin, r = p.get("focus"), p.get("z_min"), p.get("r", 4.0)
+    if zc is not None and zmin is not None and zc - r * zmin <= 0.0:
+        raise LookError(
+            "params.focus",
+            f"need focus - r * z_min > 0 (near side of the focus formula), got "
+            f"focus={zc:g}, z_min={zmin:g}, r={r:g}",
+        )
+
+
+def _resolve_focus(p: dict, camera, bounds) -> None:
+    if p["focus"] is None:
+        p["focus"] = float(np.linalg.norm(bounds.mean(axis=0) - np.asarray(camera.eye)))
+    if p["z_min"] is None:
+        p["z_min"] = p["focus"] / 20.0
+    _check_focus(p)
+
+
+def _focus_uniforms(p: Mapping) -> dict:
+    zc, zm, r = p["focus"], p["z_min"], p["r"]
+    lo, hi = zc - zm, zc + zm
+    return {"u_focus": (lo, hi, math.log((zc + r * zm) / hi), math.log((zc - r * zm) / lo))}
+
+
+_EXPONENT = "exponent: larger values fall off faster"
+
+#: The detail sources D (X-Toon's attribute maps and X^2-Toon's), in help order.
+DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
+    Source(define_prefix="D_SOURCE", **kw)
+    for kw in (
+        dict(
+            name="constant",
+            doc="the same detail everywhere: D = c",
+            params=(Param("c", "number", 1.0, "the detail value", low=0.0, high=1.0),),
+            uniforms=frozenset({"u_c"}),
+            values=lambda p: {"u_c": p["c"]},
+            reads=frozenset(),
+        ),
+        dict(
+            name="depth",
+            doc="X-Toon LOD / aerial perspective: D = 1 - log(z / z_min) / log(r)",
+            params=(
+                Param(
+                    "z_min",
+                    "number",
+                    None,
+                    "view depth of full detail",
+                    low=0.0,
+                    low_open=True,
+                    auto="nearest depth of the model bounds",
+                ),
+                Param(
+                    "z_max",
+                    "number",
+                    None,
+                    "view depth of the coarsest detail",
+                    low=0.0,
+                    low_open=True,
+                    auto="farthest depth of the model bounds",
+                ),
+                Param(
+                    "r",
+                    "number",
+                    None,
+                    "z_max / z_min",
+                    low=1.0,
+                    low_open=True,
+                    auto="z_max / z_min",
+                ),
+            ),
+            uniforms=frozenset({"u_z_min", "u_log_r", "u_eye", "u_forward"}),
+            values=lambda p: {"u_z_min": p["z_min"], "u_log_r": math.log(p["r"])},
+            reads=frozenset({"position", "forward"}),
+            resolve=_resolve_depth,
+            check=_check_depth,
+        ),
+        dict(
+            name="focus",
+            doc="X-Toon depth of field: full detail at the focus distance z_c",
+            params=(
+                Param(
+                    "focus",
+                    "number",
+                    None,
+                    "focus distance z_c",
+                    low=0.0,
+                    low_open=True,
+                    auto="distance from the eye to the model centre",
+                ),
+                Param(
+                    "z_min",
+                    "number",
+                    None,
+                    "half width of the in-focus range",
+                    low=0.0,
+                    low_open=True,
+                    auto="focus / 20",
+                ),
+                Param("r", "number", 4.0, "blur ratio", low=1.0, low_open=True),
+            ),
+            uniforms=frozenset({"u_focus", "u_eye"}),
+            values=_focus_uniforms,
+            reads=frozenset({"position"}),
+            resolve=_resolve_focus,
+            check=_check_focus,
+        ),
+        dict(
+            name="orientation",
+            doc="X-Toon near-silhouette: D = |n . v|^r",
+            params=(Param("r", "number", 1.0, _EXPONENT, low=0.0, low_open=True),),
+            uniforms=frozenset({"u_exponent", "u_eye"}),
+            values=lambda p: {"u_exponent": p["r"]},
+            reads=frozenset({"normal", "position", "eye"}),
+        ),
+        dict(
+            name="highlight",
+            doc="X-Toon specular highlight: D = |v . reflect(-l, n)|^s (or Blinn)",
+            params=(
+                Param("s", "number", 16.0, "shininess", low=0.0, low_open=True),
+                Param(
+                    "highlight_model",
+                    "choice",
+                    "phong",
+                    "highlight formula",
+                    choices=("phong", "blinn"),
+                ),
+            ),
+            uniforms=frozenset({"u_exponent", "u_eye", "u_key_light"}),
+            values=lambda p: {"u_exponent": p["s"]},
+            reads=frozenset({"normal", "position", "eye", "lights"}),
+            extra_defines=lambda p: (
+                {"HIGHLIGHT_BLINN": None} if p.get("highlight_model") == "blinn" else {}
+            ),
+        ),
+        dict(
+            name="angle",
+            doc="X^2-Toon Eq. 1: D = 1 - acos(-f . n) / pi with the camera's look-at f",
+            uniforms=frozenset({"u_forward"}),
+            reads=frozenset({"normal", "forward"}),
+        ),
+        dict(
+            name="light_direction",
+            doc="X^2-Toon: D = max(n . Dir, 0)^r with Eq. 2's light direction",
+            params=(Param("r", "number", 1.0, _EXPONENT, low=0.0, low_open=True),),
+            uniforms=frozenset({"u_exponent"}) | LIGHT_DIRECTION_UNIFORMS,
+            values=lambda p: {"u_exponent": p["r"]},
+            reads=frozenset({"normal", "position", "lights"}),
+        ),
+    )
+)
+
+# --------------------------------------------------------------------------- tone x
+#: The tone sources x, in help order.
+X_SOURCE_TABLE: tuple[Source, ...] = tuple(
+    Source(define_prefix="X_SOURCE", reads=frozenset({"normal", "position", "lights"}), **kw)
+    for kw in (
+        dict(
+            name="lambert",
+            doc="max(n . l, 0) of the key light",
+            uniforms=frozenset({"u_key_light"}),
+        ),
+        dict(
+            name="lambert_sum",
+            doc="sum of every light's weighted max(n . l, 0), one ramp lookup",
+            uniforms=frozenset({"u_light_count", "u_lights", "u_light_weights"}),
+            extra_defines=lambda p: {"MAX_LIGHTS": MAX_LIGHTS},
+        ),
+        dict(
+            name="half_lambert",
+            doc="0.5 n . l + 0.5 of the key light (no hard terminator)",
+            uniforms=frozenset({"u_key_light"}),
+        ),
+        dict(
+            name="light_direction_key",
+            doc="X^2-Toon Eq. 2 read literally: max(Dir . l_key, 0)",
+            uniforms=frozenset({"u_key_light"}) | LIGHT_DIRECTION_UNIFORMS,
+        ),
+        dict(
+            name="light_direction_normal",
+            doc="X^2-Toon Eq. 2 as shading: max(n . Dir, 0)",
+            uniforms=LIGHT_DIRECTION_UNIFORMS,
+        ),
+    )
+)
+
+#: Most lights the ``lambert_sum`` tone source loops over (light_direction has no limit).
+MAX_LIGHTS = 16
+
+# ------------------------------------------------------------------ shape abstraction
+#: Shape abstractions of the normals: n' = normalize(mix(n, n_abs, s)) (X-Toon Sec. 3.3).
+SHAPE_TABLE: tuple[Source, ...] = tuple(
+    Source(define_prefix="SHAPE", reads=frozenset({"normal", "position"}), **kw)
+    for kw in (
+        dict(
+            name="sphere",
+            doc="normals of the bounding sphere",
+            uniforms=frozenset({"u_shape_amount", "u_shape_center"}),
+        ),
+        dict(
+            name="ellipsoid",
+            doc="normals of the bounding-box ellipsoid",
+            uniforms=frozenset({"u_shape_amount", "u_shape_center", "u_shape_inv_axes2"}),
+        ),
+        dict(
+            name="smooth",
+            doc="Laplacian-smoothed mesh normals",
+            params=(
+                Param(
+                    "smooth_iterations",
+                    "int",
+                    10,
+                    "smoothing passes of the normals",
+                    low=0,
+                    high=1000,
+                ),
+            ),
+            uniforms=frozenset({"u_shape_amount"}),
+        ),
+    )
+)
+
+
+def _by_name(table: tuple[Source, ...]) -> dict[str, Source]:
+    return {s.name: s for s in table}
+
+
+X_SOURCE = _by_name(X_SOURCE_TABLE)
+DETAIL_SOURCE = _by_name(DETAIL_SOURCE_TABLE)
+SHAPE = _by_name(SHAPE_TABLE)
+#: Every source by its define, for the program's uniform check.
+BY_DEFINE: dict[str, Source] = {
+    s.define: s for s in (*X_SOURCE_TABLE, *DETAIL_SOURCE_TABLE, *SHAPE_TABLE)
+}

@@ -1,0 +1,182 @@
+"""What every ``tonekit`` sub-command shares: one-line errors, one-line warnings, ``--quiet``.
+
+- :class:`OneLineCommand` / :class:`OneLineGroup`: a usage error (bad option value,
+  missing option, unknown command) is one ``Error: ...`` line with exit status 2, without
+  click's usage banner; a user error (:func:`tonekit.errors.user_error_types`) is one
+  ``Error: ...`` line with exit status 1; Ctrl-C is one ``Error: interrupted`` line with
+  exit status 130. Anything else is a bug and keeps its traceback.
+- :func:`one_line_warnings`: ``warning: MESSAGE`` on stderr, without Python's
+  ``file:line: Category`` prefix and source line.
+- :func:`option_errors`: tonekit's libraries name the *parameter* in their errors
+  (``path: ...``, ``frames: ...``); a command maps those names to its options
+  (``-o/--output``, ``--frames``) so the user reads the flag they typed.
+- :data:`QUIET_ENV`: ``tonekit -q`` sets ``TONEKIT_QUIET=1`` for the run, which
+  :mod:`tonekit.progress` reads, so every command's bars go quiet.
+
+Examples
+--------
+>>> import click
+>>> @click.command(cls=OneLineCommand)
+... @click.option("--n", type=int)
+... def f(n):
+...     pass
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import warnings
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+
+import click
+
+#: Environment variable that silences every progress bar (see :mod:`tonekit.progress`).
+QUIET_ENV = "TONEKIT_QUIET"
+
+#: Exit status of a run stopped with Ctrl-C (128 + SIGINT), as shells report it.
+EXIT_INTERRUPTED = 130
+
+
+class UsageLine(click.ClickException):
+    """A usage error shown as one line (exit status 2, like click's own usage errors)."""
+
+    exit_code = 2
+
+
+class Interrupted(click.ClickException):
+    """Ctrl-C: one line, exit status 130."""
+
+    exit_code = EXIT_INTERRUPTED
+
+    def __init__(self):
+        super().__init__("interrupted")
+
+
+def _one_line(exc: click.UsageError) -> UsageLine:
+    return UsageLine(exc.format_message())
+
+
+class _OneLineMixin:
+    """Turns usage errors, user errors and Ctrl-C into one line each."""
+
+    def parse_args(self, ctx, args):
+        try:
+            return super().parse_args(ctx, args)
+        except click.UsageError as exc:
+            raise _one_line(exc) from None
+
+    def invoke(self, ctx):
+        from tonekit.errors import user_error_types
+
+        try:
+            return super().invoke(ctx)
+        except click.UsageError as exc:
+            raise _one_line(exc) from None
+        except user_error_types() as exc:
+            raise click.ClickException(str(exc)) from None
+        except KeyboardInterrupt:
+            raise Interrupted() from None
+
+
+class OneLineCommand(_OneLineMixin, click.Command):
+    """A command whose errors are one line each (see the module docstring)."""
+
+
+class OneLineGroup(_OneLineMixin, click.Group):
+    """A group whose own errors and its sub-commands' are one line each.
+
+    Sub-commands it creates with ``@group.command()`` are :class:`OneLineCommand`,
+    and sub-groups made with ``@group.group()`` are :class:`OneLineGroup`.
+    """
+
+    command_class = OneLineCommand
+    group_class = type  # sub-groups are of the same class as their parent
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    text = " ".join(str(message).split())  # one line, whatever the warning's text
+    click.echo(f"warning: {text}", err=True)
+
+
+@contextmanager
+def one_line_warnings() -> Iterator[None]:
+    """Show warnings as ``warning: MESSAGE`` lines on stderr while the block runs."""
+    saved = warnings.showwarning
+    warnings.showwarning = _show_warning
+    try:
+        yield
+    finally:
+        warnings.showwarning = saved
+
+
+@contextmanager
+def quiet_env(quiet: bool) -> Iterator[None]:
+    """Set ``TONEKIT_QUIET=1`` while the block runs when ``quiet`` (restored afterwards)."""
+    if not quiet:
+        yield
+        return
+    saved = os.environ.get(QUIET_ENV)
+    os.environ[QUIET_ENV] = "1"
+    try:
+        yield
+    finally:
+        if saved is None:
+            os.environ.pop(QUIET_ENV, None)
+        else:
+            os.environ[QUIET_ENV] = saved
+
+
+@contextmanager
+def option_errors(names: Mapping[str, str]) -> Iterator[None]:
+    """Re-word a library error that names a parameter so that it names the CLI option.
+
+    ``names`` maps the library's parameter name to the option, e.g.
+    ``{"path": "-o/--output", "frames": "--frames"}``: an error
+    ``"path: output folder does not exist: 'x'"`` becomes
+    ``"-o/--output: output folder does not exist: 'x'"``. Other errors pass unchanged.
+
+    Examples
+    --------
+    >>> from tonekit.errors import TonekitError
+    >>> try:
+    ...     with option_errors({"path": "-o/--output"}):
+    ...         raise TonekitError("path: output folder does not exist: 'x'")
+    ... except click.ClickException as exc:
+    ...     print(exc.message)
+    -o/--output: output folder does not exist: 'x'
+    """
+    from tonekit.errors import user_error_types
+
+    try:
+        yield
+    except user_error_types() as exc:
+        text = str(exc)
+        m = re.match(r"([A-Za-z_][\w.]*)(?=:\s)", text)
+        if m and m.group(1) in names:
+            raise click.ClickException(names[m.group(1)] + text[m.end() :]) from None
+        raise
+
+
+quiet_option = click.option(
+    "-q",
+    "--quiet",
+    is_flag=True,
+    help="No progress bar (bars are drawn only when stderr is a terminal; "
+    f"{QUIET_ENV}=1 also silences them).",
+)
+
+
+def _max_memory_help() -> str:
+    from tonekit.budget import DEFAULT_MAX_MEMORY, ENV_VAR, format_bytes
+
+    return (
+        f"Memory budget for the work, e.g. 8G or 512M; refused before allocating when over "
+        f"(default: ${ENV_VAR}, else {format_bytes(DEFAULT_MAX_MEMORY)})."
+    )
+
+
+max_memory_option = click.option(
+    "--max-memory", "max_memory", metavar="SIZE", default=None, help=_max_memory_help()
+)

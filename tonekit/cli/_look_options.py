@@ -1,0 +1,150 @@
+"""Command-line options built from the Look table (``renderer.look.LOOK_FIELDS``).
+
+One option per Look field (and per outline field), with its type, choices and help
+from the table; every option defaults to "not given", so that the options are
+overrides of a preset (:func:`look_changes`). A new Look field becomes an option of
+``tonekit render`` (and of every command that takes a look) without code here.
+"""
+
+from __future__ import annotations
+
+import re
+
+import click
+
+from renderer.look import LOOK_FIELDS, OUTLINE_FIELDS, Field
+from renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
+
+from ._options import split_assignment
+
+
+def _dest(f: Field, prefix: str = "look") -> str:
+    return f"{prefix}__{f.name}"
+
+
+def parse_color(text: str, *, option: str, sizes=(3, 4)) -> tuple[float, ...]:
+    """``R,G,B[,A]`` in [0, 1], ``#RRGGBB[AA]``, or ``transparent`` (when alpha is allowed)."""
+    t = text.strip().lower()
+    rgba = 4 in sizes
+    forms = "R,G,B" + ("[,A]" if rgba else "") + " in [0, 1], #RRGGBB" + ("[AA]" if rgba else "")
+    if rgba and t == "transparent":
+        return (1.0, 1.0, 1.0, 0.0)
+    if t.startswith("#"):
+        digits = "|".join(f"[0-9a-f]{{{2 * n}}}" for n in sizes)
+        if not re.fullmatch(f"#({digits})", t):
+            raise click.BadParameter(f"{text!r}: expected {forms}", param_hint=option)
+        vals = [int(t[i : i + 2], 16) / 255.0 for i in range(1, len(t), 2)]
+    else:
+        try:
+            vals = [float(v) for v in t.split(",")]
+        except ValueError:
+            vals = []
+        if len(vals) not in sizes or not all(0.0 <= v <= 1.0 for v in vals):
+            more = " or 'transparent'" if rgba else ""
+            raise click.BadParameter(f"{text!r}: expected {forms}{more}", param_hint=option)
+    return tuple(vals)
+
+
+def _params_help() -> str:
+    per = [
+        f"{s.name}: {', '.join(p.name for p in s.params)}"
+        for s in (*DETAIL_SOURCE_TABLE, *SHAPE_TABLE)
+        if s.params
+    ]
+    return "Detail-source parameter KEY=VALUE (a number, 'auto', or a name); repeatable. " + (
+        "; ".join(per)
+    )
+
+
+def _option(f: Field, dest: str):
+    help_ = f.describe() + ". Default: the preset's."
+    if f.kind == "choice":
+        return click.option(
+            f.option, dest, type=click.Choice(f.choice_names), default=None, help=help_
+        )
+    if f.kind in ("bool", "outline"):
+        flag = f.option[2:]
+        return click.option(f"{f.option}/--no-{flag}", dest, default=None, help=help_)
+    if f.kind == "number":
+        return click.option(f.option, dest, type=float, default=None, help=help_)
+    if f.kind == "color":
+        meta = "R,G,B" + ("[,A]" if 4 in f.sizes else "")
+        return click.option(f.option, dest, default=None, metavar=meta, help=help_)
+    if f.kind == "params":
+        return click.option(f.option, dest, multiple=True, metavar="KEY=VALUE", help=_params_help())
+    raise AssertionError(f.kind)
+
+
+def look_options(func):
+    """Decorator: one click option per Look field and per outline field."""
+    fields = [(f, _dest(f)) for f in LOOK_FIELDS] + [
+        (f, _dest(f, "outline")) for f in OUTLINE_FIELDS
+    ]
+    for f, dest in reversed(fields):
+        func = _option(f, dest)(func)
+    return func
+
+
+def _value(f: Field, raw):
+    """A given option's value in the Look's data form."""
+    if f.kind == "choice":
+        if raw == "none" and None in f.choices:
+            return "none"
+        return next(c for c in f.choices if str(c) == raw)
+    if f.kind == "color":
+        return list(parse_color(raw, option=f.option, sizes=f.sizes))
+    return raw
+
+
+def _param_value(text: str):
+    value = text.strip()
+    try:
+        return float(value)
+    except ValueError:
+        return value  # a name (highlight_model) or "auto"; the Look table checks it
+
+
+def look_changes(opts: dict, *, preset_outline) -> tuple[dict, dict]:
+    """(preset overrides, {preset key: option}) for the look options that were given.
+
+    ``preset_outline`` is the preset's outline in data form (None when it has none), so
+    that ``--outline-width`` changes that outline, and is refused without one.
+    """
+    changes: dict = {}
+    origin: dict = {}
+    for f in LOOK_FIELDS:
+        raw = opts.pop(_dest(f), None)
+        if f.kind == "params":
+            for text in raw or ():
+                key, value = split_assignment(text, f.option)
+                changes[f"look.params.{key}"] = _param_value(value)
+                origin[f"look.params.{key}"] = f.option
+        elif f.kind == "outline":
+            outline_flag = raw
+        elif raw is not None:
+            changes[f"look.{f.name}"] = _value(f, raw)
+            origin[f"look.{f.name}"] = f.option
+    sub = {}
+    for f in OUTLINE_FIELDS:
+        raw = opts.pop(_dest(f, "outline"), None)
+        if raw is not None:
+            sub[f.name] = _value(f, raw)
+            origin[f"look.outline.{f.name}"] = f.option
+    origin["look.outline"] = "--outline"
+    if outline_flag is False:
+        if sub:
+            names = ", ".join(f"--outline-{k.replace('_', '-')}" for k in sub)
+            raise click.UsageError(f"{names}: cannot be combined with --no-outline")
+        changes["look.outline"] = False
+    elif sub:
+        if preset_outline is None and not outline_flag:
+            names = ", ".join(f"--outline-{k.replace('_', '-')}" for k in sub)
+            raise click.UsageError(
+                f"{names}: the preset draws no outline; add --outline to draw one"
+            )
+        changes["look.outline"] = {}  # replace the outline as a whole: the preset's + these
+        for key, value in {**(preset_outline or {}), **sub}.items():
+            changes[f"look.outline.{key}"] = value
+    elif outline_flag and preset_outline is None:
+        changes["look.outline"] = True
+    return changes, origin
