@@ -454,11 +454,21 @@ Look = dataclasses.make_dataclass(
 )
 
 
+#: Uniform -> the define that declares it in ``lights.glsl``: the GLSL asks for a light
+#: feature, the source tables say which sources use it.
+LIGHT_FEATURES = {
+    "u_key_light": "XT_KEY_LIGHT",
+    "u_ld_sum": "XT_LIGHT_DIRECTION",
+    "u_lights": "XT_LIGHT_LIST",
+}
+
+
 def look_defines(look, *, animated: bool) -> dict[str, object]:
     """The define set of a look (without the pass): its sources' and its flags' defines."""
     d: dict[str, object] = {}
     for src in look.sources:
         d.update(src.defines(look.params))
+        d.update({LIGHT_FEATURES[u]: None for u in src.uniforms if u in LIGHT_FEATURES})
     for f in LOOK_FIELDS:
         if f.kind == "bool" and f.define and getattr(look, f.name):
             d[f.define] = None

@@ -15,10 +15,14 @@ from ..mesh import Mesh
 from ._builtins import PREFIX, builtin_names, builtin_view, load_builtin
 from ._errors import ModelError, ModelWarning
 from ._loader import SUPPORTED_EXTENSIONS, load_file
-from ._normals import smoothed_vertex_normals
+from ._materials import DEFAULT_MAX_PIXELS
+from ._normals import DEFAULT_CREASE_ANGLE, smoothed_vertex_normals
 
 __all__ = [
+    "DEFAULT_CREASE_ANGLE",
+    "DEFAULT_MAX_PIXELS",
     "SUPPORTED_EXTENSIONS",
+    "UP_AXES",
     "ModelError",
     "ModelWarning",
     "builtin_names",
@@ -27,8 +31,60 @@ __all__ = [
     "smoothed_normals",
 ]
 
+#: Values of ``load_model(up_axis=...)``.
+UP_AXES = ("y", "z")
+# Z-up to tonekit's Y-up: a -90 degree turn about x, (x, y, z) -> (x, z, -y); a rotation
+# (determinant +1), so handedness and triangle winding are kept. The same conversion as
+# Blender's glTF exporter ("+Y up").
+_Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
 
-def load_model(spec: str | os.PathLike, *, smooth_normals: bool = True) -> list[Mesh]:
+
+def _check_options(up_axis, crease_angle, smooth_normals, max_pixels) -> float | None:
+    if up_axis not in UP_AXES:
+        raise ModelError(f"up_axis: expected 'y' or 'z', got {up_axis!r}")
+    if crease_angle is not None:
+        ok = isinstance(crease_angle, int | float | np.integer | np.floating)
+        if isinstance(crease_angle, bool) or not ok or not 0.0 <= float(crease_angle) <= 180.0:
+            raise ModelError(
+                f"crease_angle: expected an angle in degrees in [0, 180] or None, "
+                f"got {crease_angle!r}"
+            )
+        if not smooth_normals:
+            raise ModelError(
+                "crease_angle: applies to smooth normals; smooth_normals=False shades every "
+                "face flat (use crease_angle=0 for flat faces with shared vertices)"
+            )
+        crease_angle = float(crease_angle)
+    if isinstance(max_pixels, bool) or not isinstance(max_pixels, int) or max_pixels < 1:
+        raise ModelError(f"max_pixels: expected an integer >= 1, got {max_pixels!r}")
+    return crease_angle
+
+
+def _to_y_up(meshes: list[Mesh]) -> list[Mesh]:
+    rot = _Z_UP_TO_Y_UP
+    return [
+        Mesh(
+            positions=m.positions.astype(np.float64) @ rot.T,
+            normals=m.normals.astype(np.float64) @ rot.T,
+            indices=m.indices,
+            uvs=m.uvs,
+            colors=m.colors,
+            texture=m.texture,
+            base_color=m.base_color,
+            name=m.name,
+        )
+        for m in meshes
+    ]
+
+
+def load_model(
+    spec: str | os.PathLike,
+    *,
+    smooth_normals: bool = True,
+    up_axis: str = "y",
+    crease_angle: float | None = None,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+) -> list[Mesh]:
     """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
 
     Parameters
@@ -53,11 +109,29 @@ def load_model(spec: str | os.PathLike, *, smooth_normals: bool = True) -> list[
         - ``spot`` (Keenan Crane's cow, textured), ``bunny`` (Stanford bunny,
           about 0.16 units, off-centre, as scanned), ``suzanne`` (Blender's
           monkey, with UVs): shipped files, positions exactly as stored.
+        - ``bracket``: a CAD-like angle bracket (base plate, upright, a 45-degree
+          gusset, a round boss with a flat top), about 2 x 1.2 x 1.2, centred, y up;
+          flat faces meeting at sharp edges, normals creased at
+          :data:`DEFAULT_CREASE_ANGLE` (its default crease).
     smooth_normals : bool, default True
         True: use the file's vertex normals when it has them, else compute
-        smooth (angle-weighted) normals on the position-merged mesh, so shading
-        is continuous across UV seams. False: flat shading; every triangle gets
-        its own three vertices carrying the face normal (file normals ignored).
+        angle-weighted normals on the position-merged mesh (so shading is
+        continuous across UV seams), creased at :data:`DEFAULT_CREASE_ANGLE`.
+        False: flat shading; every triangle gets its own three vertices carrying
+        the face normal (file normals ignored).
+    up_axis : {'y', 'z'}, default 'y'
+        The file's up axis. ``'z'`` (CAD, STL, Blender's own axes) turns the model
+        -90 degrees about x, (x, y, z) -> (x, z, -y), into tonekit's y up.
+    crease_angle : float in [0, 180] or None, default None
+        Degrees: edges whose two faces meet at more than this are shaded sharp
+        (vertices split there), smaller angles are smoothed over. Given, it
+        replaces the file's own normals (and the analytic normals of procedural
+        built-ins). None: a file's normals are kept; meshes without normals use
+        :data:`DEFAULT_CREASE_ANGLE` (45), except the shipped built-ins ``spot``,
+        ``bunny`` and ``suzanne``, which stay fully smooth (180) as they always were.
+    max_pixels : int, default :data:`DEFAULT_MAX_PIXELS` (64 Mpx)
+        Refuse (``ModelError``) a texture with more pixels, checked from its
+        header before it is decoded. The same default as ``tonekit.io``'s limit.
 
     Returns
     -------
@@ -81,8 +155,11 @@ def load_model(spec: str | os.PathLike, *, smooth_normals: bool = True) -> list[
         file: file missing; unsupported extension (the message lists the
         supported ones); unreadable or corrupt file; no triangles (empty file,
         point cloud); any vertex with NaN or infinite coordinates (the message
-        gives how many: such files are rejected, not repaired); unknown
-        built-in (with the closest name).
+        gives how many: such files are rejected, not repaired); an OBJ face
+        index 0 (OBJ counts from 1); a texture over ``max_pixels``; an optional
+        Python package the file needs is missing (named, with the pip command);
+        a bad ``up_axis`` or ``crease_angle``; unknown built-in (with the closest
+        name).
 
     Warns
     -----
@@ -105,11 +182,19 @@ def load_model(spec: str | os.PathLike, *, smooth_normals: bool = True) -> list[
     >>> mesh.uvs.shape[1], round(float(abs(mesh.positions).max()), 3)
     (2, 1.0)
     """
+    crease_angle = _check_options(up_axis, crease_angle, smooth_normals, max_pixels)
     if isinstance(spec, str) and spec.startswith(PREFIX):
-        return load_builtin(spec, smooth_normals=smooth_normals)
-    if not isinstance(spec, str | os.PathLike):
+        meshes = load_builtin(spec, smooth_normals=smooth_normals, crease_angle=crease_angle)
+    elif isinstance(spec, str | os.PathLike):
+        meshes = load_file(
+            Path(spec),
+            smooth_normals=smooth_normals,
+            crease_angle=crease_angle,
+            max_pixels=max_pixels,
+        )
+    else:
         raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
-    return load_file(Path(spec), smooth_normals=smooth_normals)
+    return _to_y_up(meshes) if up_axis == "z" else meshes
 
 
 def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:

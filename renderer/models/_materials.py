@@ -294,16 +294,15 @@ def check_header(source, data, max_pixels: int, model_path: Path) -> None:
     Unreadable images pass: the loaders report those (a warning, the material untextured).
     """
     stream = io.BytesIO(data) if isinstance(data, bytes | bytearray) else data
+    old = Image.MAX_IMAGE_PIXELS
+    Image.MAX_IMAGE_PIXELS = None  # only the header is read: PIL's bomb check is ours here
     try:
-        with pil_limit(max_pixels), Image.open(stream) as im:
+        with Image.open(stream) as im:
             size = im.size
-    except Image.DecompressionBombError:
-        raise ModelError(
-            f"'{model_path}': texture {source} is over twice the pixel limit of "
-            f"{max_pixels / 2**20:.1f} Mpx (max_pixels={max_pixels})"
-        ) from None
-    except Exception:  # noqa: BLE001 - PIL raises many types on garbage; not ours to judge
+    except Exception:  # PIL raises many types on garbage; the loaders report those
         return
+    finally:
+        Image.MAX_IMAGE_PIXELS = old
     check_image_size(size, max_pixels, source, model_path)
 
 

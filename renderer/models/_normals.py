@@ -183,8 +183,8 @@ def creased_normals(
     >>> p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
     >>> f = np.array([[0, 1, 2], [0, 3, 1]])
     >>> pos, n, faces, _ = creased_normals(p, f, 45.0)
-    >>> len(pos), n[faces[0]].tolist()
-    (6, [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    >>> len(pos), n[faces[0]].tolist(), n[faces[1]].tolist()[0]
+    (6, [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]], [0.0, 1.0, 0.0])
     """
     faces = np.asarray(faces, dtype=np.int64)
     positions = np.asarray(positions)
@@ -232,9 +232,22 @@ def creased_normals(
     for c in range(3):
         sums[:, c] = np.bincount(fan, weights=contrib[:, c], minlength=3 * nf)
     fan_normal = _normalise_rows(sums)
-    # One output vertex per (input vertex, fan): UV seams stay split, creases split too.
-    keys = np.stack([faces.reshape(-1), fan], axis=1)
-    pairs, new_index = np.unique(keys, axis=0, return_inverse=True)
-    new_index = new_index.reshape(-1)
-    split = [None if att is None else np.asarray(att)[pairs[:, 0]] for att in attributes]
-    return positions[pairs[:, 0]], fan_normal[pairs[:, 1]], new_index.reshape(-1, 3), split
+    # A vertex whose corners all lie in one fan stays as it is (same index, so a mesh
+    # without creases comes back in its own order); one touching k fans gets k - 1
+    # copies appended. UV seams stay split, as the input's vertices are kept apart.
+    source = faces.reshape(-1)
+    pairs, corner_pair = np.unique(source * (3 * nf) + fan, return_inverse=True)
+    pair_vertex, pair_fan = pairs // (3 * nf), pairs % (3 * nf)
+    first = np.ones(len(pairs), dtype=bool)
+    first[1:] = pair_vertex[1:] != pair_vertex[:-1]
+    index = np.empty(len(pairs), dtype=np.int64)
+    index[first] = pair_vertex[first]
+    index[~first] = len(positions) + np.arange(int((~first).sum()))
+    keep = np.concatenate([np.arange(len(positions)), pair_vertex[~first]])
+    normals = np.empty((len(keep), 3))
+    normals[index] = fan_normal[pair_fan]
+    used = np.zeros(len(positions), dtype=bool)
+    used[source] = True
+    normals[: len(positions)][~used] = FALLBACK_NORMAL  # vertices no face uses
+    split = [None if att is None else np.asarray(att)[keep] for att in attributes]
+    return positions[keep], normals, index[corner_pair].reshape(-1, 3), split

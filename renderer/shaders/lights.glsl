@@ -2,8 +2,10 @@
 // so the unit vector from P toward it is normalize(xyz - w * P) with no branch.
 #pragma once
 
-#if defined(X_SOURCE_LAMBERT) || defined(X_SOURCE_HALF_LAMBERT) || defined(X_SOURCE_LIGHT_DIRECTION_KEY) || defined(D_SOURCE_HIGHLIGHT)
-#define XT_KEY_LIGHT
+// Which lights a program needs is decided by the source tables (renderer/sources.py): a
+// source whose uniforms include u_key_light gets XT_KEY_LIGHT, one that reads Eq. 2's
+// light direction gets XT_LIGHT_DIRECTION, lambert_sum gets XT_LIGHT_LIST (look_defines).
+#ifdef XT_KEY_LIGHT
 uniform vec4 u_key_light;
 
 vec3 key_light_dir(vec3 P) {
@@ -11,14 +13,13 @@ vec3 key_light_dir(vec3 P) {
 }
 #endif
 
-#ifdef X_SOURCE_LAMBERT_SUM
+#ifdef XT_LIGHT_LIST
 uniform int u_light_count;
 uniform vec4 u_lights[MAX_LIGHTS];
 uniform float u_light_weights[MAX_LIGHTS];
 #endif
 
-#if defined(X_SOURCE_LIGHT_DIRECTION_KEY) || defined(X_SOURCE_LIGHT_DIRECTION_NORMAL) || defined(D_SOURCE_LIGHT_DIRECTION)
-#define XT_LIGHT_DIRECTION
+#ifdef XT_LIGHT_DIRECTION
 // X^2-Toon Eq. 2: Dir = normalize(sum_i (L_i - P)) = normalize(S - n P) with S = sum_i L_i,
 // so two uniforms replace the per-light loop: the cost does not depend on the light count.
 // (Intensity-weighted: S = sum w_i L_i, n = sum w_i; directional lights, see renderer docs.)

@@ -115,7 +115,9 @@ def test_texture_file_and_animation(tmp_path):
         "16x16",
     )
     assert res.exit_code == 0, res.output
-    assert (tmp_path / "a.gif").stat().st_size > 0
+    gif = io.read_frames(tmp_path / "a.gif")
+    assert gif.shape[:3] == (2, 16, 16)  # two different frames: GIF keeps both
+    assert np.abs(gif[0] - gif[1]).max() > 0.05
 
 
 @pytest.mark.parametrize(
@@ -138,7 +140,11 @@ def test_texture_file_and_animation(tmp_path):
         (["--frames", "2", "-o", "y.gif", "--generator", "cel"], "--frames"),
         (["--texture", "missing.png"], "missing.png"),
         (["--time", "nan"], "--time"),
-        (["--shape-detail"], "needs a shape"),
+        (["--shape-detail"], "--shape-detail: needs a shape"),
+        (["--samples", "3"], "--samples"),
+        (["--outline-width", "2"], "--outline-width"),
+        (["--x", "phong"], "--x"),
+        (["--size", "4096x4096", "--max-memory", "64M"], "over the memory budget of 64.0 MiB"),
     ],
 )
 def test_bad_option_one_line_no_traceback(tmp_path, args, needle):
@@ -157,3 +163,14 @@ def test_bad_model_one_line(tmp_path):
     assert res.exit_code != 0
     assert len(res.output.strip().splitlines()) == 1
     assert "builtin:spot" in res.output
+
+
+def test_a_corrupt_texture_is_named_by_its_option(tmp_path):
+    bad = tmp_path / "bad.png"
+    bad.write_bytes(b"not a png at all")
+    res = run("builtin:sphere", "--texture", bad, "-o", tmp_path / "x.png", "--size", "8x8")
+    assert res.exit_code != 0
+    assert res.output.strip().splitlines() == [
+        f"Error: --texture: cannot read '{bad}': " + (res.output.split(f"'{bad}': ", 1)[1].strip())
+    ]
+    assert "path:" not in res.output and not (tmp_path / "x.png").exists()

@@ -123,6 +123,8 @@ def test_defines_and_uniforms_come_from_the_source_tables():
         "D_SOURCE_HIGHLIGHT",
         "HIGHLIGHT_BLINN",
         "SHAPE_SPHERE",
+        "XT_KEY_LIGHT",
+        "XT_LIGHT_LIST",
         "SHAPE_FROM_DETAIL",
         "PER_VERTEX",
         "USE_BLEND",

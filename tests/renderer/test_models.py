@@ -13,8 +13,8 @@ from renderer.models import ModelError, builtin_names, load_model, smoothed_norm
 from renderer.models._builtins import DATA_DIR, builtin_path
 from renderer.models._normals import merge_positions
 
-BUILTINS = ["ant", "bunny", "plane", "sphere", "spot", "suzanne", "torus"]
-PROCEDURAL = ["ant", "plane", "sphere", "torus"]
+BUILTINS = ["ant", "bracket", "bunny", "plane", "sphere", "spot", "suzanne", "torus"]
+PROCEDURAL = ["ant", "bracket", "plane", "sphere", "torus"]
 
 
 def _face_normals(mesh: Mesh) -> np.ndarray:
@@ -56,8 +56,10 @@ def test_builtin_is_sane(loaded, name):
         assert len(np.unique(m.indices)) == len(m.positions)
         if m.uvs is not None:
             assert np.isfinite(m.uvs).all()
-        # No seam lines: vertices split at UV seams share their normal.
-        assert _seam_mismatch(m, m.normals) < 1e-6
+        # No seam lines: vertices split at UV seams share their normal (the bracket's
+        # vertices are also split at its creases, on purpose: see test_models_crease.py).
+        if name != "bracket":
+            assert _seam_mismatch(m, m.normals) < 1e-6
 
 
 @pytest.mark.parametrize("name", PROCEDURAL)
@@ -172,7 +174,7 @@ def test_unknown_builtin_suggests(spec, hint):
 
 
 def test_unknown_builtin_lists_names():
-    with pytest.raises(MeshError, match="builtin:ant, builtin:bunny"):
+    with pytest.raises(MeshError, match="builtin:ant, builtin:bracket, builtin:bunny"):
         load_model("builtin:xyzzy")
 
 

@@ -221,14 +221,25 @@ def test_file_normals_used_and_flat_on_request(tmp_path):
     assert_allclose(flat.normals, np.tile([0, 0, 1.0], (3, 1)), atol=1e-6)
 
 
-def test_smooth_and_flat_stl(tmp_path):
+def test_smooth_creased_and_flat_stl(tmp_path):
     box = trimesh.creation.box()
     (tmp_path / "box.stl").write_bytes(box.export(file_type="stl"))
-    [smooth] = load_model(tmp_path / "box.stl")
+    [smooth] = load_model(tmp_path / "box.stl", crease_angle=180)
+    [creased] = load_model(tmp_path / "box.stl")  # STL has no vertex normals: default crease
     [flat] = load_model(tmp_path / "box.stl", smooth_normals=False)
-    assert len(smooth.indices) == len(flat.indices) == 12
+    assert len(smooth.indices) == len(creased.indices) == len(flat.indices) == 12
     corner = np.argmax(smooth.positions.sum(axis=1))  # the (+,+,+) corner, averaged
     assert_allclose(smooth.normals[corner], np.full(3, 1 / np.sqrt(3)), atol=1e-5)
+    # The 90 degree edges are creases: every corner gets its face's normal.
+    face_n = np.cross(
+        *(
+            creased.positions[creased.indices[:, k]] - creased.positions[creased.indices[:, 0]]
+            for k in (1, 2)
+        )
+    )
+    face_n /= np.linalg.norm(face_n, axis=1, keepdims=True)
+    for k in range(3):
+        assert_allclose(creased.normals[creased.indices[:, k]], face_n, atol=1e-6)
     assert len(flat.positions) == 36
     assert_allclose(np.abs(flat.normals).max(axis=1), 1.0, atol=1e-6)  # axis-aligned
 

@@ -80,7 +80,8 @@ def test_required_uniform_missing_or_unused_is_an_error(ctx):
 def test_cache_by_define_set(ctx):
     cache = ProgramCache(ctx)
     try:
-        d1 = {"X_SOURCE_LAMBERT": None, "D_SOURCE_DEPTH": None, "PASS_COLOR": None}
+        look = Look(x_source="lambert", detail_source="depth")
+        d1 = {**look_defines(look, animated=False), "PASS_COLOR": None}
         d2 = dict(reversed(list(d1.items())))
         a = cache.get("xtoon.vert.glsl", "xtoon.frag.glsl", d1, xtoon_uniforms)
         assert cache.get("xtoon.vert.glsl", "xtoon.frag.glsl", d2, xtoon_uniforms) is a

@@ -231,7 +231,7 @@ def test_quiet_silences_the_bar_on_a_terminal(tmp_path):
     out = str(tmp_path / "s.png")
     opts = ["stipple", "--size", "32x16", "--set", "relax_iterations=2", "-o", out]
     for args, env in [
-        (["texture", "-q", *opts], None),  # the command's own -q
+        (["texture", *opts, "-q"], None),  # the command's own -q
         (["-q", "texture", *opts], None),  # the group's -q
         (["texture", *opts], {"TONEKIT_QUIET": "1"}),
     ]:

@@ -246,3 +246,257 @@ def test_written_files_get_normal_permissions(tmp_path):
     finally:
         os.umask(mask)
     assert (tmp_path / "a.png").stat().st_mode & 0o777 == 0o644
+
+
+# --- pixel limit from the header, truncation, quiet reads ----------------------------------
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    import struct
+    import zlib
+
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def bomb_png(width: int, height: int) -> bytes:
+    """A valid 1-bit grey PNG of width x height black pixels: a few dozen KB on disk."""
+    import struct
+    import zlib
+
+    z = zlib.compressobj(9)
+    row = b"\0" * (1 + (width + 7) // 8)
+    body = b"".join(z.compress(row) for _ in range(height)) + z.flush()
+    header = struct.pack(">IIBBBBB", width, height, 1, 0, 0, 0, 0)
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + _chunk(b"IHDR", header)
+        + _chunk(b"IDAT", body)
+        + _chunk(b"IEND", b"")
+    )
+
+
+def test_pixel_limit_is_checked_from_the_header(tmp_path):
+    # 20000 x 20000 (over PIL's own bomb limit too) in under 50 KB: refused before decoding.
+    path = tmp_path / "bomb.png"
+    path.write_bytes(bomb_png(20000, 20000))
+    assert path.stat().st_size < 60_000
+    pattern = r"'.*bomb.png' is 20000x20000 \(381.5 Mpx\), over the pixel limit of 64.0 Mpx"
+    for read in (io.read_image, io.read_frames, io.load_tone_texture, io.load_tone_sequence):
+        with pytest.raises(ImageIOError, match=pattern):
+            read(path)
+
+
+def test_pixel_limit_counts_every_frame(tmp_path):
+    frames = np.zeros((4, 10, 10, 3), np.float32)
+    io.write_frames(tmp_path / "s.tif", frames)
+    assert io.read_frames(tmp_path / "s.tif", max_pixels=400).shape == (4, 10, 10, 3)
+    with pytest.raises(ImageIOError, match=r"is 4 frames of 10x10 .*max_pixels=399\)"):
+        io.read_frames(tmp_path / "s.tif", max_pixels=399)
+
+
+def _gif(tmp_path, frames=6):
+    data = np.random.default_rng(0).random((frames, 16, 16, 4)).astype(np.float32)
+    path = tmp_path / "full.gif"
+    io.write_frames(path, data)
+    return path.read_bytes()
+
+
+def test_complete_gif_reads_every_frame(tmp_path):
+    _gif(tmp_path)
+    assert io.read_frames(tmp_path / "full.gif").shape[0] == 6
+
+
+@pytest.mark.parametrize("keep", [0.25, 0.5, 0.8, 0.999])
+def test_truncated_gif_is_an_error_not_fewer_frames(tmp_path, keep):
+    data = _gif(tmp_path)
+    cut = tmp_path / "cut.gif"
+    cut.write_bytes(data[: int(len(data) * keep)])
+    with pytest.raises(ImageIOError, match=r"^path: '.*cut.gif' is truncated or corrupt after"):
+        io.read_frames(cut)
+    with pytest.raises(ImageIOError, match="cut.gif"):
+        io.load_tone_sequence(cut)
+
+
+def test_truncated_png_prints_nothing_but_our_error(tmp_path, capfd):
+    io.write_image(tmp_path / "full.png", np.random.default_rng(3).random((64, 64, 3)))
+    data = (tmp_path / "full.png").read_bytes()
+    (tmp_path / "cut.png").write_bytes(data[: len(data) - 40])
+    capfd.readouterr()
+    with pytest.raises(ImageIOError, match="cut.png' is corrupt or truncated"):
+        io.read_image(tmp_path / "cut.png")
+    # libpng writes "libpng error: ..." to the process's stderr unless reads are quiet.
+    assert capfd.readouterr().err == ""
+
+
+def test_quiet_stderr_restores_the_descriptor(capfd):
+    from tonekit.io.images import quiet_stderr
+
+    with quiet_stderr():
+        os.write(2, b"hidden\n")
+        with quiet_stderr():
+            os.write(2, b"hidden too\n")
+    os.write(2, b"shown\n")
+    assert capfd.readouterr().err == "shown\n"
+
+
+# --- JPEG ----------------------------------------------------------------------------------
+
+
+def _smooth_rgb():
+    y, x = np.mgrid[0:32, 0:48] / 48.0
+    return np.stack([x, y, (x + y) / 2], axis=-1).astype(np.float32)
+
+
+def test_jpeg_round_trip_and_quality(tmp_path):
+    img = _smooth_rgb()
+    assert ".jpg" in io.WRITE_FORMATS and ".jpeg" in io.WRITE_FORMATS
+    io.write_image(tmp_path / "d.jpg", img)  # default quality 95
+    io.write_image(tmp_path / "low.jpeg", img, quality=10)
+    io.write_image(tmp_path / "q95.jpg", img, quality=95)
+    assert (tmp_path / "d.jpg").read_bytes() == (tmp_path / "q95.jpg").read_bytes()
+    back = io.read_image(tmp_path / "d.jpg")
+    assert back.shape == img.shape
+    err_hi = np.abs(back - img).mean()
+    err_lo = np.abs(io.read_image(tmp_path / "low.jpeg") - img).mean()
+    assert err_hi < 0.01 < err_lo
+    assert (tmp_path / "low.jpeg").stat().st_size < (tmp_path / "d.jpg").stat().st_size
+
+
+def test_jpeg_drops_opaque_alpha_and_refuses_transparency(tmp_path):
+    rgba = np.concatenate([_smooth_rgb(), np.ones((32, 48, 1), np.float32)], axis=-1)
+    io.write_image(tmp_path / "o.jpg", rgba)
+    assert io.read_image(tmp_path / "o.jpg").shape == (32, 48, 3)
+    io.write_image(tmp_path / "g.jpg", np.stack([rgba[..., 0], rgba[..., 3]], -1))
+    assert io.read_image(tmp_path / "g.jpg").shape == (32, 48, 1)
+    rgba[3, 4, 3] = 0.5
+    with pytest.raises(ImageIOError, match=r"^image: JPEG has no alpha .*minimum alpha 0\.5"):
+        io.write_image(tmp_path / "t.jpg", rgba)
+    assert sorted(os.listdir(tmp_path)) == ["g.jpg", "o.jpg"]
+
+
+@pytest.mark.parametrize(
+    ("name", "quality", "match"),
+    [
+        ("a.jpg", 0, r"quality: expected an integer in \[1, 100\], got 0"),
+        ("a.jpg", 101, r"got 101"),
+        ("a.jpg", 90.5, r"got 90.5"),
+        ("a.jpg", True, r"got True"),
+        ("a.png", 90, r"quality: applies to .jpg/.jpeg files only"),
+    ],
+)
+def test_jpeg_quality_is_checked(tmp_path, name, quality, match):
+    with pytest.raises(ImageIOError, match=match):
+        io.write_image(tmp_path / name, _smooth_rgb(), quality=quality)
+
+
+# --- same input, same bytes ----------------------------------------------------------------
+
+
+def test_exr_tiff_jpeg_bytes_do_not_depend_on_the_time(tmp_path, rgba):
+    # OpenImageIO stamps EXR and TIFF with the current DateTime unless told otherwise:
+    # two writes more than a second apart must still be identical.
+    import time
+
+    def write_all(folder):
+        folder.mkdir()
+        io.write_image(folder / "a.exr", rgba)
+        io.write_image(folder / "a.tif", rgba)
+        io.write_image(folder / "a.jpg", rgba[..., :3])
+        io.write_frames(folder / "s.exr", np.stack([rgba, rgba[::-1]]))
+        io.write_frames(folder / "s.tif", np.stack([rgba, rgba[::-1]]))
+        io.write_channels(folder / "c.exr", {"x": rgba[..., 0]})
+
+    write_all(tmp_path / "one")
+    time.sleep(1.1)
+    write_all(tmp_path / "two")
+    for name in ("a.exr", "a.tif", "a.jpg", "s.exr", "s.tif", "c.exr"):
+        first = (tmp_path / "one" / name).read_bytes()
+        assert first == (tmp_path / "two" / name).read_bytes(), name
+
+
+# --- temporaries: naming, signals, stale ones ----------------------------------------------
+
+
+def test_temp_names_are_ours_and_keep_the_extension(tmp_path):
+    from tonekit.io._atomic import is_temp_name
+
+    seen = []
+    with io.atomic_path(tmp_path / "cow.exr") as tmp:
+        seen.append(tmp.name)
+        tmp.write_bytes(b"x")
+    assert is_temp_name(seen[0]) and seen[0].startswith(".cow.tonekit-")
+    assert seen[0].endswith(".tmp.exr") and f"-{os.getpid()}-" in seen[0]
+    assert os.listdir(tmp_path) == ["cow.exr"]
+
+
+def _dead_pid() -> int:
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def test_stale_temps_of_our_naming_are_removed_on_the_next_write(tmp_path):
+    dead = _dead_pid()
+    old = 1_000_000_000  # 2001: long past STALE_AFTER_S
+    files = {
+        f".a.tonekit-{dead}-abc12345.tmp.png": old,  # dead writer, old: stale
+        f".b.tonekit-{dead}-abc12345.tmp.exr": None,  # dead writer, but just modified
+        f".c.tonekit-{os.getppid()}-abc12345.tmp.png": old,  # a live process's temp
+        ".d.png.tmp": old,  # someone else's naming
+        "e.tonekit-1-x.tmp.png": old,  # not hidden: not ours
+    }
+    for name, mtime in files.items():
+        (tmp_path / name).write_bytes(b"partial")
+        if mtime is not None:
+            os.utime(tmp_path / name, (mtime, mtime))
+    io.write_image(tmp_path / "out.png", np.zeros((2, 2)))
+    left = set(os.listdir(tmp_path))
+    assert left == (set(files) - {f".a.tonekit-{dead}-abc12345.tmp.png"}) | {"out.png"}
+
+
+CHILD = r"""
+import sys, time
+import numpy as np
+from tonekit import io
+from tonekit.outputs import Outputs, install_signal_cleanup
+
+install_signal_cleanup()
+folder = sys.argv[1]
+outs = Outputs()
+png = outs.add(folder + "/out.png", option="-o")
+aov = outs.add(folder + "/out.exr", option="--aov", formats=(".exr",))
+with outs.commit():
+    io.write_image(outs.stage(png), np.zeros((4, 4, 3), np.float32))
+    outs.stage(aov)
+    with io.atomic_path(folder + "/other.tif") as tmp:
+        tmp.write_bytes(b"half of a tiff")
+        print("writing", flush=True)
+        time.sleep(60)
+"""
+
+
+@pytest.mark.parametrize("signame", ["SIGTERM", "SIGHUP"])
+def test_signal_mid_write_removes_our_temps_and_exits_128_plus_signum(tmp_path, signame):
+    import signal
+    import subprocess
+    import sys
+
+    sig = getattr(signal, signame)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", CHILD, str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout.readline() == "writing\n", proc.stderr.read()
+        hidden = [n for n in os.listdir(tmp_path) if n.startswith(".")]
+        assert len(hidden) == 3  # staged png and exr, the tif's temp
+        proc.send_signal(sig)
+        assert proc.wait(timeout=20) == 128 + sig
+    finally:
+        proc.kill()
+    assert os.listdir(tmp_path) == []

@@ -84,8 +84,12 @@ def test_animated_texture_and_times():
     p = load_preset("dissolve")
     tex = p.make_texture((8, 32))
     assert tex.shape == (p.texture["frames"], 8, 32, 4)
-    assert p.frames == 24
-    assert p.time(0) == 0.0 and p.time(12) == pytest.approx(12.0)
+    # the animation plays the texture's frames once, evenly: the last frame is one step
+    # short of the first again, so a looping GIF has no jump
+    times = np.array([p.time(k) for k in range(p.frames)])
+    assert times[0] == 0.0
+    np.testing.assert_allclose(np.diff(times), tex.shape[0] / p.frames)
+    assert times[-1] + tex.shape[0] / p.frames == pytest.approx(tex.shape[0])
 
 
 def test_lights_in_camera_and_view_space(camera):
@@ -115,12 +119,14 @@ def test_light_animation_rotates_the_key_light(camera):
     b = np.asarray(p.lights(12, camera=camera, bounds=BOUNDS)[0].vector)
     fill0 = p.lights(0, camera=camera, bounds=BOUNDS)[1].vector
     fill1 = p.lights(12, camera=camera, bounds=BOUNDS)[1].vector
-    assert p.light_angle(0) == pytest.approx(-85.0) and p.light_angle(12) == pytest.approx(0.0)
-    # the key light turned 85 degrees about the view's up axis (the centre is the origin)
+    # the key light turned about the view's up axis by the preset's angle between the two
+    # frames, measured on the light vectors themselves (the centre is the origin)
     _, up, _ = camera.basis()
     a, b = a - (a @ up) * up, b - (b @ up) * up
     cos = a @ b / (np.linalg.norm(a) * np.linalg.norm(b))
-    assert np.degrees(np.arccos(cos)) == pytest.approx(85.0, abs=1e-6)
+    turned = abs(p.light_angle(12) - p.light_angle(0))
+    assert turned > 10.0
+    assert np.degrees(np.arccos(cos)) == pytest.approx(turned, abs=1e-6)
     np.testing.assert_allclose(fill0, fill1)  # only the key light moves
     with pytest.raises(PresetError, match="frame"):
         p.lights(24, camera=camera, bounds=BOUNDS)
@@ -128,8 +134,9 @@ def test_light_animation_rotates_the_key_light(camera):
 
 def test_render_settings_per_frame(camera):
     s = load_preset("metallic_sheen").render_settings(camera=camera, bounds=BOUNDS, shape=(8, 32))
-    assert s.frames == 24 and s.animated and len(s.lights) == 24
-    assert s.lights[0][0].vector != s.lights[5][0].vector
+    assert s.animated and s.frames == len(s.lights) == len(s.times) > 1
+    keys = np.array([li[0].vector for li in s.lights])
+    assert len(np.unique(keys.round(9), axis=0)) == s.frames  # a new key light every frame
     still = load_preset("classic_toon").render_settings(camera=camera, bounds=BOUNDS)
     assert still.frames == 1 and not still.animated
 
@@ -162,3 +169,17 @@ def test_from_text_round_trip():
     p = load_preset("classic_toon")
     q = Preset.from_text(p.source, name="copy")
     assert q.to_dict()["look"] == p.to_dict()["look"]
+
+
+def test_a_texture_over_the_memory_budget_is_refused_before_it_is_made():
+    from tonekit.budget import BudgetError
+
+    huge = load_preset("dissolve").override({"animation.frames": 1024, "texture.frames": 1024,
+                                              "texture.shape": [8192, 8192]})  # fmt: skip
+    with pytest.raises(
+        BudgetError, match=r"1024 frames x 8192 x 8192 x 4 float32 needs 1\.0 TiB"
+    ):
+        huge.make_texture()
+    small = load_preset("classic_toon")
+    with pytest.raises(BudgetError, match="over the memory budget of 1.0 KiB"):
+        small.make_texture(max_memory="1K")

@@ -1,6 +1,15 @@
-"""Quality checks for a tone-detail texture (DESIGN.md layout: x along columns, D down rows)."""
+"""Quality checks for a tone-detail texture (x along columns, D down rows; row 0 = full detail).
+
+:func:`texture_report` measures (a flat dict of numbers, what ``tonekit analyze --texture
+--json`` prints); :data:`TEXTURE_METRICS` gives each number's unit and meaning;
+:func:`texture_verdicts` turns the numbers into yes/no answers for the properties a
+tone texture claims (tone rises along x, alpha within [0, 1], the pattern tiles).
+"""
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -8,6 +17,39 @@ import numpy as np
 from ._validate import AnalysisError, as_image, check_number
 from .correlation import spearman
 from .tone import luma
+
+#: The tone is compared between this many equal slices of the width for the
+#: monotonic-tone verdict: jitter of stipple or hatching inside a slice is not a reversal.
+TONE_SLICES = 16
+
+#: A pattern tiles along an axis when the step across the wrap is at most this many
+#: times the steps between neighbouring columns (rows) next to it.
+SEAM_LIMIT = 2.0
+
+_SEAM = "step across the wrap / steps next to it along {a}: 1 = seamless, 0 = edges identical"
+
+#: ``name -> (unit, meaning)`` of every :func:`texture_report` value, for tables
+#: (``tonekit analyze --texture``). Units: ``luma`` is Rec. 709 luma of the sRGB values in
+#: [0, 1]; ``rho`` a Spearman rank correlation in [-1, 1]; ``ratio`` a quotient of steps
+#: (``inf``: a jump across the wrap between edges that are otherwise flat).
+TEXTURE_METRICS: dict[str, tuple[str, str]] = {
+    "tone_monotonic_fraction": ("fraction", "column steps of the mean luma not falling > tol"),
+    "tone_max_reversal": ("luma", f"largest fall between 1/{TONE_SLICES} slices of the width"),
+    "tone_spearman": ("rho", "column-mean luma vs x (1 = strictly rising)"),
+    "tone_start": ("luma", "mean of the first 1/16 of the columns (unlit end)"),
+    "tone_end": ("luma", "mean of the last 1/16 of the columns (lit end)"),
+    "detail_top": ("luma RMS", "high-pass of the first 1/8 of the rows (full detail)"),
+    "detail_bottom": ("luma RMS", "high-pass of the last 1/8 of the rows (coarse)"),
+    "detail_spearman": ("rho", "row detail vs D (> 0: detail falls toward the coarse rows)"),
+    "seam_x": ("ratio", _SEAM.format(a="x")),
+    "seam_y": ("ratio", _SEAM.format(a="y")),
+    "seam_x_detrended": ("ratio", "seam_x less the column means (the tone ramp)"),
+    "seam_y_detrended": ("ratio", "seam_y less the row means (the detail falloff)"),
+    "alpha_min": ("alpha", "smallest"),
+    "alpha_max": ("alpha", "largest"),
+    "alpha_mean": ("alpha", "mean"),
+    "alpha_spearman_d": ("rho", "row-mean alpha vs D (n/a: alpha is constant)"),
+}
 
 
 def _seam_ratio(img: np.ndarray, axis: int, k: int = 1) -> float:
@@ -106,6 +148,8 @@ def texture_report(texture, *, tol: float = 0.01, sigma: float = 2.0) -> dict[st
         Tone along x, from the column means of luma:
         ``tone_monotonic_fraction`` (steps that do not fall),
         ``tone_spearman`` (rho of column mean vs x; 1 = strictly rising),
+        ``tone_max_reversal`` (largest fall of the mean luma between consecutive
+        1/16 slices of the width: 0 when the tone never falls),
         ``tone_start`` / ``tone_end`` (mean of the first / last 1/16 of columns).
         Detail along y, from each row's RMS of ``luma - blur(sigma)``:
         ``detail_top`` / ``detail_bottom`` (mean over the first / last 1/8 of
@@ -138,6 +182,7 @@ def texture_report(texture, *, tol: float = 0.01, sigma: float = 2.0) -> dict[st
     edge_c = max(1, w // 16)
     out = {
         "tone_monotonic_fraction": float(np.mean(np.diff(col) >= -tol)),
+        "tone_max_reversal": _max_reversal(col),
         "tone_spearman": _spearman_1d(col, prof["x"]),
         "tone_start": float(col[:edge_c].mean()),
         "tone_end": float(col[-edge_c:].mean()),
@@ -158,4 +203,82 @@ def texture_report(texture, *, tol: float = 0.01, sigma: float = 2.0) -> dict[st
     out["alpha_max"] = float(alpha.max())
     out["alpha_mean"] = float(alpha.mean())
     out["alpha_spearman_d"] = _spearman_1d(prof["alpha"], prof["D"])
+    return out
+
+
+def _max_reversal(col: np.ndarray) -> float:
+    """Largest fall of the mean between consecutive slices of ``col`` (0 if it never falls)."""
+    slices = np.array([c.mean() for c in np.array_split(col, min(TONE_SLICES, len(col)))])
+    return float(max(0.0, -np.diff(slices).min())) if len(slices) > 1 else 0.0
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The answer for one property a tone texture claims.
+
+    ``claim`` says the property ("tone rises along x"), ``ok`` whether it holds,
+    ``evidence`` the numbers behind the answer, and ``required`` whether a strict
+    check (``tonekit analyze --texture --strict``) fails when it does not hold.
+    """
+
+    claim: str
+    ok: bool
+    evidence: str
+    required: bool
+
+
+def _ratio_text(r: float) -> str:
+    if math.isinf(r):
+        return "a jump across the wrap between otherwise flat edges"
+    if r == 0.0:
+        return "opposite edges identical"
+    return f"wrap step {r:.2f}x the steps next to it"
+
+
+def texture_verdicts(
+    report: dict[str, float],
+    *,
+    tileable: str = "",
+    tol: float = 0.01,
+    seam_limit: float = SEAM_LIMIT,
+) -> list[Verdict]:
+    """Yes/no answers, with their evidence, for what a tone texture claims.
+
+    Always required: **tone rises along x** (the mean luma never falls by more than
+    ``tol`` between consecutive 1/16 slices of the width, and the lit end is lighter
+    than the unlit end) and **alpha within [0, 1]**. **The pattern tiles along x / y**
+    (the detrended seam ratio is at most ``seam_limit``) is answered for both axes,
+    and required only for the axes in ``tileable`` (``"x"``, ``"y"``, ``"xy"``):
+    most tone textures do not tile, since x is a ramp and D changes down the rows.
+    The seam ratio is a heuristic: fine random patterns (stipple, thin hatching)
+    step nearly as much between neighbours as across a seam that does not wrap.
+
+    ``report`` is a :func:`texture_report` result.
+
+    Examples
+    --------
+    >>> ramp = np.tile(np.linspace(0, 1, 64, dtype=np.float32)[None, :, None], (32, 1, 4))
+    >>> [(v.claim, v.ok) for v in texture_verdicts(texture_report(ramp))][:2]
+    [('tone rises along x', True), ('alpha within [0, 1]', True)]
+    """
+    tol = check_number(tol, "tol", low=0)
+    seam_limit = check_number(seam_limit, "seam_limit", low=0, low_open=True)
+    if not set(tileable) <= {"x", "y"}:
+        raise AnalysisError(f"tileable: expected 'x', 'y', 'xy' or '', got {tileable!r}")
+    rev, start, end = report["tone_max_reversal"], report["tone_start"], report["tone_end"]
+    rising = rev <= tol and end > start
+    tone = (
+        f"max reversal {100 * rev:.1f} % between 1/{TONE_SLICES} slices of the width, "
+        f"limit {100 * tol:g} %; luma {start:.2f} -> {end:.2f}"
+    )
+    lo, hi = report["alpha_min"], report["alpha_max"]
+    alpha = f"{lo:.2f} .. {hi:.2f}, mean {report['alpha_mean']:.2f}"
+    out = [
+        Verdict("tone rises along x", rising, tone, True),
+        Verdict("alpha within [0, 1]", 0.0 <= lo and hi <= 1.0, alpha, True),
+    ]
+    for axis in ("x", "y"):
+        r = report[f"seam_{axis}_detrended"]
+        why = f"{_ratio_text(r)}, limit {seam_limit:g}x"
+        out.append(Verdict(f"pattern tiles along {axis}", r <= seam_limit, why, axis in tileable))
     return out

@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+import warnings
+
 import cv2
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 from scipy.signal import find_peaks
+
+try:  # scipy keeps the class in a private module; silence its base class if it moves
+    from scipy.signal._peak_finding_utils import PeakPropertyWarning
+except ImportError:  # pragma: no cover
+    PeakPropertyWarning = RuntimeWarning
 
 from ._filters import sums_at, window_index
 from ._validate import as_image, as_mask, check_number, sample_indices
@@ -221,7 +228,11 @@ def tone_modes(
     # Levels closer than peak_width are one level: the highest peak wins.
     # Prominence is measured within +-3 peak_width: without a window, equal
     # ripples on a smooth gradient's flat histogram all get full prominence.
-    peaks, props = find_peaks(h, prominence=0, distance=half + 1, wlen=6 * half + 1)
+    with warnings.catch_warnings():
+        # A peak whose window holds nothing lower has prominence 0 and scipy warns
+        # (PeakPropertyWarning); such a peak fails the min_dip test below, as it should.
+        warnings.simplefilter("ignore", PeakPropertyWarning)
+        peaks, props = find_peaks(h, prominence=0, distance=half + 1, wlen=6 * half + 1)
     keep = props["prominences"] >= min_dip * h[peaks]
     # Population of a peak: the raw pixels within +-peak_width of it. A local
     # window, not the whole basin, so that thin antialiasing ramps between two

@@ -1,4 +1,10 @@
-"""``tonekit analyze``: measure the stylisation of an image, a render or a tone texture."""
+"""``tonekit analyze``: measure the stylisation of an image, a render or a tone texture.
+
+The table (or ``--json``, a flat object of metric -> number, null where undefined) is the
+same for every mode. ``--texture`` adds each metric's unit and meaning, and a verdict line
+per property a tone texture claims (:func:`tonekit.analysis.texture_qa.texture_verdicts`);
+``--strict`` makes a failed required property exit with status 3.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +17,12 @@ from rich.console import Console
 from rich.table import Table
 
 from tonekit.errors import TonekitError
+
+from ._common import OneLineCommand, option_errors
+
+#: Exit status of ``--strict`` when a required property of the texture does not hold
+#: (1 is a user error such as a missing file, 2 a usage error).
+EXIT_CHECK_FAILED = 3
 
 _MASKS = ("auto", "coverage", "alpha", "all")
 
@@ -124,13 +136,35 @@ def _plot_sequence(path: str, covered, flick, title: str) -> None:
 
 
 def _save(fig, path, atomic_path) -> None:
-    if not str(path).lower().endswith(".png"):
-        raise TonekitError(f"--plot: expected a .png path, got '{path}'")
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=100)
 
 
-@click.command()
+class _Strict(click.ClickException):
+    """``--strict``: a required property failed (the verdicts are already printed)."""
+
+    exit_code = EXIT_CHECK_FAILED
+
+
+def _print_texture(title: str, result: dict, verdicts, console) -> None:
+    from tonekit.analysis.texture_qa import TEXTURE_METRICS
+
+    table = Table()
+    table.add_column("metric", style="bold", no_wrap=True)
+    table.add_column("value", justify="right", no_wrap=True)
+    table.add_column("unit", no_wrap=True)
+    table.add_column("meaning")
+    for k, v in result.items():
+        table.add_row(k, _fmt(v), *TEXTURE_METRICS.get(k, ("", "")))
+    console.print(title, style="bold", highlight=False, soft_wrap=True)
+    console.print(table)
+    click.echo("verdicts (tiling is required only along the --tileable axes):")
+    for v in verdicts:
+        note = "" if v.required else "; not required"
+        click.echo(f"  {v.claim}: {'yes' if v.ok else 'no'} ({v.evidence}{note})")
+
+
+@click.command(cls=OneLineCommand)
 @click.argument("image", type=click.Path(dir_okay=False))
 @click.option(
     "--aov",
@@ -174,26 +208,100 @@ def _save(fig, path, atomic_path) -> None:
 @click.option(
     "--bins", type=click.IntRange(2, 200), default=12, show_default=True, help="Bins for --plot."
 )
+@click.option(
+    "--tileable",
+    type=click.Choice(["x", "y", "xy"]),
+    default=None,
+    help="With --texture: the pattern should tile along these axes (then the seam verdicts "
+    "are required).",
+)
+@click.option(
+    "--strict",
+    is_flag=True,
+    help="With --texture: exit with status 3 when a required property fails (tone rises "
+    "along x, alpha within [0, 1], tiling along the --tileable axes).",
+)
 def analyze(
-    image, aov_path, as_texture, as_sequence, detail_at, mask_kind, as_json, plot_path, bins
+    image,
+    aov_path,
+    as_texture,
+    as_sequence,
+    detail_at,
+    mask_kind,
+    as_json,
+    plot_path,
+    bins,
+    tileable,
+    strict,
 ):
     """Measure IMAGE: tone levels, detail, strokes, dots, alpha, AOV correlations.
+
+    With --texture, IMAGE is checked as a tone texture: each metric is shown with its
+    unit and meaning, then one verdict line per property (yes/no with the numbers).
+    --json prints the same metrics as one flat JSON object (metric -> number; null where
+    a metric is undefined, e.g. a correlation with a constant); the verdicts are not in
+    it, but --strict still sets the exit status.
 
     \b
     Examples:
       tonekit analyze render.png --aov render.exr
       tonekit analyze render.png --aov render.exr --json --plot curves.png
-      tonekit analyze ramp.png --texture
+      tonekit analyze ramp.png --texture --strict
       tonekit analyze dissolve.gif --sequence --plot coverage.png
     """
-    from tonekit import analysis, io
+    from tonekit.outputs import Outputs
 
     if as_texture and as_sequence:
         raise TonekitError("--texture, --sequence: choose one")
+    if (strict or tileable) and not as_texture:
+        raise TonekitError(f"{'--strict' if strict else '--tileable'}: only used with --texture")
+    outs = Outputs(inputs={"IMAGE": image, "--aov": aov_path})
+    if plot_path:
+        plot_path = outs.add(plot_path, option="--plot", formats=(".png",))
+    with outs.commit():
+        verdicts = _analyze(
+            image,
+            aov_path,
+            as_texture,
+            as_sequence,
+            detail_at,
+            mask_kind,
+            as_json,
+            plot_path and outs.stage(plot_path),
+            bins,
+            tileable,
+        )
+    if plot_path:
+        click.echo(f"wrote {plot_path}", err=as_json)
+    failed = [v.claim for v in verdicts if v.required and not v.ok]
+    if strict and failed:
+        raise _Strict(
+            f"--strict: {len(failed)} required propert{'y' if len(failed) == 1 else 'ies'} "
+            f"failed: {', '.join(failed)}"
+        )
+
+
+def _analyze(
+    image,
+    aov_path,
+    as_texture,
+    as_sequence,
+    detail_at,
+    mask_kind,
+    as_json,
+    plot_path,
+    bins,
+    tileable,
+):
+    """Measure, print, and write the plot (to a staged path); returns the texture verdicts."""
+    from tonekit import analysis, io
+
+    verdicts = []
     if as_sequence:
         if aov_path:
             raise TonekitError("--aov: not used with --sequence")
-        frames = io.read_frames(image)
+        with option_errors({"path": "IMAGE"}):
+            frames = io.read_frames(image)
         if frames.shape[-1] not in (2, 4):
             raise TonekitError(
                 f"--sequence: '{image}' has no alpha channel; coverage and holes need alpha"
@@ -207,16 +315,22 @@ def analyze(
     elif as_texture:
         if aov_path:
             raise TonekitError("--aov: not used with --texture (a texture has no AOVs)")
-        tex = io.load_tone_texture(image, detail_at=detail_at)
+        from tonekit.analysis.texture_qa import texture_verdicts
+
+        with option_errors({"path": "IMAGE"}):
+            tex = io.load_tone_texture(image, detail_at=detail_at)
         result = analysis.texture_report(tex)
+        verdicts = texture_verdicts(result, tileable=tileable or "")
         if plot_path:
             _plot_texture(plot_path, analysis.texture_profiles(tex), f"tone texture {image}")
         title = f"tone texture {image} ({tex.shape[1]}x{tex.shape[0]})"
     else:
-        color = io.read_image(image)
+        with option_errors({"path": "IMAGE"}):
+            color = io.read_image(image)
         aovs = {}
         if aov_path:
-            aovs = analysis.aovs_from_channels(io.read_channels(aov_path))
+            with option_errors({"path": "--aov"}):
+                aovs = analysis.aovs_from_channels(io.read_channels(aov_path))
         mask = _pick_mask(mask_kind, color, aovs)
         result = analysis.frame_report(color, aovs or None, mask=mask)
         if plot_path:
@@ -232,6 +346,8 @@ def analyze(
 
     if as_json:
         click.echo(json.dumps({k: _json_value(v) for k, v in result.items()}, indent=2))
+    elif as_texture:
+        _print_texture(title, result, verdicts, Console())
     else:
         table = Table()
         table.add_column("metric", style="bold")
@@ -241,5 +357,4 @@ def analyze(
         console = Console()
         console.print(title, style="bold", highlight=False, soft_wrap=True)
         console.print(table)
-    if plot_path:
-        click.echo(f"wrote {plot_path}", err=as_json)
+    return verdicts

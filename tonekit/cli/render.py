@@ -368,6 +368,7 @@ def render(model, preset, output, **opts):
     from renderer import Renderer, load_model, model_bounds
     from renderer.models import builtin_view
     from tonekit import budget
+    from tonekit.errors import ImageIOError
     from tonekit.outputs import Outputs
     from tonekit.progress import track
 
@@ -380,6 +381,7 @@ def render(model, preset, output, **opts):
     if frames is not None and out_ext not in _ANIMATION_EXTS:
         raise _bad("-o/--output", output, "an animation (--frames) needs .gif, .mp4, .tif or .exr")
 
+    opts_texture = opts["texture"] is not None
     chosen = render_preset(preset, opts, frames=frames)
     outputs = Outputs(
         inputs={
@@ -430,7 +432,12 @@ def render(model, preset, output, **opts):
         opts.pop("far"),
         view,
     )
-    settings = chosen.render_settings(camera=camera, bounds=bounds)
+    try:
+        settings = chosen.render_settings(camera=camera, bounds=bounds)
+    except ImageIOError as exc:  # name the option, not tonekit.io's parameter
+        where = "--texture" if opts_texture else f"{chosen.name}: texture.file"
+        reason = str(exc).removeprefix("path: ")
+        raise click.ClickException(f"{where}: {reason}") from None
     if count > 1 and settings.texture.ndim == 3 and chosen.animation["lights"] is None:
         raise _bad(
             "--frames",

@@ -147,18 +147,18 @@ def _open(path, *, max_pixels: int, what: str = "image"):
         if spec.width <= 0 or spec.height <= 0 or spec.nchannels <= 0:
             raise ImageIOError(f"path: image has zero size ({spec.width}x{spec.height}): '{path}'")
         # From the header, before any pixel is decoded.
-        _check_pixels(spec.width * spec.height, max_pixels, path)
+        _check_pixels(spec.width * spec.height, max_pixels, path, f"{spec.width}x{spec.height}")
     except ImageIOError:
         inp.close()
         raise
     return path, inp
 
 
-def _check_pixels(n: int, max_pixels: int, path: Path) -> None:
+def _check_pixels(n: int, max_pixels: int, path: Path, what: str) -> None:
     if n > max_pixels:
         raise ImageIOError(
-            f"path: '{path}' has {n} pixels, over max_pixels={max_pixels} "
-            "(raise max_pixels to read it)"
+            f"path: '{path}' is {what} ({n / 2**20:.1f} Mpx), over the pixel limit of "
+            f"{max_pixels / 2**20:.1f} Mpx (max_pixels={max_pixels})"
         )
 
 
@@ -243,7 +243,12 @@ def read_frames(
                 first.nchannels,
             ):
                 raise ImageIOError(f"path: frames of '{path}' differ in size or channels")
-            _check_pixels(spec.width * spec.height * (index + 1), max_pixels, path)
+            _check_pixels(
+                spec.width * spec.height * (index + 1),
+                max_pixels,
+                path,
+                f"{index + 1} frames of {spec.width}x{spec.height}",
+            )
             frames.append(_read_current(inp, path, index, colorspace))
             index += 1
         # The loop ends when seeking fails: at the end of the file, or where a truncated

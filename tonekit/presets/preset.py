@@ -193,11 +193,15 @@ class Preset:
     def frames(self) -> int:
         return self.animation["frames"]
 
-    def make_texture(self, shape=None, *, seed: int | None = None) -> np.ndarray:
+    def make_texture(
+        self, shape=None, *, seed: int | None = None, max_memory: int | str | None = None
+    ) -> np.ndarray:
         """The tone-detail texture: ``(H, W, 4)``, or ``(F, H, W, 4)`` when animated.
 
         ``shape`` = ``(height, width)`` of a generated texture (default: the preset's);
-        ignored for a texture file. ``seed`` replaces the preset's seed.
+        ignored for a texture file. ``seed`` replaces the preset's seed. A generated
+        texture is estimated first and refused (:class:`tonekit.budget.BudgetError`) when
+        it would not fit ``max_memory`` (default: :func:`tonekit.budget.max_memory`).
         """
         import generators
 
@@ -209,9 +213,17 @@ class Preset:
                 seq = io.load_tone_sequence(t["file"], detail_at=t["detail_at"])
                 return seq if len(seq) > 1 else seq[0]  # a one-frame GIF is a still
             return io.load_tone_texture(t["file"], detail_at=t["detail_at"])
+        from tonekit import budget
+
         shape = tuple(t["shape"]) if shape is None else tuple(shape)
         rng = t["seed"] if seed is None else seed
         frames = t["frames"] or None
+        budget.check_memory(
+            budget.texture_bytes(shape, frames=frames),
+            what=f"{self._where()}: texture {t['generator']} "
+            + budget.describe(shape, frames=frames),
+            limit=max_memory,
+        )
         params = _thaw(t["params"])
         return generators.generate(t["generator"], shape, rng=rng, frames=frames, **params)
 
