@@ -17,8 +17,15 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Candidate triangles per pixel in :func:`mesh_normals` (nearest centroids).
-_CANDIDATES = 16
+#: Candidate triangles per pixel in :func:`mesh_normals` (those with the nearest centroids).
+_CANDIDATES = 8
+#: Most subdivisions of a triangle's edge when spreading candidate points over it.
+_MAX_SUBDIVISION = 16
+#: Barycentric slack for "the point's projection is inside the triangle".
+_INSIDE_TOLERANCE = 1e-4
+#: Meshes indexed by :func:`mesh_normals` (a gallery run uses a handful of models).
+_INDEX_CACHE: dict[int, tuple[object, _MeshIndex]] = {}
+_INDEX_CACHE_SIZE = 4
 
 
 def view_rotation(camera) -> np.ndarray:
@@ -53,14 +60,124 @@ def angle_of_view(normals: np.ndarray, camera) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(-(normals @ f), -1.0, 1.0)))
 
 
-def _triangles(model) -> tuple[np.ndarray, np.ndarray]:
-    """(T, 3, 3) corner positions and (T, 3, 3) corner normals of every mesh of ``model``."""
-    pos, nrm = [], []
-    for mesh in model:
-        idx = np.asarray(mesh.indices, np.int64)
-        pos.append(np.asarray(mesh.positions, np.float64)[idx])
-        nrm.append(np.asarray(mesh.normals, np.float64)[idx])
-    return np.concatenate(pos), np.concatenate(nrm)
+class _MeshIndex:
+    """A model's triangles, prepared for nearest-triangle queries (built once per model):
+    a k-d tree of points spread over every triangle, each point knowing its triangle."""
+
+    def __init__(self, model):
+        from scipy.spatial import cKDTree
+
+        pos, nrm = [], []
+        for mesh in model:
+            idx = np.asarray(mesh.indices, np.int64)
+            pos.append(np.asarray(mesh.positions, np.float64)[idx])
+            nrm.append(np.asarray(mesh.normals, np.float64)[idx])
+        tri = np.concatenate(pos)  # (T, 3 corners, xyz)
+        self.corner_normals = np.concatenate(nrm)
+        self.a = tri[:, 0]
+        self.e0 = tri[:, 1] - tri[:, 0]
+        self.e1 = tri[:, 2] - tri[:, 0]
+        self.d00 = (self.e0 * self.e0).sum(-1)
+        self.d01 = (self.e0 * self.e1).sum(-1)
+        self.d11 = (self.e1 * self.e1).sum(-1)
+        self.den = np.clip(self.d00 * self.d11 - self.d01 * self.d01, 1e-30, None)
+        n = np.cross(self.e0, self.e1)
+        self.unit_normal = n / np.clip(np.linalg.norm(n, axis=-1, keepdims=True), 1e-30, None)
+        self.corners = tri
+        # Candidates come from points spread over every triangle (not only its centroid), so
+        # that a long thin triangle (a capsule's side) is found from anywhere along it.
+        edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=-1).max(axis=1)
+        spacing = max(float(np.median(edge)), 1e-12)
+        subdiv = np.clip(np.ceil(edge / spacing), 1, _MAX_SUBDIVISION).astype(np.int64)
+        points, owner = [tri.mean(axis=1)], [np.arange(len(tri))]
+        for n in np.unique(subdiv[subdiv > 1]):
+            ids = np.nonzero(subdiv == n)[0]
+            i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+            keep = i + j <= n
+            w = np.stack([n - i[keep] - j[keep], i[keep], j[keep]], axis=-1) / n  # (S, 3)
+            points.append(np.einsum("sc,tcx->tsx", w, tri[ids]).reshape(-1, 3))
+            owner.append(np.repeat(ids, len(w)))
+        self.owner = np.concatenate(owner)
+        # "on the surface": the depth AOV's rounding, far below a triangle's size
+        self.tolerance = 1e-5 * float(np.linalg.norm(tri.max(axis=(0, 1)) - tri.min(axis=(0, 1))))
+        self.tree = cKDTree(np.concatenate(points))
+
+    def barycentric(self, p: np.ndarray, t: np.ndarray):
+        """Barycentric coordinates (..., 3) of points ``p`` projected on triangles ``t`` and
+        their signed distance to the triangles' planes."""
+        ep = p - self.a[t]
+        e0, e1 = self.e0[t], self.e1[t]
+        d20, d21 = (ep * e0).sum(-1), (ep * e1).sum(-1)
+        v = (self.d11[t] * d20 - self.d01[t] * d21) / self.den[t]
+        w = (self.d00[t] * d21 - self.d01[t] * d20) / self.den[t]
+        return np.stack([1.0 - v - w, v, w], axis=-1), (ep * self.unit_normal[t]).sum(-1)
+
+    def distance(self, p: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Exact distance from points ``p`` to triangles ``t`` (any shapes that broadcast)."""
+        bary, plane = self.barycentric(p, t)
+        c = self.corners[t]
+        edges = np.minimum.reduce(
+            [_segment_distance(p, c[..., i, :], c[..., (i + 1) % 3, :]) for i in range(3)]
+        )
+        return np.where((bary >= 0.0).all(axis=-1), np.abs(plane), edges)
+
+    def _candidates(self, p: np.ndarray, k: int):
+        """Best of the triangles owning the ``k`` sample points nearest to each point:
+        (triangle, barycentric, distance)."""
+        k = min(k, len(self.owner))
+        _, near = self.tree.query(p, k=k)
+        cand = self.owner[near.reshape(len(p), k)]
+        return self._best(p, cand)
+
+    def _best(self, p: np.ndarray, cand: np.ndarray):
+        pk = p[:, None, :]
+        bary, plane = self.barycentric(pk, cand)
+        # inside up to rounding: a point on an edge belongs to both of its triangles
+        score = np.where(bary.min(axis=-1) >= -_INSIDE_TOLERANCE, np.abs(plane), np.inf)
+        best = np.argmin(score, axis=1)
+        rows = np.arange(len(p))
+        dist = score[rows, best]
+        out = ~np.isfinite(dist)  # no candidate holds the projection: exact distances
+        if out.any():
+            d = self.distance(pk[out], cand[out])
+            best[out] = np.argmin(d, axis=1)
+            dist[out] = d[np.arange(len(d)), best[out]]
+            bary[out] = self.barycentric(pk[out], cand[out])[0]
+        return cand[rows, best], bary[rows, best], dist
+
+    def nearest(self, p: np.ndarray):
+        """The nearest triangle of each point (P, 3): (triangle, barycentric, distance).
+
+        A few nearest sample points give the candidates; a point still off its best
+        candidate (farther than rounding, a miss of a long triangle's side) is searched
+        again among many more, and as a last resort among every triangle.
+        """
+        tri, bary, dist = self._candidates(p, _CANDIDATES)
+        for k in (_CANDIDATES * 8, None):
+            miss = dist > self.tolerance
+            if not miss.any():
+                break
+            if k is None:
+                cand = np.broadcast_to(np.arange(len(self.a)), (int(miss.sum()), len(self.a)))
+                t, b, d = self._best(p[miss], cand)
+            else:
+                t, b, d = self._candidates(p[miss], k)
+            better = d < dist[miss]
+            idx = np.nonzero(miss)[0][better]
+            tri[idx], bary[idx], dist[idx] = t[better], b[better], d[better]
+        return tri, bary, dist
+
+
+def _index(model) -> _MeshIndex:
+    key = id(model)
+    hit = _INDEX_CACHE.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    if len(_INDEX_CACHE) >= _INDEX_CACHE_SIZE:
+        _INDEX_CACHE.pop(next(iter(_INDEX_CACHE)))
+    index = _MeshIndex(model)
+    _INDEX_CACHE[key] = (model, index)  # the model is kept, so its id is not reused
+    return index
 
 
 def _segment_distance(p, a, b) -> np.ndarray:
@@ -69,63 +186,36 @@ def _segment_distance(p, a, b) -> np.ndarray:
     return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
 
 
-def _barycentric(p, tri) -> tuple[np.ndarray, np.ndarray]:
-    """Barycentric coordinates (..., 3) of p projected on each triangle's plane, and the
-    signed distance to that plane."""
-    a, b, c = tri[..., 0, :], tri[..., 1, :], tri[..., 2, :]
-    e0, e1, ep = b - a, c - a, p - a
-    d00, d01, d11 = (e0 * e0).sum(-1), (e0 * e1).sum(-1), (e1 * e1).sum(-1)
-    d20, d21 = (ep * e0).sum(-1), (ep * e1).sum(-1)
-    den = np.clip(d00 * d11 - d01 * d01, 1e-30, None)
-    v = (d11 * d20 - d01 * d21) / den
-    w = (d00 * d21 - d01 * d20) / den
-    normal = np.cross(e0, e1)
-    normal /= np.clip(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-30, None)
-    return np.stack([1.0 - v - w, v, w], axis=-1), (ep * normal).sum(-1)
-
-
 def mesh_normals(frame, camera, model, *, mask=None) -> tuple[np.ndarray, np.ndarray]:
     """The mesh's own smooth normal at each pixel's surface point, world space.
 
     The point is the depth AOV's (:func:`world_positions`); its triangle is the
-    nearest of the mesh's triangles (exact point-triangle distance over the
-    triangles with the nearest centroids), and the normal is that triangle's vertex
-    normals interpolated at the point's barycentric coordinates, then normalised:
-    what the rasteriser's perspective-correct interpolation gives, recomputed
-    without the shader and its normal AOV.
+    mesh's nearest (``_MeshIndex.nearest``: candidates from a k-d tree of points
+    spread over the triangles, the one whose plane is closest among those holding
+    the point's projection, else the smallest exact point-triangle distance), and
+    the normal is that triangle's vertex normals interpolated at the point's
+    barycentric coordinates, then normalised: what the rasteriser's
+    perspective-correct interpolation gives, recomputed without the shader and its
+    normal AOV.
 
     Returns ``(normals, residual)``: (H, W, 3) unit normals (0 outside ``mask``) and
     (H, W) the distance of each point from the mesh (0 outside ``mask``), in world
     units: a check that the depth AOV and the camera place the pixels on the model.
     """
-    from scipy.spatial import cKDTree
-
     depth = frame.aovs["depth"]
     m = (frame.aovs["coverage"] > 0.5) if mask is None else np.asarray(mask, bool)
     normals = np.zeros((*depth.shape, 3), np.float64)
     residual = np.zeros(depth.shape, np.float64)
     if not m.any():
         return normals, residual
-    tri, tri_n = _triangles(model)
+    index = _index(model)
     p = world_positions(frame, camera)[m]  # (P, 3)
-    k = min(_CANDIDATES, len(tri))
-    _, cand = cKDTree(tri.mean(axis=1)).query(p, k=k)
-    cand = cand.reshape(len(p), k)
-    ct = tri[cand]  # (P, k, 3, 3)
-    pk = p[:, None, :]
-    bary, plane = _barycentric(pk, ct)
-    inside = (bary >= 0.0).all(axis=-1)
-    edges = np.minimum.reduce(
-        [_segment_distance(pk, ct[..., i, :], ct[..., (i + 1) % 3, :]) for i in range(3)]
-    )
-    dist = np.where(inside, np.abs(plane), edges)
-    best = np.argmin(dist, axis=1)
-    rows = np.arange(len(p))
-    b = np.clip(bary[rows, best], 0.0, None)  # the nearest point is (almost) always inside
+    tri, bary, dist = index.nearest(p)
+    b = np.clip(bary, 0.0, None)  # the nearest point is (almost) always inside
     b /= np.clip(b.sum(axis=-1, keepdims=True), 1e-12, None)
-    n = np.einsum("pi,pij->pj", b, tri_n[cand[rows, best]])
+    n = np.einsum("pi,pij->pj", b, index.corner_normals[tri])
     normals[m] = n / np.clip(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12, None)
-    residual[m] = dist[rows, best]
+    residual[m] = dist
     return normals, residual
 
 

@@ -96,7 +96,7 @@ def run_gallery(
             device = _device(r)
             for scene in scenes:
                 bar.set_description(scene.id)
-                results.append(_run_scene(scene, r, models, out, tick=lambda: bar.update(1)))
+                results.append(run_scene(scene, r, models, out, tick=lambda: bar.update(1)))
             render_seconds = time.perf_counter() - t_start
             if table_spec is not None:
                 bar.set_description("table1")
@@ -128,8 +128,9 @@ def _measure(scene, renders, res) -> None:
     res.checks = report.check_expectations(scene, res.metrics)
 
 
-def _run_scene(scene, renderer, models, out: Path, *, tick) -> report.FigureResult:
-    """Render, measure and write one figure, then each of its negative controls."""
+def run_scene(scene, renderer, models, out: Path, *, tick=None) -> report.FigureResult:
+    """Render, measure and write one figure (a loaded :class:`Scene`, shipped or not) into
+    ``out``, then each of its negative controls; ``tick`` is called after every frame."""
     res = report.FigureResult(scene=scene)
     t0 = time.perf_counter()
     prepared = prepare_scene(scene, renderer, models)

@@ -260,11 +260,12 @@ def _controls(tables, render_names: list[str], metrics: list[str], where: str):
         at = f"{where}: controls[{i}]"
         if not _NAME.fullmatch(c["name"]):
             raise SceneError(
-                f"{at}.name: expected letters, digits, _ or - (a file-name part), "
-                f"got {c['name']!r}"
+                f"{at}.name: expected letters, digits, _ or - (a file-name part), got {c['name']!r}"
             )
         if c["rejected_by"] not in metrics:
-            raise SceneError(f"{at}.rejected_by: " + unknown("expect metric", c["rejected_by"], metrics))
+            raise SceneError(
+                f"{at}.rejected_by: " + unknown("expect metric", c["rejected_by"], metrics)
+            )
         for render, changes in c["renders"].items():
             if render not in render_names:
                 raise SceneError(f"{at}.renders: " + unknown("render", render, render_names))

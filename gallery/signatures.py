@@ -106,7 +106,9 @@ def lambert_x(frame, camera, lights, source: str, normals) -> np.ndarray:
     if source == "half_lambert":
         return np.clip(0.5 * dots[0] + 0.5, 0.0, 1.0)
     if source == "lambert_sum":
-        total = sum(li.intensity * np.clip(d, 0.0, None) for li, d in zip(lights, dots, strict=True))
+        total = sum(
+            li.intensity * np.clip(d, 0.0, None) for li, d in zip(lights, dots, strict=True)
+        )
         return np.clip(total, 0.0, 1.0)
     raise an.AnalysisError(f"lambert_x: x_source {source!r} is not a Lambert source")
 
@@ -256,6 +258,7 @@ def light_direction(renders, *, rim: int = 2, readings: dict | None = None):
     (default ``light_direction_normal``).
     """
     reading_of = dict(readings or {})
+    normals = {}
     out = {}
     main = renders["main"]
     for name, r in renders.items():
@@ -267,7 +270,7 @@ def light_direction(renders, *, rim: int = 2, readings: dict | None = None):
         # look's: a render that computes something else must not match)
         reading = reading_of.get(name, "light_direction_normal")
         lights = list(r.settings.lights[0])
-        n = geometry_normals(r, fr, m)
+        n = normals[name] = geometry_normals(r, fr, m)
         err = np.abs(fr.aovs["x"] - eq2_x(fr, r.camera, lights, reading, n))[m]
         out[f"eq2_error_{name}"] = float(err.mean())
         out[f"eq2_error_p99_{name}"] = float(np.quantile(err, 0.99))
@@ -275,7 +278,7 @@ def light_direction(renders, *, rim: int = 2, readings: dict | None = None):
     fr = main.frame
     m = interior(coverage(fr), rim)
     lights = list(main.settings.lights[0])
-    n = geometry_normals(main, fr, m)
+    n = normals["main"]
     out["readings_difference"] = float(
         np.abs(
             eq2_x(fr, main.camera, lights, "light_direction_normal", n)

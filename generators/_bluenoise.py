@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -194,6 +195,80 @@ def progressive_points(
     return pts[:n].copy()
 
 
+def _pixel_centres(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """x and y of every pixel centre, flattened row-major."""
+    yy, xx = np.mgrid[0:h, 0:w]
+    return xx.ravel() + 0.5, yy.ravel() + 0.5
+
+
+#: A wrapped axis is padded by this many hexagonal spacings before checking.
+_PAD_SPACINGS = 3.0
+#: Chamfer (5x5 mask) distances are within a few percent of Euclidean; the
+#: padding check allows for 10 %, plus two pixels for seed rounding.
+_CHAMFER_SLACK = 1.1
+
+
+def _site_images(pts: np.ndarray, size, wrap, pad: tuple[int, int]):
+    """Seed pixels of every site copy that lands in the padded grid.
+
+    Returns ``(site, shift_x, shift_y, rows, cols)``: for each copy, the site
+    it copies, its periodic shift in pixels and its seed pixel in the padded
+    grid (which is ``pad`` pixels larger on each side of a wrapped axis).
+    """
+    w, h = size
+    px, py = pad
+    n = len(pts)
+    shifts_x = (-w, 0.0, w) if wrap[0] else (0.0,)
+    shifts_y = (-h, 0.0, h) if wrap[1] else (0.0,)
+    site, sxs, sys_, rows, cols = [], [], [], [], []
+    idx = np.arange(n)
+    for sy in shifts_y:
+        for sx in shifts_x:
+            c = np.floor(pts[:, 0] + sx).astype(np.int64) + px
+            r = np.floor(pts[:, 1] + sy).astype(np.int64) + py
+            keep = (c >= 0) & (c < w + 2 * px) & (r >= 0) & (r < h + 2 * py)
+            site.append(idx[keep])
+            cols.append(c[keep])
+            rows.append(r[keep])
+            sxs.append(np.full(int(keep.sum()), sx))
+            sys_.append(np.full(int(keep.sum()), sy))
+    return (
+        np.concatenate(site),
+        np.concatenate(sxs),
+        np.concatenate(sys_),
+        np.concatenate(rows),
+        np.concatenate(cols),
+    )
+
+
+def _nearest_site_labels(pts: np.ndarray, shape, wrap, pad: tuple[int, int]):
+    """Label every pixel with its nearest site copy: ``cv2.distanceTransformWithLabels``.
+
+    Every site copy is one zero pixel (its seed pixel) in a grid padded by
+    ``pad`` on wrapped axes; the distance transform with pixel labels gives
+    every pixel the label of its nearest seed in linear time (5x5 chamfer
+    metric). Returns ``(labels, dmax, images)``: the ``(h, w)`` labels of the
+    unpadded pixels, the largest chamfer distance among them, and
+    ``images = (site, shift_x, shift_y, label)`` of the site copies; a copy
+    whose seed pixel another copy took has label 0 (it owns no pixel).
+    """
+    h, w = shape
+    px, py = pad
+    site, shx, shy, rows, cols = _site_images(pts, (float(w), float(h)), wrap, pad)
+    seeds = np.ones((h + 2 * py, w + 2 * px), dtype=np.uint8)
+    seeds[rows, cols] = 0
+    dist, lab = cv2.distanceTransformWithLabels(
+        seeds, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+    )
+    inner = (slice(py, py + h), slice(px, px + w))
+    seed_label = lab[rows, cols].astype(np.int64)
+    # One owner per seed pixel: the last copy written there (deterministic).
+    owner = np.full(int(seed_label.max()) + 1, -1, dtype=np.int64)
+    owner[seed_label] = np.arange(len(seed_label))
+    seed_label[owner[seed_label] != np.arange(len(seed_label))] = 0
+    return lab[inner], float(dist[inner].max()), (site, shx, shy, seed_label)
+
+
 def lloyd_relax(
     points: np.ndarray,
     shape: tuple[int, int],
@@ -205,39 +280,124 @@ def lloyd_relax(
 ) -> np.ndarray:
     """Weighted Lloyd relaxation (Secord 2002) on the pixel grid.
 
-    ``progress(done, iterations)``, if given, is called after each iteration.
+    Each iteration assigns every pixel centre to its nearest site and moves
+    each site to the ``weights``-weighted centroid of its pixels. The
+    assignment is a distance transform with labels
+    (``cv2.distanceTransformWithLabels``, linear in the pixel count, each
+    site seeded at the pixel that holds it) and the centroids are three
+    ``np.bincount`` sums, so an iteration costs a few passes over the grid
+    whatever the number of sites.
 
-    Every pixel centre is assigned to its nearest site (cKDTree, periodic on
-    wrapped axes) and each site moves to the ``weights``-weighted centroid of
-    its pixels; offsets are measured from the site so cells that straddle a
-    periodic edge average correctly. Sites whose cell has no weight stay put.
+    Parameters
+    ----------
+    points : (N, 2) array
+        Sites as ``(x, y)`` pixel coordinates; pixel ``(i, j)`` covers
+        ``[j, j + 1) x [i, i + 1)``.
+    shape : (int, int)
+        ``(H, W)`` of the pixel grid (and of ``weights``).
+    weights : (H, W) array, optional
+        Non-negative density; uniform if omitted. Sites whose cell has no
+        weight stay where they are.
+    iterations : int
+        Number of Lloyd steps; 0 returns the points (folded into the domain).
+    wrap : bool or (bool, bool)
+        Periodic domain along (x, y). A wrapped axis is labelled on a grid
+        padded with the periodic copies of the sites (the padding grows until
+        no pixel's nearest site can lie beyond it), so cells that straddle
+        an edge are whole and the result tiles.
+    progress : callable, optional
+        ``progress(done, iterations)`` after each iteration.
+
+    Returns
+    -------
+    ndarray, shape (N, 2), float64
+        The relaxed sites, folded into the domain (wrapped axes) or clamped
+        inside it. Same input, same bytes.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> pts = rng.random((200, 2)) * 64
+    >>> out = lloyd_relax(pts, (64, 64), iterations=10)
+    >>> out.shape
+    (200, 2)
+    >>> bool(centroidal_energy(out, (64, 64)) < centroidal_energy(pts, (64, 64)))
+    True
     """
-    h, wdt = shape
+    h, wdt = int(shape[0]), int(shape[1])
     wrap = _norm_wrap(wrap)
-    pts = np.asarray(points, dtype=np.float64).copy()
-    if len(pts) == 0 or iterations <= 0:
-        return pts
-    yy, xx = np.mgrid[0:h, 0:wdt]
-    pix = np.column_stack([xx.ravel() + 0.5, yy.ravel() + 0.5])
-    wts = np.ones(h * wdt) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2).copy()
     size = (float(wdt), float(h))
+    if len(pts) == 0 or iterations <= 0:
+        return _wrap_points(pts, size, wrap) if len(pts) else pts
+    if weights is None:
+        wts = np.ones(h * wdt)
+    else:
+        wts = np.asarray(weights, dtype=np.float64)
+        if wts.shape != (h, wdt):
+            raise ValueError(f"weights: expected shape {(h, wdt)}, got {wts.shape}")
+        wts = wts.ravel()
+    xc, yc = _pixel_centres(h, wdt)
+    wx, wy = wts * xc, wts * yc
+    n = len(pts)
+    spacing = hex_spacing(h * wdt, n)
+    limit = (wdt // 2 + 2 if wrap[0] else 0, h // 2 + 2 if wrap[1] else 0)
+    margin = math.ceil(_PAD_SPACINGS * spacing) + 2
     for i in range(iterations):
         pts = _wrap_points(pts, size, wrap)
-        _, owner = _tree(pts, size, wrap).query(pix, workers=-1)
-        off = pix - pts[owner]
-        for a in range(2):
-            if wrap[a]:
-                s = size[a]
-                off[:, a] -= s * np.round(off[:, a] / s)
-        mass = np.bincount(owner, wts, minlength=len(pts))
-        sx = np.bincount(owner, wts * off[:, 0], minlength=len(pts))
-        sy = np.bincount(owner, wts * off[:, 1], minlength=len(pts))
+        while True:
+            pad = (min(margin, limit[0]), min(margin, limit[1]))
+            lab, dmax, (site, shx, shy, seed_label) = _nearest_site_labels(
+                pts, (h, wdt), wrap, pad
+            )
+            need = math.ceil(_CHAMFER_SLACK * dmax) + 2
+            if all(p >= need or p == lim for p, lim in zip(pad, limit, strict=True)):
+                break
+            margin = need
+        flat = lab.ravel().astype(np.intp)
+        k = int(seed_label.max()) + 1
+        mass_l = np.bincount(flat, wts, minlength=k)
+        mx_l = np.bincount(flat, wx, minlength=k)
+        my_l = np.bincount(flat, wy, minlength=k)
+        # Per copy: its pixels' sums, moved back into the site's own frame.
+        owned = seed_label > 0
+        m_i = np.where(owned, mass_l[seed_label], 0.0)
+        sx_i = np.where(owned, mx_l[seed_label], 0.0) - m_i * shx
+        sy_i = np.where(owned, my_l[seed_label], 0.0) - m_i * shy
+        mass = np.bincount(site, m_i, minlength=n)
+        sx = np.bincount(site, sx_i, minlength=n)
+        sy = np.bincount(site, sy_i, minlength=n)
         ok = mass > 0
-        pts[ok, 0] += sx[ok] / mass[ok]
-        pts[ok, 1] += sy[ok] / mass[ok]
+        pts[ok, 0] = sx[ok] / mass[ok]
+        pts[ok, 1] = sy[ok] / mass[ok]
         if progress is not None:
             progress(i + 1, iterations)
     return _wrap_points(pts, size, wrap)
+
+
+def centroidal_energy(
+    points: np.ndarray, shape: tuple[int, int], *, weights=None, wrap=(True, True)
+) -> float:
+    """Weighted centroidal energy: ``sum(w * d**2)`` over pixel centres.
+
+    ``d`` is the exact Euclidean distance from each pixel centre to its
+    nearest site (a k-d tree, periodic on wrapped axes), so it judges any
+    relaxation by the same measure; lower is better spaced for the density.
+
+    Examples
+    --------
+    >>> pts = np.array([[16.0, 16.0]])
+    >>> round(centroidal_energy(pts, (32, 32), wrap=True) / 32**4, 4)  # one site: 1/6 of L^4
+    0.1667
+    """
+    h, wdt = int(shape[0]), int(shape[1])
+    wrap = _norm_wrap(wrap)
+    size = (float(wdt), float(h))
+    pts = _wrap_points(np.asarray(points, dtype=np.float64).reshape(-1, 2), size, wrap)
+    xc, yc = _pixel_centres(h, wdt)
+    d, _ = _tree(pts, size, wrap).query(np.column_stack([xc, yc]), workers=-1)
+    wts = 1.0 if weights is None else np.asarray(weights, dtype=np.float64).ravel()
+    return float(np.sum(wts * d * d))
 
 
 def normalized_min_distance(points: np.ndarray, shape, *, wrap=(True, True)) -> float:

@@ -9,6 +9,7 @@ Imports only moderngl, trimesh and NumPy; never tonekit or generators.
 from .camera import Camera, Light
 from .errors import RendererError, ShaderError
 from .frame import Frame
+from .gbuffer import GBuffer
 from .look import ALPHA_MODES, DETAIL_SOURCES, LOOK_FIELDS, X_SOURCES, Look, LookError, Outline
 from .mesh import Mesh, MeshError, model_bounds
 from .models import builtin_names, load_model, smoothed_normals
@@ -22,6 +23,7 @@ __all__ = [
     "LookError",
     "Camera",
     "Frame",
+    "GBuffer",
     "Light",
     "Look",
     "Mesh",

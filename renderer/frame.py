@@ -11,16 +11,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: AOV names and their channel counts.
-AOV_LAYOUT = {
-    "alpha": 1,
-    "x": 1,
-    "D": 1,
-    "depth": 1,
-    "normal": 3,
-    "coverage": 1,
-    "uv": 2,
-}
 #: Channel names of multi-channel AOVs in :meth:`Frame.aov_channels`.
 _SUFFIXES = {"normal": ("X", "Y", "Z"), "uv": ("U", "V")}
 

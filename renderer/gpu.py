@@ -59,6 +59,20 @@ def _size_pixels(size) -> int:
     return w * h
 
 
+def gpu_target_bytes(size, *, samples: int = 4) -> int:
+    """Bytes of the GL render targets alone (constructor's + multisampled of ``samples``).
+
+    >>> gpu_target_bytes((512, 512), samples=4) / 2**20  # MiB
+    61.0
+    """
+    px = _size_pixels(size)
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 0:
+        raise RendererError(f"samples must be an integer >= 0, got {samples!r}")
+    return int(
+        px * (SINGLE_TARGET_BYTES_PER_PIXEL + MSAA_TARGET_BYTES_PER_SAMPLE * max(samples, 1))
+    )
+
+
 def render_target_bytes(size, *, samples: int = 4, aovs: bool = True) -> int:
     """Bytes a :class:`~renderer.Renderer` of ``size`` allocates for one render.
 
@@ -77,10 +91,8 @@ def render_target_bytes(size, *, samples: int = 4, aovs: bool = True) -> int:
     >>> render_target_bytes((8192, 8192)) > 16 * 2**30
     True
     """
+    gpu = gpu_target_bytes(size, samples=samples)
     px = _size_pixels(size)
-    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 0:
-        raise RendererError(f"samples must be an integer >= 0, got {samples!r}")
-    gpu = px * (SINGLE_TARGET_BYTES_PER_PIXEL + MSAA_TARGET_BYTES_PER_SAMPLE * max(samples, 1))
     readback = px * (READBACK_BYTES_PER_PIXEL if aovs else 2 * 16)
     kept = px * (FRAME_BYTES_PER_PIXEL if aovs else 16)
     return int(gpu + readback + kept)
@@ -145,10 +157,10 @@ def allocation_error(exc: BaseException, size: tuple[int, int], what: str) -> Re
     llvmpipe refuses single resources past a few GiB with ``INCOMPLETE_ATTACHMENT``
     even below ``GL_MAX_TEXTURE_SIZE``; the message names ``size`` and the estimate.
     """
-    need = render_target_bytes(size, samples=1, aovs=False) / 2**30
+    need = gpu_target_bytes(size, samples=1) / 2**30
     return RendererError(
         f"size={size[0]}x{size[1]}: the OpenGL driver could not allocate the {what} "
-        f"(about {need:.1f} GiB of render targets before multisampling): {exc}; render smaller"
+        f"(about {need:.1f} GiB of render targets without multisampling): {exc}; render smaller"
     )
 
 

@@ -24,6 +24,7 @@ import numpy as np
 from .camera import Camera, Light
 from .errors import RendererError
 from .frame import Frame
+from .gbuffer import GBuffer
 from .gpu import LRU, GpuMesh, GpuTexture, Tracker, create_context, srgb_to_linear
 from .look import Look, look_defines, resolve_params
 from .mesh import Mesh, model_bounds
@@ -74,6 +75,21 @@ def xtoon_uniforms(dset) -> UniformSpec:
     if "PASS_OIT" in d:
         req |= {"u_oit_depth", "u_eye", "u_forward"}
     return UniformSpec(frozenset(req), frozenset(optional - req))
+
+
+def gbuffer_uniforms(dset) -> UniformSpec:
+    """Uniforms of the deferred pass: the passes, and those of the sources it selects."""
+    d = _flag_set(dset)
+    req = {"u_tone", "u_gb_normal", "u_gb_position", "u_gb_uv", "u_view", "u_background"}
+    if "ANIMATED" in d:
+        req.add("u_tone_frames")
+    for flag in d:
+        src = BY_DEFINE.get(flag)
+        if src is not None:
+            req |= src.uniforms
+    if "USE_BLEND" in d:
+        req.add("u_gb_diffuse")
+    return UniformSpec(frozenset(req), frozenset({"u_eye", "u_forward"} - req))
 
 
 def composite_uniforms(dset) -> UniformSpec:
@@ -344,6 +360,9 @@ class Renderer:
         state = self._draw(
             model, tone_texture, camera=camera, lights=lights, look=look, time=time, aovs=aovs
         )
+        return self._read_frame(state, aovs=aovs)
+
+    def _read_frame(self, state: dict, *, aovs: bool) -> Frame:
         color = self._read(self._out_fbo, 0)
         out_aovs = {}
         if aovs:
@@ -358,6 +377,154 @@ class Renderer:
                 "uv": c[..., :2].copy(),
             }
         return Frame(color=color, aovs=out_aovs, info=state)
+
+    @_in_context
+    def shade(
+        self,
+        gbuffer: GBuffer,
+        tone_texture,
+        *,
+        camera: Camera,
+        lights: Sequence[Light] | None = None,
+        look: Look | None = None,
+        time: float = 0.0,
+        aovs: bool = True,
+        bounds=None,
+    ) -> Frame:
+        """Deferred X-Toon: shade G-buffer passes instead of a mesh; returns a :class:`Frame`.
+
+        The same x and D functions as :meth:`render` (``xtoon.glsl``), a full-screen pass
+        over ``gbuffer`` (:class:`renderer.gbuffer.GBuffer`, world space, the renderer's
+        size). ``camera`` is the camera the passes were rendered with. The passes are the
+        front surface only, so ``look.alpha`` is ``opaque`` (alpha = coverage) or ``front``
+        (alpha = tone alpha x coverage); ``naive`` and ``layered`` need the hidden
+        surfaces and are refused. Shape abstraction and per-vertex evaluation need a mesh.
+        ``look.blend`` multiplies by the diffuse colour pass in linear light.
+        ``bounds`` ((2, 3) world min/max) sets the automatic parameters (depth range,
+        focus) as :meth:`render` does from the model's bounds; default: the bounds of
+        the covered pixels' points.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from renderer import Camera, GBuffer, Renderer
+        >>> n = np.zeros((8, 8, 3), np.float32); n[..., 2] = 1
+        >>> cam = Camera(eye=(0, 0, 3), target=(0, 0, 0))
+        >>> with Renderer(size=(8, 8)) as r:
+        ...     f = r.shade(GBuffer(normal=n, depth=np.full((8, 8), 3.0)),
+        ...                 np.ones((4, 8, 4), np.float32), camera=cam)
+        >>> f.color.shape, float(f.aovs["coverage"].min())
+        ((8, 8, 4), 1.0)
+        """
+        state = self._shade(
+            gbuffer, tone_texture, camera=camera, lights=lights, look=look, time=time, bounds=bounds
+        )
+        return self._read_frame(state, aovs=aovs)
+
+    def _shade(self, gbuffer, tone_texture, *, camera, lights, look, time, bounds) -> dict:
+        from .gbuffer import missing_passes
+
+        if not isinstance(gbuffer, GBuffer):
+            raise RendererError(f"gbuffer must be a renderer.GBuffer, got {type(gbuffer).__name__}")
+        if gbuffer.size != self.size:
+            raise RendererError(
+                f"the passes are {gbuffer.size[0]}x{gbuffer.size[1]}, this renderer "
+                f"{self.size[0]}x{self.size[1]}: make the Renderer at the passes' size"
+            )
+        if not isinstance(camera, Camera):
+            raise RendererError(f"camera must be a renderer.Camera, got {type(camera).__name__}")
+        look = Look() if look is None else look
+        if not isinstance(look, Look):
+            raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
+        if look.alpha in ("naive", "layered"):
+            raise RendererError(
+                f"alpha {look.alpha!r} blends the hidden surfaces, which passes do not have "
+                "(they hold the front surface): use 'front' (or 'opaque')"
+            )
+        if look.shape is not None or look.per_vertex:
+            what = f"shape {look.shape!r}" if look.shape else "per_vertex"
+            raise RendererError(f"{what} needs a mesh; passes are shaded per pixel")
+        tone = check_tone_texture(tone_texture)
+        lights = default_lights(camera) if lights is None else list(lights)
+        if not lights or not all(isinstance(li, Light) for li in lights):
+            raise RendererError("lights must be a non-empty list of renderer.Light")
+        why = missing_passes(look, gbuffer, lights)
+        if why is not None:
+            raise RendererError(why)
+        time = float(time)
+        if not math.isfinite(time):
+            raise RendererError(f"time must be finite, got {time!r}")
+        cov = gbuffer.coverage_or_default()
+        positions = gbuffer.world_positions(camera)
+        if positions is None:  # directional light, angle or constant detail: no point needed
+            positions = np.zeros((*cov.shape, 3), np.float32)
+        if bounds is None:
+            valid = positions[cov > 0]
+            bounds = (
+                np.stack([valid.min(axis=0), valid.max(axis=0)]) if valid.size else np.zeros((2, 3))
+            )
+        bounds = np.asarray(bounds, dtype=np.float64)
+        if bounds.shape != (2, 3) or not np.isfinite(bounds).all():
+            raise RendererError(f"bounds must be (2, 3) finite world min/max, got {bounds!r}")
+        params = resolve_params(look, camera=camera, bounds=bounds)
+        gtone = self._gpu_tone(tone)
+        uniforms = self._uniforms(look, params, camera, lights, bounds, gtone, time)
+        defines = {**look_defines(look, animated=tone.ndim == 4)}
+        if look.alpha == "front":
+            defines["USE_ALPHA"] = None
+        uv = gbuffer.uv if gbuffer.uv is not None else np.zeros((*cov.shape, 2), np.float32)
+        planes = {
+            "u_gb_normal": np.concatenate([gbuffer.normal, cov[..., None]], axis=-1),
+            "u_gb_position": np.concatenate([positions, cov[..., None]], axis=-1),
+            "u_gb_uv": np.concatenate([uv, np.zeros_like(uv)], axis=-1),
+        }
+        if look.blend:
+            planes["u_gb_diffuse"] = gbuffer.diffuse
+        textures = [self._pass_texture(arr) for arr in planes.values()]
+        try:
+            for unit, tex in enumerate(textures, start=2):
+                tex.use(location=unit)
+            gtone.tex.use(location=_TONE_UNIT)
+            bg = np.asarray(look.background, dtype=np.float64)
+            bg_premult = (*(srgb_to_linear(bg[:3]) * bg[3]), bg[3])
+            prog = self.programs.get(
+                "fullscreen.vert.glsl", "gbuffer.frag.glsl", defines, gbuffer_uniforms
+            )
+            wanted = prog.spec.required | prog.spec.optional
+            values = {k: v for k, v in uniforms.items() if k in wanted}
+            values.update({name: unit for unit, name in enumerate(planes, start=2)})
+            values["u_background"] = bg_premult
+            prog.set(values)
+            fbo = self._gbuffer_fbo()
+            fbo.use()
+            self.ctx.enable_only(moderngl.NOTHING)
+            self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
+            self._composite(look, bg_premult)
+        finally:
+            for tex in textures:
+                tex.release()
+        return {"params": params, "time": time, "camera": camera, "lights": lights, "look": look}
+
+    def _pass_texture(self, arr: np.ndarray):
+        h, w = arr.shape[:2]
+        data = np.ascontiguousarray(arr[::-1], dtype=np.float32)  # GL row 0 = image bottom
+        tex = self.ctx.texture((w, h), 4, data.tobytes(), dtype="f4")
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        return tex
+
+    def _gbuffer_fbo(self):
+        fbo = getattr(self, "_gb_fbo", None)
+        if fbo is None:
+            attachments = [self._resolve_tex[0], *self._aov_tex]
+            fbo = self._gb_fbo = self._own("framebuffer", self.ctx.framebuffer(attachments))
+        return fbo
+
+    def _fullscreen_vao(self, prog):
+        vao = self._fullscreen.get(prog.key)
+        if vao is None:
+            vao = self.tracker.made("vertex_array", self.ctx.vertex_array(prog.mglo, []))
+            self._fullscreen[prog.key] = vao
+        return vao
 
     def _read(self, fbo, attachment: int) -> np.ndarray:
         w, h = self.size
@@ -561,13 +728,9 @@ class Renderer:
                 u_normal_cos=math.cos(math.radians(o.normal_threshold)),
             )
         prog.set(values)
-        vao = self._fullscreen.get(prog.key)
-        if vao is None:
-            vao = self.tracker.made("vertex_array", self.ctx.vertex_array(prog.mglo, []))
-            self._fullscreen[prog.key] = vao
         self._out_fbo.use()
         self.ctx.enable_only(moderngl.NOTHING)
-        vao.render(moderngl.TRIANGLES, vertices=3)
+        self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
 
 
 def light_direction_uniforms(lights: Sequence[Light]) -> tuple[np.ndarray, float]:

@@ -86,7 +86,8 @@ class Source:
     uniforms : uniforms its GLSL branch reads (the program requires exactly these).
     values : resolved params -> uniform values (those that depend on the params only).
     reads : surface attributes it needs: ``normal``, ``position``, ``eye`` (the view
-        vector), ``forward`` (the camera's look-at vector), ``lights``.
+        vector), ``forward`` (the camera's look-at vector), ``lights`` (and so the
+        position too when a light is a point light).
     resolve : fills the automatic params from ``(params, camera, bounds)``.
     check : cross-parameter rules on the given params.
     extra_defines : params -> defines besides the source's own.
@@ -298,7 +299,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
             params=(Param("r", "number", 1.0, _EXPONENT, low=0.0, low_open=True),),
             uniforms=frozenset({"u_exponent"}) | LIGHT_DIRECTION_UNIFORMS,
             values=lambda p: {"u_exponent": p["r"]},
-            reads=frozenset({"normal", "position", "lights"}),
+            reads=frozenset({"normal", "lights"}),
         ),
     )
 )
@@ -306,7 +307,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
 # --------------------------------------------------------------------------- tone x
 #: The tone sources x, in help order.
 X_SOURCE_TABLE: tuple[Source, ...] = tuple(
-    Source(define_prefix="X_SOURCE", reads=frozenset({"normal", "position", "lights"}), **kw)
+    Source(define_prefix="X_SOURCE", reads=frozenset({"normal", "lights"}), **kw)
     for kw in (
         dict(
             name="lambert",

@@ -379,3 +379,158 @@ def test_errors_are_mesh_errors():
 def test_spec_type_checked():
     with pytest.raises(TypeError, match="spec must be a path"):
         load_model(42)
+
+
+# --- texture pixel limit (checked from the header, before decoding) ---------------------------
+
+
+def _bomb_png(width: int, height: int) -> bytes:
+    """A valid 1-bit grey PNG of width x height black pixels: a few dozen KB on disk."""
+    import zlib
+
+    def chunk(kind, data):
+        return (
+            struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+        )
+
+    z = zlib.compressobj(9)
+    row = b"\0" * (1 + (width + 7) // 8)
+    body = b"".join(z.compress(row) for _ in range(height)) + z.flush()
+    head = struct.pack(">IIBBBBB", width, height, 1, 0, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", head) + chunk(b"IDAT", body) + chunk(b"IEND", b"")
+
+
+BOMB = r"texture .*20000x20000 \(381\.5 Mpx\), over the pixel limit of 64\.0 Mpx"
+
+
+def test_model_texture_limit_equals_tonekit_io_limit():
+    from renderer.models import DEFAULT_MAX_PIXELS
+    from tonekit.io import DEFAULT_MAX_PIXELS as IO_LIMIT
+
+    assert DEFAULT_MAX_PIXELS == IO_LIMIT == 8192 * 8192
+
+
+def test_obj_texture_over_pil_limit_is_a_model_error_not_a_decompression_bomb(tmp_path):
+    # 20000^2 is over PIL's own limit (DecompressionBombError) and would take gigabytes.
+    path = _write_quad_obj(tmp_path)
+    (tmp_path / "quad.png").write_bytes(_bomb_png(20000, 20000))
+    with pytest.raises(ModelError, match=r"^'.*quad\.obj': texture 'quad\.png' is 20000x20000"):
+        load_model(path)
+
+
+def test_obj_texture_limit_is_configurable(tmp_path):
+    path = _write_quad_obj(tmp_path)  # an 8 x 8 texture
+    with pytest.raises(ModelError, match=r"8x8 \(0\.0 Mpx\), over .*\(max_pixels=63\)"):
+        load_model(path, max_pixels=63)
+    [mesh] = load_model(path, max_pixels=64)
+    assert mesh.texture.shape == (8, 8, 4)
+
+
+def test_obj_texture_with_options_is_limited_too(tmp_path):
+    # trimesh cannot resolve "-s 1 1 1 quad.png": the loader's own reader must check it.
+    path = _write_quad_obj(tmp_path, map_line="map_Kd -s 1 1 1 quad.png")
+    with pytest.raises(ModelError, match=r"texture 'quad\.png' is 8x8"):
+        load_model(path, max_pixels=10)
+
+
+def test_glb_embedded_texture_over_the_limit(tmp_path):
+    (tmp_path / "bomb.glb").write_bytes(_glb(image_png=_bomb_png(20000, 20000)))
+    with pytest.raises(ModelError, match=r"^'.*bomb\.glb': " + BOMB):
+        load_model(tmp_path / "bomb.glb")
+
+
+def test_gltf_data_uri_and_external_textures_over_the_limit(tmp_path):
+    import base64
+
+    png = _bomb_png(20000, 20000)
+    uri = "data:image/png;base64," + base64.b64encode(png).decode()
+    (tmp_path / "d.glb").write_bytes(_glb(image_uri=uri))
+    with pytest.raises(ModelError, match=BOMB):
+        load_model(tmp_path / "d.glb")
+    (tmp_path / "big tex.png").write_bytes(png)
+    (tmp_path / "e.glb").write_bytes(_glb(image_uri="big%20tex.png"))
+    with pytest.raises(ModelError, match=r"texture 'big tex\.png' is 20000x20000"):
+        load_model(tmp_path / "e.glb")
+
+
+def test_ply_texture_file_over_the_limit(tmp_path):
+    m = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
+    text = m.export(file_type="ply", encoding="ascii").decode()
+    text = text.replace("format ascii 1.0\n", "format ascii 1.0\ncomment TextureFile t.png\n")
+    (tmp_path / "t.ply").write_text(text)
+    (tmp_path / "t.png").write_bytes(_bomb_png(20000, 20000))
+    with pytest.raises(ModelError, match=r"texture 't\.png' is 20000x20000"):
+        load_model(tmp_path / "t.ply")
+
+
+# --- OBJ indices, optional modules -------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("face", "line"),
+    [("f 0 1 2", 5), ("f 1/1 2/0 3/1", 5), ("f 1//0 2//1 3//1", 5), ("  f 1 2 3\nf 2 3 00", 6)],
+)
+def test_obj_face_index_zero_is_an_error(tmp_path, face, line):
+    # OBJ counts from 1: trimesh would quietly read 0 as -1, the last vertex.
+    text = f"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n{face}\nvn 0 0 1\n"
+    (tmp_path / "z.obj").write_text(text)
+    with pytest.raises(ModelError, match=rf"^'.*z\.obj' line {line}: face index 0 in 'f "):
+        load_model(tmp_path / "z.obj")
+
+
+def test_obj_negative_and_large_indices_still_load(tmp_path):
+    (tmp_path / "n.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 10 10 0\nf -4 -3 -2\nf 1 2 10\n")
+    with pytest.raises(ModelError, match="cannot read model"):  # 10 is past the vertices
+        load_model(tmp_path / "n.obj")
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 10 10 0\nf -4 -3 -2\n")
+    [mesh] = load_model(tmp_path / "m.obj")
+    assert_allclose(mesh.positions, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+def test_draco_glb_without_dracopy_names_the_package(tmp_path):
+    import importlib.util
+
+    if importlib.util.find_spec("DracoPy") is not None:
+        pytest.skip("DracoPy is installed")
+    data = _glb()
+    (length,) = struct.unpack_from("<I", data, 12)
+    doc = json.loads(data[20 : 20 + length])
+    doc["meshes"][0]["primitives"][0]["extensions"] = {
+        "KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}
+    }
+    doc["extensionsUsed"] = doc["extensionsRequired"] = ["KHR_draco_mesh_compression"]
+    js = json.dumps(doc).encode()
+    js += b" " * (-len(js) % 4)
+    rest = data[20 + length :]
+    head = struct.pack("<4sII", b"glTF", 2, 20 + len(js) + len(rest))
+    (tmp_path / "d.glb").write_bytes(head + struct.pack("<I4s", len(js), b"JSON") + js + rest)
+    with pytest.raises(ModelError) as info:
+        load_model(tmp_path / "d.glb")
+    message = str(info.value)
+    assert "needs the Python package 'DracoPy'" in message and "pip install DracoPy" in message
+    assert "cannot read model" not in message
+
+
+def test_missing_optional_module_is_not_reported_as_corrupt(tmp_path, monkeypatch):
+    from renderer.models import _loader
+
+    def needs_networkx(*args, **kwargs):
+        raise ModuleNotFoundError("No module named 'networkx'", name="networkx")
+
+    monkeypatch.setattr(_loader.trimesh, "load_scene", needs_networkx)
+    (tmp_path / "q.glb").write_bytes(_glb())
+    with pytest.raises(ModelError, match=r"needs the Python package 'networkx'.*pip install"):
+        load_model(tmp_path / "q.glb")
+
+
+def test_trimesh_log_warnings_become_model_warnings(tmp_path, capfd):
+    # trimesh logs "unable to load image" through logging, which would print to stderr.
+    m = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
+    text = m.export(file_type="ply", encoding="ascii").decode()
+    text = text.replace("format ascii 1.0\n", "format ascii 1.0\ncomment TextureFile t.png\n")
+    (tmp_path / "t.ply").write_text(text)
+    (tmp_path / "t.png").write_bytes(b"\x89PNG not really")
+    capfd.readouterr()
+    with pytest.warns(ModelWarning, match=r"t\.ply: trimesh: unable to load image"):
+        load_model(tmp_path / "t.ply")
+    assert capfd.readouterr().err == ""

@@ -145,3 +145,76 @@ def test_renderers_coexist(renderer):
     assert renderer.render(mesh, tone).color.tobytes() == ref.tobytes()
     a.release()
     assert renderer.render(mesh, tone).color.tobytes() == ref.tobytes()
+
+
+# --- GL limits and the target estimate ----------------------------------------------------------
+
+
+def _fake_info(monkeypatch, **limits):
+    """Make every context report ``limits`` in ``ctx.info`` (the rest as the driver says)."""
+    real = moderngl.Context.info
+
+    def info(ctx):
+        return {**real.fget(ctx), **limits}
+
+    monkeypatch.setattr(moderngl.Context, "info", property(info))
+
+
+def _no_allocation(monkeypatch):
+    def fail(self):
+        raise AssertionError("render targets were allocated before the limits were checked")
+
+    monkeypatch.setattr(Renderer, "_make_targets", fail)
+
+
+@pytest.mark.parametrize(
+    ("limits", "size", "match"),
+    [
+        ({"GL_MAX_TEXTURE_SIZE": 256}, (512, 64), r"texture size \(GL_MAX_TEXTURE_SIZE = 256"),
+        ({"GL_MAX_RENDERBUFFER_SIZE": 128}, (64, 200), r"GL_MAX_RENDERBUFFER_SIZE = 128"),
+        ({"GL_MAX_VIEWPORT_DIMS": (300, 100)}, (64, 120), r"GL_MAX_VIEWPORT_DIMS = 300x100"),
+        ({"GL_MAX_FRAMEBUFFER_HEIGHT": 100}, (64, 120), r"GL_MAX_FRAMEBUFFER_HEIGHT = 100"),
+    ],
+)
+def test_size_over_a_gl_limit_is_refused_before_allocating(monkeypatch, limits, size, match):
+    _fake_info(monkeypatch, **limits)
+    _no_allocation(monkeypatch)
+    with pytest.raises(RendererError, match=rf"^size={size[0]}x{size[1]} exceeds .*{match}"):
+        Renderer(size=size)
+
+
+def test_size_within_the_limits_is_accepted(monkeypatch):
+    _fake_info(monkeypatch, GL_MAX_TEXTURE_SIZE=64, GL_MAX_VIEWPORT_DIMS=(64, 64))
+    with Renderer(size=(64, 64)) as r:
+        assert r.size == (64, 64)
+
+
+def test_allocation_failure_is_a_renderer_error(monkeypatch):
+    def incomplete(self):
+        raise moderngl.Error("the framebuffer is not complete (INCOMPLETE_ATTACHMENT)")
+
+    monkeypatch.setattr(Renderer, "_make_targets", incomplete)
+    with pytest.raises(RendererError, match=r"^size=64x32: the OpenGL driver could not alloc"):
+        Renderer(size=(64, 32))
+
+
+def test_target_estimate_matches_what_the_renderer_allocates():
+    """renderer.gpu.gpu_target_bytes (what tonekit.budget counts) == the real targets."""
+    from renderer.gpu import gpu_target_bytes
+
+    def allocated(r):
+        total = 0
+        for kind, obj in r._objs:
+            if kind in ("texture", "renderbuffer"):
+                w, h = obj.size
+                total += w * h * obj.components * 4 * max(getattr(obj, "samples", 0), 1)
+        return total
+
+    tone = solid_tone((0.5, 0.5, 0.5, 1.0), (4, 4))
+    with Renderer(size=(40, 24)) as r:
+        for samples in (4, 1):
+            r.render(quad(), tone, look=Look(samples=samples))
+        # Both sample counts are now allocated; the 1x1 white texture is 16 bytes.
+        both = gpu_target_bytes((40, 24), samples=4) + gpu_target_bytes((40, 24), samples=1)
+        single = gpu_target_bytes((40, 24), samples=0) - 40 * 24 * 36
+        assert allocated(r) - 16 == both - single

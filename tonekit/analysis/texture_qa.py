@@ -22,6 +22,11 @@ from .tone import luma
 #: monotonic-tone verdict: jitter of stipple or hatching inside a slice is not a reversal.
 TONE_SLICES = 16
 
+#: The tone "rises" when it never falls by more than this between those slices: 2 % of
+#: the grey range, about 5 of 255 levels, below a visible step (the dots of a small
+#: stipple texture do fall more: a 64 x 32 stipple has too few dots per slice).
+TONE_TOL = 0.02
+
 #: A pattern tiles along an axis when the step across the wrap is at most this many
 #: times the steps between neighbouring columns (rows) next to it.
 SEAM_LIMIT = 2.0
@@ -239,19 +244,27 @@ def texture_verdicts(
     report: dict[str, float],
     *,
     tileable: str = "",
-    tol: float = 0.01,
+    tol: float = TONE_TOL,
     seam_limit: float = SEAM_LIMIT,
+    value_range: tuple[float, float] | None = None,
 ) -> list[Verdict]:
     """Yes/no answers, with their evidence, for what a tone texture claims.
 
-    Always required: **tone rises along x** (the mean luma never falls by more than
-    ``tol`` between consecutive 1/16 slices of the width, and the lit end is lighter
-    than the unlit end) and **alpha within [0, 1]**. **The pattern tiles along x / y**
-    (the detrended seam ratio is at most ``seam_limit``) is answered for both axes,
-    and required only for the axes in ``tileable`` (``"x"``, ``"y"``, ``"xy"``):
-    most tone textures do not tile, since x is a ramp and D changes down the rows.
-    The seam ratio is a heuristic: fine random patterns (stipple, thin hatching)
-    step nearly as much between neighbours as across a seam that does not wrap.
+    Always required:
+
+    - **tone rises along x**: the mean luma never falls by more than ``tol`` between
+      consecutive 1/16 slices of the width, and the lit end is lighter than the unlit end;
+    - **values within [0, 1]**: the texture is sRGB colour and alpha in [0, 1].
+      ``value_range`` is the ``(min, max)`` of the values as stored (a float EXR can
+      hold anything; :mod:`tonekit.io` clips on load, so pass the file's own range);
+      without it, the report's alpha range is checked.
+
+    **The pattern tiles along x / y** (the detrended seam ratio is at most
+    ``seam_limit``) is answered for both axes and required only for the axes in
+    ``tileable`` (``"x"``, ``"y"``, ``"xy"``): most tone textures do not tile, since x
+    is a ramp and D changes down the rows. The seam ratio is a heuristic: fine random
+    patterns (stipple, thin hatching) step nearly as much between neighbouring columns
+    as across a wrap that does not match, so they can pass without tiling.
 
     ``report`` is a :func:`texture_report` result.
 
@@ -259,11 +272,11 @@ def texture_verdicts(
     --------
     >>> ramp = np.tile(np.linspace(0, 1, 64, dtype=np.float32)[None, :, None], (32, 1, 4))
     >>> [(v.claim, v.ok) for v in texture_verdicts(texture_report(ramp))][:2]
-    [('tone rises along x', True), ('alpha within [0, 1]', True)]
+    [('tone rises along x', True), ('values within [0, 1]', True)]
     """
     tol = check_number(tol, "tol", low=0)
     seam_limit = check_number(seam_limit, "seam_limit", low=0, low_open=True)
-    if not set(tileable) <= {"x", "y"}:
+    if not isinstance(tileable, str) or not set(tileable) <= {"x", "y"}:
         raise AnalysisError(f"tileable: expected 'x', 'y', 'xy' or '', got {tileable!r}")
     rev, start, end = report["tone_max_reversal"], report["tone_start"], report["tone_end"]
     rising = rev <= tol and end > start
@@ -271,11 +284,19 @@ def texture_verdicts(
         f"max reversal {100 * rev:.1f} % between 1/{TONE_SLICES} slices of the width, "
         f"limit {100 * tol:g} %; luma {start:.2f} -> {end:.2f}"
     )
-    lo, hi = report["alpha_min"], report["alpha_max"]
-    alpha = f"{lo:.2f} .. {hi:.2f}, mean {report['alpha_mean']:.2f}"
+    alpha = f"alpha {report['alpha_min']:.2f} .. {report['alpha_max']:.2f}"
+    alpha += f", mean {report['alpha_mean']:.2f}"
+    if value_range is None:
+        lo, hi = report["alpha_min"], report["alpha_max"]
+        values = alpha
+    else:
+        lo, hi = (float(v) for v in value_range)
+        values = f"stored {lo:.3g} .. {hi:.3g}; {alpha}"
+        if not (0.0 <= lo and hi <= 1.0):
+            values += "; tonekit clips to [0, 1] when it loads the file"
     out = [
         Verdict("tone rises along x", rising, tone, True),
-        Verdict("alpha within [0, 1]", 0.0 <= lo and hi <= 1.0, alpha, True),
+        Verdict("values within [0, 1]", 0.0 <= lo and hi <= 1.0, values, True),
     ]
     for axis in ("x", "y"):
         r = report[f"seam_{axis}_detrended"]

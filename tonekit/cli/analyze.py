@@ -219,7 +219,7 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
     "--strict",
     is_flag=True,
     help="With --texture: exit with status 3 when a required property fails (tone rises "
-    "along x, alpha within [0, 1], tiling along the --tileable axes).",
+    "along x, values within [0, 1], tiling along the --tileable axes).",
 )
 def analyze(
     image,
@@ -318,9 +318,16 @@ def _analyze(
         from tonekit.analysis.texture_qa import texture_verdicts
 
         with option_errors({"path": "IMAGE"}):
-            tex = io.load_tone_texture(image, detail_at=detail_at)
+            stored = io.read_image(image)  # the values as stored: a float EXR may leave [0, 1]
+        if stored.shape[0] == 1:  # a 1D toon ramp, as io.load_tone_texture reads it
+            stored = np.repeat(stored, 64, axis=0)
+        tex = io.as_tone_texture(stored, detail_at=detail_at)
         result = analysis.texture_report(tex)
-        verdicts = texture_verdicts(result, tileable=tileable or "")
+        verdicts = texture_verdicts(
+            result,
+            tileable=tileable or "",
+            value_range=(float(stored.min()), float(stored.max())),
+        )
         if plot_path:
             _plot_texture(plot_path, analysis.texture_profiles(tex), f"tone texture {image}")
         title = f"tone texture {image} ({tex.shape[1]}x{tex.shape[0]})"

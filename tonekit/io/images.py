@@ -70,7 +70,7 @@ def _ext(path: Path, allowed, what: str) -> str:
 
 def _is_linear(spec: oiio.ImageSpec) -> bool:
     """Whether a file stores linear colour: its colour-space tag, else its pixel type."""
-    tag = spec.get_string_attribute("oiio:ColorSpace").lower()
+    tag = _text(lambda: spec.get_string_attribute("oiio:ColorSpace")).lower()
     if tag:
         if any(tag.startswith(n) or n in tag for n in _LINEAR_NAMES):
             return True
@@ -79,9 +79,19 @@ def _is_linear(spec: oiio.ImageSpec) -> bool:
     return spec.format.basetype in (oiio.FLOAT, oiio.HALF, oiio.DOUBLE)
 
 
+def _text(get, fallback: str = "") -> str:
+    """A string from OpenImageIO that may hold a file's raw, non-UTF-8 bytes."""
+    try:
+        return get()
+    except UnicodeDecodeError:  # the binding decodes as UTF-8; corrupt files are not
+        return fallback
+
+
 def _oiio_error(inp=None) -> str:
-    msg = (inp.geterror() if inp is not None else "") or oiio.geterror()
-    oiio.geterror()  # clear OIIO's global error so it cannot leak into the next call
+    undecodable = "(the error message holds bytes that are not text)"
+    msg = _text(inp.geterror, undecodable) if inp is not None else ""
+    msg = msg or _text(oiio.geterror, undecodable)
+    _text(oiio.geterror)  # clear OIIO's global error so it cannot leak into the next call
     return " ".join(msg.split()) or "unknown OpenImageIO error"
 
 
@@ -253,7 +263,7 @@ def read_frames(
             index += 1
         # The loop ends when seeking fails: at the end of the file, or where a truncated
         # or corrupt file stops (GIF readers then report an I/O error, not an end).
-        end_error = " ".join(inp.geterror().split()) if inp.has_error else ""
+        end_error = _oiio_error(inp) if inp.has_error else ""
         if end_error.lower().startswith(f"could not seek to subimage {index}"):
             end_error = ""  # TIFF's way of saying "no more subimages"
         if end_error or (declared and index < declared):
@@ -264,7 +274,7 @@ def read_frames(
     finally:
         with quiet_stderr():
             inp.close()
-        oiio.geterror()  # never leave a pending global error (OIIO prints it at exit)
+        _text(oiio.geterror)  # never leave a pending global error (OIIO prints it at exit)
     return np.stack(frames)
 
 
@@ -505,7 +515,9 @@ def read_channels(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> dict[str, np
     """Read every channel of an image file into ``{name: (H, W) float32}``, values as stored."""
     path, inp = _open(path, max_pixels=max_pixels)
     try:
-        names = list(inp.spec().channelnames)
+        names = _text(lambda: list(inp.spec().channelnames), None)
+        if names is None:
+            raise ImageIOError(f"path: '{path}' has channel names that are not text")
         data = _read_current(inp, path, 0, "native")
     finally:
         inp.close()

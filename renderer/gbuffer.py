@@ -1,0 +1,199 @@
+"""G-buffer passes for deferred X-Toon shading: per-pixel surface attributes, not a mesh.
+
+A :class:`GBuffer` holds what another renderer (or tonekit's own AOVs) wrote per pixel:
+the world-space normal, the world-space position (or the planar depth, from which the
+position is rebuilt with the camera), the texture coordinates, the diffuse colour and the
+coverage. :meth:`renderer.Renderer.shade` shades it with the same GLSL functions for x and
+D as the mesh pass (``shaders/xtoon.glsl``).
+
+Real passes are filtered over the pixel: on silhouette pixels the normal is shorter than 1
+and the position is mixed with the background's. The normal is renormalised; a position
+pass is un-mixed by the coverage (``P / coverage``, the background's position being 0);
+a depth pass cannot be un-mixed (the background holds 1e10), so partially covered pixels
+take the depth of their nearest fully covered neighbour.
+
+Which attributes a Look needs follows from the source tables (``Source.reads``):
+:func:`missing_passes` says what is absent, so that the error names it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import Camera
+from .errors import RendererError
+
+#: Pass name -> channels.
+PASS_CHANNELS = {"normal": 3, "position": 3, "depth": 1, "uv": 2, "diffuse": 4, "coverage": 1}
+
+#: What a source reads (``Source.reads``) -> the passes (any one of) that provide it.
+_PROVIDERS = {
+    "normal": ("normal",),
+    "position": ("position", "depth"),
+    "eye": ("position", "depth"),  # the view vector needs the point and the eye
+    "forward": (),  # the camera's look-at vector: the camera alone
+    "lights": (),
+}
+
+
+def _as_pass(name: str, value, shape: tuple[int, int] | None) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float32)
+    n = PASS_CHANNELS[name]
+    if arr.ndim == 2 and n == 1:
+        arr = arr[..., None]
+    if name == "diffuse" and arr.ndim == 3 and arr.shape[-1] == 3:
+        arr = np.concatenate([arr, np.ones_like(arr[..., :1])], axis=-1)
+    if arr.ndim != 3 or arr.shape[-1] != n:
+        want = "(H, W)" if n == 1 else f"(H, W, {n})" + (" or (H, W, 3)" * (name == "diffuse"))
+        raise RendererError(f"{name} pass must be {want}, got shape {np.shape(value)}")
+    if shape is not None and arr.shape[:2] != shape:
+        raise RendererError(
+            f"{name} pass is {arr.shape[1]}x{arr.shape[0]}, the other passes "
+            f"{shape[1]}x{shape[0]}: every pass must have the same size"
+        )
+    return arr
+
+
+@dataclass(frozen=True)
+class GBuffer:
+    """Per-pixel surface attributes in world space, row 0 = top of the image.
+
+    Parameters (keyword-only; each an array of the same height and width)
+    ----------
+    normal : (H, W, 3) world-space normal; any length (renormalised), zero = background.
+    position : (H, W, 3) world-space position, or None.
+    depth : (H, W) planar depth along the camera's view axis, or None.
+    uv : (H, W, 2) texture coordinates, or None.
+    diffuse : (H, W, 3 or 4) linear diffuse (base) colour, straight alpha, or None.
+    coverage : (H, W) in [0, 1], or None (then: 1 where the normal is non-zero).
+
+    Examples
+    --------
+    >>> n = np.zeros((2, 3, 3), np.float32); n[..., 2] = 1
+    >>> GBuffer(normal=n, depth=np.full((2, 3), 4.0)).size
+    (3, 2)
+    """
+
+    normal: np.ndarray
+    position: np.ndarray | None = None
+    depth: np.ndarray | None = None
+    uv: np.ndarray | None = None
+    diffuse: np.ndarray | None = None
+    coverage: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.normal is None:
+            raise RendererError("a normal pass is required to shade")
+        normal = _as_pass("normal", self.normal, None)
+        shape = normal.shape[:2]
+        object.__setattr__(self, "normal", normal)
+        for name in ("position", "depth", "uv", "diffuse", "coverage"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _as_pass(name, value, shape))
+        for name in PASS_CHANNELS:
+            value = getattr(self, name)
+            if value is not None and not np.isfinite(value).all() and name != "depth":
+                raise RendererError(f"{name} pass holds NaN or infinity")
+        if self.coverage is not None:
+            c = self.coverage
+            if c.min() < -1e-6 or c.max() > 1 + 1e-6:
+                raise RendererError(
+                    f"coverage pass must be in [0, 1], got [{c.min():g}, {c.max():g}]"
+                )
+
+    @classmethod
+    def from_aovs(cls, aovs, camera: Camera) -> GBuffer:
+        """The passes in tonekit's own AOVs (:attr:`renderer.Frame.aovs`, or an AOV EXR read
+        back): the view-space normal turned to world space, the planar depth, uv, coverage.
+        """
+        for name in ("normal", "depth", "coverage"):
+            if name not in aovs:
+                raise RendererError(f"the AOVs have no {name!r}: render with aovs=True")
+        rot = np.asarray(camera.view_matrix(), np.float64)[:3, :3]
+        normal = np.asarray(aovs["normal"], np.float64) @ rot  # R^T n for each pixel
+        return cls(
+            normal=normal,
+            depth=aovs["depth"],
+            uv=aovs.get("uv"),
+            coverage=aovs["coverage"],
+        )
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height)."""
+        return (self.normal.shape[1], self.normal.shape[0])
+
+    def passes(self) -> tuple[str, ...]:
+        """Names of the passes present."""
+        return tuple(n for n in PASS_CHANNELS if getattr(self, n) is not None)
+
+    def coverage_or_default(self) -> np.ndarray:
+        """(H, W) coverage: the pass, else 1 where the normal is non-zero."""
+        if self.coverage is not None:
+            return np.clip(self.coverage[..., 0], 0.0, 1.0)
+        return (np.linalg.norm(self.normal, axis=-1) > 1e-6).astype(np.float32)
+
+    def world_positions(self, camera: Camera) -> np.ndarray | None:
+        """(H, W, 3) un-mixed world positions, from the position pass or the depth pass."""
+        cov = self.coverage_or_default()
+        if self.position is not None:
+            scale = np.where(cov > 1e-6, 1.0 / np.maximum(cov, 1e-6), 0.0)[..., None]
+            if self.coverage is None:
+                scale = np.ones_like(scale)  # unfiltered passes: the position is the point's
+            return (self.position * scale).astype(np.float32)
+        if self.depth is None:
+            return None
+        depth = _fill_partial(self.depth[..., 0].astype(np.float64), cov)
+        rays = camera_rays(camera, self.size)
+        along = rays @ np.asarray(camera.forward, np.float64)
+        p = np.asarray(camera.eye, np.float64) + rays * (depth / along)[..., None]
+        return np.where((cov > 1e-6)[..., None], p, 0.0).astype(np.float32)
+
+
+def _fill_partial(depth: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    """Depth of partially covered pixels from their nearest fully covered neighbour."""
+    full = cov >= 1.0 - 1e-4
+    partial = (cov > 1e-6) & ~full
+    if not partial.any() or not full.any():
+        return np.where(full, depth, np.where(partial, depth, 0.0))
+    from scipy import ndimage
+
+    _, (iy, ix) = ndimage.distance_transform_edt(~full, return_indices=True)
+    return np.where(partial, depth[iy, ix], np.where(full, depth, 0.0))
+
+
+def camera_rays(camera: Camera, size: tuple[int, int]) -> np.ndarray:
+    """(H, W, 3) world-space direction through each pixel centre (not normalised;
+    the component along the view axis is 1), row 0 = top."""
+    w, h = size
+    s, u, f = (np.asarray(v, np.float64) for v in camera.basis())
+    t = np.tan(np.radians(camera.fov) / 2.0)
+    aspect = w / h
+    xs = ((np.arange(w) + 0.5) / w * 2.0 - 1.0) * t * aspect
+    ys = (1.0 - (np.arange(h) + 0.5) / h * 2.0) * t
+    return f + xs[None, :, None] * s + ys[:, None, None] * u
+
+
+def missing_passes(look, gbuffer: GBuffer, lights=()) -> str | None:
+    """Why ``gbuffer`` cannot shade ``look`` under ``lights`` (naming the source and the
+    pass it lacks), or None."""
+    have = set(gbuffer.passes())
+    labels = {"x": "tone", "D": "detail", "S": "shape"}
+    points = any(li.kind == "point" for li in lights)
+    for kind, src in zip(("x", "D", "S"), look.sources, strict=False):
+        reads = set(src.reads) | ({"position"} if points and "lights" in src.reads else set())
+        for need in sorted(reads):
+            providers = _PROVIDERS[need]
+            if providers and not have & set(providers):
+                what = " or ".join(f"a {p} pass" for p in providers)
+                extra = " and a camera" if need in ("eye", "position") else ""
+                return (
+                    f"{labels[kind]} {src.name!r} needs {what}{extra}; the passes have "
+                    f"{', '.join(sorted(have)) or 'none'}"
+                )
+    if look.blend and gbuffer.diffuse is None:
+        return "blend needs a diffuse colour pass; the passes have " + ", ".join(sorted(have))
+    return None

@@ -1,0 +1,56 @@
+#version 330 core
+// Deferred X-Toon: shade G-buffer passes (another renderer's, or tonekit's own AOVs) with the
+// same x and D functions as the mesh pass (xtoon.glsl), one full-screen triangle.
+// Writes the colour (premultiplied linear, over the background) and the AOVs in the mesh
+// pass's layout, so the composite pass (outline, sRGB) is shared too.
+#include "common.glsl"
+#include "camera.glsl"
+#include "tone.glsl"
+#include "xtoon.glsl"
+
+uniform sampler2D u_gb_normal;    // xyz: world normal (any length), w: coverage
+uniform sampler2D u_gb_position;  // xyz: world position of the surface (un-mixed)
+uniform sampler2D u_gb_uv;        // xy: texture coordinates
+#ifdef USE_BLEND
+uniform sampler2D u_gb_diffuse;   // linear straight-alpha diffuse colour
+#endif
+uniform mat4 u_view;
+uniform vec4 u_background;        // premultiplied linear
+
+layout(location = 0) out vec4 o_color;  // premultiplied linear, over the background
+layout(location = 1) out vec4 o_aov_a;  // x, D, alpha, coverage
+layout(location = 2) out vec4 o_aov_b;  // view-space normal, depth along the view axis
+layout(location = 3) out vec4 o_aov_c;  // u, v
+
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    vec4 nc = texelFetch(u_gb_normal, p, 0);
+    float cov = clamp(nc.w, 0.0, 1.0);
+    if (cov <= 0.0 || dot(nc.xyz, nc.xyz) < 1e-12) {
+        o_color = u_background;
+        o_aov_a = o_aov_b = o_aov_c = vec4(0.0);
+        return;
+    }
+    vec3 P = texelFetch(u_gb_position, p, 0).xyz;
+    vec3 n = normalize(nc.xyz);  // filtered silhouettes: shorter than 1
+    float x, D;
+    vec3 n_shade;
+    xtoon_eval(P, n, n, x, D, n_shade);
+    vec4 tone = sample_tone(x, D);
+    vec3 rgb = tone.rgb;
+    float a = tone.a;
+#ifdef USE_BLEND
+    vec4 m = texelFetch(u_gb_diffuse, p, 0);
+    rgb *= m.rgb;
+    a *= m.a;
+#endif
+#ifdef USE_ALPHA
+    float alpha = a * cov;
+#else
+    float alpha = cov;
+#endif
+    o_color = vec4(rgb * alpha, alpha) + u_background * (1.0 - alpha);
+    o_aov_a = vec4(x, D, a, cov);
+    o_aov_b = vec4(mat3(u_view) * n_shade, view_depth(P));
+    o_aov_c = vec4(texelFetch(u_gb_uv, p, 0).xy, 0.0, 1.0);
+}
