@@ -1,9 +1,13 @@
 # tonekit — one entry point for setting up, running, testing and benchmarking.
 #   make gallery   set up .venv and run the main job (renders + checks every paper figure)
 #   make test      set up .venv and run the test suite
+# Both first install the missing system packages (EGL + Mesa for headless OpenGL, and
+# python3-venv before the first .venv) with apt-get when they can (root or passwordless
+# sudo), saying what they install; otherwise they print the command to run
+# (scripts/check_system.sh; TONEKIT_NO_INSTALL=1 only checks).
 #   make sheet     contact sheet of every texture generator
 #   make bench     set up .venv (with benchmark extras) and run every benchmark
-#   make lint      ruff
+#   make lint      ruff (pinned in the test extra, so a fresh clone lints like this tree)
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
@@ -15,7 +19,7 @@ OUT    ?= out
 all: test
 
 system:
-	@bash scripts/check_system.sh
+	@PYTHON=$(PYTHON) VENV=$(VENV) bash scripts/check_system.sh
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "tonekit needs Python >= 3.11, found " + sys.version.split()[0])'

@@ -7,6 +7,7 @@ per-generator ``--help``, so a parameter is described exactly once.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import inspect
 from collections.abc import Callable, Sequence
@@ -129,6 +130,41 @@ class Param:
 
 
 @dataclass(frozen=True)
+class TamSpec:
+    """How a generator makes a tonal art map (TAM) instead of a tone texture.
+
+    ``build(shape, *, levels, rng, **params)`` places the marks once and
+    returns an art-map plan (see :mod:`generators.tam`); ``params`` is the
+    TAM's own schema (the level count ``levels`` and the detail arguments
+    are not in it: :func:`generators.make_tam` takes them directly).
+    """
+
+    build: Callable
+    params: tuple[Param, ...]
+    summary: str
+
+    def param(self, name: str, *, owner: str = "") -> Param:
+        for p in self.params:
+            if p.name == name:
+                return p
+        names = [p.name for p in self.params]
+        raise ParameterError(unknown_message("TAM parameter", name, names, owner=owner or None))
+
+    def defaults(self) -> dict[str, Any]:
+        return {p.name: p.default for p in self.params}
+
+    def validate(self, params: dict[str, Any], *, owner: str = "") -> dict[str, Any]:
+        """Merge ``params`` over the defaults, validating every given value."""
+        out = self.defaults()
+        for key, value in params.items():
+            out[key] = self.param(key, owner=owner).validate(value)
+        return out
+
+    def to_json(self) -> dict:
+        return {"summary": self.summary, "params": [p.to_json() for p in self.params]}
+
+
+@dataclass(frozen=True)
 class Generator:
     """A registered generator: the function plus its parameter schema."""
 
@@ -141,6 +177,8 @@ class Generator:
     figure: str | None = None
     #: The function takes ``progress(done, total)`` (see :meth:`__call__`).
     reports_progress: bool = False
+    #: Set when the generator can also make a tonal art map (:func:`register_tam`).
+    tam: TamSpec | None = None
     _by_name: dict = field(default_factory=dict, compare=False, repr=False)
 
     def param(self, name: str) -> Param:
@@ -191,6 +229,7 @@ class Generator:
             "animated": self.animated,
             "figure": self.figure,
             "params": [p.to_json() for p in self.params],
+            "tam": self.tam.to_json() if self.tam is not None else None,
         }
 
 
@@ -241,6 +280,43 @@ def register(
         return func
 
     return deco
+
+
+def register_tam(name: str, *, params: Sequence[Param], summary: str):
+    """Decorator that gives the registered generator ``name`` a TAM builder.
+
+    The builder has the signature ``build(shape, *, levels, <params>, rng=None)``
+    and returns an art-map plan (:mod:`generators.tam`); the names in
+    ``params`` must match its other keyword arguments exactly, as for
+    :func:`register`. Register the generator itself first.
+    """
+
+    def deco(build):
+        gen = get(name)
+        sig = inspect.signature(build)
+        kw = {p for p in sig.parameters if p not in ("shape", "levels", "rng")}
+        declared = {p.name for p in params}
+        if kw != declared:
+            raise ValueError(
+                f"TAM of {name!r}: signature keywords {sorted(kw)} "
+                f"do not match declared params {sorted(declared)}"
+            )
+        for p in params:
+            default = sig.parameters[p.name].default
+            if default is not inspect.Parameter.empty and default != p.default:
+                raise ValueError(f"TAM of {name!r}: default of {p.name!r} differs")
+        if gen.tam is not None:
+            raise ValueError(f"generator {name!r} has a TAM registered twice")
+        spec = TamSpec(build=build, params=tuple(params), summary=summary)
+        _REGISTRY[name] = dataclasses.replace(gen, tam=spec)
+        return build
+
+    return deco
+
+
+def tam_names() -> list[str]:
+    """Names of the generators that can make a tonal art map."""
+    return sorted(n for n, g in _REGISTRY.items() if g.tam is not None)
 
 
 def unknown_message(what: str, name: str, valid: Sequence[str], *, owner: str | None = None) -> str:

@@ -47,7 +47,9 @@ def test_passes_on_this_machine():
 class FakeSystem:
     """A PATH of fake tools; ``log`` lists the commands apt-get and sudo were given."""
 
-    def __init__(self, root: Path, *, uid: int, sudo_ok: bool, apt: bool = True, apt_ok=True):
+    def __init__(
+        self, root: Path, *, uid: int, sudo_ok: bool, apt=True, apt_ok=True, installs=True
+    ):
         self.bin = root / "bin"
         self.bin.mkdir()
         self.state = root / "installed"
@@ -64,7 +66,7 @@ class FakeSystem:
             + ('[ "$1" = -n ] && shift\nexec "$@"' if sudo_ok else "exit 1"),
         )
         if apt:
-            install = f'[ "$1" = install ] && : > "{self.state}"\n' if apt_ok else ""
+            install = f'[ "$1" = install ] && : > "{self.state}"\n' if installs else ""
             self._tool(
                 "apt-get",
                 f'echo "apt-get $* DEBIAN_FRONTEND=$DEBIAN_FRONTEND uid=$(id -u)" >> "{self.log}"\n'
@@ -152,3 +154,12 @@ def test_python_without_venv_support_adds_python3_venv(tmp_path):
     (venv / "python").symlink_to(shutil.which("true"))  # a venv exists: no need
     res = fake.run(VENV=str(tmp_path / "venv"))
     assert "python3-venv" not in res.stderr
+
+
+@needs_dri
+def test_an_install_that_leaves_them_missing_prints_the_line(tmp_path):
+    fake = FakeSystem(tmp_path, uid=0, sudo_ok=False, installs=False)  # apt-get "succeeds"
+    res = fake.run()
+    assert res.returncode == 1
+    assert f"still missing after apt-get: {EGL}" in res.stderr
+    assert f"sudo apt-get install -y {EGL}" in res.stderr

@@ -250,6 +250,12 @@ def _geometry_to_mesh(
     faces = np.asarray(geom.faces, dtype=np.int64).reshape(-1, 3)
     if len(faces) == 0 or len(positions) == 0:
         return None
+    if positions.ndim != 2 or positions.shape[1] != 3:
+        shape = "x".join(map(str, positions.shape))
+        raise ModelError(
+            f"'{path}': '{label}' has vertices that are not 3D points (array of {shape}): "
+            "a vertex line with fewer than 3 coordinates?"
+        )
     if faces.min() < 0 or faces.max() >= len(positions):
         raise ModelError(
             f"'{path}': '{label}' has face indices outside its {len(positions)} vertices"

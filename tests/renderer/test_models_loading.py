@@ -534,3 +534,11 @@ def test_trimesh_log_warnings_become_model_warnings(tmp_path, capfd):
     with pytest.warns(ModelWarning, match=r"t\.ply: trimesh: unable to load image"):
         load_model(tmp_path / "t.ply")
     assert capfd.readouterr().err == ""
+
+
+def test_vertex_with_too_few_coordinates(tmp_path):
+    # Found by the fuzz test: trimesh returns (N, 1) vertices; the transform then failed
+    # with a NumPy matmul ValueError instead of naming the file.
+    (tmp_path / "v.obj").write_text("v 0\n 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n")
+    with pytest.raises(ModelError, match=r"v\.obj'.*not 3D points"):
+        load_model(tmp_path / "v.obj")

@@ -500,3 +500,15 @@ def test_signal_mid_write_removes_our_temps_and_exits_128_plus_signum(tmp_path, 
     finally:
         proc.kill()
     assert os.listdir(tmp_path) == []
+
+
+def test_error_message_with_raw_file_bytes_is_still_an_image_error(tmp_path):
+    # Found by the fuzz test: OpenImageIO quotes the file's bytes in its message, and its
+    # Python binding raised UnicodeDecodeError on one that is not UTF-8.
+    io.write_image(tmp_path / "ok.exr", np.zeros((2, 2, 3), np.float32))
+    data = (tmp_path / "ok.exr").read_bytes().replace(b"chlist\x00", b"\x80hlist\x00", 1)
+    (tmp_path / "bad.exr").write_bytes(data)
+    with pytest.raises(ImageIOError, match=r"cannot read '.*bad\.exr'"):
+        io.read_image(tmp_path / "bad.exr")
+    with pytest.raises(ImageIOError, match="bad.exr"):
+        io.read_channels(tmp_path / "bad.exr")

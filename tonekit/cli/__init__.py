@@ -23,6 +23,7 @@ from ._common import EXIT_INTERRUPTED, QUIET_ENV, OneLineGroup, one_line_warning
 _COMMANDS = {
     "texture": ("tonekit.cli.texture", "texture"),
     "render": ("tonekit.cli.render", "render"),
+    "shade": ("tonekit.cli.shade", "shade"),
     "analyze": ("tonekit.cli.analyze", "analyze"),
     "presets": ("tonekit.cli.presets", "presets"),
 }
@@ -93,7 +94,6 @@ def cli(quiet):
 
     Progress bars go to stderr, and only when it is a terminal.
     """
-
 
 
 def main(argv=None):

@@ -370,6 +370,7 @@ def render(model, preset, output, **opts):
     from tonekit import budget
     from tonekit.errors import ImageIOError
     from tonekit.outputs import Outputs
+    from tonekit.passes import camera_to_attributes
     from tonekit.progress import track
 
     aov, time_, frames = opts.pop("aov"), opts.pop("time_"), opts.pop("frames")
@@ -469,6 +470,11 @@ def render(model, preset, output, **opts):
         else:
             io.write_image(outputs.stage(output), first.color)
         if aov is not None:
-            io.write_channels(outputs.stage(aov), first.aov_channels())
+            # The camera goes along (OpenEXR's worldToCamera/worldToNDC): shade needs no flags.
+            io.write_channels(
+                outputs.stage(aov),
+                first.aov_channels(),
+                attributes=camera_to_attributes(camera, size, bounds),
+            )
     what = f"{len(images)} frames, " if animated_out else ""
     click.echo(f"wrote {output} ({what}{size[0]}x{size[1]})" + (f" and {aov}" if aov else ""))

@@ -17,6 +17,7 @@ from .images import (
     write_frames,
     write_image,
 )
+from .layers import read_layers
 from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
 __all__ = [
@@ -33,6 +34,7 @@ __all__ = [
     "read_channels",
     "read_frames",
     "read_image",
+    "read_layers",
     "to_uint",
     "write_channels",
     "write_frames",

@@ -482,11 +482,13 @@ def write_frames(
     )
 
 
-def write_channels(path, channels: dict, *, bit_depth="float") -> None:
+def write_channels(path, channels: dict, *, bit_depth="float", attributes=None) -> None:
     """Write named single channels (AOVs) into one EXR, values stored unchanged.
 
     ``channels`` maps a name (``'x'``, ``'normal.X'``...) to an ``(H, W)``
-    array; every array must have the same shape.
+    array; every array must have the same shape. ``attributes`` are written into the
+    header: a (4, 4) array as an OpenEXR ``M44f`` (``worldToCamera``, ``worldToNDC``),
+    a 1-D array of up to 16 numbers as floats, a float, int or string as itself.
     """
     path = Path(path)
     if path.suffix.lower() != ".exr":
@@ -508,7 +510,25 @@ def write_channels(path, channels: dict, *, bit_depth="float") -> None:
         shapes = {n: p.shape for n, p in zip(channels, planes, strict=True)}
         raise ImageIOError(f"channels: every channel must have the same shape, got {shapes}")
     data = np.ascontiguousarray(np.stack(planes, axis=-1))
-    _write_subimages(path, [data], [_spec(data, depth, channel_names=list(channels))])
+    spec = _spec(data, depth, channel_names=list(channels))
+    for name, value in (attributes or {}).items():
+        _set_attribute(spec, name, value)
+    _write_subimages(path, [data], [spec])
+
+
+def _set_attribute(spec: oiio.ImageSpec, name: str, value) -> None:
+    arr = np.asarray(value)
+    if arr.shape == (4, 4):
+        spec.attribute(name, oiio.TypeDesc("matrix"), tuple(float(v) for v in arr.reshape(-1)))
+    elif arr.ndim == 1 and 1 < arr.size <= 16 and arr.dtype.kind in "fi":
+        spec.attribute(name, oiio.TypeDesc(f"float[{arr.size}]"), tuple(map(float, arr)))
+    elif isinstance(value, str | int | float) and not isinstance(value, bool):
+        spec.attribute(name, value)
+    else:
+        raise ImageIOError(
+            f"attributes[{name!r}]: expected a 4x4 matrix, up to 16 numbers, a number or a "
+            f"string, got {value!r}"
+        )
 
 
 def read_channels(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> dict[str, np.ndarray]:

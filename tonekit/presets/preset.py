@@ -154,6 +154,10 @@ class Preset:
             look_obj=look,
         )
 
+    def __reduce__(self):
+        # Picklable (for worker processes): rebuilt from its data, validated again there.
+        return (_rebuild, (_thaw(self.raw), self.name, self.path, self.source))
+
     def override(self, changes: Mapping[str, Any]) -> Preset:
         """A copy with values replaced, validated again like a file.
 
@@ -301,6 +305,10 @@ class Preset:
 
     def _where(self) -> str:
         return str(self.path) if self.path is not None else self.name
+
+
+def _rebuild(data: dict, name: str, path: Path | None, source: str) -> Preset:
+    return Preset._from_data(data, name=name, path=path, source=source)
 
 
 # -------------------------------------------------------------------- checks

@@ -1,0 +1,62 @@
+"""Every channel of a multi-layer file: multi-part EXRs (one part per pass, as Blender
+writes them) as well as single-part ones, with the file's attributes.
+
+Examples
+--------
+>>> import tempfile, pathlib, numpy as np
+>>> from tonekit import io
+>>> p = pathlib.Path(tempfile.mkdtemp()) / "a.exr"
+>>> io.write_channels(p, {"depth": np.ones((2, 3), np.float32)})
+>>> channels, attributes = read_layers(p)
+>>> sorted(channels), channels["depth"].shape
+(['depth'], (2, 3))
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tonekit.errors import ImageIOError
+
+from .images import DEFAULT_MAX_PIXELS, _open, _read_current, _text
+
+#: Attributes that describe the file's layout rather than its content: not returned.
+_LAYOUT_ATTRIBUTES = ("oiio:", "openexr:", "compression", "name", "PixelAspectRatio")
+
+
+def read_layers(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> tuple[dict, dict]:
+    """``({channel: (H, W) float32}, {attribute: value})`` of every part of ``path``.
+
+    Channel names are as stored (``ViewLayer.Normal.X``); every part must have the same
+    size. Attributes are the first part's (``worldToCamera``, ``worldToNDC``, ...).
+    """
+    path, inp = _open(path, max_pixels=max_pixels)
+    channels: dict[str, np.ndarray] = {}
+    try:
+        first = inp.spec()
+        size = (first.width, first.height)
+        attributes = {
+            a.name: a.value
+            for a in first.extra_attribs
+            if not a.name.startswith(_LAYOUT_ATTRIBUTES)
+        }
+        subimage = 0
+        while inp.seek_subimage(subimage, 0):
+            spec = inp.spec()
+            if (spec.width, spec.height) != size:
+                raise ImageIOError(
+                    f"path: '{path}' part {subimage} is {spec.width}x{spec.height}, the first "
+                    f"{size[0]}x{size[1]}: every pass must have the same size"
+                )
+            names = _text(lambda spec=spec: list(spec.channelnames), None)
+            if names is None:
+                raise ImageIOError(f"path: '{path}' has channel names that are not text")
+            data = _read_current(inp, path, subimage, "native")
+            for i, name in enumerate(names):
+                if name in channels:
+                    raise ImageIOError(f"path: '{path}' holds the channel {name!r} twice")
+                channels[name] = np.ascontiguousarray(data[..., i])
+            subimage += 1
+    finally:
+        inp.close()
+    return channels, attributes

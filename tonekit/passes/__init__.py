@@ -1,0 +1,140 @@
+"""G-buffer passes from files: channel maps, spaces and cameras, for ``tonekit shade``.
+
+:func:`read_passes` reads a file of render passes (tonekit's own AOV EXR, Blender's
+view-layer EXR, or anything a custom channel map describes) into a
+:class:`renderer.GBuffer` in world space, with the camera they were rendered with
+when the file says it (OpenEXR's ``worldToCamera`` / ``worldToNDC`` attributes).
+
+Examples
+--------
+>>> from tonekit.passes import load_map
+>>> load_map("tonekit").space
+'camera'
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._camera import (
+    bounds_from_attributes,
+    camera_from_attributes,
+    camera_from_json,
+    camera_to_attributes,
+)
+from .maps import (
+    BoundMap,
+    ChannelMap,
+    PassesError,
+    custom_map,
+    detect_map,
+    load_map,
+    map_names,
+)
+
+__all__ = [
+    "BoundMap",
+    "ChannelMap",
+    "Passes",
+    "PassesError",
+    "bounds_from_attributes",
+    "camera_from_attributes",
+    "camera_from_json",
+    "camera_to_attributes",
+    "custom_map",
+    "detect_map",
+    "load_map",
+    "map_names",
+    "read_passes",
+    "to_gbuffer",
+]
+
+
+@dataclass(frozen=True)
+class Passes:
+    """The passes of one file: arrays by pass name, as stored, and what was found.
+
+    ``arrays``: ``normal`` (H, W, 3), ``position`` (H, W, 3), ``depth`` (H, W), ``uv``
+    (H, W, 2), ``diffuse`` (H, W, 3|4), ``coverage`` (H, W), those present. ``space`` is
+    the space of normal and position; ``camera`` the camera from the file, or None;
+    ``bounds`` the model bounds a tonekit AOV EXR records (for the automatic depth and
+    focus ranges), or None.
+    """
+
+    path: str
+    arrays: dict
+    bound: BoundMap
+    space: str
+    camera: object | None
+    bounds: np.ndarray | None = None
+
+    @property
+    def size(self) -> tuple[int, int]:
+        h, w = self.arrays["normal"].shape[:2]
+        return (w, h)
+
+    def describe(self) -> str:
+        cam = "camera from the file" if self.camera is not None else "no camera in the file"
+        return f"{self.bound.describe()}; {self.space} space; {cam}"
+
+
+def read_passes(path, *, passes: str = "auto", channels=(), space: str | None = None) -> Passes:
+    """Read the passes of ``path`` through a channel map.
+
+    Parameters
+    ----------
+    passes : ``"auto"`` (pick a shipped map from the channel names), a shipped map name
+        (``tonekit``, ``blender``), or a map TOML file.
+    channels : ``--channel PASS=CH,...`` assignments: a custom map (replaces ``passes``).
+    space : ``"world"`` or ``"camera"`` for the normal and position passes; default: the
+        map's convention.
+    """
+    from tonekit import io
+
+    data, attributes = io.read_layers(path)
+    names = list(data)
+    if channels:
+        bound = custom_map(channels).bind(names)
+    elif passes == "auto":
+        bound = detect_map(names)
+    else:
+        bound = load_map(passes).bind(names)
+    if "normal" not in bound.channels:
+        wanted = ", ".join(bound.map.channels["normal"])
+        raise PassesError(
+            f"{path}: the {bound.map.name!r} channel map needs a normal pass ({wanted}); the "
+            f"file has {', '.join(names[:12])}{', ...' if len(names) > 12 else ''}"
+        )
+    arrays = {}
+    for name, chans in bound.channels.items():
+        stack = np.stack([data[c] for c in chans], axis=-1)
+        arrays[name] = stack[..., 0] if stack.shape[-1] == 1 else stack
+    if space is not None and space not in ("world", "camera"):
+        raise PassesError(f"--space: expected 'world' or 'camera', got {space!r}")
+    h, w = arrays["normal"].shape[:2]
+    return Passes(
+        path=str(path),
+        arrays=arrays,
+        bound=bound,
+        space=space or bound.map.space,
+        camera=camera_from_attributes(attributes, (w, h)),
+        bounds=bounds_from_attributes(attributes),
+    )
+
+
+def to_gbuffer(passes: Passes, camera):
+    """A world-space :class:`renderer.GBuffer` of ``passes`` seen by ``camera``."""
+    from renderer import GBuffer
+
+    a = dict(passes.arrays)
+    if passes.space == "camera":
+        view = np.asarray(camera.view_matrix(), np.float64)
+        rot, t = view[:3, :3], view[:3, 3]
+        a["normal"] = a["normal"].astype(np.float64) @ rot  # R^T n per pixel
+        if "position" in a:
+            p = a["position"].astype(np.float64)
+            covered = np.linalg.norm(p, axis=-1, keepdims=True) > 0
+            a["position"] = np.where(covered, (p - t) @ rot, 0.0)
+    return GBuffer(**a)
