@@ -1,13 +1,13 @@
 # tonekit — one entry point for setting up, running, testing and benchmarking.
 #   make gallery   set up .venv and run the main job (renders + checks every paper figure)
 #   make test      set up .venv and run the test suite
-# Both first install the missing system packages (EGL + Mesa for headless OpenGL, and
-# python3-venv before the first .venv) with apt-get when they can (root or passwordless
-# sudo), saying what they install; otherwise they print the command to run
-# (scripts/check_system.sh; TONEKIT_NO_INSTALL=1 only checks).
 #   make sheet     contact sheet of every texture generator
 #   make bench     set up .venv (with benchmark extras) and run every benchmark
 #   make lint      ruff (pinned in the test extra, so a fresh clone lints like this tree)
+# gallery and test first install the missing system packages (EGL + Mesa for headless
+# OpenGL, and python3-venv before the first .venv) with apt-get when they can (root or
+# passwordless sudo), saying what they install; otherwise they print the command to run
+# (scripts/check_system.sh; TONEKIT_NO_INSTALL=1 only checks).
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin

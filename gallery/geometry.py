@@ -22,7 +22,7 @@ _CANDIDATES = 8
 #: Most subdivisions of a triangle's edge when spreading candidate points over it.
 _MAX_SUBDIVISION = 16
 #: Barycentric slack for "the point's projection is inside the triangle".
-_INSIDE_TOLERANCE = 1e-4
+_INSIDE_TOLERANCE = 1e-9
 #: Meshes indexed by :func:`mesh_normals` (a gallery run uses a handful of models).
 _INDEX_CACHE: dict[int, tuple[object, _MeshIndex]] = {}
 _INDEX_CACHE_SIZE = 4
@@ -132,12 +132,14 @@ class _MeshIndex:
     def _best(self, p: np.ndarray, cand: np.ndarray):
         pk = p[:, None, :]
         bary, plane = self.barycentric(pk, cand)
-        # inside up to rounding: a point on an edge belongs to both of its triangles
+        # a candidate that holds the point's projection is as far as its plane
         score = np.where(bary.min(axis=-1) >= -_INSIDE_TOLERANCE, np.abs(plane), np.inf)
         best = np.argmin(score, axis=1)
         rows = np.arange(len(p))
         dist = score[rows, best]
-        out = ~np.isfinite(dist)  # no candidate holds the projection: exact distances
+        # none does within rounding (a point on an edge, or only a far face behind it):
+        # the exact point-triangle distances decide
+        out = ~(dist <= self.tolerance)
         if out.any():
             d = self.distance(pk[out], cand[out])
             best[out] = np.argmin(d, axis=1)

@@ -7,10 +7,29 @@ coarsest (last row); sRGB colour, straight alpha, values in [0, 1].
 
 Generators register themselves in :mod:`generators._registry`; use
 :func:`generate` to call one by name with validated parameters.
+
+``hatching`` and ``stipple`` also make tonal art maps, ``(L, H, W, 4)``
+(nested, tileable tone levels, lightest first): :func:`make_tam` by name,
+and :func:`make_art_maps` for their drawn mip chain with detail rows; see
+:mod:`generators.tam` for the array contract.
 """
 
 from . import compose, effects, gradients, hatching, noise, stipple, xtoon  # noqa: F401  (registers)
-from ._registry import Generator, Param, all_generators, generate, get, names
+from ._registry import Generator, Param, TamSpec, all_generators, generate, get, names, tam_names
 from ._validate import ParameterError
+from .tam import make_art_maps, make_tam, tam_darkness
 
-__all__ = ["Generator", "Param", "ParameterError", "all_generators", "generate", "get", "names"]
+__all__ = [
+    "Generator",
+    "Param",
+    "ParameterError",
+    "TamSpec",
+    "all_generators",
+    "generate",
+    "get",
+    "make_art_maps",
+    "make_tam",
+    "names",
+    "tam_darkness",
+    "tam_names",
+]

@@ -42,8 +42,10 @@ import math
 
 import numpy as np
 
+from . import _tam
+from . import tam as _public_tam
 from ._ink import DETAIL_MODES, INK, PAPER, ink_params  # noqa: F401  (DETAIL_MODES: public)
-from ._registry import Param, register
+from ._registry import Param, register, register_tam
 from ._strokes import sample_periodic, segments_log_transmission, shade_coverage
 from ._texture import detail_axis
 from ._validate import ParameterError, as_rng, check_shape
@@ -498,3 +500,276 @@ def hatching(
     cov = _monotone_guard(cov)
     alpha_rows = s if mode == "transparent" else None
     return shade_coverage(cov, p["ink"], p["paper"], p["paper_alpha"], alpha_rows)
+
+
+# --- tonal art map (Praun et al. 2001): L tone levels x drawn mip levels ------------------
+
+#: The TAM's parameters: the tone texture's, less the strip count and wrap (a TAM
+#: always tiles; its level count is make_tam's ``levels``).
+TAM_PARAMS = [
+    _BY_NAME[k]
+    for k in (
+        "width",
+        "length",
+        "angle",
+        "angle_jitter",
+        "cross_angle",
+        "cross_threshold",
+        "darkness",
+        "taper",
+        "ink",
+        "paper",
+        "paper_alpha",
+        "detail_mode",
+        "detail_gamma",
+    )
+]
+_TAM_BY_NAME = {p.name: p for p in TAM_PARAMS}
+_TAM_LAYOUT = tuple(k for k in _LAYOUT if k not in ("levels", "wrap"))
+
+
+class HatchingPlan:
+    """The placed strokes of a hatching TAM, drawable at any of its mip levels.
+
+    ``strokes`` holds arrays ``cx, cy, theta, length`` (pixels of mip 0),
+    ``cross`` and the ``level`` and ``mip`` at which each stroke was added:
+    a stroke is drawn in level ``l`` at mip ``m`` iff ``level <= l`` and
+    ``mip >= m`` (nested in tone, and coarse strokes stay in the finer mips).
+    At mip ``m`` a stroke is drawn at ``1 / 2**m`` of its position and
+    length but at the same width in texels.
+    """
+
+    def __init__(self, shapes, levels: int, strokes: dict, width: float, taper: float):
+        self.shapes = shapes
+        self.levels = levels
+        self.strokes = strokes
+        self.width = width
+        self.taper = taper
+
+    def coverage(self, mip: int, scale: float = 1.0) -> np.ndarray:
+        """``(L, h, w)`` ink coverage of every level at ``mip``; widths times ``scale``."""
+        h, w = self.shapes[mip]
+        st = self.strokes
+        logt = np.zeros((self.levels, h, w))
+        for lvl in range(1, self.levels):
+            sel = (st["level"] == lvl) & (st["mip"] >= mip)
+            logt[lvl] = _tam_raster(
+                (h, w), {k: v[sel] for k, v in st.items()}, mip, self.width * scale, self.taper
+            )
+        return 1.0 - np.exp(np.cumsum(logt, axis=0))
+
+
+def _tam_raster(shape, st: dict, mip: int, width: float, taper: float) -> np.ndarray:
+    """Log transmission of strokes (mip-0 units) drawn periodically at ``mip``."""
+    f = float(2**mip)
+    out = np.zeros(shape)
+    n = len(st["cx"])
+    if width <= 0.0:
+        return out
+    for i in range(0, n, 256):
+        j = slice(i, i + 256)
+        out += segments_log_transmission(
+            shape,
+            st["cx"][j] / f,
+            st["cy"][j] / f,
+            st["theta"][j],
+            st["length"][j] / f,
+            np.full(len(st["cx"][j]), width),
+            taper=taper,
+            wrap=(True, True),
+        )
+    return out
+
+
+def _place_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> HatchingPlan:
+    """Praun's order: tone levels light to dark, each filled from the coarsest mip to the finest.
+
+    At every (level, mip) the strokes already there are those of the lighter
+    level at this mip and those this level added at coarser mips; strokes
+    are added (best of a few random candidates: the one over the most
+    paper) until the level's ink coverage reaches its target.
+    """
+    width, taper = p["width"], p["taper"]
+    shapes = _tam.mip_shapes(shape, keep=lambda m: p["length"] / 2**m >= 2.0 * width)
+    targets = _tam.level_targets(levels, p["darkness"])
+    tones = _tam.level_tones(levels)
+    th0 = math.radians(p["angle"])
+    thc = math.radians(p["cross_angle"])
+    jit = math.radians(p["angle_jitter"])
+    t_samples = np.linspace(-1.0, 1.0, _SCORE_SAMPLES)
+    keys = ("cx", "cy", "theta", "length", "cross", "level", "mip")
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in keys}
+    prev = [np.zeros(s) for s in shapes]  # log transmission of the lighter level, per mip
+
+    def current(sel_fn) -> dict:
+        cat = {k: np.concatenate(v) if v else np.zeros(0) for k, v in parts.items()}
+        sel = sel_fn(cat) if len(cat["cx"]) else np.zeros(0, dtype=bool)
+        return {k: v[sel] for k, v in cat.items()}
+
+    for lvl in range(1, levels):
+        crossing = tones[lvl] < p["cross_threshold"]
+        for m in range(len(shapes) - 1, -1, -1):
+            h, w = shapes[m]
+            f = float(2**m)
+            cum = prev[m].copy()
+            inherited = current(lambda c, lvl=lvl, m=m: (c["level"] == lvl) & (c["mip"] > m))
+            cum += _tam_raster((h, w), inherited, m, width, taper)
+            present = current(lambda c, lvl=lvl, m=m: (c["level"] <= lvl) & (c["mip"] >= m))
+            n_cross = int(present["cross"].astype(bool).sum())
+            n_main = len(present["cx"]) - n_cross
+            area = float(h * w)
+            stroke_area = p["length"] / f * width * (1.0 - taper / 3.0)
+            cov = 1.0 - float(np.exp(cum).mean())
+            while cov < targets[lvl]:
+                need = area / stroke_area * math.log((1.0 - cov) / (1.0 - targets[lvl]))
+                nb = int(np.clip(math.ceil(0.5 * need), 1, _MAX_BATCH))
+                is_cross = np.zeros(nb, dtype=bool)
+                if crossing:
+                    lead = int(np.clip(n_main - n_cross, 0, nb))
+                    is_cross[:lead] = True
+                    is_cross[lead:] = (np.arange(nb - lead) % 2) == 0
+                base = np.where(is_cross, th0 + thc, th0)
+                shape_k = (nb, _CANDIDATES)
+                cx = rng.random(shape_k) * w
+                cy = rng.random(shape_k) * h
+                th = base[:, None] + jit * rng.standard_normal(shape_k)
+                ln = p["length"] / f * (1.0 + _LENGTH_JITTER * (2.0 * rng.random(shape_k) - 1.0))
+                s = 0.5 * ln[..., None] * t_samples
+                sx = cx[..., None] + s * np.cos(th)[..., None]
+                sy = cy[..., None] - s * np.sin(th)[..., None]
+                score = sample_periodic(np.exp(cum), sx, sy, (True, True)).mean(axis=-1)
+                pick = np.argmax(score, axis=1)
+                sel = np.arange(nb), pick
+                batch = {
+                    "cx": cx[sel] * f,
+                    "cy": cy[sel] * f,
+                    "theta": th[sel],
+                    "length": ln[sel] * f,
+                    "cross": is_cross.astype(np.float64),
+                    "level": np.full(nb, float(lvl)),
+                    "mip": np.full(nb, float(m)),
+                }
+                cum += _tam_raster((h, w), batch, m, width, taper)
+                for k in keys:
+                    parts[k].append(batch[k])
+                n_cross += int(is_cross.sum())
+                n_main += int(nb - is_cross.sum())
+                cov = 1.0 - float(np.exp(cum).mean())
+            prev[m] = cum
+    st = {k: np.concatenate(v) if v else np.zeros(0) for k, v in parts.items()}
+    st["cross"] = st["cross"].astype(bool)
+    st["level"] = st["level"].astype(np.int64)
+    st["mip"] = st["mip"].astype(np.int64)
+    return HatchingPlan(shapes, levels, st, width, taper)
+
+
+@register_tam(
+    "hatching",
+    params=TAM_PARAMS,
+    summary="nested hatching levels, cross-hatched in the dark, drawn per mip level",
+)
+def _hatching_tam_plan(
+    shape,
+    *,
+    levels,
+    width=1.5,
+    length=32.0,
+    angle=45.0,
+    angle_jitter=6.0,
+    cross_angle=90.0,
+    cross_threshold=0.5,
+    darkness=0.85,
+    taper=0.6,
+    ink=INK,
+    paper=PAPER,
+    paper_alpha=1.0,
+    detail_mode="transparent",
+    detail_gamma=1.0,
+    rng=None,
+) -> HatchingPlan:
+    """Place the strokes of a hatching TAM (the registry's builder; see :func:`hatching_tam`)."""
+    p = {k: v for k, v in locals().items() if k in _TAM_LAYOUT}
+    return _place_tam(_tam.check_tam_shape(shape), _tam.check_levels(levels), p, as_rng(rng))
+
+
+def hatching_tam(
+    shape,
+    *,
+    levels=6,
+    width=1.5,
+    length=32.0,
+    angle=45.0,
+    angle_jitter=6.0,
+    cross_angle=90.0,
+    cross_threshold=0.5,
+    darkness=0.85,
+    taper=0.6,
+    ink=INK,
+    paper=PAPER,
+    paper_alpha=1.0,
+    detail_mode="transparent",
+    detail_gamma=1.0,
+    detail=1.0,
+    rng=None,
+) -> np.ndarray:
+    """Hatching tonal art map (Praun et al. 2001): ``levels`` nested, tileable stroke images.
+
+    Level 0 is bare paper; level ``k`` is hatched to ink coverage
+    ``darkness * k / (levels - 1)``, keeping every stroke of level ``k - 1``
+    at the same place (nested), and levels whose tone ``1 - k / (levels - 1)``
+    is below ``cross_threshold`` add strokes at ``angle + cross_angle``
+    (cross-hatching). Strokes wrap around both edges, so every level tiles.
+    The strokes are placed together with the TAM's coarser mip levels
+    (:func:`generators.make_art_maps`), which is why this image is also mip 0
+    of that chain.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of each level, at least 8 a side. Even sides that halve
+        down to 16 give the art map its mip levels.
+    levels : int
+        Number of tone levels ``L`` (2 to 64), lightest first.
+    width, length : float
+        Stroke width and length in texels (length +-25 % per stroke).
+    angle, angle_jitter, cross_angle : float
+        Hatch direction (degrees, counter-clockwise on screen), its random
+        spread, and the cross-hatch direction relative to it.
+    cross_threshold : float
+        Levels whose tone is below this are cross-hatched (0: never).
+    darkness : float
+        Ink coverage of the darkest level.
+    taper : float
+        Narrowing of stroke ends, 0 (none) to 1 (pointed).
+    ink, paper : colour
+        sRGB colours of strokes and paper (mixed in linear light).
+    paper_alpha : float
+        Alpha of bare paper; alpha is ``paper_alpha + (1 - paper_alpha) * ink``.
+    detail_mode : {'none', 'thin', 'fade', 'flatten', 'transparent'}
+        What falling detail does to the strokes, with strength
+        ``s = detail ** detail_gamma``: ``thin`` draws them ``s`` times as
+        wide, ``fade`` scales the ink by ``s``, ``flatten`` blends each level
+        into its flat mean tone, ``transparent`` multiplies alpha by ``s``.
+    detail_gamma : float
+        Shapes the detail falloff.
+    detail : float
+        The detail value D the TAM is drawn at, 1 (full detail) to 0.
+    rng : None, int or numpy.random.Generator
+        Randomness; the same seed gives the same bytes.
+
+    Returns
+    -------
+    ndarray, shape (levels, H, W, 4), float32
+        sRGB colour, straight alpha, level 0 the lightest.
+
+    Examples
+    --------
+    >>> tam = hatching_tam((64, 64), levels=4, rng=0)
+    >>> tam.shape, tam.dtype.name
+    ((4, 64, 64, 4), 'float32')
+    >>> lum = tam[..., 0].mean(axis=(1, 2))
+    >>> bool((lum[1:] < lum[:-1]).all())  # darker level by level
+    True
+    """
+    params = {k: v for k, v in locals().items() if k in _TAM_BY_NAME}
+    return _public_tam.make_tam("hatching", shape, levels=levels, detail=detail, rng=rng, **params)

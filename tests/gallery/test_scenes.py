@@ -1,15 +1,20 @@
-"""Gallery scene files: every figure is there, valid, and points at real presets and metrics."""
+"""Gallery scene files: every figure is there, valid, and points at real presets and metrics;
+every figure has a negative control; the pure-NumPy helpers of the gallery (Table 1's
+verdicts, the texture thumbnail's frame, the mesh's own normals) do what they say."""
 
 from __future__ import annotations
 
 import math
+import re
 
+import numpy as np
 import pytest
 
 from gallery import load_scene, scene_names
+from gallery.report import showcase_frame
 from gallery.scene import Expectation, SceneError
 from gallery.signatures import SIGNATURES
-from gallery.table1 import load_table_spec
+from gallery.table1 import Row, load_table_spec
 from tonekit.presets import load_preset
 
 FIGURES = ["fig01", "fig03", "fig04", "fig07", "fig08", "fig09", "fig11", "fig12", "fig13",
@@ -25,23 +30,39 @@ def test_scene_is_valid(fid):
     s = load_scene(fid)
     assert s.id == fid and s.caption and s.paper and s.expect
     assert s.signature in SIGNATURES
-    preset = load_preset(s.preset_ref())
+    preset = load_preset(s.preset_ref()).override(s.overrides)
     for spec in s.renders:  # overrides validate against the preset schema
-        preset.override(s.overrides).override(spec.overrides)
+        preset.override(spec.overrides)
     for e in s.expect:
         assert e.min is not None or e.max is not None
         assert e.why, f"{fid}: expectation of {e.metric} must say what it means"
 
 
-def test_figures_that_need_two_renders_have_them():
-    assert [r.name for r in load_scene("fig08").renders] == ["off", "on"]
-    assert {"naive", "front"} <= {r.name for r in load_scene("fig11").renders}
-    assert {"main", "key", "moved"} <= {r.name for r in load_scene("fig07").renders}
+@pytest.mark.parametrize("fid", FIGURES)
+def test_every_figure_has_a_negative_control_that_changes_its_renders(fid):
+    s = load_scene(fid)
+    assert s.controls, f"{fid}: no [[controls]]"
+    base = load_preset(s.preset_ref()).override(s.overrides)
+    for c in s.controls:
+        assert c.rejected_by in {e.metric for e in s.expect}
+        changed = False
+        for spec in s.renders:
+            real = base.override(spec.overrides)
+            wrong = real
+            for o in c.overrides_for(spec.name):
+                wrong = wrong.override(o)  # the control's overrides are valid preset keys
+            changed |= wrong.to_dict() != real.to_dict()
+        assert changed, f"{fid}: control {c.name!r} leaves every render as it is"
 
 
-def test_eq2_reading_is_documented():
-    notes = load_scene("fig07").notes
-    assert "light_direction_normal" in notes and "light_direction_key" in notes
+def test_eq2_reading_is_documented_and_is_the_one_rendered():
+    s = load_scene("fig07")
+    used = re.search(r"Reading used: (\w+)", s.notes).group(1)
+    assert used == load_preset(s.preset_ref()).look().x_source == "light_direction_normal"
+    assert "light_direction_key" in s.notes
+    # the signature checks each render against the reading the scene names for it
+    key = next(r for r in s.renders if r.name == "key")
+    assert s.signature_params["readings"] == {"key": key.overrides["look.x_source"]}
 
 
 def test_expectation_checks():
@@ -89,10 +110,78 @@ def test_scene_errors_name_the_key(tmp_path):
         load_scene(write(tmp_path, bad_pct))
 
 
-def test_table1_spec():
+CONTROL = """
+[[controls]]
+name = "wrong"
+label = "l"
+overrides = { "look.blend" = true }
+rejected_by = "tone_levels"
+"""
+
+
+def test_control_errors_name_the_key(tmp_path):
+    s = load_scene(write(tmp_path, SCENE + CONTROL))
+    (c,) = s.controls
+    assert c.overrides_for("main") == [{"look.blend": True}] and c.rejected_by == "tone_levels"
+    bad = {
+        r"controls\[0\].rejected_by: unknown expect metric 'tone_level'; did you mean "
+        r"'tone_levels'": CONTROL.replace('= "tone_levels"', '= "tone_level"'),
+        r"controls\[0\].renders: unknown render 'mian'; did you mean 'main'": CONTROL.replace(
+            "overrides =", 'renders = { mian = { "look.blend" = true } }\noverrides ='
+        ),
+        r"controls\[0\].renders.main: expected a table of overrides": CONTROL.replace(
+            "overrides =", "renders = { main = 1 }\noverrides ="
+        ),
+        r"controls\[0\].name: expected letters, digits": CONTROL.replace('"wrong"', '"a/b"'),
+        r"controls\[0\]: give overrides or renders": CONTROL.replace(
+            'overrides = { "look.blend" = true }', ""
+        ),
+        r"controls\[0\].rejected_by: missing required key": CONTROL.replace(
+            'rejected_by = "tone_levels"', ""
+        ),
+        r"controls: names must be unique": CONTROL + CONTROL,
+    }
+    for match, control in bad.items():
+        with pytest.raises(SceneError, match=match):
+            load_scene(write(tmp_path, SCENE + control))
+
+
+def test_table1_methods_are_the_base_and_real_variants_of_it():
     spec = load_table_spec()
-    names = [m["name"] for m in spec["methods"]]
-    assert names[0] == "Original X-Toon" and len(names) == 5
+    first, *others = spec["methods"]
+    assert not first["overrides"] and first["paper_diff"] is None  # the base itself
     base = load_preset(spec["table"]["base_preset"])
-    for m in spec["methods"]:
-        base.override(m["overrides"])  # every method is a valid variant of the base
+    seen = [base.to_dict()]
+    for m in others:
+        variant = base.override(m["overrides"]).to_dict()
+        assert variant not in seen, f"{m['name']}: the same render as another row"
+        assert m["paper_diff"] is not None and m["paper_fps"] is not None
+        seen.append(variant)
+
+
+def _row(q1, q3, paper):
+    return Row("m", 100.0, 110.0, 0.5 * (q1 + q3), q3 - q1, None, paper, q1, q3)
+
+
+def test_table1_verdicts():
+    assert Row("base", 100.0, 110.0, None, None, 1348.0, None).verdict() == "-"
+    inside = _row(-1.0, 2.0, paper=0.5)  # 0 and the paper inside the spread
+    assert not inside.significant and not inside.far_from_paper and not inside.flagged
+    assert inside.verdict() == "within the spread"
+    slower = _row(-30.0, -20.0, paper=-1.85)
+    assert slower.significant and slower.far_from_paper and slower.flagged
+    assert slower.verdict() == "significant, far from the paper"
+    as_paper = _row(-3.0, -1.0, paper=-1.85)  # measurably slower, as the paper says
+    assert as_paper.significant and not as_paper.far_from_paper and not as_paper.flagged
+    noisy = _row(-5.0, 40.0, paper=20.0)
+    assert not noisy.significant and not noisy.flagged
+    assert _row(1.0, 2.0, paper=None).far_from_paper is None
+
+
+def test_showcase_frame_skips_a_blank_first_frame():
+    frames = np.zeros((4, 8, 8, 4), np.float32)
+    frames[2, :, :4, 3] = 1.0  # half covered
+    frames[2, :, :4, :3] = 0.7
+    frames[3, ..., 3] = 1.0  # fully covered, flat
+    assert showcase_frame(frames) == 2
+    assert showcase_frame(frames[0]) == 0  # a still texture is itself

@@ -1,0 +1,63 @@
+"""gallery.geometry: the mesh's own normals, which the signatures check shader formulas with.
+
+Without GL: points placed on known triangles of real models (the ant's long thin
+capsule triangles included) are found on their triangle, with its barycentric
+coordinates. With GL: the normals recomputed from the mesh agree with the renderer's
+normal AOV, two independent computations of the same thing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gallery import geometry
+from renderer import Camera, Light, load_model
+
+
+@pytest.mark.parametrize("name", ["builtin:ant", "builtin:bunny", "builtin:suzanne"])
+def test_nearest_triangle_of_points_on_the_mesh(name):
+    model = load_model(name)
+    index = geometry._index(model)
+    assert geometry._index(model) is index  # built once per model
+    rng = np.random.default_rng(0)
+    t = rng.integers(0, len(index.a), 3000)
+    bary = rng.dirichlet([1.0, 1.0, 1.0], len(t))
+    p = np.einsum("pc,pcx->px", bary, index.corners[t])
+    tri, b, dist = index.nearest(p)
+    assert dist.max() <= index.tolerance
+    # the same triangle, or one that holds the same point (an edge or a duplicate face)
+    same = tri == t
+    assert same.mean() > 0.98
+    assert np.allclose(b[same], bary[same], atol=1e-6)
+    q = np.einsum("pc,pcx->px", np.clip(b, 0.0, None), index.corners[tri])
+    assert np.abs(q - p).max() <= 10 * index.tolerance
+
+
+def test_exact_distance_off_the_mesh():
+    index = geometry._index(load_model("builtin:ant"))
+    t = np.arange(0, len(index.a), 97)
+    corner = index.corners[t, 0]
+    away = -index.unit_normal[t] * 0.01  # 0.01 off the corner, along the face normal
+    d = index.distance((corner + away)[:, None, :], t[:, None])[:, 0]
+    assert np.allclose(d, 0.01, rtol=1e-6)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["builtin:ant", "builtin:spot", "builtin:suzanne"])
+def test_mesh_normals_agree_with_the_normal_aov(name):
+    from renderer import Renderer, model_bounds
+
+    model = load_model(name)
+    cam = Camera.frame(model_bounds(model), direction=(1.0, 0.6, 0.9))
+    tone = np.ones((2, 2, 4), np.float32)
+    with Renderer(size=(96, 96)) as r:
+        frame = r.render(model, tone, camera=cam, lights=[Light.directional((0, 1, 1))])
+    m = frame.aovs["coverage"] > 0.5
+    n, residual = geometry.mesh_normals(frame, cam, model, mask=m)
+    aov = geometry.world_normals(frame, cam)
+    angle = np.degrees(np.arccos(np.clip(np.sum(n * aov, axis=-1), -1.0, 1.0)))[m]
+    assert np.percentile(angle, 99) < 0.05 and angle.mean() < 0.01, (angle.mean(), angle.max())
+    radius = float(np.linalg.norm(np.subtract(*model_bounds(model)))) / 2
+    assert np.percentile(residual[m], 99) < 1e-5 * radius
+    assert not n[~m].any()
