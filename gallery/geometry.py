@@ -89,12 +89,10 @@ class _MeshIndex:
         edge = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=-1).max(axis=1)
         spacing = max(float(np.median(edge)), 1e-12)
         subdiv = np.clip(np.ceil(edge / spacing), 1, _MAX_SUBDIVISION).astype(np.int64)
-        points, owner = [tri.mean(axis=1)], [np.arange(len(tri))]
-        for n in np.unique(subdiv[subdiv > 1]):
+        points, owner = [], []
+        for n in np.unique(subdiv):
             ids = np.nonzero(subdiv == n)[0]
-            i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
-            keep = i + j <= n
-            w = np.stack([n - i[keep] - j[keep], i[keep], j[keep]], axis=-1) / n  # (S, 3)
+            w = _cell_centres(int(n))  # (S, 3) barycentric, none on an edge
             points.append(np.einsum("sc,tcx->tsx", w, tri[ids]).reshape(-1, 3))
             owner.append(np.repeat(ids, len(w)))
         self.owner = np.concatenate(owner)
@@ -168,6 +166,20 @@ class _MeshIndex:
             idx = np.nonzero(miss)[0][better]
             tri[idx], bary[idx], dist[idx] = t[better], b[better], d[better]
         return tri, bary, dist
+
+
+def _cell_centres(n: int) -> np.ndarray:
+    """Barycentric centres of the n*n cells of a triangle cut ``n`` times along each edge.
+
+    Inside the triangle, never on an edge or corner, so neighbouring triangles never
+    share a sample point (shared corners would crowd out the triangle that holds a point).
+    """
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    up = i + j <= n - 1
+    down = i + j <= n - 2
+    u = np.concatenate([i[up] + 1 / 3, i[down] + 2 / 3]) / n
+    v = np.concatenate([j[up] + 1 / 3, j[down] + 2 / 3]) / n
+    return np.stack([1.0 - u - v, u, v], axis=-1)
 
 
 def _index(model) -> _MeshIndex:

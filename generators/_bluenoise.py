@@ -353,10 +353,32 @@ def lloyd_relax(
     >>> bool(centroidal_energy(out, (64, 64)) < centroidal_energy(pts, (64, 64)))
     True
     """
+    return relax_sites(
+        points, shape, weights=weights, iterations=iterations, wrap=wrap, progress=progress
+    )
+
+
+def relax_sites(
+    points: np.ndarray,
+    shape: tuple[int, int],
+    *,
+    weights: np.ndarray | None = None,
+    iterations: int = 1,
+    wrap=(True, True),
+    progress=None,
+    movable: np.ndarray | None = None,
+) -> np.ndarray:
+    """:func:`lloyd_relax` where only the sites with ``movable`` True move.
+
+    The fixed sites still own their cells, so the movable ones spread into
+    the gaps between them (progressive relaxation of nested stipple levels).
+    """
     h, wdt = int(shape[0]), int(shape[1])
     wrap = _norm_wrap(wrap)
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2).copy()
     size = (float(wdt), float(h))
+    if movable is not None:
+        movable = np.asarray(movable, dtype=bool)
     if len(pts) == 0 or iterations <= 0:
         return _wrap_points(pts, size, wrap) if len(pts) else pts
     if weights is None:
@@ -395,6 +417,8 @@ def lloyd_relax(
         sx = np.bincount(site, sx_i, minlength=n)
         sy = np.bincount(site, sy_i, minlength=n)
         ok = mass > 0
+        if movable is not None:
+            ok &= movable
         pts[ok, 0] = sx[ok] / mass[ok]
         pts[ok, 1] = sy[ok] / mass[ok]
         if progress is not None:

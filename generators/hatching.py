@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.ndimage import gaussian_filter
 
 from . import _tam
 from . import tam as _public_tam
@@ -525,6 +526,9 @@ TAM_PARAMS = [
     )
 ]
 _TAM_BY_NAME = {p.name: p for p in TAM_PARAMS}
+#: Random candidates per TAM stroke, and the least blur of the paper they are judged on.
+_TAM_CANDIDATES = 8
+_TAM_MIN_SIGMA = 1.0
 _TAM_LAYOUT = tuple(k for k in _LAYOUT if k not in ("levels", "wrap"))
 
 
@@ -620,6 +624,8 @@ def _place_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> Hatchin
             area = float(h * w)
             stroke_area = p["length"] / f * width * (1.0 - taper / 3.0)
             cov = 1.0 - float(np.exp(cum).mean())
+            # Paper is judged at about half the spacing the level's strokes will have.
+            sigma = max(_TAM_MIN_SIGMA, 0.5 * width / targets[lvl])
             while cov < targets[lvl]:
                 need = area / stroke_area * math.log((1.0 - cov) / (1.0 - targets[lvl]))
                 nb = int(np.clip(math.ceil(0.5 * need), 1, _MAX_BATCH))
@@ -629,7 +635,7 @@ def _place_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> Hatchin
                     is_cross[:lead] = True
                     is_cross[lead:] = (np.arange(nb - lead) % 2) == 0
                 base = np.where(is_cross, th0 + thc, th0)
-                shape_k = (nb, _CANDIDATES)
+                shape_k = (nb, _TAM_CANDIDATES)
                 cx = rng.random(shape_k) * w
                 cy = rng.random(shape_k) * h
                 th = base[:, None] + jit * rng.standard_normal(shape_k)
@@ -637,7 +643,8 @@ def _place_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> Hatchin
                 s = 0.5 * ln[..., None] * t_samples
                 sx = cx[..., None] + s * np.cos(th)[..., None]
                 sy = cy[..., None] - s * np.sin(th)[..., None]
-                score = sample_periodic(np.exp(cum), sx, sy, (True, True)).mean(axis=-1)
+                paper = gaussian_filter(np.exp(cum), sigma, mode="wrap")
+                score = sample_periodic(paper, sx, sy, (True, True)).mean(axis=-1)
                 pick = np.argmax(score, axis=1)
                 sel = np.arange(nb), pick
                 batch = {

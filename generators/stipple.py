@@ -30,25 +30,31 @@ import math
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
+from . import _tam
+from . import tam as _public_tam
 from ._bluenoise import (
+    centroidal_energy,
     hex_spacing,
     lloyd_relax,
     normalized_min_distance,
     progressive_points,
     radial_power_spectrum,
+    relax_sites,
 )
 from ._ink import DETAIL_MODES, INK, PAPER, ink_params  # noqa: F401  (DETAIL_MODES: public)
-from ._registry import Param, register
+from ._registry import Param, register, register_tam
 from ._strokes import discs_log_transmission, shade_coverage
 from ._texture import detail_axis
 from ._validate import ParameterError, as_rng, check_number, check_shape
 
 __all__ = [
     "blue_noise_points",
+    "centroidal_energy",
     "lloyd_relax",
     "normalized_min_distance",
     "radial_power_spectrum",
     "stipple",
+    "stipple_tam",
 ]
 
 
@@ -313,3 +319,272 @@ def stipple(
         cov = s[:, None] * cov + (1.0 - s[:, None]) * flat[None, :]
     alpha_rows = s if mode == "transparent" else None
     return shade_coverage(cov, p["ink"], p["paper"], p["paper_alpha"], alpha_rows)
+
+
+# --- tonal art map: L nested blue-noise stipple levels x drawn mip levels ----------------
+
+TAM_PARAMS = [
+    Param(
+        "darkness",
+        "float",
+        0.7,
+        "ink coverage of the darkest TAM level",
+        low=0.0,
+        high=0.9,
+    ),
+    _BY_NAME["dot_radius"],
+    Param(
+        "relax_iterations",
+        "int",
+        8,
+        "weighted Lloyd iterations per level (earlier levels' dots stay put)",
+        low=0,
+        high=200,
+    ),
+    *ink_params("dot"),
+]
+_TAM_BY_NAME = {p.name: p for p in TAM_PARAMS}
+#: Bounds on the rounds of "add dots, relax them" per TAM level.
+_TAM_ROUNDS = 3
+#: Ranked points made for a stipple TAM, over what random overlap would need
+#: for the darkest level (blue noise overlaps less: 0.55-0.85 of it is used).
+_FIRST_GUESS = 0.9
+
+
+class StipplePlan:
+    """The dots of a stipple TAM, drawable at any of its mip levels.
+
+    ``points`` are ``(x, y)`` in texels of mip 0, in rank order; level ``l``
+    at mip ``m`` shows the first ``counts[m, l]`` of them at ``1 / 2**m`` of
+    their position and the same radius in texels. Counts never fall with
+    the level (nested in tone) nor with the mip (a dot of mip ``m + 1`` is
+    also at mip ``m``).
+    """
+
+    def __init__(self, shapes, points: np.ndarray, counts: np.ndarray, radius: float):
+        self.shapes = shapes
+        self.points = points
+        self.counts = counts
+        self.levels = counts.shape[1]
+        self.radius = radius
+
+    def coverage(self, mip: int, scale: float = 1.0) -> np.ndarray:
+        """``(L, h, w)`` ink coverage of every level at ``mip``; radii times ``scale``."""
+        h, w = self.shapes[mip]
+        f = float(2**mip)
+        logt = np.zeros((self.levels, h, w))
+        r = self.radius * scale
+        c = self.counts[mip]
+        if r > 0.0:
+            for lvl in range(1, self.levels):
+                q = self.points[c[lvl - 1] : c[lvl]] / f
+                logt[lvl] = discs_log_transmission((h, w), q[:, 0], q[:, 1], r)
+        return 1.0 - np.exp(np.cumsum(logt, axis=0))
+
+
+def _dots_needed(area: float, cov: float, target: float, radius: float) -> float:
+    """Dots of ``radius`` that take random-overlap coverage from ``cov`` to ``target``."""
+    return area * math.log((1.0 - cov) / (1.0 - target)) / (math.pi * radius * radius)
+
+
+def _fill(logt, pts, start, target, radius, f=1.0):
+    """Add dots ``pts[start:]`` in rank order until coverage reaches ``target``.
+
+    Returns ``(end, logt)``: dots ``start:end`` drawn into ``logt`` (log
+    transmission). Steps of half the estimated need, so the overshoot is
+    about one dot. ``end == len(pts)`` with the target unmet means too few.
+    """
+    h, w = logt.shape
+    area = float(h * w)
+    end = start
+    cov = 1.0 - float(np.exp(logt).mean())
+    while cov < target and end < len(pts):
+        k = int(np.clip(math.ceil(0.5 * _dots_needed(area, cov, target, radius)), 1, len(pts) - end))
+        q = pts[end : end + k] / f
+        logt = logt + discs_log_transmission((h, w), q[:, 0], q[:, 1], radius)
+        end += k
+        cov = 1.0 - float(np.exp(logt).mean())
+    return end, logt, cov >= target
+
+
+def _place_stipple_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> StipplePlan:
+    h, w = shape
+    radius = p["dot_radius"]
+    shapes = _tam.mip_shapes(shape)
+    targets = _tam.level_targets(levels, p["darkness"])
+    seed = int(rng.integers(2**63))
+    # Enough ranked points for the darkest level at mip 0 (random overlap
+    # overestimates what blue noise needs); more on the rare shortfall.
+    n = math.ceil(_FIRST_GUESS * _dots_needed(h * w, 0.0, targets[-1], radius)) + 16
+    for _ in range(8):
+        plan = _try_stipple_tam(shapes, n, targets, radius, p, np.random.default_rng(seed))
+        if plan is not None:
+            return plan
+        n = math.ceil(1.5 * n)
+    raise ParameterError(  # pragma: no cover - the dots always suffice in practice
+        f"darkness: could not reach {targets[-1]:g} with dots of radius {radius:g}"
+    )
+
+
+def _trim(logt, pts, start: int, end: int, target: float, radius: float):
+    """Fewest of the dots ``start:end`` (a rank prefix) that keep coverage >= ``target``."""
+    shape = logt.shape
+
+    def drawn(e):
+        return logt + _discs(shape, pts[start:e], radius)
+
+    lo, hi = start, end  # coverage at hi is known to reach the target
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if 1.0 - float(np.exp(drawn(mid)).mean()) >= target:
+            hi = mid
+        else:
+            lo = mid
+    return hi, drawn(hi)
+
+
+def _discs(shape, pts: np.ndarray, radius: float, f: float = 1.0) -> np.ndarray:
+    q = pts / f
+    return discs_log_transmission(shape, q[:, 0], q[:, 1], radius)
+
+
+def _try_stipple_tam(shapes, n, targets, radius, p, rng) -> StipplePlan | None:
+    """Rank ``n`` blue-noise points, fix each level's dots; None if they run out."""
+    h, w = shapes[0]
+    levels = len(targets)
+    pts = progressive_points((w, h), n, rng, wrap=(True, True))
+    counts = np.zeros((len(shapes), levels), dtype=np.int64)
+    # Mip 0 fixes the dots: level by level, add dots until the level's tone
+    # is reached and relax them among the fixed dots of the lighter levels.
+    # Relaxing spreads them (less overlap, more ink), so add more if it fell
+    # short, and at the end drop the last-ranked surplus dots.
+    logt = np.zeros((h, w))
+    for lvl in range(1, levels):
+        start = end = int(counts[0, lvl - 1])
+        cur = logt
+        for _ in range(_TAM_ROUNDS):
+            end, cur, ok = _fill(cur, pts, end, targets[lvl], radius)
+            if not ok:
+                return None
+            if not p["relax_iterations"]:
+                break
+            movable = np.zeros(end, dtype=bool)
+            movable[start:] = True
+            pts[:end] = relax_sites(
+                pts[:end], (h, w), iterations=p["relax_iterations"], wrap=True, movable=movable
+            )
+            cur = logt + _discs((h, w), pts[start:end], radius)
+            if 1.0 - float(np.exp(cur).mean()) >= targets[lvl]:
+                end, cur = _trim(logt, pts, start, end, targets[lvl], radius)
+                break
+        counts[0, lvl] = end
+        logt = cur
+    # Coarser mips take rank prefixes of the same dots (at most the finer
+    # mip's): fewer dots of the same radius in texels.
+    for m in range(1, len(shapes)):
+        f = float(2**m)
+        logt = np.zeros(shapes[m])
+        for lvl in range(1, levels):
+            end, logt, _ = _fill(
+                logt, pts[: counts[m - 1, lvl]], int(counts[m, lvl - 1]), targets[lvl], radius, f
+            )
+            counts[m, lvl] = end
+    return StipplePlan(shapes, pts[: counts[0, -1]].copy(), counts, radius)
+
+
+@register_tam(
+    "stipple",
+    params=TAM_PARAMS,
+    summary="nested blue-noise dot levels, relaxed level by level, drawn per mip level",
+)
+def _stipple_tam_plan(
+    shape,
+    *,
+    levels,
+    darkness=0.7,
+    dot_radius=1.25,
+    relax_iterations=8,
+    ink=INK,
+    paper=PAPER,
+    paper_alpha=1.0,
+    detail_mode="transparent",
+    detail_gamma=1.0,
+    rng=None,
+) -> StipplePlan:
+    """Place the dots of a stipple TAM (the registry's builder; see :func:`stipple_tam`)."""
+    p = {"dot_radius": dot_radius, "darkness": darkness, "relax_iterations": relax_iterations}
+    return _place_stipple_tam(_tam.check_tam_shape(shape), _tam.check_levels(levels), p, as_rng(rng))
+
+
+def stipple_tam(
+    shape,
+    *,
+    levels=6,
+    darkness=0.7,
+    dot_radius=1.25,
+    relax_iterations=8,
+    ink=INK,
+    paper=PAPER,
+    paper_alpha=1.0,
+    detail_mode="transparent",
+    detail_gamma=1.0,
+    detail=1.0,
+    rng=None,
+) -> np.ndarray:
+    """Stipple tonal art map: ``levels`` nested, tileable blue-noise dot images.
+
+    One progressive blue-noise point set on the torus (every prefix is blue
+    noise) is cut into levels: level ``k`` shows the first dots until its ink
+    coverage reaches ``darkness * k / (levels - 1)`` (level 0 is bare
+    paper), so every dot of a level is in all darker ones, at the same
+    place. With ``relax_iterations`` > 0 each level's new dots get that many
+    Lloyd (Secord 2002) iterations while the lighter levels' dots stay put:
+    nesting stays exact and each level is more evenly spaced. Dots wrap
+    around both edges, so every level tiles.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of each level, at least 8 a side. Even sides that halve
+        down to 16 give the art map its mip levels
+        (:func:`generators.make_art_maps`).
+    levels : int
+        Number of tone levels ``L`` (2 to 64), lightest first.
+    darkness : float
+        Ink coverage of the darkest level (at most 0.9).
+    dot_radius : float
+        Dot radius in texels, the same at every mip level.
+    relax_iterations : int
+        Lloyd iterations per level (per round of added dots).
+    ink, paper : colour
+        sRGB colours of dots and paper (mixed in linear light).
+    paper_alpha : float
+        Alpha of bare paper; alpha is ``paper_alpha + (1 - paper_alpha) * ink``.
+    detail_mode : {'none', 'thin', 'fade', 'flatten', 'transparent'}
+        What falling detail does to the dots, with strength
+        ``s = detail ** detail_gamma``: ``thin`` shrinks their radius by
+        ``s``, ``fade`` scales the ink by ``s``, ``flatten`` blends each level
+        into its flat mean tone, ``transparent`` multiplies alpha by ``s``.
+    detail_gamma : float
+        Shapes the detail falloff.
+    detail : float
+        The detail value D the TAM is drawn at, 1 (full detail) to 0.
+    rng : None, int or numpy.random.Generator
+        Randomness; the same seed gives the same bytes.
+
+    Returns
+    -------
+    ndarray, shape (levels, H, W, 4), float32
+        sRGB colour, straight alpha, level 0 the lightest.
+
+    Examples
+    --------
+    >>> tam = stipple_tam((64, 64), levels=4, rng=0)
+    >>> tam.shape, tam.dtype.name
+    ((4, 64, 64, 4), 'float32')
+    >>> ink = tam[..., 0] < 0.5
+    >>> bool((ink[:-1] <= ink[1:]).all())  # nested: ink stays ink in darker levels
+    True
+    """
+    params = {k: v for k, v in locals().items() if k in _TAM_BY_NAME}
+    return _public_tam.make_tam("stipple", shape, levels=levels, detail=detail, rng=rng, **params)

@@ -137,7 +137,15 @@ class GBuffer:
         return (np.linalg.norm(self.normal, axis=-1) > 1e-6).astype(np.float32)
 
     def world_positions(self, camera: Camera) -> np.ndarray | None:
-        """(H, W, 3) un-mixed world positions, from the position pass or the depth pass."""
+        """(H, W, 3) un-mixed world positions, from the position pass or the depth pass
+        (computed once per camera)."""
+        cache = self.__dict__.setdefault("_positions", {})
+        if camera not in cache:
+            cache.clear()
+            cache[camera] = self._world_positions(camera)
+        return cache[camera]
+
+    def _world_positions(self, camera: Camera) -> np.ndarray | None:
         cov = self.coverage_or_default()
         if self.position is not None:
             scale = np.where(cov > 1e-6, 1.0 / np.maximum(cov, 1e-6), 0.0)[..., None]
@@ -146,23 +154,28 @@ class GBuffer:
             return (self.position * scale).astype(np.float32)
         if self.depth is None:
             return None
-        depth = _fill_partial(self.depth[..., 0].astype(np.float64), cov)
-        rays = camera_rays(camera, self.size)
-        along = rays @ np.asarray(camera.forward, np.float64)
-        p = np.asarray(camera.eye, np.float64) + rays * (depth / along)[..., None]
+        depth = _fill_partial(self.depth[..., 0], cov)
+        rays = camera_rays(camera, self.size)  # component along the view axis: 1
+        p = np.asarray(camera.eye, np.float32) + rays * depth[..., None]
         return np.where((cov > 1e-6)[..., None], p, 0.0).astype(np.float32)
 
 
 def _fill_partial(depth: np.ndarray, cov: np.ndarray) -> np.ndarray:
-    """Depth of partially covered pixels from their nearest fully covered neighbour."""
+    """Depth of partially covered pixels from their nearest fully covered neighbour (the
+    smallest full depth within 2 px: the silhouette's own surface, not what is behind)."""
+    import cv2
+
     full = cov >= 1.0 - 1e-4
     partial = (cov > 1e-6) & ~full
-    if not partial.any() or not full.any():
-        return np.where(full, depth, np.where(partial, depth, 0.0))
-    from scipy import ndimage
-
-    _, (iy, ix) = ndimage.distance_transform_edt(~full, return_indices=True)
-    return np.where(partial, depth[iy, ix], np.where(full, depth, 0.0))
+    out = np.where(full, depth, 0.0)
+    if not partial.any():
+        return out
+    near = np.where(full, depth, np.inf).astype(np.float32)
+    kernel = np.ones((3, 3), np.uint8)
+    for _ in range(2):  # grey erosion = min over the 3x3 neighbourhood, twice: 2 px reach
+        near = cv2.erode(near, kernel, borderType=cv2.BORDER_REPLICATE)
+    filled = np.where(np.isfinite(near), near, depth)  # no full neighbour: keep the mix
+    return np.where(partial, filled, out)
 
 
 def camera_rays(camera: Camera, size: tuple[int, int]) -> np.ndarray:
@@ -174,7 +187,7 @@ def camera_rays(camera: Camera, size: tuple[int, int]) -> np.ndarray:
     aspect = w / h
     xs = ((np.arange(w) + 0.5) / w * 2.0 - 1.0) * t * aspect
     ys = (1.0 - (np.arange(h) + 0.5) / h * 2.0) * t
-    return f + xs[None, :, None] * s + ys[:, None, None] * u
+    return (f + xs[None, :, None] * s + ys[:, None, None] * u).astype(np.float32)
 
 
 def missing_passes(look, gbuffer: GBuffer, lights=()) -> str | None:

@@ -30,8 +30,17 @@ def test_nearest_triangle_of_points_on_the_mesh(name):
     same = tri == t
     assert same.mean() > 0.98
     assert np.allclose(b[same], bary[same], atol=1e-6)
-    q = np.einsum("pc,pcx->px", np.clip(b, 0.0, None), index.corners[tri])
+    w = np.clip(b, 0.0, None)
+    q = np.einsum("pc,pcx->px", w / w.sum(axis=1, keepdims=True), index.corners[tri])
     assert np.abs(q - p).max() <= 10 * index.tolerance
+
+
+def test_cell_centres_cover_the_triangle_inside():
+    for n in (1, 2, 5):
+        w = geometry._cell_centres(n)
+        assert len(w) == n * n and np.allclose(w.sum(axis=1), 1.0) and (w > 0).all()
+        assert len(np.unique(np.round(w, 9), axis=0)) == n * n
+    assert np.allclose(geometry._cell_centres(1), 1 / 3)
 
 
 def test_exact_distance_off_the_mesh():

@@ -109,6 +109,7 @@ def test_unknown_extension_lists_every_format_io_writes(tmp_path):
     res = CliRunner().invoke(cli, ["texture", "cel", "-o", str(tmp_path / "x.bmp2")])
     for ext in io.WRITE_FORMATS:
         assert ext in res.output
+    assert ".jpg" in res.output
     res = CliRunner().invoke(
         cli, ["texture", "noise", "--frames", "2", "-o", str(tmp_path / "x.png")]
     )

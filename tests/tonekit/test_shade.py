@@ -81,6 +81,17 @@ def test_x_is_lambert_of_the_normal_pass(tmp_path, blender):
     np.testing.assert_allclose(aov["x"][inside], ref[inside], atol=1e-5)
 
 
+def test_view_space_lights_turn_with_the_camera(tmp_path, blender):
+    channels, _, cam = blender
+    _, aov = _shade(tmp_path, "--light", "dir:0,0,1", "--light-space", "view")
+    eye, target = np.array(cam["eye"]), np.array(cam["target"])
+    toward_eye = (eye - target) / np.linalg.norm(eye - target)  # view +z: toward the viewer
+    n = np.stack([channels[V + f"Normal.{c}"] for c in "XYZ"], -1).astype(np.float64)
+    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+    inside = interior(channels[V + "Combined.A"])
+    np.testing.assert_allclose(aov["x"][inside], np.clip(n @ toward_eye, 0, 1)[inside], atol=1e-5)
+
+
 def test_depth_detail_is_eq_depth_on_blenders_depth(tmp_path, blender):
     channels, _, cam = blender
     z_min, r = 2.9, 1.4

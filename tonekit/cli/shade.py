@@ -146,6 +146,14 @@ def _found_frames(pattern: str) -> list[int]:
     metavar="dir:X,Y,Z[:I]|point:X,Y,Z[:I]",
     help="A light in the passes' world space (dir: toward the light); repeatable.",
 )
+@click.option(
+    "--light-space",
+    type=click.Choice(["world", "view"]),
+    default="world",
+    show_default=True,
+    help="Space of the --light vectors: the passes' world, or the camera's view axes (x right, "
+    "y up, z toward the viewer).",
+)
 @click.option("--aov", default=None, help="Also write tonekit's AOVs (.exr, or a pattern).")
 @click.option(
     "--frames",
@@ -191,7 +199,15 @@ def shade(passes_path, output, **opts):
     )
     for name in ("up_axis", "crease", "fps"):
         opts.setdefault(name, None)
+    light_space = opts.pop("light_space")
+    given_lights = bool(opts["lights"])
     preset = render_preset(opts.pop("preset"), opts)
+    if given_lights and light_space == "view":  # the preset's "camera" space: view axes
+        specs = [
+            {k: (list(v) if isinstance(v, tuple) else v) for k, v in spec.items() if v is not None}
+            for spec in preset.light_specs
+        ]
+        preset = preset.override({"lights": [{**spec, "space": "camera"} for spec in specs]})
 
     sequence = is_pattern(passes_path)
     if sequence:
