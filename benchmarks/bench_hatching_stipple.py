@@ -25,11 +25,28 @@ Hatching, 512 x 256 TAM (8 levels, default parameters):
   thickness 2, and LINE_8 on a 4x supersampled canvas downsampled with
   INTER_AREA (comparable antialiasing).
 
+Weighted Lloyd relaxation against Rougier 2017 (issue 10, section 3): the
+reference replication of Secord's weighted Voronoi stippling, run from its own
+files (``--rougier-dir``, default ``../shared/peers/rougier2017``; imported at
+run time, never copied here). Same work for both: its ``gradient.png``
+density prepared as its ``stippler.py`` does (grey levels, nearest-neighbour
+``scipy.ndimage.zoom``, threshold 255, ``1 - normalize``, rows flipped) at
+``--zoom 2`` (2048 x 512), the same 10,000 initial points (its rejection
+sampling, seeded) and 50 iterations. Both results are scored by one measure,
+the weighted centroidal energy ``sum(w * d**2)`` over pixel centres to the
+nearest site (exact, k-d tree). Rougier's centroid code puts density column
+``j`` at ``x = j - 1`` and row ``i`` at ``y = i``, where tonekit puts pixel
+centres at ``(j + 0.5, i + 0.5)``; its points are moved by ``(+1.5, +0.5)``
+into tonekit's frame before scoring (the raw energy is printed too).
+tonekit runs ``--repeats`` times (median), around Rougier's single run.
+
 All contenders run in turn in every repeat (interleaved); medians are
 reported with the ratio to the first row of each table. PNGs of both
 textures go to ``--png-dir`` (default ``out/hatching``).
 
-Run: ``.venv/bin/python benchmarks/bench_hatching_stipple.py [--repeats 3]``
+Run: ``.venv/bin/python benchmarks/bench_hatching_stipple.py [--repeats 3]
+[--only stipple,hatching,lloyd,pictures]`` (the Lloyd table takes a few
+minutes: Rougier's 50 iterations).
 """
 
 from __future__ import annotations
@@ -48,7 +65,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from generators._bluenoise import hex_spacing, lloyd_relax  # noqa: E402
+from generators._bluenoise import centroidal_energy, hex_spacing, lloyd_relax  # noqa: E402
 from generators.hatching import hatching, hatching_levels, hatching_strokes  # noqa: E402
 from generators.stipple import (  # noqa: E402
     blue_noise_points,
@@ -59,6 +76,8 @@ from generators.stipple import (  # noqa: E402
 
 N_POINTS, SIZE = 10_000, 512
 TAM_SHAPE = (256, 512)
+ROUGIER_DIR = ROOT.parent / "shared" / "peers" / "rougier2017"
+SECTIONS = ("stipple", "hatching", "lloyd", "pictures")
 
 
 def low_frequency_power(points, size, n):
@@ -157,14 +176,99 @@ def save_png(path: Path, tex: np.ndarray) -> None:
     cv2.imwrite(str(path), bgr)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--max-darts", type=int, default=400_000)
-    ap.add_argument("--png-dir", type=Path, default=ROOT / "out" / "hatching")
-    args = ap.parse_args(argv)
+def rougier_density(folder: Path, zoom: int) -> np.ndarray:
+    """``gradient.png`` prepared as Rougier's ``stippler.py`` does, at an integer ``zoom``."""
+    import scipy.ndimage
+    from PIL import Image
 
-    # --- stipple positions ---------------------------------------------------
+    # scipy.misc.imread(flatten=True) is PIL's 'F' conversion (ITU-R 601 luma).
+    d = np.asarray(Image.open(folder / "gradient.png").convert("F"), dtype=np.float64)
+    d = scipy.ndimage.zoom(d, zoom, order=0)
+    d = np.minimum(d, 255)
+    lo, hi = d.min(), d.max()
+    d = (d - lo) / (hi - lo) if hi - lo > 1e-5 else np.zeros_like(d)
+    return (1.0 - d)[::-1, :].copy()
+
+
+def rejection_points(n: int, density: np.ndarray, seed: int) -> np.ndarray:
+    """Rougier's initialisation (rejection sampling on the density), seeded."""
+    rng = np.random.default_rng(seed)
+    h, w = density.shape
+    out = np.zeros((0, 2))
+    while len(out) < n:
+        x = rng.uniform(0, w, 10 * n)
+        y = rng.uniform(0, h, 10 * n)
+        keep = rng.uniform(0, 1, 10 * n) < density[y.astype(np.int64), x.astype(np.int64)]
+        out = np.concatenate([out, np.column_stack([x, y])[keep]])
+    return out[:n]
+
+
+def lloyd_table(args) -> None:
+    folder = args.rougier_dir
+    if not (folder / "voronoi.py").exists():
+        print(f"\nLloyd vs Rougier 2017: skipped, no voronoi.py in {folder} (--rougier-dir)")
+        return
+    sys.path.insert(0, str(folder))
+    try:
+        import voronoi  # Rougier 2017, BSD: numpy + scipy.spatial only
+    finally:
+        sys.path.remove(str(folder))
+    density = rougier_density(folder, args.zoom)
+    h, w = density.shape
+    n, iters = args.lloyd_points, args.lloyd_iterations
+    start = rejection_points(n, density, seed=1)
+    density_p = density.cumsum(axis=1)
+    density_q = density_p.cumsum(axis=1)
+
+    def ours():
+        return lloyd_relax(start, (h, w), weights=density, iterations=iters, wrap=False)
+
+    def rougier():
+        pts = start
+        for _ in range(iters):
+            _, pts = voronoi.centroids(pts, density, density_p, density_q)
+        return pts
+
+    times, out = [], None
+    half = max(1, args.repeats // 2)
+    for _ in range(half):
+        dt, out = timed(ours)
+        times.append(dt)
+    t_rougier, theirs = timed(rougier)
+    for _ in range(max(1, args.repeats - half)):
+        dt, out = timed(ours)
+        times.append(dt)
+    t_ours = statistics.median(times)
+
+    def energy(pts):
+        return centroidal_energy(pts, (h, w), weights=density, wrap=False)
+
+    e_start = energy(start)
+    e_ours = energy(out)
+    e_theirs = energy(theirs + [1.5, 0.5])
+    e_theirs_raw = energy(theirs)
+    print(
+        f"\nweighted Lloyd: {n} points, gradient.png at {w}x{h} (zoom {args.zoom}), "
+        f"{iters} iterations; tonekit median of {len(times)}, Rougier 1 run"
+    )
+    head = ("method", "time s", "s/iter", "speed-up", "points", "energy")
+    print("{:26s} {:>9s} {:>8s} {:>9s} {:>7s} {:>12s}".format(*head))
+    print(f"{'initial points':26s} {'':>9s} {'':>8s} {'':>9s} {n:7d} {e_start:12.6g}")
+    print(
+        f"{'Rougier 2017 voronoi.py':26s} {t_rougier:9.2f} {t_rougier / iters:8.3f} "
+        f"{1.0:9.1f} {len(theirs):7d} {e_theirs:12.6g}"
+    )
+    print(
+        f"{'tonekit lloyd_relax':26s} {t_ours:9.2f} {t_ours / iters:8.3f} "
+        f"{t_rougier / t_ours:9.1f} {len(out):7d} {e_ours:12.6g}"
+    )
+    print(
+        f"energy ratio tonekit / Rougier: {e_ours / e_theirs:.4f} "
+        f"(Rougier's raw frame, unshifted: {e_theirs_raw:.6g})"
+    )
+
+
+def stipple_table(args) -> None:
     seed = 1
     ours = blue_noise_points((SIZE, SIZE), n=N_POINTS, rng=seed)
     d_hex = hex_spacing(SIZE * SIZE, N_POINTS)
@@ -199,7 +303,9 @@ def main(argv=None):
             f"{low_frequency_power(pts, SIZE, len(pts)):8.3f}"
         )
 
-    # --- hatching TAM --------------------------------------------------------
+
+def hatching_table(args) -> None:
+    seed = 1
     strokes = hatching_strokes(TAM_SHAPE, rng=seed)
     levels = 8
     drawn = int(sum((strokes["level"] >= k).sum() for k in range(levels - 1)))
@@ -219,7 +325,10 @@ def main(argv=None):
     for name, _ in contenders:
         print(f"{name:22s} {med[name]:8.3f} {med[name] / base:7.2f}")
 
-    # --- pictures ------------------------------------------------------------
+
+def pictures(args) -> None:
+    seed = 1
+    ours = blue_noise_points((SIZE, SIZE), n=N_POINTS, rng=seed)
     out = args.png_dir
     save_png(out / "hatching_none.png", hatching(TAM_SHAPE, detail_mode="none", rng=seed))
     save_png(out / "hatching_transparent.png", hatching(TAM_SHAPE, rng=seed))
@@ -235,6 +344,32 @@ def main(argv=None):
         cv2.circle(pts_img, (int(x * 4), int(y * 4)), 4, 0, -1, cv2.LINE_AA, 2)
     cv2.imwrite(str(out / "blue_noise_points.png"), pts_img)
     print(f"\nPNGs written to {out}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--max-darts", type=int, default=400_000)
+    ap.add_argument("--png-dir", type=Path, default=ROOT / "out" / "hatching")
+    ap.add_argument("--rougier-dir", type=Path, default=ROUGIER_DIR)
+    ap.add_argument("--zoom", type=int, default=2, help="density zoom (2: 2048x512)")
+    ap.add_argument("--lloyd-points", type=int, default=10_000)
+    ap.add_argument("--lloyd-iterations", type=int, default=50)
+    ap.add_argument(
+        "--only", default=",".join(SECTIONS), help=f"comma-separated subset of {SECTIONS}"
+    )
+    args = ap.parse_args(argv)
+    only = {x.strip() for x in args.only.split(",") if x.strip()}
+    if not only <= set(SECTIONS):
+        ap.error(f"--only: unknown section(s) {sorted(only - set(SECTIONS))}; valid: {SECTIONS}")
+    if "stipple" in only:
+        stipple_table(args)
+    if "hatching" in only:
+        hatching_table(args)
+    if "lloyd" in only:
+        lloyd_table(args)
+    if "pictures" in only:
+        pictures(args)
 
 
 if __name__ == "__main__":

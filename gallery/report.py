@@ -292,7 +292,7 @@ def _control_html(fid: str, c: ControlResult) -> str:
         verdict = "rejects it" if yes else "does NOT reject it"
         parts.append(
             f"<p><code>{_e(ctl.rejected_by)}</code> = {_value(key)} (expected "
-            f"{_e(key['expect'])}) {verdict}. {_e(ctl.why)}</p>"
+            f"{_e(key['expect'])}) {verdict}. {_e(ctl.why[:1].upper() + ctl.why[1:])}</p>"
         )
     parts.append(_checks_table(c.checks, c.metrics, highlight=ctl.rejected_by))
     parts.append("</div>")

@@ -109,9 +109,7 @@ def render(plan, mip: int, detail: float, p: dict) -> np.ndarray:
 def art_maps(plan, detail_rows: int, p: dict) -> list[np.ndarray]:
     """Every drawn mip level at every detail row: a list of ``(V, L, h, w, 4)``."""
     ds = detail_rows_d(detail_rows)
-    return [
-        np.stack([render(plan, m, float(d), p) for d in ds]) for m in range(len(plan.shapes))
-    ]
+    return [np.stack([render(plan, m, float(d), p) for d in ds]) for m in range(len(plan.shapes))]
 
 
 def no_wrap_param(params: dict, owner: str) -> None:

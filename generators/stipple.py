@@ -399,7 +399,9 @@ def _fill(logt, pts, start, target, radius, f=1.0):
     end = start
     cov = 1.0 - float(np.exp(logt).mean())
     while cov < target and end < len(pts):
-        k = int(np.clip(math.ceil(0.5 * _dots_needed(area, cov, target, radius)), 1, len(pts) - end))
+        k = int(
+            np.clip(math.ceil(0.5 * _dots_needed(area, cov, target, radius)), 1, len(pts) - end)
+        )
         q = pts[end : end + k] / f
         logt = logt + discs_log_transmission((h, w), q[:, 0], q[:, 1], radius)
         end += k
@@ -513,7 +515,9 @@ def _stipple_tam_plan(
 ) -> StipplePlan:
     """Place the dots of a stipple TAM (the registry's builder; see :func:`stipple_tam`)."""
     p = {"dot_radius": dot_radius, "darkness": darkness, "relax_iterations": relax_iterations}
-    return _place_stipple_tam(_tam.check_tam_shape(shape), _tam.check_levels(levels), p, as_rng(rng))
+    return _place_stipple_tam(
+        _tam.check_tam_shape(shape), _tam.check_levels(levels), p, as_rng(rng)
+    )
 
 
 def stipple_tam(

@@ -53,7 +53,7 @@ import numpy as np
 
 from . import _tam
 from ._registry import Generator, get, tam_names
-from ._validate import ParameterError, as_rng, check_texture
+from ._validate import ParameterError, as_rng
 from .color import luminance
 
 __all__ = ["make_art_maps", "make_tam", "tam_darkness", "tam_names"]
@@ -168,7 +168,8 @@ def tam_darkness(tam) -> np.ndarray:
     [0.0, 0.3, 0.6]
     """
     arr = np.asarray(tam)
-    if arr.ndim < 3 or arr.shape[-1] != 4:
-        raise ParameterError(f"tam: expected an (L, H, W, 4) array, got shape {arr.shape}")
-    check_texture(arr.reshape(-1, *arr.shape[-3:])[0])
+    if arr.ndim < 3 or arr.shape[-1] != 4 or not np.issubdtype(arr.dtype, np.floating):
+        raise ParameterError(
+            f"tam: expected an (L, H, W, 4) float array, got shape {arr.shape} of {arr.dtype}"
+        )
     return 1.0 - luminance(arr).mean(axis=(-2, -1))

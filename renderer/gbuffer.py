@@ -136,6 +136,17 @@ class GBuffer:
             return np.clip(self.coverage[..., 0], 0.0, 1.0)
         return (np.linalg.norm(self.normal, axis=-1) > 1e-6).astype(np.float32)
 
+    def filled_depth(self) -> np.ndarray:
+        """(H, W) planar depth with partially covered pixels taken from their nearest fully
+        covered neighbour (a filtered depth is the surface's mixed with the background's),
+        0 where nothing is covered."""
+        if self.depth is None:
+            raise RendererError("no depth pass")
+        cache = self.__dict__.setdefault("_filled", [])
+        if not cache:
+            cache.append(_fill_partial(self.depth[..., 0], self.coverage_or_default()))
+        return cache[0]
+
     def world_positions(self, camera: Camera) -> np.ndarray | None:
         """(H, W, 3) un-mixed world positions, from the position pass or the depth pass
         (computed once per camera)."""
@@ -154,7 +165,7 @@ class GBuffer:
             return (self.position * scale).astype(np.float32)
         if self.depth is None:
             return None
-        depth = _fill_partial(self.depth[..., 0], cov)
+        depth = self.filled_depth()
         rays = camera_rays(camera, self.size)  # component along the view axis: 1
         p = np.asarray(camera.eye, np.float32) + rays * depth[..., None]
         return np.where((cov > 1e-6)[..., None], p, 0.0).astype(np.float32)

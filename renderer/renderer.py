@@ -80,7 +80,13 @@ def xtoon_uniforms(dset) -> UniformSpec:
 def gbuffer_uniforms(dset) -> UniformSpec:
     """Uniforms of the deferred pass: the passes, and those of the sources it selects."""
     d = _flag_set(dset)
-    req = {"u_tone", "u_gb_normal", "u_gb_position", "u_gb_uv", "u_view", "u_background"}
+    req = {"u_tone", "u_gb_normal", "u_gb_coverage", "u_view", "u_background"}
+    if "GB_DEPTH" in d:
+        req |= {"u_gb_depth", "u_ray_x", "u_ray_y", "u_eye", "u_forward"}
+    elif "GB_POSITION" in d:
+        req.add("u_gb_position")
+    if "GB_UV" in d:
+        req.add("u_gb_uv")
     if "ANIMATED" in d:
         req.add("u_tone_frames")
     for flag in d:
@@ -455,11 +461,9 @@ class Renderer:
         if not math.isfinite(time):
             raise RendererError(f"time must be finite, got {time!r}")
         cov = gbuffer.coverage_or_default()
-        positions = gbuffer.world_positions(camera)
-        if positions is None:  # directional light, angle or constant detail: no point needed
-            positions = np.zeros((*cov.shape, 3), np.float32)
         if bounds is None:
-            valid = positions[cov > 0]
+            positions = gbuffer.world_positions(camera)
+            valid = positions[cov > 0] if positions is not None else np.zeros((0, 3))
             bounds = (
                 np.stack([valid.min(axis=0), valid.max(axis=0)]) if valid.size else np.zeros((2, 3))
             )
@@ -472,12 +476,20 @@ class Renderer:
         defines = {**look_defines(look, animated=tone.ndim == 4)}
         if look.alpha == "front":
             defines["USE_ALPHA"] = None
-        uv = gbuffer.uv if gbuffer.uv is not None else np.zeros((*cov.shape, 2), np.float32)
-        planes = {
-            "u_gb_normal": np.concatenate([gbuffer.normal, cov[..., None]], axis=-1),
-            "u_gb_position": np.concatenate([positions, cov[..., None]], axis=-1),
-            "u_gb_uv": np.concatenate([uv, np.zeros_like(uv)], axis=-1),
-        }
+        planes = {"u_gb_normal": gbuffer.normal, "u_gb_coverage": cov}
+        if gbuffer.depth is not None:  # the shader rebuilds P = eye + depth * ray
+            defines["GB_DEPTH"] = None
+            planes["u_gb_depth"] = gbuffer.filled_depth()
+            s, u, _ = camera.basis()
+            t = math.tan(math.radians(camera.fov) / 2.0)
+            uniforms["u_ray_x"] = s * t * (self.size[0] / self.size[1])
+            uniforms["u_ray_y"] = u * t
+        elif gbuffer.position is not None:
+            defines["GB_POSITION"] = None
+            planes["u_gb_position"] = gbuffer.world_positions(camera)
+        if gbuffer.uv is not None:
+            defines["GB_UV"] = None
+            planes["u_gb_uv"] = gbuffer.uv
         if look.blend:
             planes["u_gb_diffuse"] = gbuffer.diffuse
         textures = [self._pass_texture(arr) for arr in planes.values()]
@@ -507,8 +519,9 @@ class Renderer:
 
     def _pass_texture(self, arr: np.ndarray):
         h, w = arr.shape[:2]
-        data = np.ascontiguousarray(arr[::-1], dtype=np.float32)  # GL row 0 = image bottom
-        tex = self.ctx.texture((w, h), 4, data.tobytes(), dtype="f4")
+        comps = 1 if arr.ndim == 2 else arr.shape[2]
+        data = np.ascontiguousarray(arr, dtype=np.float32)  # as stored: the shader flips rows
+        tex = self.ctx.texture((w, h), comps, data, dtype="f4")
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         return tex
 

@@ -99,9 +99,7 @@ def variation(repeat: int) -> int:
             p99 = float(np.percentile(err, 99))
             w = worst[name]
             w[:] = [max(w[0], err.mean()), max(w[1], p99), max(w[2], err.max()), max(w[3], run)]
-            print(
-                f"  {label:32s} {err.mean():.3f} / {p99:.3f} / {err.max():.3f} | max {run:.4f}"
-            )
+            print(f"  {label:32s} {err.mean():.3f} / {p99:.3f} / {err.max():.3f} | max {run:.4f}")
     print("worst over the runs (mean, p99, max vs PNG; max vs run 1):")
     for name, (mean, p99, mx, run) in worst.items():
         print(f"  {name}: {mean:.3f}, {p99:.3f}, {mx:.3f}; {run:.4f}")

@@ -164,7 +164,13 @@ def _write(name: str, data: bytes) -> Path:
     return path
 
 
-IMAGE_READERS = (io.read_image, io.read_frames, io.load_tone_texture)
+IMAGE_READERS = (
+    io.read_image,
+    io.read_frames,
+    io.load_tone_texture,
+    io.read_channels,
+    io.read_layers,
+)
 
 
 # --- the properties ----------------------------------------------------------------------------

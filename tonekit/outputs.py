@@ -37,7 +37,7 @@ from pathlib import Path
 
 from tonekit.errors import OutputError
 from tonekit.io._atomic import (
-    clean_stale_temps,
+    clean_stale_temps_once,
     discard_temp,
     finish_temp,
     install_signal_cleanup,
@@ -178,7 +178,7 @@ class Outputs:
         tmp = self._staged.get(key)
         if tmp is None:
             target = self._targets[key][1]
-            clean_stale_temps(target.parent if str(target.parent) else ".")
+            clean_stale_temps_once(target.parent if str(target.parent) else ".")
             try:
                 tmp = make_temp(target)
             except OSError as exc:

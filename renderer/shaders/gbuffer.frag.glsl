@@ -3,14 +3,24 @@
 // same x and D functions as the mesh pass (xtoon.glsl), one full-screen triangle.
 // Writes the colour (premultiplied linear, over the background) and the AOVs in the mesh
 // pass's layout, so the composite pass (outline, sRGB) is shared too.
+// The passes are uploaded as stored (row 0 = top of the image), so rows are fetched flipped.
 #include "common.glsl"
 #include "camera.glsl"
 #include "tone.glsl"
 #include "xtoon.glsl"
 
-uniform sampler2D u_gb_normal;    // xyz: world normal (any length), w: coverage
+uniform sampler2D u_gb_normal;    // xyz: world normal (any length)
+uniform sampler2D u_gb_coverage;  // r: coverage
+#if defined(GB_DEPTH)
+uniform sampler2D u_gb_depth;     // r: planar depth along the view axis (silhouettes filled)
+uniform vec3 u_ray_x;             // camera right * tan(fov / 2) * aspect
+uniform vec3 u_ray_y;             // camera up * tan(fov / 2)
+#elif defined(GB_POSITION)
 uniform sampler2D u_gb_position;  // xyz: world position of the surface (un-mixed)
+#endif
+#ifdef GB_UV
 uniform sampler2D u_gb_uv;        // xy: texture coordinates
+#endif
 #ifdef USE_BLEND
 uniform sampler2D u_gb_diffuse;   // linear straight-alpha diffuse colour
 #endif
@@ -23,16 +33,24 @@ layout(location = 2) out vec4 o_aov_b;  // view-space normal, depth along the vi
 layout(location = 3) out vec4 o_aov_c;  // u, v
 
 void main() {
-    ivec2 p = ivec2(gl_FragCoord.xy);
-    vec4 nc = texelFetch(u_gb_normal, p, 0);
-    float cov = clamp(nc.w, 0.0, 1.0);
-    if (cov <= 0.0 || dot(nc.xyz, nc.xyz) < 1e-12) {
+    ivec2 size = textureSize(u_gb_normal, 0);
+    ivec2 p = ivec2(int(gl_FragCoord.x), size.y - 1 - int(gl_FragCoord.y));  // image row
+    vec3 nn = texelFetch(u_gb_normal, p, 0).xyz;
+    float cov = clamp(texelFetch(u_gb_coverage, p, 0).r, 0.0, 1.0);
+    if (cov <= 0.0 || dot(nn, nn) < 1e-12) {
         o_color = u_background;
         o_aov_a = o_aov_b = o_aov_c = vec4(0.0);
         return;
     }
+#if defined(GB_DEPTH)
+    vec2 ndc = gl_FragCoord.xy / vec2(size) * 2.0 - 1.0;
+    vec3 P = u_eye + texelFetch(u_gb_depth, p, 0).r * (u_forward + ndc.x * u_ray_x + ndc.y * u_ray_y);
+#elif defined(GB_POSITION)
     vec3 P = texelFetch(u_gb_position, p, 0).xyz;
-    vec3 n = normalize(nc.xyz);  // filtered silhouettes: shorter than 1
+#else
+    vec3 P = u_eye + u_forward;  // no point needed by this look (checked on the CPU)
+#endif
+    vec3 n = normalize(nn);  // filtered silhouettes: shorter than 1
     float x, D;
     vec3 n_shade;
     xtoon_eval(P, n, n, x, D, n_shade);
@@ -52,5 +70,9 @@ void main() {
     o_color = vec4(rgb * alpha, alpha) + u_background * (1.0 - alpha);
     o_aov_a = vec4(x, D, a, cov);
     o_aov_b = vec4(mat3(u_view) * n_shade, view_depth(P));
+#ifdef GB_UV
     o_aov_c = vec4(texelFetch(u_gb_uv, p, 0).xy, 0.0, 1.0);
+#else
+    o_aov_c = vec4(0.0, 0.0, 0.0, 1.0);
+#endif
 }

@@ -74,7 +74,8 @@ def test_texture_mode(run, tmp_path):
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
     assert data["tone_spearman"] == pytest.approx(1.0)
-    assert (tmp_path / "t.png").exists()
+    plot = io.read_image(tmp_path / "t.png")  # a real plot: decodes, has drawn lines on it
+    assert plot.shape[0] > 100 and plot.shape[1] > 100 and plot[..., :3].std() > 0.02
 
 
 @pytest.mark.parametrize(

@@ -2,6 +2,7 @@
 
 import os
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,7 +29,9 @@ def test_missing_folder_is_caught_before_any_work(tmp_path):
 
 def test_parent_that_is_a_file(tmp_path):
     (tmp_path / "f").write_text("x")
-    with pytest.raises(OutputError, match=r"^--aov: folder '.*f/sub/' cannot exist: '.*f' is a file"):
+    with pytest.raises(
+        OutputError, match=r"^--aov: folder '.*f/sub/' cannot exist: '.*f' is a file"
+    ):
         Outputs().add(tmp_path / "f" / "sub" / "a.exr", option="--aov")
     with pytest.raises(OutputError, match=r"^--aov: '.*f/' is a file, not a folder$"):
         Outputs().add(tmp_path / "f" / "a.exr", option="--aov")
@@ -46,6 +49,16 @@ def test_read_only_folder(tmp_path):
             Outputs().add(folder / "a.png", option="-o/--output")
     finally:
         folder.chmod(0o700)
+
+
+def test_unwritable_folder_as_the_os_reports_it(tmp_path, monkeypatch):
+    # What a non-root user gets from a read-only folder (root passes every access check).
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    real = os.access
+    monkeypatch.setattr(os, "access", lambda p, mode: real(p, mode) and Path(p) != folder)
+    with pytest.raises(OutputError, match=r"^--aov: folder '.*locked/' is not writable$"):
+        Outputs().add(folder / "a.exr", option="--aov")
 
 
 def test_path_that_is_a_folder(tmp_path):

@@ -18,6 +18,7 @@ import click
 import generators
 from tonekit import io
 
+from ._common import OneLineCommand
 from ._look_options import look_changes, look_options
 from ._options import SIZE, VECTOR3, parse_generator_sets
 
@@ -109,22 +110,6 @@ def _camera(model_bounds, size, eye, target, up, fov, near, far, view=None):
         raise click.BadParameter(
             str(exc), param_hint="--eye/--target/--up/--fov/--near/--far"
         ) from None
-
-
-class _OneLineErrors(click.Command):
-    """Usage errors as one ``Error: ...`` line (no usage banner), like every other user error."""
-
-    def parse_args(self, ctx, args):
-        try:
-            return super().parse_args(ctx, args)
-        except click.UsageError as exc:
-            raise click.ClickException(exc.format_message()) from None
-
-    def invoke(self, ctx):
-        try:
-            return super().invoke(ctx)
-        except click.UsageError as exc:
-            raise click.ClickException(exc.format_message()) from None
 
 
 def texture_changes(opts: dict, preset) -> tuple[dict, dict]:
@@ -235,7 +220,7 @@ def render_preset(preset, opts: dict, *, frames=None):
         raise _option_error(exc, origin) from None
 
 
-@click.command(cls=_OneLineErrors)
+@click.command(cls=OneLineCommand)
 @click.argument("model", metavar="[MODEL|builtin:NAME]", required=False)
 @click.option(
     "--preset",

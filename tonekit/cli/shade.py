@@ -16,9 +16,10 @@ from pathlib import Path
 
 import click
 
+from ._common import OneLineCommand
 from ._look_options import look_options
 from ._options import SIZE, VECTOR3
-from .render import _bad, _OneLineErrors, parse_light, render_preset
+from .render import _bad, parse_light, render_preset
 
 _PATTERN = re.compile(r"#+|%0?(\d*)d")
 
@@ -68,7 +69,7 @@ def _found_frames(pattern: str) -> list[int]:
     )
 
 
-@click.command(cls=_OneLineErrors)
+@click.command(cls=OneLineCommand)
 @click.argument("passes_path", metavar="PASSES")
 @click.option("-o", "--output", required=True, help="Output image, or a frame pattern.")
 @click.option(

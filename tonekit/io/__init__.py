@@ -1,12 +1,20 @@
 """Image I/O through OpenImageIO: images, sequences, named-channel EXRs, tone textures.
 
-All writes are atomic (temporary file, then rename). Errors are
-:class:`tonekit.errors.ImageIOError` naming the parameter and the value.
+All writes are atomic (a hidden temporary ``.NAME.tonekit-PID-XXXXXXXX.tmp.EXT``
+beside the target, then a rename); the same input gives the same bytes (no
+timestamps). Programs call :func:`install_signal_cleanup` once so that SIGTERM and
+SIGHUP remove the temporaries of writes in progress; temporaries left by a killed
+process are removed by the next write into their folder (see :mod:`._atomic`).
+Reads check the pixel count from the header (``max_pixels``, default
+:data:`DEFAULT_MAX_PIXELS`) before decoding, and keep C libraries' own messages off
+stderr. Errors are :class:`tonekit.errors.ImageIOError` naming the parameter and
+the value.
 """
 
 from ._atomic import STALE_AFTER_S, atomic_path, clean_stale_temps, install_signal_cleanup
 from ._convert import to_uint
 from .images import (
+    DEFAULT_JPEG_QUALITY,
     DEFAULT_MAX_PIXELS,
     READ_EXTENSIONS,
     WRITE_FORMATS,
@@ -21,6 +29,7 @@ from .layers import read_layers
 from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
 __all__ = [
+    "DEFAULT_JPEG_QUALITY",
     "DEFAULT_MAX_PIXELS",
     "STALE_AFTER_S",
     "READ_EXTENSIONS",

@@ -16,7 +16,8 @@ naming is distinctive, so tonekit only ever deletes its own files:
   last modified more than :data:`STALE_AFTER_S` seconds ago. Both conditions:
   the PID alone could be a writer on another machine sharing the folder, and
   the age alone would delete a slow live write. Stale temps are removed on the
-  next write into the same folder (:func:`clean_stale_temps`).
+  next write into the same folder (the first one of each process there:
+  :func:`clean_stale_temps`).
 """
 
 from __future__ import annotations
@@ -39,6 +40,9 @@ _TEMP_RE = re.compile(r"^\..+\.tonekit-(?P<pid>\d+)-[A-Za-z0-9_]+\.tmp(\.[^./]*)
 
 #: Temps created by this process and not yet renamed or removed (absolute paths).
 _LIVE: dict[str, None] = {}
+#: Folders this process has already cleaned of stale temps (once each: a sequence of
+#: thousands of frames into one folder must not list it thousands of times).
+_CLEANED: set[str] = set()
 
 
 def _target_mode(target: Path) -> int:
@@ -136,6 +140,14 @@ def clean_stale_temps(folder: str | os.PathLike, *, now: float | None = None) ->
     return removed
 
 
+def clean_stale_temps_once(folder: str | os.PathLike) -> None:
+    """:func:`clean_stale_temps` the first time this process writes into ``folder``."""
+    key = os.path.realpath(folder)
+    if key not in _CLEANED:
+        _CLEANED.add(key)
+        clean_stale_temps(folder)
+
+
 def remove_live_temps() -> None:
     """Remove every temp this process created and has not renamed yet."""
     for name in list(_LIVE):
@@ -181,7 +193,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
     The temporary name keeps the target's extension, so libraries that pick a
     format from the extension (OpenImageIO, matplotlib) write the right one.
-    Stale temps of tonekit's naming in the folder are removed first.
+    Stale temps of tonekit's naming in the folder are removed first (once per
+    folder and process).
 
     If ``path`` is itself a temp this process staged (:meth:`tonekit.outputs.Outputs.stage`),
     it is yielded as is: the write goes straight into it and the stage's commit
@@ -207,7 +220,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         if not target.exists() or target.stat().st_size == 0:
             raise ImageIOError(f"path: nothing was written for '{target}'")
         return
-    clean_stale_temps(parent)
+    clean_stale_temps_once(parent)
     try:
         tmp = make_temp(target)
     except PermissionError:

@@ -17,7 +17,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-import tempfile
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -95,43 +95,44 @@ def _oiio_error(inp=None) -> str:
     return " ".join(msg.split()) or "unknown OpenImageIO error"
 
 
-_quiet_depth = 0
+_quiet_lock = threading.Lock()
+_quiet_state = {"depth": 0, "saved": None}
 
 
 @contextlib.contextmanager
 def quiet_stderr():
     """Silence file descriptor 2 (C libraries' own messages) for the duration of the block.
 
-    libpng prints ``libpng error: ...`` / ``libpng warning: ...`` lines to the process's
-    stderr before OpenImageIO reports the same problem, which tonekit turns into its
-    own one-line error; OpenImageIO has no option to stop libpng doing so. Re-entrant;
-    Python's ``sys.stderr`` is flushed first so nothing of ours is lost. The redirect
-    is process-wide: other threads' stderr output during a read is dropped too.
+    libpng prints ``libpng error: ...`` lines to the process's stderr before
+    OpenImageIO reports the same problem, which tonekit turns into its own one-line
+    error; I found no OpenImageIO attribute that stops libpng doing so. Python's
+    ``sys.stderr`` is flushed first so nothing of ours is lost. Re-entrant and
+    thread-safe (reference-counted: fd 2 comes back when the last block ends); the
+    redirect is process-wide, so other threads' stderr output meanwhile is dropped.
     """
-    global _quiet_depth
-    if _quiet_depth:
-        _quiet_depth += 1
-        try:
-            yield
-        finally:
-            _quiet_depth -= 1
-        return
+    with _quiet_lock:
+        if _quiet_state["depth"] == 0:
+            try:
+                sys.stderr.flush()
+                saved = os.dup(2)
+            except (OSError, AttributeError, ValueError):
+                saved = None  # no usable fd 2 (embedded interpreters): nothing to silence
+            if saved is not None:
+                sink = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(sink, 2)
+                os.close(sink)
+            _quiet_state["saved"] = saved
+        _quiet_state["depth"] += 1
     try:
-        sys.stderr.flush()
-        saved = os.dup(2)
-    except (OSError, AttributeError, ValueError):
-        yield  # no usable fd 2 (embedded interpreters): nothing to silence
-        return
-    sink = tempfile.TemporaryFile()
-    try:
-        os.dup2(sink.fileno(), 2)
-        _quiet_depth = 1
         yield
     finally:
-        _quiet_depth = 0
-        os.dup2(saved, 2)
-        os.close(saved)
-        sink.close()
+        with _quiet_lock:
+            _quiet_state["depth"] -= 1
+            saved = _quiet_state["saved"]
+            if _quiet_state["depth"] == 0 and saved is not None:
+                os.dup2(saved, 2)
+                os.close(saved)
+                _quiet_state["saved"] = None
 
 
 def _open(path, *, max_pixels: int, what: str = "image"):
