@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Candidate triangles per pixel in :func:`mesh_normals` (those with the nearest centroids).
+#: Sample points per pixel whose triangles are candidates in :func:`mesh_normals` (first pass).
 _CANDIDATES = 8
 #: Most subdivisions of a triangle's edge when spreading candidate points over it.
 _MAX_SUBDIVISION = 16

@@ -1,7 +1,7 @@
 """Procedural tone-detail textures (pure NumPy / OpenCV, no GL).
 
 Every generator is ``name(shape, *, ..., rng=None) -> (H, W, 4) float32``
-following the texture contract of DESIGN.md: x (tone) along columns from
+following the texture contract (README, "Conventions"): x (tone) along columns from
 unlit (column 0) to lit, detail D along rows from full detail (row 0) to the
 coarsest (last row); sRGB colour, straight alpha, values in [0, 1].
 

@@ -2,7 +2,7 @@
 
 Everything here works on plain arrays; colours are sRGB-encoded unless a
 name says ``lin``. Averaging and blending of colours go through linear light
-(DESIGN.md), interpolation *along a ramp* stays in sRGB, which is what
+(README, "Conventions"), interpolation *along a ramp* stays in sRGB, which is what
 artists expect from a colour ramp editor.
 """
 

@@ -1,6 +1,6 @@
 """Small helpers every generator uses to honour the texture contract.
 
-Contract (DESIGN.md): ``(H, W, 4)`` float32 in [0, 1], sRGB colour with
+Contract (README, "Conventions"): ``(H, W, 4)`` float32 in [0, 1], sRGB colour with
 straight alpha; column 0 is unlit (x = 0), the last column fully lit
 (x = 1); row 0 is full detail (D = 1), the last row the coarsest (D = 0).
 """

@@ -1,6 +1,6 @@
 """Colour helpers: the sRGB transfer curve and luminance.
 
-Tone textures store sRGB-encoded colour (DESIGN.md); arithmetic that should
+Tone textures store sRGB-encoded colour (README, "Conventions"); arithmetic that should
 happen in linear light (blending, averaging) converts first.
 """
 

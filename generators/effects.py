@@ -5,7 +5,7 @@ Each texture serves one figure of the X^2-Toon paper (Wolfe and Elliott):
 (Figs. 14/15), ``dissolve`` (Fig. 19) and ``metallic_sheen`` (Fig. 20). The
 noise-based ones draw their randomness from :mod:`generators.noise`;
 ``hologram``, ``dissolve`` and ``metallic_sheen`` are animated (pass
-``frames``) and loop seamlessly (DESIGN.md, "animated tone textures").
+``frames``) and loop seamlessly (README, "Conventions": animated tone textures).
 """
 
 from __future__ import annotations

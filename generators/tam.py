@@ -143,7 +143,7 @@ def make_art_maps(
     --------
     >>> maps = make_art_maps("hatching", (64, 64), levels=3, detail_rows=2, rng=0)
     >>> [m.shape for m in maps]
-    [(2, 3, 64, 64, 4), (2, 3, 32, 32, 4)]
+    [(2, 3, 64, 64, 4), (2, 3, 32, 32, 4), (2, 3, 16, 16, 4)]
     >>> bool((maps[0][0] == make_tam("hatching", (64, 64), levels=3, rng=0)).all())
     True
     >>> float(maps[0][1, ..., 3].max())  # the D = 0 row of 'transparent' hatching

@@ -52,25 +52,39 @@ def unknown(what: str, name, valid: Iterable[str], *, owner: str = "") -> str:
     return msg + f" (valid: {', '.join(valid) or 'none'})"
 
 
+def _fail(error: type[RendererError], where: str, reason: str):
+    if issubclass(error, LookError):
+        return error(where, reason)
+    return error(f"{where}: {reason}")
+
+
 def check_number(
-    value, *, where: str, low=None, high=None, low_open=False, high_open=False
+    value,
+    *,
+    where: str,
+    low=None,
+    high=None,
+    low_open=False,
+    high_open=False,
+    error: type[RendererError] = LookError,
 ) -> float:
-    """A finite float in the range; raises :class:`LookError` naming ``where``."""
+    """A finite float in the range; raises ``error`` (:class:`LookError` by default)
+    naming ``where``, echoing the value and saying what was expected."""
     if isinstance(value, bool | np.bool_):
-        raise LookError(where, f"expected a number, got {value!r}")
+        raise _fail(error, where, f"expected a number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise LookError(where, f"expected a number, got {value!r}") from None
+        raise _fail(error, where, f"expected a number, got {value!r}") from None
     if not math.isfinite(v):
-        raise LookError(where, f"expected a finite number, got {value!r}")
+        raise _fail(error, where, f"expected a finite number, got {value!r}")
     bad_low = low is not None and (v <= low if low_open else v < low)
     bad_high = high is not None and (v >= high if high_open else v > high)
     if bad_low or bad_high:
         lo = "-inf" if low is None else f"{low:g}"
         hi = "inf" if high is None else f"{high:g}"
         rng = f"{'(' if low_open else '['}{lo}, {hi}{')' if high_open else ']'}"
-        raise LookError(where, f"expected a value in {rng}, got {v:g}")
+        raise _fail(error, where, f"expected a value in {rng}, got {v:g}")
     return v
 
 

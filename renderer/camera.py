@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._validate import check_number
 from .errors import RendererError
 
 
@@ -18,21 +19,6 @@ def _vec3(value, name: str) -> tuple[float, float, float]:
     if arr.shape != (3,) or not np.isfinite(arr).all():
         raise RendererError(f"{name} must be 3 finite numbers, got {value!r}")
     return (float(arr[0]), float(arr[1]), float(arr[2]))
-
-
-def _number(value, name: str, *, low=None, high=None, low_open=False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise RendererError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise RendererError(f"{name} must be finite, got {value!r}")
-    if low is not None and (v <= low if low_open else v < low):
-        op = ">" if low_open else ">="
-        raise RendererError(f"{name} must be {op} {low}, got {v:g}")
-    if high is not None and v > high:
-        raise RendererError(f"{name} must be <= {high}, got {v:g}")
-    return v
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -68,9 +54,30 @@ class Camera:
         set_(self, "eye", _vec3(self.eye, "camera eye"))
         set_(self, "target", _vec3(self.target, "camera target"))
         set_(self, "up", _vec3(self.up, "camera up"))
-        set_(self, "fov", _number(self.fov, "camera fov", low=0.0, low_open=True, high=179.0))
-        set_(self, "near", _number(self.near, "camera near", low=0.0, low_open=True))
-        set_(self, "far", _number(self.far, "camera far", low=0.0, low_open=True))
+        set_(
+            self,
+            "fov",
+            check_number(
+                self.fov,
+                where="camera fov",
+                error=RendererError,
+                low=0.0,
+                low_open=True,
+                high=179.0,
+            ),
+        )
+        set_(
+            self,
+            "near",
+            check_number(
+                self.near, where="camera near", error=RendererError, low=0.0, low_open=True
+            ),
+        )
+        set_(
+            self,
+            "far",
+            check_number(self.far, where="camera far", error=RendererError, low=0.0, low_open=True),
+        )
         if self.far <= self.near:
             raise RendererError(f"camera far ({self.far:g}) must be > near ({self.near:g})")
         f = np.subtract(self.target, self.eye)
@@ -154,7 +161,7 @@ class Camera:
         if np.linalg.norm(d) < 1e-12:
             raise RendererError("frame direction must not be the zero vector")
         d = _unit(d)
-        aspect = _number(aspect, "aspect", low=0.0, low_open=True)
+        aspect = check_number(aspect, where="aspect", error=RendererError, low=0.0, low_open=True)
         centre = b.mean(axis=0)
         radius = max(float(np.linalg.norm(b[1] - b[0])) / 2.0, 1e-6)
         half_v = math.radians(fov) / 2.0
@@ -200,7 +207,11 @@ class Light:
                 raise RendererError("directional light direction must not be the zero vector")
             v = tuple(c / n for c in v)
         object.__setattr__(self, "vector", v)
-        object.__setattr__(self, "intensity", _number(self.intensity, "light intensity", low=0.0))
+        object.__setattr__(
+            self,
+            "intensity",
+            check_number(self.intensity, where="light intensity", error=RendererError, low=0.0),
+        )
 
     @classmethod
     def directional(cls, direction, intensity: float = 1.0) -> Light:

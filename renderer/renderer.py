@@ -25,7 +25,7 @@ from .camera import Camera, Light
 from .errors import RendererError
 from .frame import Frame
 from .gbuffer import GBuffer
-from .gpu import LRU, GpuMesh, GpuTexture, Tracker, create_context, srgb_to_linear
+from .gpu import LRU, GpuMesh, GpuTexture, Tracker, allocation_error, create_context, srgb_to_linear
 from .look import Look, look_defines, resolve_params
 from .mesh import Mesh, model_bounds
 from .models import smoothed_normals
@@ -133,7 +133,7 @@ def check_tone_texture(tex) -> np.ndarray:
         raise RendererError(f"tone texture must be a NumPy array, got {type(tex).__name__}")
     if tex.dtype.kind != "f":
         raise RendererError(
-            f"tone texture must be float in [0, 1] (DESIGN.md), got dtype {tex.dtype}"
+            f"tone texture must be float in [0, 1], got dtype {tex.dtype}"
         )
     if tex.ndim not in (3, 4) or tex.shape[-1] != 4 or min(tex.shape[:-1]) < 1:
         raise RendererError(
@@ -267,16 +267,23 @@ class Renderer:
                     f"samples={samples} exceeds this GPU's maximum of {self.ctx.max_samples}"
                 )
             ctx, size, ms = self.ctx, self.size, (0 if samples == 1 else samples)
-            color = self._own("renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4"))
-            weight = self._own("renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4"))
-            depth = self._own("renderbuffer", ctx.depth_renderbuffer(size, samples=ms))
-            t = {
-                "color": self._own("framebuffer", ctx.framebuffer([color], depth)),
-                "oit": self._own("framebuffer", ctx.framebuffer([color, weight])),
-                # The depth pre-pass draws into this (same depth buffer, no colour):
-                # moderngl's color_mask did not take effect on llvmpipe.
-                "depth": self._own("framebuffer", ctx.framebuffer(depth_attachment=depth)),
-            }
+            try:
+                color = self._own("renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4"))
+                weight = self._own(
+                    "renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4")
+                )
+                depth = self._own("renderbuffer", ctx.depth_renderbuffer(size, samples=ms))
+                t = {
+                    "color": self._own("framebuffer", ctx.framebuffer([color], depth)),
+                    "oit": self._own("framebuffer", ctx.framebuffer([color, weight])),
+                    # The depth pre-pass draws into this (same depth buffer, no colour):
+                    # moderngl's color_mask did not take effect on llvmpipe.
+                    "depth": self._own("framebuffer", ctx.framebuffer(depth_attachment=depth)),
+                }
+            except moderngl.Error as exc:  # llvmpipe refuses single resources of a few GiB
+                raise allocation_error(
+                    exc, size, f"{samples}x multisampled colour target"
+                ) from None
             self._msaa[samples] = t
         return t
 

@@ -7,10 +7,10 @@ never from outside it.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable
 from pathlib import Path
 
+from .._validate import closest
 from ..mesh import Mesh
 from . import _ant, _cad, _shapes
 from ._errors import ModelError
@@ -98,8 +98,8 @@ def load_builtin(
             m.name = f"builtin:{name}" if len(meshes) == 1 else f"builtin:{name}:{m.name}"
         return meshes
     names = builtin_names()
-    close = difflib.get_close_matches(name.lower(), names, n=1, cutoff=0.5)
-    hint = f" (did you mean 'builtin:{close[0]}'?)" if close else ""
+    close = closest(name.lower(), names)
+    hint = f" (did you mean 'builtin:{close}'?)" if close else ""
     raise ModelError(
         f"unknown built-in model '{spec}'{hint}; built-in models: "
         + ", ".join(f"builtin:{n}" for n in names)

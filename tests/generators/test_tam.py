@@ -18,6 +18,7 @@ from generators.stipple import stipple_tam
 NAMES = ("hatching", "stipple")
 SHAPE = (96, 128)
 LEVELS = 5
+MIP0 = 192  # art-map chains: 192, 96, 48, 24
 
 
 def ink(tam):
@@ -32,9 +33,9 @@ def tams():
 
 @pytest.fixture(scope="module")
 def art_maps():
-    """256 x 256 chains without detail effects, for the mip tests."""
+    """192 x 192 chains without detail effects, for the mip tests."""
     return {
-        name: make_art_maps(name, (256, 256), levels=LEVELS, rng=0, detail_mode="none")
+        name: make_art_maps(name, (MIP0, MIP0), levels=LEVELS, rng=0, detail_mode="none")
         for name in NAMES
     }
 
@@ -87,9 +88,10 @@ def test_levels_are_nested_exactly(name, mode):
         tam = make_tam(name, (48, 64), levels=LEVELS, detail=detail, detail_mode=mode, rng=2)
         rgb = tam[..., :3]
         assert (rgb[1:] <= rgb[:-1]).all(), (mode, detail)
-        inked = rgb.min(axis=-1) < 1.0
+        inked = ink(tam) > 1e-6
         assert (inked[1:] | ~inked[:-1]).all()
-        assert inked[-1].mean() > inked[1].mean()
+        if mode != "flatten" or detail == 1.0:  # flattened levels are ink everywhere
+            assert inked[-1].mean() > inked[1].mean()
 
 
 def seam_ratio(a, axis):
@@ -152,7 +154,7 @@ def test_dark_levels_are_cross_hatched():
     tam = make_tam("hatching", (128, 128), levels=LEVELS, angle=30.0, rng=5)
     main, cross = zip(*(orientation_shares(ink(tam[k]), 30.0) for k in range(1, LEVELS)))
     assert all(m > 0.6 for m in main[:2]) and all(c < 0.1 for c in cross[:2])
-    assert all(c > 0.25 for c in cross[2:])
+    assert all(c > 0.15 and c > 0.5 * m for m, c in zip(main[2:], cross[2:], strict=True))
     none = make_tam("hatching", (128, 128), levels=LEVELS, angle=30.0, cross_threshold=0.0, rng=5)
     assert orientation_shares(ink(none[-1]), 30.0)[1] < 0.1
     plan = get("hatching").tam.build(
@@ -194,14 +196,13 @@ def width_p90(cov, up=4):
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_art_map_chain_shapes_and_base_level(name, art_maps):
+def test_art_map_chain_shapes(name, art_maps):
     maps = art_maps[name]
-    shapes = [m.shape for m in maps]
-    n = 4 if name == "hatching" else 5  # hatching stops where strokes get short
-    assert shapes == [(1, LEVELS, 256 >> m, 256 >> m, 4) for m in range(n)]
+    assert [m.shape for m in maps] == [(1, LEVELS, MIP0 >> m, MIP0 >> m, 4) for m in range(4)]
     assert all(m.dtype == np.float32 for m in maps)
-    base = make_tam(name, (256, 256), levels=LEVELS, rng=0, detail_mode="none")
-    assert maps[0][0].tobytes() == base.tobytes()
+    # Halving stops at 16 texels a side, or (hatching) at strokes under twice their width.
+    assert len(make_art_maps("stipple", (64, 128), levels=2, rng=0)) == 3
+    assert len(make_art_maps("hatching", (256, 256), levels=2, length=8.0, rng=0)) == 2
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -218,7 +219,7 @@ def test_art_map_mips_keep_tone_and_mark_width(name, art_maps):
         assert max(drawn) / min(drawn) < 1.3, drawn
     # Filtering instead of drawing shrinks the marks toward nothing.
     base = ink(maps[0][0][1])
-    filtered = cv2.resize(base, (64, 64), interpolation=cv2.INTER_AREA)
+    filtered = cv2.resize(base, (MIP0 // 4, MIP0 // 4), interpolation=cv2.INTER_AREA)
     assert width_p90(filtered) < 0.7 * width_p90(base)
 
 

@@ -119,7 +119,7 @@ def test_bad_render_arguments(renderer):
     [
         (dict(eye=(0, 0, 0), target=(0, 0, 0)), "same point"),
         (dict(eye=(0, 0, 1), target=(0, 0, 0), up=(0, 0, 1)), "parallel"),
-        (dict(fov=0), "fov must be >"),
+        (dict(fov=0), r"camera fov: expected a value in \(0, 179\], got 0"),
         (dict(near=2, far=1), "must be > near"),
         (dict(eye=(0, "a", 1)), "3 finite numbers|3 numbers"),
     ],

@@ -27,7 +27,9 @@ def test_parse_bytes(text, expected):
     assert budget.parse_bytes(text) == expected
 
 
-@pytest.mark.parametrize("text", ["", "lots", "8X", "-1G", "0", "0.1", "G", "8 G B", "nan", True, 1.5])
+@pytest.mark.parametrize(
+    "text", ["", "lots", "8X", "-1G", "0", "0.1", "G", "8 G B", "nan", True, 1.5]
+)
 def test_parse_bytes_refuses_bad_text_naming_the_option(text):
     with pytest.raises(BudgetError, match=r"^--max-memory: expected a size") as info:
         budget.parse_bytes(text)

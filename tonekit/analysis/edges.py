@@ -15,7 +15,7 @@ _SOBEL_STEP = 4.0 * 255.0
 
 def to_u8(lum: np.ndarray) -> np.ndarray:
     """A [0, 1] field as uint8 for OpenCV, rounded and clipped."""
-    # Rounding and clipping, never a bare astype (DESIGN.md).
+    # Rounding and clipping, never a bare astype (README, "Conventions").
     return np.clip(lum * 255.0 + 0.5, 0, 255).astype(np.uint8)
 
 

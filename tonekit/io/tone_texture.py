@@ -13,7 +13,7 @@ def as_tone_texture(image: np.ndarray, *, detail_at: str = "top") -> np.ndarray:
     """Turn an ``(H, W, C)`` image (C = 1..4) into an ``(H, W, 4)`` tone texture.
 
     Grey becomes RGB, a missing alpha becomes opaque. ``detail_at='bottom'``
-    flips rows so that full detail ends up in row 0 (DESIGN.md), as needed for
+    flips rows so that full detail ends up in row 0 (README, "Conventions"), as needed for
     textures from jot-lib and the X-Toon authors' code.
     """
     if detail_at not in ("top", "bottom"):
