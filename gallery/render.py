@@ -64,21 +64,28 @@ class ModelCache:
     """Models and their bounds, loaded once per gallery run."""
 
     def __init__(self):
-        self._models: dict[str, tuple[list, np.ndarray]] = {}
+        self._models: dict[tuple, tuple[list, np.ndarray]] = {}
 
-    def get(self, name: str):
+    def get(self, name: str, *, up_axis: str = "y", crease_angle: float | None = None):
+        """The model ``name`` loaded with these options, and its bounds."""
         from renderer import load_model, model_bounds
 
-        if name not in self._models:
-            model = load_model(name)
-            self._models[name] = (model, model_bounds(model))
-        return self._models[name]
+        key = (name, up_axis, crease_angle)
+        if key not in self._models:
+            model = load_model(name, up_axis=up_axis, crease_angle=crease_angle)
+            self._models[key] = (model, model_bounds(model))
+        return self._models[key]
 
 
 def scene_preset(scene: Scene) -> Preset:
-    """The scene's preset with the scene-wide overrides applied."""
+    """The scene's preset with the scene-wide overrides (and model options) applied."""
     preset = load_preset(scene.preset_ref())
-    return preset.override(scene.overrides) if scene.overrides else preset
+    changes = dict(scene.overrides)
+    if scene.up_axis is not None:
+        changes["preset.up_axis"] = scene.up_axis
+    if scene.crease is not None:
+        changes["preset.crease"] = scene.crease
+    return preset.override(changes) if changes else preset
 
 
 def surface_depth_range(
@@ -104,12 +111,46 @@ class Prepared:
     bounds: np.ndarray
     camera: object
     depth_range: tuple[float, float] | None  # (z_min, z_max) with depth_range = "surface"
+    passes: object = None  # tonekit.passes.Passes of a scene that shades passes
+    gbuffer: object = None  # their renderer.GBuffer
+
+
+def prepare_passes(scene: Scene, base: Preset) -> Prepared:
+    """A scene that shades render passes (``tonekit shade``): read them and their camera."""
+    from tonekit.passes import camera_from_json, read_passes, to_gbuffer
+
+    passes = read_passes(scene.passes, passes=scene.passes_map)
+    camera = passes.camera
+    if scene.passes_camera:
+        camera, _ = camera_from_json(scene.passes_camera)
+    if camera is None:
+        raise SceneError(f"{scene.path}: scene.passes_camera: the passes hold no camera")
+    gbuffer = to_gbuffer(passes, camera)
+    points = gbuffer.world_positions(camera)
+    covered = gbuffer.coverage_or_default() > 0
+    bounds = np.stack([points[covered].min(axis=0), points[covered].max(axis=0)])
+    return Prepared(base, [], bounds.astype(np.float64), camera, None, passes, gbuffer)
+
+
+def beauty_frame(prepared: Prepared, name: str):
+    """The passes file's own beauty pass (``<layer>.<name>.R/G/B/A``, linear) as a Frame."""
+    from generators.color import linear_to_srgb
+    from renderer import Frame
+    from tonekit import io
+
+    channels, _ = io.read_layers(prepared.passes.path)
+    prefix = prepared.passes.bound.prefix + name
+    rgba = np.stack([channels[f"{prefix}.{c}"] for c in "RGBA"], axis=-1)
+    rgba[..., :3] = linear_to_srgb(np.clip(rgba[..., :3], 0.0, 1.0))
+    return Frame(color=np.clip(rgba, 0.0, 1.0).astype(np.float32))
 
 
 def prepare_scene(scene: Scene, renderer, models: ModelCache) -> Prepared:
     """Load the scene's preset and model, frame the camera, measure the surface's depth."""
     base = scene_preset(scene)
-    model, bounds = models.get(scene.model or base.model)
+    if scene.passes:
+        return prepare_passes(scene, base)
+    model, bounds = models.get(scene.model or base.model, **base.model_options())
     camera = scene_camera(scene.camera, bounds)
     z = None
     if scene.depth_range == "surface":
@@ -174,8 +215,20 @@ def render_scene(
         t0 = time.perf_counter()
         frames = []
         for k in range(settings.frames):
-            frames.append(
-                renderer.render(
+            if prepared.gbuffer is not None:  # tonekit shade: the passes' own size
+                from tonekit.shading import renderer_for
+
+                frame = renderer_for(prepared.passes.size).shade(
+                    prepared.gbuffer,
+                    settings.texture,
+                    camera=camera,
+                    lights=list(settings.lights[k]),
+                    look=settings.look,
+                    time=settings.times[k],
+                    bounds=prepared.bounds,
+                )
+            else:
+                frame = renderer.render(
                     model,
                     settings.texture,
                     camera=camera,
@@ -183,7 +236,7 @@ def render_scene(
                     look=settings.look,
                     time=settings.times[k],
                 )
-            )
+            frames.append(frame)
             if on_frame is not None:
                 on_frame()
         out[spec.name] = Rendered(
@@ -195,7 +248,22 @@ def render_scene(
             model=model,
             bounds=prepared.bounds,
             seconds=time.perf_counter() - t0,
+            extra={"gbuffer": prepared.gbuffer} if prepared.gbuffer is not None else {},
         )
+    if scene.beauty and control is None:  # the other renderer's own picture, shown first
+        first = next(iter(out.values()))
+        beauty = Rendered(
+            spec=RenderSpec(
+                name="beauty", label=f"the passes' own {scene.beauty} pass", overrides={}, show=True
+            ),
+            preset=first.preset,
+            settings=first.settings,
+            frames=[beauty_frame(prepared, scene.beauty)],
+            camera=camera,
+            model=model,
+            bounds=prepared.bounds,
+        )
+        out = {"beauty": beauty, **out}
     return out
 
 

@@ -170,7 +170,10 @@ class _NoBar:
 
 
 def _progress(total: int, enabled: bool):
-    if not enabled:
+    """A bar only where tonekit draws one (stderr a terminal, not quiet), like every command."""
+    from tonekit import progress
+
+    if not enabled or not progress.enabled():
         return _NoBar()
     from tqdm import tqdm
 

@@ -41,6 +41,23 @@ _FIGURE = {
 _SCENE = {
     "preset": Key("str", REQUIRED, "preset name or file (relative to the scene file)"),
     "model": Key("str", "", "model (default: the preset's)"),
+    "up_axis": Key(
+        "choice", None, "the model file's up axis (default: the preset's)", choices=("y", "z")
+    ),
+    "crease": Key(
+        "float", None, "crease angle in degrees (default: the preset's)", low=0.0, high=180.0
+    ),
+    "passes": Key(
+        "str",
+        "",
+        "render passes to shade instead of a model (tonekit shade): an EXR "
+        "relative to the scene file",
+    ),
+    "passes_camera": Key("str", "", "the passes' camera JSON, relative to the scene file"),
+    "passes_map": Key("str", "auto", "channel map of the passes (auto, tonekit, blender)"),
+    "beauty": Key(
+        "str", "", "the passes file's own beauty pass to show first, e.g. 'Combined' (linear)"
+    ),
     "texture_shape": Key("shape", None, "[height, width] of the tone texture"),
     "seed": Key("int", None, "texture seed (default: the preset's)", low=0),
     "signature": Key("str", REQUIRED, "signature function in gallery.signatures"),
@@ -174,6 +191,12 @@ class Scene:
     order: int
     preset: str
     model: str
+    up_axis: str | None
+    crease: float | None
+    passes: str
+    passes_camera: str
+    passes_map: str
+    beauty: str
     texture_shape: tuple[int, int] | None
     seed: int | None
     signature: str
@@ -192,6 +215,10 @@ class Scene:
         if p.endswith(".toml") or "/" in p:
             return str((self.path.parent / p).resolve())
         return p
+
+
+def _relative(name: str, scene_path: Path) -> str:
+    return str((Path(scene_path).parent / name).resolve()) if name else ""
 
 
 def load_scene(name_or_path) -> Scene:
@@ -220,6 +247,9 @@ def load_scene(name_or_path) -> Scene:
             f"{where}: scene.depth_percentiles: expected [low, high] with low < high, "
             f"got {[lo, hi]}"
         )
+    for key in ("passes", "passes_camera"):
+        if sc[key] and not (path.parent / sc[key]).is_file():
+            raise SceneError(f"{where}: scene.{key}: no such file {sc[key]!r}")
     renders = tuple(RenderSpec(**r) for r in v["renders"])
     names = [r.name for r in renders]
     if len(set(names)) != len(names):
@@ -240,6 +270,12 @@ def load_scene(name_or_path) -> Scene:
         order=fig["order"],
         preset=sc["preset"],
         model=sc["model"],
+        up_axis=sc["up_axis"],
+        crease=sc["crease"],
+        passes=_relative(sc["passes"], path),
+        passes_camera=_relative(sc["passes_camera"], path),
+        passes_map=sc["passes_map"],
+        beauty=sc["beauty"],
         texture_shape=sc["texture_shape"],
         seed=sc["seed"],
         signature=sc["signature"],
@@ -282,9 +318,13 @@ def _controls(tables, render_names: list[str], metrics: list[str], where: str):
     return tuple(out)
 
 
+#: Scene files that are not figures (Table 1 is a timing table with its own schema).
+NOT_FIGURES = ("table1",)
+
+
 def scene_names() -> list[str]:
-    """Ids of the shipped scenes (``fig01`` ...), sorted."""
-    return sorted(p.stem for p in SCENE_DIR.glob("fig*.toml"))
+    """Ids of the shipped scenes (``fig01`` ..., and the figures beyond the paper), sorted."""
+    return sorted(p.stem for p in SCENE_DIR.glob("*.toml") if p.stem not in NOT_FIGURES)
 
 
 def describe_expectations(scene: Scene) -> list[dict[str, Any]]:

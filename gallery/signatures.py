@@ -572,3 +572,102 @@ def sheen(renders, *, bright: float = 0.6):
 
 
 __all__ = ["SIGNATURES", "signature"]
+
+
+def _sample_tone(tone: np.ndarray, x: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """The tone texture at (x, 1 - D): bilinear between texel centres on premultiplied
+    linear colour, as a GPU samples it; straight linear RGB out."""
+    h, w = tone.shape[:2]
+    lin = srgb_to_linear(tone[..., :3].astype(np.float64)) * tone[..., 3:]
+    pre = np.concatenate([lin, tone[..., 3:].astype(np.float64)], -1)
+    fx, fy = np.clip(x, 0, 1) * (w - 1), (1.0 - np.clip(d, 0, 1)) * (h - 1)
+    x0, y0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
+    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
+    ax, ay = (fx - x0)[..., None], (fy - y0)[..., None]
+    c = (pre[y0, x0] * (1 - ax) + pre[y0, x1] * ax) * (1 - ay) + (
+        pre[y1, x0] * (1 - ax) + pre[y1, x1] * ax
+    ) * ay
+    a = c[..., 3:]
+    return np.where(a > 0, c[..., :3] / np.maximum(a, 1e-12), 0.0), a[..., 0]
+
+
+def _pass_tone_x(x_source: str, n, p, lights) -> np.ndarray:
+    """x from the normal pass and the lights, per X-Toon / X^2-Toon, recomputed here."""
+
+    def toward(li):
+        v = np.asarray(li.vector, np.float64)
+        d = v[None, None, :] - p if li.kind == "point" else np.broadcast_to(v, p.shape)
+        return d / np.maximum(np.linalg.norm(d, axis=-1, keepdims=True), 1e-12)
+
+    if x_source == "lambert":
+        return np.clip(np.sum(n * toward(lights[0]), -1), 0, 1)
+    if x_source == "half_lambert":
+        return np.clip(0.5 * np.sum(n * toward(lights[0]), -1) + 0.5, 0, 1)
+    if x_source == "light_direction_normal":  # Eq. 2 with directional lights dominating
+        dirs = [li for li in lights if li.kind == "directional"] or lights
+        s = sum(np.asarray(li.vector) * li.intensity for li in dirs)
+        if dirs is lights and dirs[0].kind == "point":
+            s = sum(li.intensity * (np.asarray(li.vector) - p) for li in lights)
+        s = np.broadcast_to(s, p.shape)
+        s = s / np.maximum(np.linalg.norm(s, axis=-1, keepdims=True), 1e-12)
+        return np.clip(np.sum(n * s, -1), 0, 1)
+    raise ValueError(f"no reference for x_source {x_source!r}")
+
+
+def _pass_detail(look, params, n, p, depth, camera) -> np.ndarray:
+    src = look.detail_source
+    if src == "constant":
+        return np.full(depth.shape, params["c"])
+    if src == "depth":
+        z = np.maximum(depth, 1e-30)
+        return np.clip(1 - np.log(z / params["z_min"]) / np.log(params["r"]), 0, 1)
+    if src == "orientation":
+        v = np.asarray(camera.eye)[None, None, :] - p
+        v /= np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
+        return np.clip(np.abs(np.sum(n * v, -1)) ** params["r"], 0, 1)
+    raise ValueError(f"no reference for detail_source {src!r}")
+
+
+@signature("passes_shading")
+def passes_shading(renders, *, light, rim: int = 1):
+    """tonekit shade on another renderer's passes: x, D and colour against references
+    recomputed here from the passes themselves (normal, depth, diffuse colour) and the
+    scene's own light (``light``: the world direction toward the sun, as the passes'
+    camera file gives it), not read from tonekit's shader."""
+    from renderer import Light
+
+    sun = [Light.directional(tuple(light))]
+    x_err, d_err, c_err = [], [], []
+    for r in renders.values():
+        gb = r.extra.get("gbuffer")
+        if gb is None:
+            continue  # the other renderer's own beauty pass
+        frame, look = r.frame, r.settings.look
+        cov = gb.coverage_or_default()
+        inside = interior(cov >= 1.0, rim + 1)
+        n = gb.normal.astype(np.float64)
+        n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+        p = gb.world_positions(r.camera).astype(np.float64)
+        depth = gb.depth[..., 0].astype(np.float64)
+        x_ref = _pass_tone_x(look.x_source, n, p, sun)
+        d_ref = _pass_detail(look, frame.info["params"], n, p, depth, r.camera)
+        x_err.append(float(np.abs(frame.aovs["x"] - x_ref)[inside].max()))
+        d_err.append(float(np.abs(frame.aovs["D"] - d_ref)[inside].max()))
+        rgb, tone_a = _sample_tone(r.texture, frame.aovs["x"], frame.aovs["D"])
+        if look.blend:
+            rgb = rgb * gb.diffuse[..., :3]
+        bg = np.asarray(look.background, np.float64)
+        if look.alpha == "front" and bg[3] > 0:  # over an opaque background, in linear light
+            a = (tone_a * cov)[..., None]
+            rgb = rgb * a + srgb_to_linear(bg[:3]) * bg[3] * (1 - a)
+            rgb = rgb / np.maximum(a + bg[3] * (1 - a), 1e-12)
+        ref = linear_to_srgb(np.clip(rgb, 0, 1))
+        # where the texture is (nearly) transparent its straight colour is undefined
+        shown = inside & (tone_a > 0.05)
+        c_err.append(float(np.percentile(np.abs(frame.color[..., :3] - ref)[shown], 99) * 255))
+    return {
+        "x_error_max": max(x_err),
+        "d_error_max": max(d_err),
+        "colour_p99_255": max(c_err),
+        "renders_checked": float(len(x_err)),
+    }

@@ -21,6 +21,8 @@ import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ._validate import ParameterError
+
 
 def hex_spacing(area: float, n: int) -> float:
     """Nearest-neighbour distance of ``n`` points in hexagonal packing over ``area``."""
@@ -241,7 +243,7 @@ def _site_images(pts: np.ndarray, size, wrap, pad: tuple[int, int]):
     )
 
 
-def _nearest_site_labels(pts: np.ndarray, shape, wrap, pad: tuple[int, int]):
+def _nearest_site_labels(pts: np.ndarray, shape, wrap, pad: tuple[int, int], priority=None):
     """Label every pixel with its nearest site copy.
 
     Every site copy is one zero pixel (its seed pixel) in a grid padded by
@@ -250,10 +252,12 @@ def _nearest_site_labels(pts: np.ndarray, shape, wrap, pad: tuple[int, int]):
     distances to seed pixels). That is off by a pixel near cell borders, so
     border pixels (a 4-neighbour has another label) then take whichever of
     their own and their 4-neighbours' sites is nearest to their centre in
-    exact float distance. Returns ``(labels, dmax, images)``: the ``(h, w)``
-    labels of the unpadded pixels, the largest chamfer distance among them,
-    and ``images = (site, shift_x, shift_y, label)`` of the site copies; a
-    copy whose seed pixel another copy took has label 0 (it owns no pixel).
+    exact float distance. Returns ``(labels, dist, images)``: the ``(h, w)``
+    labels of the unpadded pixels, their chamfer distances to the nearest
+    seed, and ``images = (site, shift_x, shift_y, label)`` of the site
+    copies. Where copies share a seed pixel one owns it (the site with the
+    highest ``priority``, then the highest index); the others get label 0
+    and own no pixel.
     """
     h, w = shape
     px, py = pad
@@ -264,10 +268,14 @@ def _nearest_site_labels(pts: np.ndarray, shape, wrap, pad: tuple[int, int]):
         seeds, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
     )
     seed_label = lab[rows, cols].astype(np.int64)
-    # One owner per seed pixel: the last copy written there (deterministic).
+    # One owner per seed pixel: the last copy written there (deterministic),
+    # written in order of priority.
     k = int(seed_label.max()) + 1
     owner = np.full(k, -1, dtype=np.int64)
-    owner[seed_label] = np.arange(len(seed_label))
+    order = np.arange(len(seed_label))
+    if priority is not None:
+        order = np.argsort(priority[site], kind="stable")
+    owner[seed_label[order]] = order
     seed_label[owner[seed_label] != np.arange(len(seed_label))] = 0
     # Exact position of each label's site copy, in padded pixel coordinates.
     has = owner >= 0
@@ -295,7 +303,7 @@ def _nearest_site_labels(pts: np.ndarray, shape, wrap, pad: tuple[int, int]):
         d_cand = np.square(qx - lx[cand]) + np.square(qy - ly[cand])
         closer = d_cand < d_own
         flat_labels[at[closer]] = cand[closer]
-    return labels, float(dist[py : py + h, px : px + w].max()), (site, shx, shy, seed_label)
+    return labels, dist[py : py + h, px : px + w], (site, shx, shy, seed_label)
 
 
 def lloyd_relax(
@@ -358,6 +366,27 @@ def lloyd_relax(
     )
 
 
+def _gap_pixels(weights: np.ndarray, dist: np.ndarray, k: int) -> np.ndarray:
+    """Centres of up to ``k`` pixels of largest ``weights * dist**2``, spread apart.
+
+    Greedy: take the best pixel, blank a square of half its distance around
+    it, repeat; stop early where the rest has no weight. Returns ``(m, 2)``
+    as ``(x, y)``, ``m <= k``.
+    """
+    score = weights * np.square(dist.astype(np.float64))
+    h, w = score.shape
+    out = []
+    for _ in range(k):
+        j = int(np.argmax(score))
+        r, c = divmod(j, w)
+        if score[r, c] <= 0.0:
+            break
+        out.append((c + 0.5, r + 0.5))
+        half = max(1, int(0.5 * float(dist[r, c])))
+        score[max(r - half, 0) : r + half + 1, max(c - half, 0) : c + half + 1] = 0.0
+    return np.array(out, dtype=np.float64).reshape(-1, 2)
+
+
 def relax_sites(
     points: np.ndarray,
     shape: tuple[int, int],
@@ -377,8 +406,10 @@ def relax_sites(
     wrap = _norm_wrap(wrap)
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2).copy()
     size = (float(wdt), float(h))
+    priority = None
     if movable is not None:
         movable = np.asarray(movable, dtype=bool)
+        priority = (~movable).astype(np.int8)  # fixed sites keep a shared pixel
     if len(pts) == 0 or iterations <= 0:
         return _wrap_points(pts, size, wrap) if len(pts) else pts
     if weights is None:
@@ -386,7 +417,7 @@ def relax_sites(
     else:
         wts = np.asarray(weights, dtype=np.float64)
         if wts.shape != (h, wdt):
-            raise ValueError(f"weights: expected shape {(h, wdt)}, got {wts.shape}")
+            raise ParameterError(f"weights: expected shape {(h, wdt)}, got {wts.shape}")
         wts = wts.ravel()
     xc, yc = _pixel_centres(h, wdt)
     wx, wy = wts * xc, wts * yc
@@ -398,8 +429,10 @@ def relax_sites(
         pts = _wrap_points(pts, size, wrap)
         while True:
             pad = (min(margin, limit[0]), min(margin, limit[1]))
-            lab, dmax, (site, shx, shy, seed_label) = _nearest_site_labels(pts, (h, wdt), wrap, pad)
-            need = math.ceil(_CHAMFER_SLACK * dmax) + 2
+            lab, dist, (site, shx, shy, seed_label) = _nearest_site_labels(
+                pts, (h, wdt), wrap, pad, priority
+            )
+            need = math.ceil(_CHAMFER_SLACK * float(dist.max())) + 2
             if all(p >= need or p == lim for p, lim in zip(pad, limit, strict=True)):
                 break
             margin = need
@@ -421,6 +454,16 @@ def relax_sites(
             ok &= movable
         pts[ok, 0] = sx[ok] / mass[ok]
         pts[ok, 1] = sy[ok] / mass[ok]
+        # A site that shares its seed pixel with another owns no cell and
+        # would never move away; it jumps to the pixel that adds the most
+        # energy (largest w * d**2: the biggest weighted gap).
+        lost = np.bincount(site, owned, minlength=n) == 0
+        if movable is not None:
+            lost &= movable
+        if lost.any():
+            idx = np.flatnonzero(lost)
+            gaps = _gap_pixels(wts.reshape(h, wdt), dist, len(idx))
+            pts[idx[: len(gaps)]] = gaps
         if progress is not None:
             progress(i + 1, iterations)
     return _wrap_points(pts, size, wrap)

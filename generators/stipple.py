@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
+from scipy.spatial import cKDTree
 
 from . import _tam
 from . import tam as _public_tam
@@ -450,6 +451,38 @@ def _discs(shape, pts: np.ndarray, radius: float, f: float = 1.0) -> np.ndarray:
     return discs_log_transmission(shape, q[:, 0], q[:, 1], radius)
 
 
+#: Pixels per dot the TAM's relaxation works at: Lloyd on a pixel grid needs
+#: cells of many pixels, so a dense level is relaxed on a finer grid.
+_RELAX_PIXELS_PER_DOT = 32
+_RELAX_MAX_SUPERSAMPLE = 8
+
+
+def _relax_level(pts: np.ndarray, start: int, shape, iterations: int) -> np.ndarray:
+    """Relax dots ``start:`` among the fixed ``:start`` on the torus; returns the moved ones.
+
+    Lloyd steps on a grid fine enough for cells of many pixels. A step that
+    would bring a dot nearer to another than the closest pair before it is
+    undone for that dot, so relaxing never spoils the Poisson-disk spacing
+    the progressive ranking gave.
+    """
+    h, w = shape
+    per_dot = h * w / max(len(pts), 1)
+    f = int(
+        np.clip(math.ceil(math.sqrt(_RELAX_PIXELS_PER_DOT / per_dot)), 1, _RELAX_MAX_SUPERSAMPLE)
+    )
+    movable = np.arange(len(pts)) >= start
+    box = (float(w), float(h))
+    cur = pts.copy()
+    for _ in range(iterations):
+        floor = cKDTree(cur, boxsize=box).query(cur, k=2)[0][:, 1].min()
+        step = relax_sites(cur * f, (h * f, w * f), iterations=1, wrap=True, movable=movable) / f
+        near = cKDTree(step, boxsize=box).query(step, k=2)[0][:, 1]
+        back = movable & (near < floor)
+        step[back] = cur[back]
+        cur = step
+    return cur[start:]
+
+
 def _try_stipple_tam(shapes, n, targets, radius, p, rng) -> StipplePlan | None:
     """Rank ``n`` blue-noise points, fix each level's dots; None if they run out."""
     h, w = shapes[0]
@@ -470,11 +503,7 @@ def _try_stipple_tam(shapes, n, targets, radius, p, rng) -> StipplePlan | None:
                 return None
             if not p["relax_iterations"]:
                 break
-            movable = np.zeros(end, dtype=bool)
-            movable[start:] = True
-            pts[:end] = relax_sites(
-                pts[:end], (h, w), iterations=p["relax_iterations"], wrap=True, movable=movable
-            )
+            pts[start:end] = _relax_level(pts[:end], start, (h, w), p["relax_iterations"])
             cur = logt + _discs((h, w), pts[start:end], radius)
             if 1.0 - float(np.exp(cur).mean()) >= targets[lvl]:
                 end, cur = _trim(logt, pts, start, end, targets[lvl], radius)

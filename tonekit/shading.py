@@ -70,7 +70,8 @@ def _camera_for(job: ShadeJob, passes):
     )
 
 
-def _renderer(size):
+def renderer_for(size):
+    """This process's :class:`renderer.Renderer` of ``size`` (made once, kept)."""
     from renderer import Renderer
 
     r = _RENDERERS.get(size)
@@ -100,7 +101,7 @@ def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
             bounds = np.zeros((2, 3))
         lights = preset.lights(job.index % preset.frames, camera=camera, bounds=bounds)
         time = float(job.index) if tone.ndim == 4 else 0.0  # one texture frame a frame
-        frame = _renderer(passes.size).shade(
+        frame = renderer_for(passes.size).shade(
             gbuffer,
             tone,
             camera=camera,

@@ -94,15 +94,19 @@ def test_images_show_the_model_and_controls_differ_from_the_figure(gallery_out, 
     out, _ = gallery_out
     for fid, r in results.items():
         bg = load_preset(r.scene.preset_ref()).look().background
+        # a scene that shades passes renders at the passes' size, and shows their beauty pass
+        size = (192, 256) if r.scene.passes else (CI_SIZE, CI_SIZE)
+        shaded = [img for img in r.images if not img["file"].endswith("_beauty.png")]
         for img in r.images:
             if img.get("animated"):
                 continue
-            assert io.read_image(out / img["file"]).shape[:2] == (CI_SIZE, CI_SIZE)
-            assert 0.03 < _model_share(out / img["file"], bg) < 0.97, (fid, img["file"])
+            assert io.read_image(out / img["file"]).shape[:2] == size
+            if not r.scene.passes:
+                assert 0.03 < _model_share(out / img["file"], bg) < 0.97, (fid, img["file"])
         for c in r.controls:
-            assert len(c.images) == len(r.images), (fid, c.control.name)
+            assert len(c.images) == len(shaded), (fid, c.control.name)
             change = []
-            for img, real in zip(c.images, r.images, strict=True):
+            for img, real in zip(c.images, shaded, strict=True):
                 a = io.read_image(out / img["file"])
                 b = io.read_image(out / (real["strip"] if real.get("animated") else real["file"]))
                 assert a.shape == b.shape

@@ -22,7 +22,8 @@ FIGURES = ["fig01", "fig03", "fig04", "fig07", "fig08", "fig09", "fig11", "fig12
 
 
 def test_every_paper_figure_has_a_scene():
-    assert scene_names() == FIGURES
+    assert [n for n in scene_names() if n.startswith("fig")] == FIGURES
+    assert "shade_blender" in scene_names()  # beyond the paper: tonekit shade
 
 
 @pytest.mark.parametrize("fid", FIGURES)

@@ -6,12 +6,15 @@ from numpy.testing import assert_allclose, assert_array_equal
 from scipy.spatial import cKDTree
 
 from generators import generate, get
+from generators._bluenoise import relax_sites
 from generators._strokes import discs_log_transmission
 from generators._validate import ParameterError
 from generators.color import luminance
 from generators.stipple import (
     DETAIL_MODES,
     blue_noise_points,
+    centroidal_energy,
+    lloyd_relax,
     normalized_min_distance,
     radial_power_spectrum,
     stipple,
@@ -206,3 +209,113 @@ def test_blue_noise_points_per_axis_wrap():
     pts = blue_noise_points((32, 64), n=100, rng=0, wrap=(False, True))
     assert pts.shape == (100, 2)
     assert normalized_min_distance(pts, (32, 64), wrap=(False, True)) > 0.5
+
+
+# --- Lloyd relaxation (distance transform with labels) and the stipple TAM ---------------
+
+
+def exact_lloyd(points, shape, weights=None, iterations=1, wrap=(True, True)):
+    """Reference weighted Lloyd: exact nearest site of every pixel centre (k-d tree)."""
+    h, w = shape
+    size = np.array([w, h], dtype=float)
+    box = np.where(wrap, size, 3 * size)
+    yy, xx = np.mgrid[0:h, 0:w]
+    pix = np.column_stack([xx.ravel() + 0.5, yy.ravel() + 0.5])
+    wts = np.ones(h * w) if weights is None else np.asarray(weights, float).ravel()
+    pts = np.array(points, dtype=float)
+    for _ in range(iterations):
+        pts = np.where(wrap, np.mod(pts, size), np.clip(pts, 0, size - 1e-9))
+        _, owner = cKDTree(pts, boxsize=box).query(pix)
+        off = pix - pts[owner]
+        off -= np.where(wrap, size * np.round(off / size), 0.0)
+        mass = np.bincount(owner, wts, minlength=len(pts))
+        ok = mass > 0
+        for a in range(2):
+            s = np.bincount(owner, wts * off[:, a], minlength=len(pts))
+            pts[ok, a] += s[ok] / mass[ok]
+    return pts
+
+
+@pytest.mark.parametrize(
+    ("shape", "n", "wrap", "weighted"),
+    [
+        ((96, 96), 300, (True, True), False),
+        ((64, 160), 250, (False, True), True),
+        ((80, 80), 60, (False, False), True),
+    ],
+)
+def test_lloyd_relax_matches_exact_lloyd_energy(shape, n, wrap, weighted):
+    h, w = shape
+    pts = np.random.default_rng(n).random((n, 2)) * [w, h]
+    wts = np.linspace(0.1, 1.0, w)[None, :] * np.ones((h, 1)) if weighted else None
+    fast = lloyd_relax(pts, shape, weights=wts, iterations=15, wrap=wrap)
+    ref = exact_lloyd(pts, shape, weights=wts, iterations=15, wrap=wrap)
+    e0 = centroidal_energy(pts, shape, weights=wts, wrap=wrap)
+    e_fast = centroidal_energy(fast, shape, weights=wts, wrap=wrap)
+    e_ref = centroidal_energy(ref, shape, weights=wts, wrap=wrap)
+    assert e_fast < 0.7 * e0
+    assert abs(e_fast / e_ref - 1.0) < 0.005  # pixel labels as good as exact ones
+    again = lloyd_relax(pts, shape, weights=wts, iterations=15, wrap=wrap)
+    assert fast.tobytes() == again.tobytes()
+
+
+def test_lloyd_relax_is_toroidal():
+    # On a torus, shifting every site by whole pixels shifts the result: cells
+    # across the edges are whole (the labelling pads with periodic copies).
+    shape, n = (64, 96), 120
+    pts = np.random.default_rng(3).random((n, 2)) * [96, 64]
+    a = lloyd_relax(pts, shape, iterations=6, wrap=True)
+    b = lloyd_relax(pts + [41.0, 23.0], shape, iterations=6, wrap=True)
+    d = np.mod(b - a - [41.0, 23.0] + [48.0, 32.0], [96.0, 64.0]) - [48.0, 32.0]
+    assert np.abs(d).max() < 1e-6
+    assert (a >= 0).all() and (a[:, 0] < 96).all() and (a[:, 1] < 64).all()
+
+
+def test_lloyd_relax_few_sites_and_bad_weights():
+    one = lloyd_relax(np.array([[3.0, 5.0]]), (32, 32), iterations=2, wrap=True)
+    assert one.shape == (1, 2)
+    four = lloyd_relax(np.array([[1.0, 1.0], [2, 1], [1, 2], [2, 2]]), (32, 32), iterations=40)
+    d = cKDTree(four, boxsize=32).query(four, k=2)[0][:, 1]
+    assert d.min() > 15.0  # spread over the torus: a 16-texel square lattice
+    assert lloyd_relax(np.zeros((0, 2)), (8, 8)).shape == (0, 2)
+    with pytest.raises(ParameterError, match="weights"):
+        lloyd_relax(np.ones((3, 2)), (8, 8), weights=np.ones((4, 4)))
+
+
+def test_relax_sites_keeps_fixed_sites():
+    pts = np.random.default_rng(0).random((80, 2)) * 64
+    movable = np.arange(80) >= 50
+    out = relax_sites(pts, (64, 64), iterations=5, movable=movable)
+    assert_array_equal(out[:50], pts[:50])
+    assert not np.allclose(out[50:], pts[50:])
+
+
+def tam_dots(relax_iterations, seed):
+    tam = get("stipple").tam
+    params = {**tam.defaults(), "relax_iterations": relax_iterations}
+    return tam.build((128, 128), levels=5, rng=np.random.default_rng(seed), **params)
+
+
+def test_relaxed_stipple_tam_is_blue_noise():
+    size = (128, 128)
+    for seed in (0, 1):
+        relaxed, rough = tam_dots(8, seed), tam_dots(0, seed)
+        for k in (1, 2, 4):
+            dots = relaxed.points[: relaxed.counts[0, k]]
+            raw = rough.points[: rough.counts[0, k]]
+            white = np.random.default_rng(seed).random((len(dots), 2)) * 128
+            nn = cKDTree(dots, boxsize=128).query(dots, k=2)[0][:, 1]
+            nn_raw = cKDTree(raw, boxsize=128).query(raw, k=2)[0][:, 1]
+            nn_white = cKDTree(white, boxsize=128).query(white, k=2)[0][:, 1]
+            # Nearest-neighbour distances: a real minimum spacing, and tighter
+            # around their mean than before relaxing (and than white noise).
+            assert normalized_min_distance(dots, size) > 0.45
+            assert normalized_min_distance(white, size) < 0.1
+            cv = nn.std() / nn.mean()
+            assert cv < nn_raw.std() / nn_raw.mean() < nn_white.std() / nn_white.mean()
+            assert cv < 0.2
+            # Periodogram: far less low-frequency energy than white noise.
+            lf = low_frequency_power(dots, size, len(dots))
+            assert lf < 0.2 * low_frequency_power(white, size, len(dots))
+        # Relaxing each level kept the lighter levels' dots exactly in place.
+        assert relaxed.points.shape[0] == relaxed.counts[0, -1]

@@ -21,7 +21,7 @@ from tonekit.passes import detect_map, load_map, read_passes
 
 pytestmark = pytest.mark.gl
 
-BLENDER = Path(__file__).parents[1] / "data" / "blender"
+BLENDER = Path(__file__).parents[2] / "gallery" / "data" / "blender"
 PASSES = BLENDER / "spot_passes.exr"
 CAMERA = BLENDER / "spot_passes.camera.json"
 V = "ViewLayer."
