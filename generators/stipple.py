@@ -346,7 +346,7 @@ TAM_PARAMS = [
 ]
 _TAM_BY_NAME = {p.name: p for p in TAM_PARAMS}
 #: Bounds on the rounds of "add dots, relax them" per TAM level.
-_TAM_ROUNDS = 3
+_TAM_ROUNDS = 4
 #: Ranked points made for a stipple TAM, over what random overlap would need
 #: for the darkest level (blue noise overlaps less: 0.55-0.85 of it is used).
 _FIRST_GUESS = 0.9
@@ -491,8 +491,8 @@ def _try_stipple_tam(shapes, n, targets, radius, p, rng) -> StipplePlan | None:
     counts = np.zeros((len(shapes), levels), dtype=np.int64)
     # Mip 0 fixes the dots: level by level, add dots until the level's tone
     # is reached and relax them among the fixed dots of the lighter levels.
-    # Relaxing spreads them (less overlap, more ink), so add more if it fell
-    # short, and at the end drop the last-ranked surplus dots.
+    # Relaxed dots overlap less (more ink), so drop the last-ranked surplus
+    # and relax the rest again, or add dots if it fell short, a few rounds.
     logt = np.zeros((h, w))
     for lvl in range(1, levels):
         start = end = int(counts[0, lvl - 1])
@@ -501,13 +501,16 @@ def _try_stipple_tam(shapes, n, targets, radius, p, rng) -> StipplePlan | None:
             end, cur, ok = _fill(cur, pts, end, targets[lvl], radius)
             if not ok:
                 return None
+            end, cur = _trim(logt, pts, start, end, targets[lvl], radius)
             if not p["relax_iterations"]:
                 break
             pts[start:end] = _relax_level(pts[:end], start, (h, w), p["relax_iterations"])
             cur = logt + _discs((h, w), pts[start:end], radius)
             if 1.0 - float(np.exp(cur).mean()) >= targets[lvl]:
-                end, cur = _trim(logt, pts, start, end, targets[lvl], radius)
-                break
+                fewer, cur = _trim(logt, pts, start, end, targets[lvl], radius)
+                if fewer == end:
+                    break
+                end = fewer
         counts[0, lvl] = end
         logt = cur
     # Coarser mips take rank prefixes of the same dots (at most the finer

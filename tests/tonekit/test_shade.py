@@ -289,3 +289,18 @@ def test_custom_map_from_toml_and_channels(tmp_path, blender):
     assert load_map("tonekit").space == "camera"
     color, aov = _shade(tmp_path, "--passes", m, "--detail", "depth")
     assert (aov["coverage"] > 0).sum() == (channels[V + "Combined.A"] > 0).sum()
+
+
+def test_analyze_reads_blender_passes_through_the_same_maps(tmp_path, blender):
+    img, _ = _shade(tmp_path, "--detail", "depth", "--generator", "xtoon_lod")
+    png = tmp_path / "out.png"
+    res = run("analyze", png, "--aov", PASSES, "--camera", CAMERA, "--json")
+    assert res.exit_code == 0, res.output
+    metrics = json.loads(res.output)
+    # coverage from Combined.A, depth from Depth.Z, angle from the normals in view space
+    channels, *_ = blender
+    covered = (channels[V + "Combined.A"] > 0.5).mean()
+    assert metrics["covered_fraction"] == pytest.approx(covered, abs=0.01)
+    assert metrics["rho_luma_depth"] is not None and metrics["rho_luma_angle"] is not None
+    res = run("analyze", png, "--aov", PASSES, "--json")  # no camera: normals left out
+    assert res.exit_code == 0 and "warning: --aov: world-space normals" in res.output

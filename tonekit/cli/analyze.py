@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import click
 import numpy as np
@@ -39,6 +40,50 @@ def _fmt(v: float) -> str:
     if v == int(v) and abs(v) < 1e9:
         return str(int(v))
     return f"{v:.4g}"
+
+
+def read_aovs(path, passes_map: str = "auto", camera_json=None) -> dict:
+    """The AOVs of ``path``: tonekit's own AOV EXR as it is, or another renderer's passes
+    read through a channel map (as ``tonekit shade`` reads them), with depth 0 and normal 0
+    off the model and world-space normals turned to view space by the camera."""
+    from tonekit import analysis, io
+    from tonekit.passes import camera_from_json, detect_map, load_map
+
+    channels, attributes = io.read_layers(path)
+    bound = detect_map(channels) if passes_map == "auto" else load_map(passes_map).bind(channels)
+    if bound.map.name == "tonekit":
+        return analysis.aovs_from_channels(channels)
+    from tonekit.passes import camera_from_attributes
+
+    arrays = {}
+    for name, chans in bound.channels.items():
+        stack = np.stack([channels[c] for c in chans], axis=-1)
+        arrays[name] = stack[..., 0] if stack.shape[-1] == 1 else stack
+    h, w = next(iter(arrays.values())).shape[:2]
+    cov = arrays.get("coverage")
+    if cov is None:
+        cov = (np.linalg.norm(arrays["normal"], axis=-1) > 1e-6).astype(np.float32)
+    aovs = {"coverage": np.clip(cov, 0, 1).astype(np.float32)}
+    off = aovs["coverage"] <= 0
+    if "depth" in arrays:
+        aovs["depth"] = np.where(off, 0.0, arrays["depth"]).astype(np.float32)
+    if "uv" in arrays:
+        aovs["uv"] = arrays["uv"].astype(np.float32)
+    n = arrays["normal"].astype(np.float64)
+    n = n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+    if bound.map.space == "world":
+        camera = camera_from_json(camera_json)[0] if camera_json else None
+        camera = camera or camera_from_attributes(attributes, (w, h))
+        if camera is None:
+            warnings.warn(
+                "--aov: world-space normals and no camera (--camera CAMERA.json): the normal "
+                "and angle AOVs are left out",
+                stacklevel=2,
+            )
+            return aovs
+        n = n @ np.asarray(camera.view_matrix(), np.float64)[:3, :3].T
+    aovs["normal"] = np.where(off[..., None], 0.0, n).astype(np.float32)
+    return aovs
 
 
 def _pick_mask(kind: str, image: np.ndarray, aovs: dict):
@@ -171,7 +216,23 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
     "aov_path",
     type=click.Path(dir_okay=False),
     default=None,
-    help="EXR with the render's AOV channels (x, D, depth, alpha, coverage, normal.*, uv.*).",
+    help="EXR with the render's AOV channels (x, D, depth, alpha, coverage, normal.*, uv.*), "
+    "or another renderer's passes (Blender's view layers, or any --passes map).",
+)
+@click.option(
+    "--passes",
+    "passes_map",
+    default="auto",
+    show_default=True,
+    metavar="auto|tonekit|blender|MAP.toml",
+    help="Channel map of the --aov file (as in tonekit shade).",
+)
+@click.option(
+    "--camera",
+    "camera_json",
+    default=None,
+    metavar="CAMERA.json",
+    help="The camera of world-space --aov passes (for their normals in view space).",
 )
 @click.option("--texture", "as_texture", is_flag=True, help="Check IMAGE as a tone texture.")
 @click.option(
@@ -224,6 +285,8 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
 def analyze(
     image,
     aov_path,
+    passes_map,
+    camera_json,
     as_texture,
     as_sequence,
     detail_at,
@@ -261,7 +324,7 @@ def analyze(
     with outs.commit():
         verdicts = _analyze(
             image,
-            aov_path,
+            (aov_path, passes_map, camera_json),
             as_texture,
             as_sequence,
             detail_at,
@@ -283,7 +346,7 @@ def analyze(
 
 def _analyze(
     image,
-    aov_path,
+    aov_read,
     as_texture,
     as_sequence,
     detail_at,
@@ -295,6 +358,8 @@ def _analyze(
 ):
     """Measure, print, and write the plot (to a staged path); returns the texture verdicts."""
     from tonekit import analysis, io
+
+    aov_path = aov_read[0]
 
     verdicts = []
     if as_sequence:
@@ -337,7 +402,7 @@ def _analyze(
         aovs = {}
         if aov_path:
             with option_errors({"path": "--aov"}):
-                aovs = analysis.aovs_from_channels(io.read_channels(aov_path))
+                aovs = read_aovs(*aov_read)
         mask = _pick_mask(mask_kind, color, aovs)
         result = analysis.frame_report(color, aovs or None, mask=mask)
         if plot_path:
