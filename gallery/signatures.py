@@ -574,7 +574,7 @@ def sheen(renders, *, bright: float = 0.6):
 __all__ = ["SIGNATURES", "signature"]
 
 
-def _sample_tone(tone: np.ndarray, x: np.ndarray, d: np.ndarray) -> np.ndarray:
+def sample_tone_reference(tone: np.ndarray, x: np.ndarray, d: np.ndarray) -> np.ndarray:
     """The tone texture at (x, 1 - D): bilinear between texel centres on premultiplied
     linear colour, as a GPU samples it; straight linear RGB out."""
     h, w = tone.shape[:2]
@@ -653,7 +653,7 @@ def passes_shading(renders, *, light, rim: int = 1):
         d_ref = _pass_detail(look, frame.info["params"], n, p, depth, r.camera)
         x_err.append(float(np.abs(frame.aovs["x"] - x_ref)[inside].max()))
         d_err.append(float(np.abs(frame.aovs["D"] - d_ref)[inside].max()))
-        rgb, tone_a = _sample_tone(r.texture, frame.aovs["x"], frame.aovs["D"])
+        rgb, tone_a = sample_tone_reference(r.texture, frame.aovs["x"], frame.aovs["D"])
         if look.blend:
             rgb = rgb * gb.diffuse[..., :3]
         bg = np.asarray(look.background, np.float64)

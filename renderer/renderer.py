@@ -53,6 +53,11 @@ def _flag_set(dset) -> set[str]:
     return {k for k, _ in dset}
 
 
+def _source_uniforms(flags: set[str]) -> set[str]:
+    """The uniforms of every source (x, D, shape) a define set selects, from their tables."""
+    return {u for flag in flags if flag in BY_DEFINE for u in BY_DEFINE[flag].uniforms}
+
+
 def xtoon_uniforms(dset) -> UniformSpec:
     """Uniforms the uber-program requires for a define set: each pass's own, plus those of
     every source the set selects (read from the source tables, like the GLSL's #ifdefs)."""
@@ -64,10 +69,7 @@ def xtoon_uniforms(dset) -> UniformSpec:
     req.add("u_tone")
     if "ANIMATED" in d:
         req.add("u_tone_frames")
-    for flag in d:
-        src = BY_DEFINE.get(flag)
-        if src is not None:
-            req |= src.uniforms
+    req |= _source_uniforms(d)
     if "USE_BLEND" in d:
         req |= {"u_base_texture", "u_base_color"}
     if "PASS_AOV" in d:
@@ -89,10 +91,7 @@ def gbuffer_uniforms(dset) -> UniformSpec:
         req.add("u_gb_uv")
     if "ANIMATED" in d:
         req.add("u_tone_frames")
-    for flag in d:
-        src = BY_DEFINE.get(flag)
-        if src is not None:
-            req |= src.uniforms
+    req |= _source_uniforms(d)
     if "USE_BLEND" in d:
         req.add("u_gb_diffuse")
     return UniformSpec(frozenset(req), frozenset({"u_eye", "u_forward"} - req))
@@ -132,9 +131,7 @@ def check_tone_texture(tex) -> np.ndarray:
     if not isinstance(tex, np.ndarray):
         raise RendererError(f"tone texture must be a NumPy array, got {type(tex).__name__}")
     if tex.dtype.kind != "f":
-        raise RendererError(
-            f"tone texture must be float in [0, 1], got dtype {tex.dtype}"
-        )
+        raise RendererError(f"tone texture must be float in [0, 1], got dtype {tex.dtype}")
     if tex.ndim not in (3, 4) or tex.shape[-1] != 4 or min(tex.shape[:-1]) < 1:
         raise RendererError(
             f"tone texture must be (H, W, 4) or (F, H, W, 4), got shape {tex.shape}"

@@ -13,7 +13,8 @@ import pytest
 from click.testing import CliRunner
 
 import generators
-from generators.color import linear_to_srgb, srgb_to_linear
+from gallery.signatures import sample_tone_reference
+from generators.color import linear_to_srgb
 from renderer.look import DETAIL_SOURCES, X_SOURCES
 from tonekit import io
 from tonekit.cli import cli
@@ -103,24 +104,6 @@ def test_depth_detail_is_eq_depth_on_blenders_depth(tmp_path, blender):
     assert aov["D"][inside].min() < 0.2 and aov["D"][inside].max() > 0.8  # a real range
 
 
-def _sample_tone(tone, x, d):
-    """The tone texture at (x, 1 - D), bilinear between texel centres, in linear light on
-    premultiplied colour (as the GPU samples it), straight sRGB out."""
-    h, w = tone.shape[:2]
-    lin = srgb_to_linear(tone[..., :3].astype(np.float64)) * tone[..., 3:]
-    pre = np.concatenate([lin, tone[..., 3:]], -1)
-    fx, fy = x * (w - 1), (1.0 - d) * (h - 1)
-    x0, y0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
-    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
-    ax, ay = (fx - x0)[..., None], (fy - y0)[..., None]
-    c = (pre[y0, x0] * (1 - ax) + pre[y0, x1] * ax) * (1 - ay) + (
-        pre[y1, x0] * (1 - ax) + pre[y1, x1] * ax
-    ) * ay
-    a = c[..., 3:]
-    rgb = np.where(a > 0, c[..., :3] / np.maximum(a, 1e-12), 0.0)
-    return rgb, a[..., 0]
-
-
 @pytest.mark.parametrize("blend", [False, True])
 def test_colour_is_the_tone_texture_at_x_and_one_minus_d(tmp_path, blender, blend):
     channels, _, cam = blender
@@ -130,7 +113,8 @@ def test_colour_is_the_tone_texture_at_x_and_one_minus_d(tmp_path, blender, blen
     tone = io.load_tone_texture(tone_path)  # the 8-bit texture the command reads
     args = ["--texture", tone_path, "--detail", "orientation", "--background", "1,1,1,0"]
     color, aov = _shade(tmp_path, *args, *(["--blend"] if blend else []))
-    rgb, _ = _sample_tone(tone, aov["x"].astype(np.float64), aov["D"].astype(np.float64))
+    # the reference sampler of the gallery's shade_blender signature: NumPy, not the shader
+    rgb, _ = sample_tone_reference(tone, aov["x"].astype(np.float64), aov["D"].astype(np.float64))
     if blend:
         diffuse = np.stack([channels[V + f"Diffuse Color.{c}"] for c in "RGB"], -1)
         rgb = rgb * diffuse  # in linear light

@@ -70,5 +70,15 @@ def parse_generator_sets(gen: Generator, assignments, option: str = "--set") -> 
     return params
 
 
+#: ``--passes``: the channel map of a passes file (``tonekit shade``, ``analyze --aov``).
+PASSES_MAP_OPTION = click.option(
+    "--passes",
+    "passes_map",
+    default="auto",
+    show_default=True,
+    metavar="auto|tonekit|blender|MAP.toml",
+    help="Channel map: where each pass is in the file's channels (tonekit passes).",
+)
+
 SIZE = SizeType()
 VECTOR3 = VectorType(3)

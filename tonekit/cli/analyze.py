@@ -20,6 +20,7 @@ from rich.table import Table
 from tonekit.errors import TonekitError
 
 from ._common import OneLineCommand, option_errors
+from ._options import PASSES_MAP_OPTION
 
 #: Exit status of ``--strict`` when a required property of the texture does not hold
 #: (1 is a user error such as a missing file, 2 a usage error).
@@ -47,33 +48,31 @@ def read_aovs(path, passes_map: str = "auto", camera_json=None) -> dict:
     read through a channel map (as ``tonekit shade`` reads them), with depth 0 and normal 0
     off the model and world-space normals turned to view space by the camera."""
     from tonekit import analysis, io
-    from tonekit.passes import camera_from_json, detect_map, load_map
+    from tonekit.passes import PassesError, camera_from_json, read_passes
 
-    channels, attributes = io.read_layers(path)
-    bound = detect_map(channels) if passes_map == "auto" else load_map(passes_map).bind(channels)
-    if bound.map.name == "tonekit":
-        return analysis.aovs_from_channels(channels)
-    from tonekit.passes import camera_from_attributes
-
-    arrays = {}
-    for name, chans in bound.channels.items():
-        stack = np.stack([channels[c] for c in chans], axis=-1)
-        arrays[name] = stack[..., 0] if stack.shape[-1] == 1 else stack
-    h, w = next(iter(arrays.values())).shape[:2]
-    cov = arrays.get("coverage")
+    try:
+        passes = read_passes(path, passes=passes_map)
+    except PassesError:
+        if passes_map != "auto":
+            raise
+        # no normal pass: tonekit's AOV names, whichever of them the file holds
+        return analysis.aovs_from_channels(io.read_layers(path)[0])
+    if passes.bound.map.name == "tonekit":
+        return analysis.aovs_from_channels(passes.channels)
+    a = passes.arrays
+    cov = a.get("coverage")
     if cov is None:
-        cov = (np.linalg.norm(arrays["normal"], axis=-1) > 1e-6).astype(np.float32)
+        cov = (np.linalg.norm(a["normal"], axis=-1) > 1e-6).astype(np.float32)
     aovs = {"coverage": np.clip(cov, 0, 1).astype(np.float32)}
     off = aovs["coverage"] <= 0
-    if "depth" in arrays:
-        aovs["depth"] = np.where(off, 0.0, arrays["depth"]).astype(np.float32)
-    if "uv" in arrays:
-        aovs["uv"] = arrays["uv"].astype(np.float32)
-    n = arrays["normal"].astype(np.float64)
+    if "depth" in a:
+        aovs["depth"] = np.where(off, 0.0, a["depth"]).astype(np.float32)
+    if "uv" in a:
+        aovs["uv"] = a["uv"].astype(np.float32)
+    n = a["normal"].astype(np.float64)
     n = n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
-    if bound.map.space == "world":
-        camera = camera_from_json(camera_json)[0] if camera_json else None
-        camera = camera or camera_from_attributes(attributes, (w, h))
+    if passes.space == "world":
+        camera = camera_from_json(camera_json)[0] if camera_json else passes.camera
         if camera is None:
             warnings.warn(
                 "--aov: world-space normals and no camera (--camera CAMERA.json): the normal "
@@ -219,14 +218,7 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
     help="EXR with the render's AOV channels (x, D, depth, alpha, coverage, normal.*, uv.*), "
     "or another renderer's passes (Blender's view layers, or any --passes map).",
 )
-@click.option(
-    "--passes",
-    "passes_map",
-    default="auto",
-    show_default=True,
-    metavar="auto|tonekit|blender|MAP.toml",
-    help="Channel map of the --aov file (as in tonekit shade).",
-)
+@PASSES_MAP_OPTION
 @click.option(
     "--camera",
     "camera_json",

@@ -171,6 +171,46 @@ def texture_changes(opts: dict, preset) -> tuple[dict, dict]:
     return changes, origin
 
 
+def preset_options(func):
+    """The options that override a preset's texture and look (``render`` and ``shade``):
+    the texture recipe (--texture / --generator / --set ...) and the Look table's options."""
+    options = [
+        click.option(
+            "--texture",
+            type=click.Path(dir_okay=False),
+            default=None,
+            help="Tone texture file (multi-frame GIF/TIFF/EXR = animated); replaces the preset's.",
+        ),
+        click.option(
+            "--detail-at",
+            type=click.Choice(["top", "bottom"]),
+            default=None,
+            help="Where the --texture file keeps full detail (default top).",
+        ),
+        click.option(
+            "--generator", default=None, help="Tone texture generator (tonekit texture list)."
+        ),
+        click.option(
+            "--set",
+            "sets",
+            multiple=True,
+            metavar="KEY=VALUE",
+            help="Generator parameter; repeatable.",
+        ),
+        click.option("--texture-size", type=SIZE, default=None, help="Generated texture size WxH."),
+        click.option(
+            "--texture-frames",
+            type=click.IntRange(min=1, max=1024),
+            default=None,
+            help=f"Frames of an animated generator's texture (default {_DEFAULT_TEXTURE_FRAMES}).",
+        ),
+        click.option("--seed", type=click.IntRange(min=0), default=None, help="Generator seed."),
+    ]
+    for option in reversed(options):
+        func = option(func)
+    return look_options(func)
+
+
 def _option_error(exc, origin: dict):
     """A preset error caused by an option, re-worded to name the option."""
     key = getattr(exc, "key", None)
@@ -236,31 +276,7 @@ def render_preset(preset, opts: dict, *, frames=None):
     required=True,
     help="Output image (.png .jpg .tif .exr .webp); .gif/.mp4 (or .tif/.exr) for an animation.",
 )
-@click.option(
-    "--texture",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="Tone texture file (multi-frame GIF/TIFF/EXR = animated); replaces the preset's.",
-)
-@click.option(
-    "--detail-at",
-    type=click.Choice(["top", "bottom"]),
-    default=None,
-    help="Where the --texture file keeps full detail (default top).",
-)
-@click.option("--generator", default=None, help="Tone texture generator (tonekit texture list).")
-@click.option(
-    "--set", "sets", multiple=True, metavar="KEY=VALUE", help="Generator parameter; repeatable."
-)
-@click.option("--texture-size", type=SIZE, default=None, help="Generated texture size WxH.")
-@click.option(
-    "--texture-frames",
-    type=click.IntRange(min=1, max=1024),
-    default=None,
-    help=f"Frames of an animated generator's texture (default {_DEFAULT_TEXTURE_FRAMES}).",
-)
-@click.option("--seed", type=click.IntRange(min=0), default=None, help="Generator seed.")
-@look_options
+@preset_options
 @click.option(
     "--up-axis",
     type=click.Choice(["y", "z"]),

@@ -17,9 +17,8 @@ from pathlib import Path
 import click
 
 from ._common import OneLineCommand
-from ._look_options import look_options
-from ._options import SIZE, VECTOR3
-from .render import _bad, parse_light, render_preset
+from ._options import PASSES_MAP_OPTION, VECTOR3
+from .render import _bad, parse_light, preset_options, render_preset
 
 _PATTERN = re.compile(r"#+|%0?(\d*)d")
 
@@ -72,14 +71,7 @@ def _found_frames(pattern: str) -> list[int]:
 @click.command(cls=OneLineCommand)
 @click.argument("passes_path", metavar="PASSES")
 @click.option("-o", "--output", required=True, help="Output image, or a frame pattern.")
-@click.option(
-    "--passes",
-    "passes_map",
-    default="auto",
-    show_default=True,
-    metavar="auto|tonekit|blender|MAP.toml",
-    help="Channel map: where each pass is in the file's channels.",
-)
+@PASSES_MAP_OPTION
 @click.option(
     "--channel",
     "channels",
@@ -115,31 +107,7 @@ def _found_frames(pattern: str) -> list[int]:
     metavar="NAME|FILE",
     help="Start from an effect preset; every option given here overrides it.",
 )
-@click.option(
-    "--texture",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="Tone texture file (multi-frame = animated).",
-)
-@click.option(
-    "--detail-at",
-    type=click.Choice(["top", "bottom"]),
-    default=None,
-    help="Where the --texture file keeps full detail (default top).",
-)
-@click.option("--generator", default=None, help="Tone texture generator.")
-@click.option(
-    "--set", "sets", multiple=True, metavar="KEY=VALUE", help="Generator parameter; repeatable."
-)
-@click.option("--texture-size", type=SIZE, default=None, help="Generated texture size WxH.")
-@click.option(
-    "--texture-frames",
-    type=click.IntRange(1, 1024),
-    default=None,
-    help="Frames of an animated generator's texture.",
-)
-@click.option("--seed", type=click.IntRange(min=0), default=None, help="Generator seed.")
-@look_options
+@preset_options
 @click.option(
     "--light",
     "lights",

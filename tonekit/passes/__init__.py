@@ -69,6 +69,7 @@ class Passes:
     space: str
     camera: object | None
     bounds: np.ndarray | None = None
+    channels: dict | None = None  # every channel of the file, by its stored name
 
     @property
     def size(self) -> tuple[int, int]:
@@ -121,6 +122,7 @@ def read_passes(path, *, passes: str = "auto", channels=(), space: str | None = 
         space=space or bound.map.space,
         camera=camera_from_attributes(attributes, (w, h)),
         bounds=bounds_from_attributes(attributes),
+        channels=data,
     )
 
 
