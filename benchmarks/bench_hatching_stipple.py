@@ -16,6 +16,10 @@ Each row reports time and quality: the normalised minimum distance (over the
 hexagonal spacing; higher is better, white noise ~0) and the mean
 periodogram below half the blue-noise peak frequency (white noise ~1).
 
+TAM art maps (``make_art_maps``, 256 x 256, 6 levels): hatching, stipple and
+stipple relaxed 4 iterations per level, with each level's darkness at mip 0
+and at the coarsest drawn mip (they match: mips are drawn, not filtered).
+
 Hatching, 512 x 256 TAM (8 levels, default parameters):
 
 - ``hatching`` (placement + nesting + calibration + colour),
@@ -42,10 +46,11 @@ tonekit runs ``--repeats`` times (median), around Rougier's single run.
 
 All contenders run in turn in every repeat (interleaved); medians are
 reported with the ratio to the first row of each table. PNGs of both
-textures go to ``--png-dir`` (default ``out/hatching``).
+textures and of both TAMs (a row per drawn mip level) go to ``--png-dir``
+(default ``out/hatching``).
 
 Run: ``.venv/bin/python benchmarks/bench_hatching_stipple.py [--repeats 3]
-[--only stipple,hatching,lloyd,pictures]`` (the Lloyd table takes a few
+[--only stipple,hatching,tam,lloyd,pictures]`` (the Lloyd table takes a few
 minutes: Rougier's 50 iterations).
 """
 
@@ -73,11 +78,13 @@ from generators.stipple import (  # noqa: E402
     radial_power_spectrum,
     stipple,
 )
+from generators.tam import make_art_maps, tam_darkness  # noqa: E402
 
 N_POINTS, SIZE = 10_000, 512
 TAM_SHAPE = (256, 512)
 ROUGIER_DIR = ROOT.parent / "shared" / "peers" / "rougier2017"
-SECTIONS = ("stipple", "hatching", "lloyd", "pictures")
+SECTIONS = ("stipple", "hatching", "tam", "lloyd", "pictures")
+TAM_SIDE, TAM_LEVELS = 256, 6
 
 
 def low_frequency_power(points, size, n):
@@ -174,6 +181,42 @@ def save_png(path: Path, tex: np.ndarray) -> None:
     bgr = np.clip(np.round(rgb[..., ::-1] * 255.0), 0, 255).astype(np.uint8)
     path.parent.mkdir(parents=True, exist_ok=True)
     cv2.imwrite(str(path), bgr)
+
+
+def tam_table(args) -> None:
+    """Time the TAM art maps (placement + every drawn mip) and print each level's darkness."""
+    shape = (TAM_SIDE, TAM_SIDE)
+    contenders = [
+        ("hatching art maps", lambda: make_art_maps("hatching", shape, levels=TAM_LEVELS, rng=1)),
+        ("stipple art maps", lambda: make_art_maps("stipple", shape, levels=TAM_LEVELS, rng=1)),
+        (
+            "  relaxed (4 per level)",
+            lambda: make_art_maps("stipple", shape, levels=TAM_LEVELS, relax_iterations=4, rng=1),
+        ),
+    ]
+    med, base, last = run_table(
+        f"TAM art maps {TAM_SIDE}x{TAM_SIDE}, {TAM_LEVELS} levels, full detail; "
+        f"median of {args.repeats}",
+        contenders,
+        args.repeats,
+    )
+    print(f"{'method':24s} {'time s':>8s} {'ratio':>7s}  mips  darkness per level, mip 0 / last")
+    for name, _ in contenders:
+        maps = last[name]
+        d0 = " ".join(f"{d:.3f}" for d in tam_darkness(maps[0][0]))
+        dn = " ".join(f"{d:.3f}" for d in tam_darkness(maps[-1][0]))
+        print(f"{name:24s} {med[name]:8.3f} {med[name] / base:7.2f} {len(maps):5d}  {d0} / {dn}")
+
+
+def save_tam_png(path: Path, maps) -> None:
+    """One row per drawn mip level (shown at mip-0 size, nearest), one column per tone level."""
+    full = maps[0].shape[2]
+    rows = []
+    for mip in maps:
+        f = full // mip.shape[2]
+        levels = [np.repeat(np.repeat(lvl, f, axis=0), f, axis=1) for lvl in mip[0]]
+        rows.append(np.concatenate([np.pad(t, ((2, 2), (2, 2), (0, 0))) for t in levels], axis=1))
+    save_png(path, np.concatenate(rows, axis=0))
 
 
 def rougier_density(folder: Path, zoom: int) -> np.ndarray:
@@ -339,6 +382,9 @@ def pictures(args) -> None:
         out / "stipple_relaxed.png",
         stipple(TAM_SHAPE, detail_mode="none", relax_iterations=5, rng=seed),
     )
+    for name in ("hatching", "stipple"):
+        maps = make_art_maps(name, (TAM_SIDE, TAM_SIDE), levels=TAM_LEVELS, rng=seed)
+        save_tam_png(out / f"{name}_tam.png", maps)
     pts_img = np.full((SIZE, SIZE), 255, dtype=np.uint8)
     for x, y in ours:
         cv2.circle(pts_img, (int(x * 4), int(y * 4)), 4, 0, -1, cv2.LINE_AA, 2)
@@ -366,6 +412,8 @@ def main(argv=None):
         stipple_table(args)
     if "hatching" in only:
         hatching_table(args)
+    if "tam" in only:
+        tam_table(args)
     if "lloyd" in only:
         lloyd_table(args)
     if "pictures" in only:

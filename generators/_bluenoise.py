@@ -268,15 +268,18 @@ def _nearest_site_labels(pts: np.ndarray, shape, wrap, pad: tuple[int, int], pri
         seeds, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
     )
     seed_label = lab[rows, cols].astype(np.int64)
-    # One owner per seed pixel: the last copy written there (deterministic),
-    # written in order of priority.
+    # One owner per seed pixel: of the copies there, the highest priority,
+    # then the highest index.
+    m = len(seed_label)
+    prio = np.zeros(m, dtype=np.int8) if priority is None else priority[site]
+    order = np.lexsort((np.arange(m), prio, seed_label))
+    ranked = seed_label[order]
+    last = np.ones(m, dtype=bool)
+    last[:-1] = ranked[1:] != ranked[:-1]
     k = int(seed_label.max()) + 1
     owner = np.full(k, -1, dtype=np.int64)
-    order = np.arange(len(seed_label))
-    if priority is not None:
-        order = np.argsort(priority[site], kind="stable")
-    owner[seed_label[order]] = order
-    seed_label[owner[seed_label] != np.arange(len(seed_label))] = 0
+    owner[ranked[last]] = order[last]
+    seed_label[owner[seed_label] != np.arange(m)] = 0
     # Exact position of each label's site copy, in padded pixel coordinates.
     has = owner >= 0
     lx = np.full(k, np.inf)
@@ -321,9 +324,12 @@ def lloyd_relax(
     each site to the ``weights``-weighted centroid of its pixels. The
     assignment is a distance transform with labels
     (``cv2.distanceTransformWithLabels``, linear in the pixel count, each
-    site seeded at the pixel that holds it) and the centroids are three
-    ``np.bincount`` sums, so an iteration costs a few passes over the grid
-    whatever the number of sites.
+    site seeded at the pixel that holds it); the pixels along cell borders,
+    where those labels can be a pixel off, then take the nearest of their
+    own and their 4-neighbours' sites in exact float distance. The centroids
+    are ``np.bincount`` sums. An iteration costs a few passes over the grid
+    whatever the number of sites, and lands within a fraction of a percent
+    of exact (k-d tree) Lloyd's energy.
 
     Parameters
     ----------
@@ -334,7 +340,10 @@ def lloyd_relax(
         ``(H, W)`` of the pixel grid (and of ``weights``).
     weights : (H, W) array, optional
         Non-negative density; uniform if omitted. Sites whose cell has no
-        weight stay where they are.
+        weight stay where they are. A site in the same pixel as another has
+        no cell of its own: it jumps to the pixel of largest ``w * d**2``
+        (the biggest weighted gap), as Lloyd implementations re-seed empty
+        cells.
     iterations : int
         Number of Lloyd steps; 0 returns the points (folded into the domain).
     wrap : bool or (bool, bool)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._strokes import shade_coverage
-from ._validate import ParameterError, check_number, check_shape
+from ._validate import check_number, check_shape
 
 #: A drawn mip level is at least this many texels on its shorter side.
 MIN_MIP_SIZE = 16
@@ -110,9 +110,3 @@ def art_maps(plan, detail_rows: int, p: dict) -> list[np.ndarray]:
     """Every drawn mip level at every detail row: a list of ``(V, L, h, w, 4)``."""
     ds = detail_rows_d(detail_rows)
     return [np.stack([render(plan, m, float(d), p) for d in ds]) for m in range(len(plan.shapes))]
-
-
-def no_wrap_param(params: dict, owner: str) -> None:
-    """TAMs always tile; say so instead of 'unknown parameter' for ``wrap``."""
-    if "wrap" in params:
-        raise ParameterError(f"wrap: a {owner} TAM always tiles in both axes; drop wrap")

@@ -34,6 +34,11 @@ does, with strength ``s = D ** detail_gamma``: ``thin`` scales stroke width by
 s, ``fade`` scales ink by s (paper at D = 0), ``flatten`` blends strokes into
 the strip's flat tone (a cel ramp at D = 0), ``transparent`` multiplies alpha
 by s (Fig. 17: far parts transparent), ``none`` leaves every row alike.
+
+:func:`hatching_tam` makes the same kind of strokes as a tonal art map for
+pattern-space shading, ``(L, H, W, 4)``, level 0 the lightest, tileable in
+both axes, placed together with its drawn mip levels (Praun et al.: strokes
+keep their width in texels at every mip); see :mod:`generators.tam`.
 """
 
 from __future__ import annotations
@@ -590,8 +595,12 @@ def _place_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> Hatchin
 
     At every (level, mip) the strokes already there are those of the lighter
     level at this mip and those this level added at coarser mips; strokes
-    are added (best of a few random candidates: the one over the most
-    paper) until the level's ink coverage reaches its target.
+    are added until the level's ink coverage reaches its target, each the
+    best of a few random candidates: the one over the most paper, with the
+    paper blurred to about half the level's stroke spacing so strokes go
+    into the widest gaps (evenly spread tone, not just any white texel).
+    Levels whose tone is below ``cross_threshold`` add cross strokes until
+    both directions are as many, then alternate.
     """
     width, taper = p["width"], p["taper"]
     shapes = _tam.mip_shapes(shape, keep=lambda m: p["length"] / 2**m >= 2.0 * width)
@@ -622,10 +631,12 @@ def _place_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> Hatchin
             n_cross = int(present["cross"].astype(bool).sum())
             n_main = len(present["cx"]) - n_cross
             area = float(h * w)
-            stroke_area = p["length"] / f * width * (1.0 - taper / 3.0)
+            # Strokes no longer than the tile's shorter side (a tiny tile).
+            longest = float(min(h, w))
+            stroke_area = min(p["length"] / f, longest) * width * (1.0 - taper / 3.0)
             cov = 1.0 - float(np.exp(cum).mean())
             # Paper is judged at about half the spacing the level's strokes will have.
-            sigma = max(_TAM_MIN_SIGMA, 0.5 * width / targets[lvl])
+            sigma = max(_TAM_MIN_SIGMA, 0.5 * width / max(targets[lvl], 1e-3))
             while cov < targets[lvl]:
                 need = area / stroke_area * math.log((1.0 - cov) / (1.0 - targets[lvl]))
                 nb = int(np.clip(math.ceil(0.5 * need), 1, _MAX_BATCH))
@@ -639,7 +650,8 @@ def _place_tam(shape, levels: int, p: dict, rng: np.random.Generator) -> Hatchin
                 cx = rng.random(shape_k) * w
                 cy = rng.random(shape_k) * h
                 th = base[:, None] + jit * rng.standard_normal(shape_k)
-                ln = p["length"] / f * (1.0 + _LENGTH_JITTER * (2.0 * rng.random(shape_k) - 1.0))
+                jitter = 1.0 + _LENGTH_JITTER * (2.0 * rng.random(shape_k) - 1.0)
+                ln = np.minimum(p["length"] / f * jitter, longest)
                 s = 0.5 * ln[..., None] * t_samples
                 sx = cx[..., None] + s * np.cos(th)[..., None]
                 sy = cy[..., None] - s * np.sin(th)[..., None]
@@ -738,7 +750,8 @@ def hatching_tam(
     levels : int
         Number of tone levels ``L`` (2 to 64), lightest first.
     width, length : float
-        Stroke width and length in texels (length +-25 % per stroke).
+        Stroke width and length in texels (length +-25 % per stroke, and at
+        most the tile's shorter side).
     angle, angle_jitter, cross_angle : float
         Hatch direction (degrees, counter-clockwise on screen), its random
         spread, and the cross-hatch direction relative to it.

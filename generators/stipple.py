@@ -21,6 +21,11 @@ picks what abstraction does, with strength ``s = D ** detail_gamma``:
 multiplies alpha by s (Fig. 16: far parts transparent), ``none`` nothing.
 With ``wrap=True`` dots wrap around the top and bottom edges, so the texture
 tiles along y; the tone axis is never wrapped (x = 0 and x = 1 differ).
+
+:func:`stipple_tam` cuts one progressive blue-noise set on the torus into the
+nested levels of a tonal art map, ``(L, H, W, 4)``, level 0 the lightest,
+tileable in both axes, with drawn mip levels (fewer dots of the same radius
+in texels); see :mod:`generators.tam`.
 """
 
 from __future__ import annotations

@@ -45,6 +45,13 @@ position ``t = (1 - x) * (L - 1)`` and row position ``r = (1 - D) * (V - 1)``,
 and blend the four taps ``(floor/ceil of r) x (floor/ceil of t)``
 bilinearly (two taps when ``V = 1``). Textures repeat (``GL_REPEAT``); the
 pattern coordinate picks the texel.
+
+**Registry.** ``generators.get(name).tam`` is a :class:`~generators.TamSpec`
+(``None`` for generators without a TAM) with the TAM's own parameter schema
+(``params``: the tone texture's, less ``levels`` and ``wrap``) and a
+``summary``; ``Generator.to_json()["tam"]`` carries both, so
+``tonekit texture list`` can show them. :func:`tam_names` lists the
+generators that have one.
 """
 
 from __future__ import annotations
@@ -53,7 +60,7 @@ import numpy as np
 
 from . import _tam
 from ._registry import Generator, get, tam_names
-from ._validate import ParameterError, as_rng
+from ._validate import MAX_PIXELS, ParameterError, as_rng
 from .color import luminance
 
 __all__ = ["make_art_maps", "make_tam", "tam_darkness", "tam_names"]
@@ -68,10 +75,16 @@ def _spec(name: str) -> Generator:
     return gen
 
 
-def _plan(name: str, shape, levels, rng, params: dict):
+def _plan(name: str, shape, levels, rng, params: dict, rows: int = 1):
     gen = _spec(name)
     shape = _tam.check_tam_shape(shape)
     levels = _tam.check_levels(levels)
+    texels = rows * levels * shape[0] * shape[1]
+    if texels > MAX_PIXELS:
+        raise ParameterError(
+            f"levels: {rows} detail row(s) x {levels} levels x {shape[1]}x{shape[0]} is "
+            f"{texels} texels, over the limit of {MAX_PIXELS}; use fewer levels, rows or texels"
+        )
     values = gen.tam.validate(params, owner=name)
     plan = gen.tam.build(shape, levels=levels, rng=as_rng(rng), **values)
     return plan, values
@@ -150,7 +163,7 @@ def make_art_maps(
     0.0
     """
     detail_rows = _tam.check_detail_rows(detail_rows)
-    plan, values = _plan(name, shape, levels, rng, params)
+    plan, values = _plan(name, shape, levels, rng, params, rows=detail_rows)
     return _tam.art_maps(plan, detail_rows, values)
 
 

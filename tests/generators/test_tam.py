@@ -292,11 +292,13 @@ def test_parameter_errors_name_the_parameter_and_value():
         make_tam("noise", (32, 32))
     with pytest.raises(ParameterError, match="did you mean 'hatching'"):
         make_tam("hatchin", (32, 32))
+    with pytest.raises(ParameterError, match="levels: 64 detail row.*over the limit"):
+        make_art_maps("hatching", (1024, 1024), levels=64, detail_rows=64)
     with pytest.raises(ParameterError, match="tam: expected an"):
         tam_darkness(np.zeros((4, 4, 3)))
 
 
 def test_docstring_examples_run():
-    for module in (generators.tam, generators.hatching, generators.stipple):
+    for module in (generators.tam, generators.hatching, generators.stipple, generators._bluenoise):
         result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
         assert result.failed == 0 and result.attempted > 0, module.__name__

@@ -176,9 +176,7 @@ def test_a_texture_over_the_memory_budget_is_refused_before_it_is_made():
 
     huge = load_preset("dissolve").override({"animation.frames": 1024, "texture.frames": 1024,
                                               "texture.shape": [8192, 8192]})  # fmt: skip
-    with pytest.raises(
-        BudgetError, match=r"1024 frames x 8192 x 8192 x 4 float32 needs 1\.0 TiB"
-    ):
+    with pytest.raises(BudgetError, match=r"1024 frames x 8192 x 8192 x 4 float32 needs 1\.0 TiB"):
         huge.make_texture()
     small = load_preset("classic_toon")
     with pytest.raises(BudgetError, match="over the memory budget of 1.0 KiB"):
