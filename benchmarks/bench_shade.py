@@ -35,7 +35,7 @@ from renderer import Camera, Look, Renderer, load_model, model_bounds  # noqa: E
 from tonekit import io  # noqa: E402
 from tonekit.passes import camera_to_attributes, read_passes, to_gbuffer  # noqa: E402
 from tonekit.presets import load_preset  # noqa: E402
-from tonekit.shading import ShadeJob, run_jobs  # noqa: E402
+from tonekit.shading import ShadeJob, local_cluster, run_jobs  # noqa: E402
 
 
 def write_shot(folder: Path, size, frames: int) -> list[Path]:
@@ -137,12 +137,10 @@ def main(argv=None) -> None:
         one_fps = len(paths) / (time.perf_counter() - t)
         two_fps = float("nan")
         try:
-            from dask.distributed import Client, LocalCluster
+            from dask.distributed import Client
 
             with (
-                LocalCluster(
-                    n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-                ) as cluster,
+                local_cluster(2) as cluster,
                 Client(cluster) as client,
             ):
                 run_jobs(jobs[:2], preset, scheduler=cluster.scheduler_address, quiet=True)

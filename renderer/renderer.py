@@ -427,11 +427,18 @@ class Renderer:
         ((8, 8, 4), 1.0)
         """
         state = self._shade(
-            gbuffer, tone_texture, camera=camera, lights=lights, look=look, time=time, bounds=bounds
+            gbuffer,
+            tone_texture,
+            camera=camera,
+            lights=lights,
+            look=look,
+            time=time,
+            bounds=bounds,
+            aovs=aovs,
         )
         return self._read_frame(state, aovs=aovs)
 
-    def _shade(self, gbuffer, tone_texture, *, camera, lights, look, time, bounds) -> dict:
+    def _shade(self, gbuffer, tone_texture, *, camera, lights, look, time, bounds, aovs) -> dict:
         from .gbuffer import missing_passes
 
         if not isinstance(gbuffer, GBuffer):
@@ -491,7 +498,10 @@ class Renderer:
         elif gbuffer.position is not None:
             defines["GB_POSITION"] = None
             planes["u_gb_position"] = gbuffer.world_positions(camera)
-        if gbuffer.uv is not None:
+        direct = look.outline is None  # no outline: the pass writes the final colour itself
+        if direct:
+            defines["GB_DIRECT"] = None
+        if gbuffer.uv is not None and (aovs or not direct):
             defines["GB_UV"] = None
             planes["u_gb_uv"] = gbuffer.uv
         if look.blend:
@@ -511,11 +521,12 @@ class Renderer:
             values.update({name: unit for unit, name in enumerate(planes, start=2)})
             values["u_background"] = bg_premult
             prog.set(values)
-            fbo = self._gbuffer_fbo()
+            fbo = self._gbuffer_fbo(direct=direct, aovs=aovs)
             fbo.use()
             self.ctx.enable_only(moderngl.NOTHING)
             self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
-            self._composite(look, bg_premult)
+            if not direct:
+                self._composite(look, bg_premult)
         finally:
             for tex in textures:
                 tex.release()
@@ -529,12 +540,16 @@ class Renderer:
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         return tex
 
-    def _gbuffer_fbo(self):
-        fbo = getattr(self, "_gb_fbo", None)
-        if fbo is None:
-            attachments = [self._resolve_tex[0], *self._aov_tex]
-            fbo = self._gb_fbo = self._own("framebuffer", self.ctx.framebuffer(attachments))
-        return fbo
+    def _gbuffer_fbo(self, *, direct: bool, aovs: bool):
+        """Targets of the deferred pass: the output itself (direct) or the composite's input,
+        and the AOV targets when they are read back or drawn from (outline)."""
+        fbos = self.__dict__.setdefault("_gb_fbos", {})
+        key = (direct, aovs or not direct)
+        if key not in fbos:
+            first = self._out_tex if direct else self._resolve_tex[0]
+            attachments = [first, *self._aov_tex] if key[1] else [first]
+            fbos[key] = self._own("framebuffer", self.ctx.framebuffer(attachments))
+        return fbos[key]
 
     def _fullscreen_vao(self, prog):
         vao = self._fullscreen.get(prog.key)

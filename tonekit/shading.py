@@ -12,6 +12,7 @@ the same as a local run's.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -128,6 +129,29 @@ def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
     return job.output
 
 
+def local_cluster(workers: int):
+    """A ``dask.distributed`` LocalCluster of ``workers`` processes for shading.
+
+    The workers share this machine's cores: each rasterises (llvmpipe) and decodes
+    (OpenImageIO) with its share of the threads, instead of every worker using all of them
+    at once. The bytes written do not depend on the thread count.
+    """
+    try:
+        from dask.distributed import LocalCluster
+    except ImportError:
+        raise ShadeError(
+            "--workers/--scheduler need dask.distributed: pip install 'tonekit[cluster]'"
+        ) from None
+    share = str(max(1, (os.cpu_count() or 1) // workers))
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        env={"LP_NUM_THREADS": share, "OPENIMAGEIO_THREADS": share},
+    )
+
+
 def run_jobs(
     jobs, preset, *, workers: int = 1, scheduler: str | None = None, quiet: bool = False
 ) -> int:
@@ -147,16 +171,12 @@ def run_jobs(
                 bar.update(1)
         return len(jobs)
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, as_completed
     except ImportError:
         raise ShadeError(
             "--workers/--scheduler need dask.distributed: pip install 'tonekit[cluster]'"
         ) from None
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
+    cluster = local_cluster(workers) if scheduler is None else None
     try:
         with Client(scheduler or cluster) as client:
             shared_tone, shared_preset = client.scatter([tone, preset], broadcast=True)

@@ -2,7 +2,9 @@
 // Deferred X-Toon: shade G-buffer passes (another renderer's, or tonekit's own AOVs) with the
 // same x and D functions as the mesh pass (xtoon.glsl), one full-screen triangle.
 // Writes the colour (premultiplied linear, over the background) and the AOVs in the mesh
-// pass's layout, so the composite pass (outline, sRGB) is shared too.
+// pass's layout, so the composite pass (outline, sRGB) is shared too; with GB_DIRECT (no
+// outline to draw) it writes the final straight-alpha sRGB colour itself, one pass fewer
+// (the AOV outputs go nowhere unless the renderer attached their targets).
 // The passes are uploaded as stored (row 0 = top of the image), so rows are fetched flipped.
 #include "common.glsl"
 #include "camera.glsl"
@@ -27,10 +29,19 @@ uniform sampler2D u_gb_diffuse;   // linear straight-alpha diffuse colour
 uniform mat4 u_view;
 uniform vec4 u_background;        // premultiplied linear
 
-layout(location = 0) out vec4 o_color;  // premultiplied linear, over the background
+layout(location = 0) out vec4 o_color;  // premultiplied linear over the background; GB_DIRECT: sRGB straight
 layout(location = 1) out vec4 o_aov_a;  // x, D, alpha, coverage
 layout(location = 2) out vec4 o_aov_b;  // view-space normal, depth along the view axis
 layout(location = 3) out vec4 o_aov_c;  // u, v
+
+vec4 emit(vec4 premult) {
+#ifdef GB_DIRECT
+    float a = clamp(premult.a, 0.0, 1.0);  // as the composite pass does it
+    return vec4(linear_to_srgb(a > 0.0 ? premult.rgb / a : vec3(0.0)), a);
+#else
+    return premult;
+#endif
+}
 
 void main() {
     ivec2 size = textureSize(u_gb_normal, 0);
@@ -38,7 +49,7 @@ void main() {
     vec3 nn = texelFetch(u_gb_normal, p, 0).xyz;
     float cov = clamp(texelFetch(u_gb_coverage, p, 0).r, 0.0, 1.0);
     if (cov <= 0.0 || dot(nn, nn) < 1e-12) {
-        o_color = u_background;
+        o_color = emit(u_background);
         o_aov_a = o_aov_b = o_aov_c = vec4(0.0);
         return;
     }
@@ -67,7 +78,7 @@ void main() {
 #else
     float alpha = cov;
 #endif
-    o_color = vec4(rgb * alpha, alpha) + u_background * (1.0 - alpha);
+    o_color = emit(vec4(rgb * alpha, alpha) + u_background * (1.0 - alpha));
     o_aov_a = vec4(x, D, a, cov);
     o_aov_b = vec4(mat3(u_view) * n_shade, view_depth(P));
 #ifdef GB_UV
