@@ -14,6 +14,7 @@ from .look import ALPHA_MODES, DETAIL_SOURCES, LOOK_FIELDS, X_SOURCES, Look, Loo
 from .mesh import Mesh, MeshError, model_bounds
 from .models import builtin_names, load_model, smoothed_normals
 from .renderer import Renderer
+from .tam import TonalArtMap
 
 __all__ = [
     "ALPHA_MODES",
@@ -32,6 +33,7 @@ __all__ = [
     "Renderer",
     "RendererError",
     "ShaderError",
+    "TonalArtMap",
     "builtin_names",
     "load_model",
     "model_bounds",

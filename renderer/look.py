@@ -34,6 +34,7 @@ from .sources import (
 )
 
 ALPHA_MODES = ("opaque", "naive", "front", "layered")
+PATTERN_SPACES = ("tone", "uv", "object", "screen")
 SAMPLE_COUNTS = (1, 2, 4, 8, 16)
 
 
@@ -239,6 +240,28 @@ LOOK_FIELDS: tuple[Field, ...] = (
         drives="USE_ALPHA and the render passes",
     ),
     Field(
+        "pattern_space",
+        "choice",
+        "tone",
+        "where the tone texture is sampled: tone = X-Toon's (x, D) lookup; uv, object "
+        "(triplanar) or screen = a tonal art map of marks at the surface's own coordinate",
+        choices=PATTERN_SPACES,
+        option="--pattern-space",
+        define="PATTERN_<NAME>",
+    ),
+    Field(
+        "pattern_scale",
+        "number",
+        None,
+        "mark size: art-map texels per uv unit, per object unit, or per pixel (screen)",
+        low=0.0,
+        low_open=True,
+        option="--pattern-scale",
+        uniform="u_pattern_scale",
+        auto="uv: one tile per uv unit; object: a texel a pixel at the model's centre; "
+        "screen: a texel a pixel",
+    ),
+    Field(
         "outline",
         "outline",
         None,
@@ -342,6 +365,12 @@ def _look_post_init(self) -> None:
         )
     if self.shape_detail and self.shape is None:
         raise LookError("shape_detail", "needs a shape (sphere, ellipsoid, smooth)")
+    if self.pattern_scale is not None and self.pattern_space == "tone":
+        raise LookError(
+            "pattern_scale",
+            "sets the mark size of a pattern space (uv, object, screen), not of the tone "
+            "space's (x, D) lookup",
+        )
     s(self, "params", _check_params(self))
 
 
@@ -395,6 +424,8 @@ def _to_data(self) -> dict:
         value = getattr(self, f.name)
         if f.kind == "params":
             out[f.name] = dict(value)
+        elif f.kind == "number" and value is None:
+            continue  # automatic: TOML has no null
         elif f.kind == "outline":
             if value is not None:
                 out[f.name] = {g.name: _data(getattr(value, g.name)) for g in OUTLINE_FIELDS}
@@ -414,6 +445,8 @@ def _from_data(cls, data: Mapping, **changes):
             raise LookError(key, unknown("key", key, FIELD))
         f = FIELD[key]
         if f.kind == "choice" and None in f.choices and value == "none":
+            value = None
+        elif f.kind == "number" and f.default is None and value == "auto":
             value = None
         elif f.kind == "color" and isinstance(value, list):
             value = tuple(value)
@@ -470,8 +503,11 @@ def look_defines(look, *, animated: bool) -> dict[str, object]:
         d.update(src.defines(look.params))
         d.update({LIGHT_FEATURES[u]: None for u in src.uniforms if u in LIGHT_FEATURES})
     for f in LOOK_FIELDS:
-        if f.kind == "bool" and f.define and getattr(look, f.name):
+        value = getattr(look, f.name)
+        if f.kind == "bool" and f.define and value:
             d[f.define] = None
+        elif f.kind == "choice" and "<NAME>" in f.define and value != f.default:
+            d[f.define.replace("<NAME>", str(value).upper())] = None  # the default: no define
     if animated:
         d["ANIMATED"] = None
     return d

@@ -25,12 +25,22 @@ from .camera import Camera, Light
 from .errors import RendererError
 from .frame import Frame
 from .gbuffer import GBuffer
-from .gpu import LRU, GpuMesh, GpuTexture, Tracker, allocation_error, create_context, srgb_to_linear
+from .gpu import (
+    LRU,
+    GpuMesh,
+    GpuTexture,
+    Tracker,
+    allocation_error,
+    create_context,
+    premultiplied_linear,
+    srgb_to_linear,
+)
 from .look import Look, look_defines, resolve_params
 from .mesh import Mesh, model_bounds
 from .models import smoothed_normals
 from .programs import ProgramCache, UniformSpec
 from .sources import BY_DEFINE, MAX_LIGHTS
+from .tam import GpuArtMap, TonalArtMap
 
 #: The default key light, in camera axes (x right, y up, z toward the viewer): from the
 #: upper left, slightly in front. Presets without lights use the same one.
@@ -53,6 +63,20 @@ def _flag_set(dset) -> set[str]:
     return {k for k, _ in dset}
 
 
+_PATTERN_FLAGS = frozenset({"PATTERN_UV", "PATTERN_OBJECT", "PATTERN_SCREEN"})
+
+
+def _animated(tone) -> bool:
+    return isinstance(tone, np.ndarray) and tone.ndim == 4
+
+
+def _tone_uniforms(flags: set[str]) -> set[str]:
+    """The tone texture's uniforms: an art map's shape and scale, or an animation's frames."""
+    if flags & _PATTERN_FLAGS:
+        return {"u_tone", "u_tam_shape", "u_pattern_scale"}
+    return {"u_tone", "u_tone_frames"} if "ANIMATED" in flags else {"u_tone"}
+
+
 def _source_uniforms(flags: set[str]) -> set[str]:
     """The uniforms of every source (x, D, shape) a define set selects, from their tables."""
     return {u for flag in flags if flag in BY_DEFINE for u in BY_DEFINE[flag].uniforms}
@@ -66,9 +90,7 @@ def xtoon_uniforms(dset) -> UniformSpec:
     optional = {"u_eye", "u_forward"}
     if "PASS_DEPTH" in d:
         return UniformSpec(frozenset(req), frozenset())
-    req.add("u_tone")
-    if "ANIMATED" in d:
-        req.add("u_tone_frames")
+    req |= _tone_uniforms(d)
     req |= _source_uniforms(d)
     if "USE_BLEND" in d:
         req |= {"u_base_texture", "u_base_color"}
@@ -82,15 +104,13 @@ def xtoon_uniforms(dset) -> UniformSpec:
 def gbuffer_uniforms(dset) -> UniformSpec:
     """Uniforms of the deferred pass: the passes, and those of the sources it selects."""
     d = _flag_set(dset)
-    req = {"u_tone", "u_gb_normal", "u_gb_coverage", "u_view", "u_background"}
+    req = {"u_gb_normal", "u_gb_coverage", "u_view", "u_background"} | _tone_uniforms(d)
     if "GB_DEPTH" in d:
         req |= {"u_gb_depth", "u_ray_x", "u_ray_y", "u_eye", "u_forward"}
     elif "GB_POSITION" in d:
         req.add("u_gb_position")
     if "GB_UV" in d:
         req.add("u_gb_uv")
-    if "ANIMATED" in d:
-        req.add("u_tone_frames")
     req |= _source_uniforms(d)
     if "USE_BLEND" in d:
         req.add("u_gb_diffuse")
@@ -292,11 +312,33 @@ class Renderer:
             valid=lambda g: g.mesh is mesh and g.fingerprint == fp,
         )
 
-    def _gpu_tone(self, tex: np.ndarray) -> GpuTexture:
-        return self._tones.get(
-            id(tex),
-            lambda: GpuTexture(self.ctx, self.tracker, tex, kind="tone"),
-            valid=lambda g: g.source is tex,
+    def _gpu_tone(self, tex):
+        if isinstance(tex, TonalArtMap):
+            make = lambda: GpuArtMap(  # noqa: E731
+                self.ctx, self.tracker, tex, premultiply=premultiplied_linear
+            )
+        else:
+            make = lambda: GpuTexture(self.ctx, self.tracker, tex, kind="tone")  # noqa: E731
+        return self._tones.get(id(tex), make, valid=lambda g: g.source is tex)
+
+    @staticmethod
+    def _tone_for(look, tone_texture):
+        """The tone texture a look samples: a tonal art map in the pattern spaces."""
+        if look.pattern_space == "tone":
+            if isinstance(tone_texture, TonalArtMap):
+                raise RendererError(
+                    "a tonal art map is sampled in a pattern space: give pattern_space "
+                    "'uv', 'object' or 'screen' (tone space takes an (H, W, 4) texture)"
+                )
+            return check_tone_texture(tone_texture)
+        if isinstance(tone_texture, TonalArtMap):
+            return tone_texture
+        if isinstance(tone_texture, np.ndarray) and tone_texture.ndim in (4, 5):
+            return TonalArtMap(tone_texture)
+        raise RendererError(
+            f"pattern_space {look.pattern_space!r} samples a tonal art map (a TonalArtMap, or "
+            f"(L, H, W, 4) levels), got {type(tone_texture).__name__} "
+            f"{getattr(tone_texture, 'shape', '')}"
         )
 
     @_in_context
@@ -461,7 +503,7 @@ class Renderer:
         if look.shape is not None or look.per_vertex:
             what = f"shape {look.shape!r}" if look.shape else "per_vertex"
             raise RendererError(f"{what} needs a mesh; passes are shaded per pixel")
-        tone = check_tone_texture(tone_texture)
+        tone = self._tone_for(look, tone_texture)
         lights = default_lights(camera) if lights is None else list(lights)
         if not lights or not all(isinstance(li, Light) for li in lights):
             raise RendererError("lights must be a non-empty list of renderer.Light")
@@ -484,7 +526,7 @@ class Renderer:
         params = resolve_params(look, camera=camera, bounds=bounds)
         gtone = self._gpu_tone(tone)
         uniforms = self._uniforms(look, params, camera, lights, bounds, gtone, time)
-        defines = {**look_defines(look, animated=tone.ndim == 4)}
+        defines = {**look_defines(look, animated=_animated(tone))}
         if look.alpha == "front":
             defines["USE_ALPHA"] = None
         planes = {"u_gb_normal": gbuffer.normal, "u_gb_coverage": cov}
@@ -501,7 +543,9 @@ class Renderer:
         direct = look.outline is None  # no outline: the pass writes the final colour itself
         if direct:
             defines["GB_DIRECT"] = None
-        if gbuffer.uv is not None and (aovs or not direct):
+        if look.pattern_space == "uv" and gbuffer.uv is None:
+            raise RendererError("pattern_space 'uv' needs a uv pass; the passes have none")
+        if gbuffer.uv is not None and (aovs or not direct or look.pattern_space == "uv"):
             defines["GB_UV"] = None
             planes["u_gb_uv"] = gbuffer.uv
         if look.blend:
@@ -590,10 +634,10 @@ class Renderer:
 
     def _draw(self, model, tone_texture, *, camera, lights, look, time, aovs) -> dict:
         meshes = _as_meshes(model)
-        tone = check_tone_texture(tone_texture)
         look = Look() if look is None else look
         if not isinstance(look, Look):
             raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
+        tone = self._tone_for(look, tone_texture)
         bounds = model_bounds(meshes).astype(np.float64)
         w, h = self.size
         if camera is None:
@@ -615,7 +659,7 @@ class Renderer:
         if not math.isfinite(time):
             raise RendererError(f"time must be finite, got {time!r}")
         params = resolve_params(look, camera=camera, bounds=bounds)
-        animated = tone.ndim == 4
+        animated = _animated(tone)
         gtone = self._gpu_tone(tone)
         gmeshes = [self._gpu_mesh(m) for m in meshes]
         if look.shape == "smooth":
@@ -716,6 +760,9 @@ class Renderer:
         u["u_shape_amount"] = look.shape_amount
         u["u_shape_center"] = centre
         u["u_shape_inv_axes2"] = 1.0 / half**2
+        if isinstance(gtone, GpuArtMap):
+            u["u_tam_shape"] = (float(gtone.levels), float(gtone.rows))
+            u["u_pattern_scale"] = self._pattern_tiles(look, camera, bounds, gtone)
         if gtone.frames > 1:
             f0 = math.floor(time)
             u["u_tone_frames"] = (f0 % gtone.frames, (f0 + 1) % gtone.frames, time - f0)
@@ -731,6 +778,24 @@ class Renderer:
         z0, z1 = float(depths.min()), float(depths.max())
         u["u_oit_depth"] = (z0, 1.0 / max(z1 - z0, 1e-9))
         return u
+
+    def _pattern_tiles(self, look, camera, bounds, gtone) -> tuple[float, float]:
+        """Art-map tiles per pattern unit (uv unit, object unit, pixel) for the look's
+        pattern_scale, or its automatic value (see the Look table)."""
+        tam_w, tam_h = (float(v) for v in gtone.source.size)
+        scale = look.pattern_scale
+        if scale is None:
+            if look.pattern_space == "uv":
+                scale = tam_w  # one tile per uv unit
+            elif look.pattern_space == "object":  # a texel a pixel at the model's centre
+                dist = float(np.dot(bounds.mean(axis=0) - np.asarray(camera.eye), camera.forward))
+                px_per_unit = self.size[1] / (
+                    2.0 * max(dist, 1e-9) * math.tan(math.radians(camera.fov) / 2.0)
+                )
+                scale = px_per_unit
+            else:
+                scale = 1.0
+        return (scale / tam_w, scale / tam_h)  # texels are square whatever the map's shape
 
     def _composite(self, look: Look, bg_premult) -> None:
         defines: dict[str, object] = {}

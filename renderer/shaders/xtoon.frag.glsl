@@ -14,7 +14,7 @@ void main() {}
 
 in vec3 v_position;
 in vec3 v_normal;
-#if defined(PASS_AOV) || defined(USE_BLEND)
+#if defined(PASS_AOV) || defined(USE_BLEND) || defined(PATTERN_UV)
 in vec2 v_uv;
 #endif
 #ifdef USE_BLEND
@@ -56,7 +56,15 @@ void main() {
 #else
     xtoon_eval(v_position, v_normal, XT_SMOOTH_NORMAL, x, D, n_shade);
 #endif
+#ifdef XT_PATTERN
+#if defined(PATTERN_UV)
+    vec4 tone = sample_pattern(x, D, v_position, normalize(v_normal), v_uv);
+#else
+    vec4 tone = sample_pattern(x, D, v_position, normalize(v_normal), vec2(0.0));
+#endif
+#else
     vec4 tone = sample_tone(x, D);
+#endif
     vec3 rgb = tone.rgb;
     float a = tone.a;
 #ifdef USE_BLEND

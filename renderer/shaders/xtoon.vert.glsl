@@ -12,7 +12,7 @@ invariant gl_Position;
 in vec3 in_normal;
 out vec3 v_position;
 out vec3 v_normal;        // geometric normal, or the shading normal when PER_VERTEX
-#if defined(PASS_AOV) || defined(USE_BLEND)
+#if defined(PASS_AOV) || defined(USE_BLEND) || defined(PATTERN_UV)
 in vec2 in_uv;
 out vec2 v_uv;
 #endif
@@ -39,7 +39,7 @@ void main() {
     gl_Position = u_view_proj * vec4(in_position, 1.0);
 #ifndef PASS_DEPTH
     v_position = in_position;
-#if defined(PASS_AOV) || defined(USE_BLEND)
+#if defined(PASS_AOV) || defined(USE_BLEND) || defined(PATTERN_UV)
     v_uv = in_uv;
 #endif
 #ifdef USE_BLEND

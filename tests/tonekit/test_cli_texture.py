@@ -282,3 +282,149 @@ def test_warnings_are_one_line(capsys):
         group.main(["warn"], prog_name="tonekit")
     assert exit_.value.code == 0
     assert capsys.readouterr().err == "warning: something odd over two lines\n"
+
+
+# --- TAMs: `--tam L`, `--detail-rows V`, `list`, and the sheet's TAM rows -----------------
+
+
+def test_tam_writes_the_generators_tam(run, tmp_path):
+    out = tmp_path / "tam.tif"
+    res = run("texture", "hatching", "--tam", 6, "--size", "64x48", "--seed", 2, "-o", out)
+    assert res.exit_code == 0, res.output
+    assert "hatching TAM, 6 levels of 64x48" in res.output
+    expected = generators.make_tam("hatching", (48, 64), levels=6, rng=2)
+    np.testing.assert_allclose(io.load_tam(out), expected, atol=0.5 / 65535 + 1e-6)  # 16-bit
+
+
+def test_tam_set_takes_the_tams_own_parameters(run, tmp_path):
+    out = tmp_path / "stipple.exr"
+    args = ("--tam", 4, "--size", "32x32", "--set", "dot_radius=2", "--bit-depth", "float")
+    res = run("texture", "stipple", *args, "-o", out)
+    assert res.exit_code == 0, res.output
+    expected = generators.make_tam("stipple", (32, 32), levels=4, rng=0, dot_radius=2.0)
+    default = generators.make_tam("stipple", (32, 32), levels=4, rng=0)
+    back = io.load_tam(out)
+    np.testing.assert_allclose(back, expected, atol=1e-6)
+    assert np.abs(back - default).max() > 0.5  # the --set made a difference
+
+
+def test_tam_detail_rows_writes_the_art_maps(run, tmp_path):
+    out = tmp_path / "maps.exr"
+    args = ("--tam", 3, "--detail-rows", 2, "--size", "64x32", "--bit-depth", "float")
+    res = run("texture", "hatching", *args, "-o", out)
+    assert res.exit_code == 0, res.output
+    expected = generators.make_art_maps("hatching", (32, 64), levels=3, detail_rows=2, rng=0)
+    back = io.load_art_maps(out)
+    assert [b.shape for b in back] == [m.shape for m in expected]
+    for b, m in zip(back, expected, strict=True):
+        np.testing.assert_allclose(b, m, atol=1e-6)
+
+
+def test_tam_detail_at_bottom_round_trips(run, tmp_path):
+    out = tmp_path / "tam.tif"
+    res = run(
+        "texture", "hatching", "--tam", 3, "--size", "32x16", "--detail-at", "bottom", "-o", out
+    )
+    assert res.exit_code == 0, res.output
+    expected = generators.make_tam("hatching", (16, 32), levels=3, rng=0)
+    np.testing.assert_allclose(
+        io.load_tam(out, detail_at="bottom"), expected, atol=0.5 / 65535 + 1e-6
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["hatching", "--tam", "6", "-o", "tam.png"], "-o/--output: a TAM (--tam) is written as"),
+        (
+            ["cel", "--tam", "6", "-o", "tam.tif"],
+            "--tam: generator 'cel' makes no TAM; generators with a TAM: hatching, stipple",
+        ),
+        (
+            ["hatching", "--tam", "1", "-o", "tam.tif"],
+            "--tam: a TAM needs at least 2 levels, got 1",
+        ),
+        (["hatching", "--tam", "100", "-o", "tam.tif"], "--tam: expected a value in [2, 64]"),
+        (["hatching", "--tam", "x", "-o", "tam.tif"], "'--tam'"),
+        (["hatching", "--tam", "3", "--set", "levels=3", "-o", "t.tif"], "set with --tam L"),
+        (["hatching", "--tam", "3", "--set", "widht=2", "-o", "t.tif"], "did you mean 'width'"),
+        (["hatching", "--tam", "3", "--frames", "2", "-o", "t.tif"], "--frames: a TAM is not"),
+        (["hatching", "--detail-rows", "2", "-o", "t.tif"], "--detail-rows: applies to a TAM"),
+        (
+            ["hatching", "--tam", "3", "--detail-rows", "0", "-o", "t.tif"],
+            "--detail-rows: expected",
+        ),
+        (["hatching", "--tam", "3", "--size", "4x4", "-o", "t.tif"], "--size: "),
+        (["hatching", "--tam", "3", "--bit-depth", "8", "-o", "t.exr"], "--bit-depth: .exr files"),
+        (["hatching", "--tam", "6", "--max-memory", "1M", "-o", "t.tif"], "TAM hatching 6 levels"),
+    ],
+)
+def test_tam_user_errors_are_one_line_naming_the_option(tmp_path, monkeypatch, args, needle):
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(cli, ["texture", *args])
+    assert res.exit_code in (1, 2), res.output
+    assert res.output.startswith("Error: ") and res.output.count("\n") == 1, res.output
+    assert needle in res.output
+    assert "Traceback" not in res.output and "Usage:" not in res.output
+    assert not re.search(r"(?<![-\w])(path|levels|detail_rows|shape|bit_depth):", res.output)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_list_shows_which_generators_make_tams(run):
+    data = {d["name"]: d for d in json.loads(run("texture", "list", "--json").output)}
+    with_tam = {n for n, d in data.items() if d["tam"] is not None}
+    assert with_tam == set(generators.tam_names()) >= {"hatching", "stipple"}
+    assert {p["name"] for p in data["hatching"]["tam"]["params"]} >= {"width", "cross_angle"}
+    table = run("texture", "list").output
+    assert "hatching [TAM]" in table and "cel [TAM]" not in table
+    assert "hatching, stipple" in table
+
+
+def test_sheet_has_a_row_of_tam_levels_per_tam_generator(run, tmp_path):
+    from tonekit.sheet import SHEET_TAM_LEVELS, contact_sheet, generator_sheet, tam_strip
+
+    h, w = 32, 64
+    sheet = generator_sheet(shape=(h, w), seed=0)
+    grid = contact_sheet(
+        [(g.name, g((h, w), rng=0)) for g in generators.all_generators()],
+        tile_size=(w, h),
+        title="t",
+    )
+    names = generators.tam_names()
+    strips = [
+        tam_strip(
+            f"{n} TAM", generators.make_tam(n, (h, h), levels=SHEET_TAM_LEVELS, rng=0), thumb=h
+        )
+        for n in names
+    ]
+    # The grid is unchanged on top; one strip per TAM generator below it, in tam_names order.
+    assert sheet.shape[0] == grid.shape[0] + sum(s.shape[0] for s in strips)
+    y = grid.shape[0]
+    for strip in strips:
+        np.testing.assert_array_equal(sheet[y : y + strip.shape[0], : strip.shape[1]], strip)
+        y += strip.shape[0]
+    # Through the CLI: the same picture.
+    out = tmp_path / "sheet.png"
+    res = run("texture", "sheet", "--size", f"{w}x{h}", "-o", out)
+    assert res.exit_code == 0, res.output
+    assert f"{len(names)} TAM rows" in res.output
+    np.testing.assert_allclose(io.read_image(out), sheet, atol=0.5 / 255 + 1e-6)
+
+
+def test_tam_strip_darkens_along_the_row_and_is_labelled():
+    from tonekit.sheet import tam_strip
+
+    thumb, n = 40, 6
+    tam = generators.make_tam("hatching", (thumb, thumb), levels=n, rng=0)
+    strip = tam_strip("hatching TAM", tam, thumb=thumb)
+    pad, caption = 10, 22  # the sheet's layout constants
+    assert strip.shape == (caption + thumb + caption + pad, n * (thumb + pad) + pad, 3)
+    dark = []
+    for k in range(n):
+        x0 = pad + k * (thumb + pad)
+        cell = strip[caption : caption + thumb, x0 : x0 + thumb]
+        dark.append(1.0 - float(cell.mean()))
+        label = strip[caption + thumb + 2 : caption + thumb + 20, x0 : x0 + thumb]
+        assert label.min() < 0.5, f"no caption under level {k}"  # 'L{k}' is drawn
+    assert dark[0] < 0.02 and (np.diff(dark) > 0.02).all()
+    assert strip[:caption, pad : pad + 200].min() < 0.5  # the heading is drawn

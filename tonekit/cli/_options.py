@@ -6,8 +6,6 @@ import re
 
 import click
 
-from generators import Generator
-
 
 class SizeType(click.ParamType):
     """``WxH`` (e.g. ``256x128``) -> ``(width, height)``."""
@@ -61,8 +59,9 @@ def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
     return key.strip(), value
 
 
-def parse_generator_sets(gen: Generator, assignments, option: str = "--set") -> dict:
-    """Parse repeated ``--set key=value`` for a generator through its registry schema."""
+def parse_generator_sets(gen, assignments, option: str = "--set") -> dict:
+    """Parse repeated ``--set key=value`` through a schema with ``param(name)``: a
+    generator's, or its tonal art map's (``generators.get(name).tam``)."""
     params = {}
     for text in assignments:
         key, value = split_assignment(text, option)

@@ -112,8 +112,10 @@ def _camera(model_bounds, size, eye, target, up, fov, near, far, view=None):
         ) from None
 
 
-def texture_changes(opts: dict, preset) -> tuple[dict, dict]:
-    """(preset overrides, {preset key: option}) for the texture options that were given."""
+def texture_changes(opts: dict, preset, *, tam: bool = False) -> tuple[dict, dict]:
+    """(preset overrides, {preset key: option}) for the texture options that were given.
+
+    With ``tam`` (the look samples a tonal art map) ``--set`` names the TAM's parameters."""
     texture, generator = opts.pop("texture"), opts.pop("generator")
     sets, size = opts.pop("sets"), opts.pop("texture_size")
     frames, seed, detail_at = opts.pop("texture_frames"), opts.pop("seed"), opts.pop("detail_at")
@@ -151,7 +153,15 @@ def texture_changes(opts: dict, preset) -> tuple[dict, dict]:
     if sets:
         if name is None:
             raise click.UsageError("--set: this preset's texture is a file, not a generator")
-        params = parse_generator_sets(generators.get(name), sets)
+        gen = generators.get(name)
+        if tam and gen.tam is None:
+            raise _bad(
+                "--generator",
+                name,
+                "makes no tonal art map for a pattern space "
+                f"(generators with one: {', '.join(generators.tam_names())})",
+            )
+        params = parse_generator_sets(gen.tam if tam else gen, sets)
         for key, value in params.items():
             changes[f"texture.params.{key}"] = value
             origin[f"texture.params.{key}"] = "--set"
@@ -238,7 +248,8 @@ def render_preset(preset, opts: dict, *, frames=None):
     from tonekit.presets import PresetError, load_preset
 
     chosen = load_preset(preset or DEFAULT_PRESET)
-    changes, origin = texture_changes(opts, chosen)
+    space = opts.get("look__pattern_space") or chosen.look().pattern_space
+    changes, origin = texture_changes(opts, chosen, tam=space != "tone")
     more, more_origin = look_changes(opts, preset_outline=chosen.look_spec.get("outline"))
     changes.update(more)
     origin.update(more_origin)

@@ -1,5 +1,10 @@
 """``tonekit texture``: list, make and contact-sheet the procedural generators.
 
+``--tam L`` writes a generator's tonal art map (L tone levels, lightest first) instead of
+its tone texture: a multi-subimage TIFF/EXR, one subimage a level (:func:`tonekit.io.write_tam`);
+``--detail-rows V`` with it writes the drawn mip chain with V detail rows
+(:func:`tonekit.io.write_art_maps`). ``--set`` then takes the TAM's own parameters.
+
 Long work draws a progress bar on stderr when it is a terminal (frames of ``--frames``,
 relaxation iterations of ``stipple``, one tick per generator for ``sheet``); ``-q`` or
 ``TONEKIT_QUIET=1`` silences it. Errors name the option (``-o/--output``, ``--frames``).
@@ -8,6 +13,7 @@ relaxation iterations of ``stipple``, one tick per generator for ``sheet``); ``-
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import click
 import numpy as np
@@ -28,7 +34,7 @@ from ._common import (
     option_errors,
     quiet_option,
 )
-from ._options import SIZE, parse_generator_sets
+from ._options import SIZE, parse_generator_sets, split_assignment
 
 _RESERVED = ("list", "sheet")
 
@@ -39,7 +45,49 @@ _OPTION_NAMES = {
     "fps": "--fps",
     "bit_depth": "--bit-depth",
     "shape": "--size",
+    "levels": "--tam",
+    "detail_rows": "--detail-rows",
 }
+
+
+def tam_extensions() -> list[str]:
+    """Extensions ``-o`` accepts with ``--tam`` (one subimage a level)."""
+    return list(io.TAM_EXTENSIONS)
+
+
+def parse_tam_sets(gen, assignments, option: str = "--set") -> dict:
+    """Parse ``--set key=value`` for a generator's TAM through its :class:`~generators.TamSpec`."""
+    params = {}
+    for text in assignments:
+        key, value = split_assignment(text, option)
+        if key == "levels":
+            raise click.ClickException(
+                f"{option}: a TAM's levels are set with --tam L, not {text!r}"
+            )
+        params[key] = gen.tam.param(key, owner=f"{gen.name} TAM").parse(value)
+    return params
+
+
+def _check_tam_options(name: str, tam, detail_rows, frames, output) -> None:
+    """One-line usage errors for ``--tam`` / ``--detail-rows`` before any work."""
+    if tam is None:
+        if detail_rows is not None:
+            raise click.ClickException("--detail-rows: applies to a TAM only; add --tam L")
+        return
+    if generators.get(name).tam is None:
+        raise click.ClickException(
+            f"--tam: generator {name!r} makes no TAM; generators with a TAM: "
+            f"{', '.join(generators.tam_names())}"
+        )
+    if tam < 2:
+        raise click.ClickException(f"--tam: a TAM needs at least 2 levels, got {tam}")
+    if frames is not None:
+        raise click.ClickException("--frames: a TAM is not animated; drop --frames or --tam")
+    if Path(output).suffix.lower() not in io.TAM_EXTENSIONS:
+        raise click.ClickException(
+            f"-o/--output: a TAM (--tam) is written as {', '.join(tam_extensions())} "
+            f"(one subimage a level), got '{output}'"
+        )
 
 
 def single_extensions() -> list[str]:
@@ -81,6 +129,12 @@ def _generator_command(name: str) -> click.Command:
         rng = p.describe_range()
         lines.append(f"  {p.name} ({p.kind}{', ' + rng if rng else ''}; default {p.default!r})")
         lines.append(f"      {p.doc}")
+    if gen.tam is not None:
+        lines += ["", "\b", f"TAM parameters (with --tam L; --set key=value): {gen.tam.summary}"]
+        for p in gen.tam.params:
+            rng = p.describe_range()
+            lines.append(f"  {p.name} ({p.kind}{', ' + rng if rng else ''}; default {p.default!r})")
+            lines.append(f"      {p.doc}")
     help_text = gen.summary + "\n\n" + "\n".join(lines)
 
     @click.command(name=name, cls=OneLineCommand, help=help_text, short_help=gen.summary)
@@ -120,6 +174,25 @@ def _generator_command(name: str) -> click.Command:
         help="Frame rate of an animated output.",
     )
     @click.option(
+        "--tam",
+        "tam",
+        type=int,
+        default=None,
+        metavar="L",
+        help="Write the generator's tonal art map of L levels (at least 2) instead, one "
+        f"subimage a level, lightest first ({' '.join(tam_extensions())}); generators with "
+        f"a TAM: {', '.join(generators.tam_names())}.",
+    )
+    @click.option(
+        "--detail-rows",
+        "detail_rows",
+        type=int,
+        default=None,
+        metavar="V",
+        help="With --tam: write the drawn mip chain (art maps) with V detail rows, "
+        "row v at D = 1 - v/(V-1), one subimage per (mip, row, level).",
+    )
+    @click.option(
         "--bit-depth",
         type=click.Choice(["8", "16", "half", "float"]),
         default=None,
@@ -139,11 +212,31 @@ def _generator_command(name: str) -> click.Command:
         type=click.Path(dir_okay=False),
         required=True,
         help=f"Output file: {' '.join(single_extensions())} "
-        f"({' '.join(sequence_extensions())} with --frames).",
+        f"({' '.join(sequence_extensions())} with --frames; "
+        f"{' '.join(tam_extensions())} with --tam).",
     )
     @max_memory_option
     @quiet_option
-    def command(size, seed, sets, frames, fps, bit_depth, detail_at, output, max_memory, quiet):
+    def command(
+        size,
+        seed,
+        sets,
+        frames,
+        fps,
+        tam,
+        detail_rows,
+        bit_depth,
+        detail_at,
+        output,
+        max_memory,
+        quiet,
+    ):
+        _check_tam_options(name, tam, detail_rows, frames, output)
+        if tam is not None:
+            _write_tam(
+                gen, size, seed, sets, tam, detail_rows, bit_depth, detail_at, output, max_memory
+            )
+            return
         formats = single_extensions() if frames is None else sequence_extensions()
         outs = Outputs()
         target = outs.add(output, option="-o/--output", formats=formats)
@@ -179,6 +272,52 @@ def _generator_command(name: str) -> click.Command:
         click.echo(f"wrote {output} ({w}x{h}{f', {frames} frames' if frames else ''}{detail})")
 
     return command
+
+
+def _write_tam(gen, size, seed, sets, levels, detail_rows, bit_depth, detail_at, output, limit):
+    """``tonekit texture NAME --tam L [--detail-rows V]``: the TAM (or its art maps) to ``-o``."""
+    outs = Outputs()
+    target = outs.add(output, option="-o/--output", formats=tam_extensions())
+    params = parse_tam_sets(gen, sets)
+    w, h = size
+    if detail_rows is None:
+        need = budget.texture_bytes((h, w), levels=levels)
+        what = f"TAM {gen.name} {budget.describe((h, w), levels=levels)}"
+    else:
+        if detail_rows < 1:
+            raise click.ClickException(
+                f"--detail-rows: expected an integer >= 1, got {detail_rows}"
+            )
+        base = budget.texture_bytes((h, w), frames=detail_rows, levels=levels)
+        need = base + base // 3  # the mip chain adds at most a third
+        what = (
+            f"art maps {gen.name} {detail_rows} detail rows x "
+            f"{budget.describe((h, w), levels=levels)} and their mips"
+        )
+    budget.check_memory(need, what=what, limit=limit)
+    depth = int(bit_depth) if bit_depth in ("8", "16") else bit_depth
+    with option_errors(_OPTION_NAMES), outs.commit():
+        if detail_rows is None:
+            data = generators.make_tam(gen.name, (h, w), levels=levels, rng=seed, **params)
+            if detail_at == "bottom":
+                data = detail_at_bottom(data)
+            io.write_tam(outs.stage(target), data, bit_depth=depth)
+        else:
+            maps = generators.make_art_maps(
+                gen.name, (h, w), levels=levels, detail_rows=detail_rows, rng=seed, **params
+            )
+            if detail_at == "bottom":
+                maps = [detail_at_bottom(m) for m in maps]
+            io.write_art_maps(outs.stage(target), maps, bit_depth=depth)
+    detail = ", full detail at the bottom" if detail_at == "bottom" else ""
+    if detail_rows is None:
+        click.echo(f"wrote {output} ({gen.name} TAM, {levels} levels of {w}x{h}{detail})")
+    else:
+        mips = len(maps)
+        click.echo(
+            f"wrote {output} ({gen.name} art maps, {mips} mips x {detail_rows} detail rows x "
+            f"{levels} levels, {w}x{h} at mip 0{detail})"
+        )
 
 
 class _TextureGroup(OneLineGroup):
@@ -222,9 +361,17 @@ def list_generators(as_json):
     table.add_column("parameters (default)")
     for g in gens:
         params = ", ".join(f"{p.name}={p.default!r}" for p in g.params)
-        name = g.name + (" [animated]" if g.animated else "")
-        table.add_row(name, g.category, g.summary, params)
-    Console(width=160).print(table)
+        name = g.name + (" [animated]" if g.animated else "") + (" [TAM]" if g.tam else "")
+        summary = g.summary + (f"\nTAM (--tam L): {g.tam.summary}" if g.tam else "")
+        table.add_row(name, g.category, summary, params)
+    console = Console(width=160)
+    console.print(table)
+    console.print(
+        "[TAM]: also makes a tonal art map (tonekit texture NAME --tam L -o tam.tif): "
+        + ", ".join(generators.tam_names()),
+        markup=False,
+        highlight=False,
+    )
 
 
 @texture.command("sheet")
@@ -247,18 +394,24 @@ def list_generators(as_json):
 @max_memory_option
 @quiet_option
 def sheet(size, seed, columns, output, max_memory, quiet):
-    """Write a labelled contact sheet of every generator at its defaults."""
+    """Write a labelled contact sheet of every generator at its defaults, then TAM levels.
+
+    Below the grid, one row per generator with a TAM shows its 6 levels (L0 lightest).
+    """
     from tonekit.sheet import generator_sheet, sheet_bytes
 
     outs = Outputs()
     target = outs.add(output, option="-o/--output", formats=single_extensions())
     w, h = size
     budget.check_memory(
-        sheet_bytes(len(generators.names()), shape=(h, w), columns=columns),
+        sheet_bytes(
+            len(generators.names()), shape=(h, w), columns=columns, tams=len(generators.tam_names())
+        ),
         what=f"contact sheet of {len(generators.names())} textures of {w}x{h}",
         limit=max_memory,
     )
     with option_errors(_OPTION_NAMES), outs.commit():
         image = generator_sheet(shape=(h, w), seed=seed, columns=columns, quiet=quiet)
         io.write_image(outs.stage(target), image)
-    click.echo(f"wrote {output} ({len(generators.names())} generators)")
+    n_tams = len(generators.tam_names())
+    click.echo(f"wrote {output} ({len(generators.names())} generators, {n_tams} TAM rows)")

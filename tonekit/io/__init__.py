@@ -1,4 +1,4 @@
-"""Image I/O through OpenImageIO: images, sequences, named-channel EXRs, tone textures.
+"""Image I/O through OpenImageIO: images, sequences, named-channel EXRs, tone textures, TAMs.
 
 All writes are atomic (a hidden temporary ``.NAME.tonekit-PID-XXXXXXXX.tmp.EXT``
 beside the target, then a rename); the same input gives the same bytes (no
@@ -26,6 +26,7 @@ from .images import (
     write_image,
 )
 from .layers import read_layers
+from .tam import TAM_EXTENSIONS, load_art_maps, load_tam, write_art_maps, write_tam
 from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
 __all__ = [
@@ -33,19 +34,24 @@ __all__ = [
     "DEFAULT_MAX_PIXELS",
     "STALE_AFTER_S",
     "READ_EXTENSIONS",
+    "TAM_EXTENSIONS",
     "WRITE_FORMATS",
     "as_tone_texture",
     "atomic_path",
     "clean_stale_temps",
     "install_signal_cleanup",
+    "load_art_maps",
     "load_tone_sequence",
+    "load_tam",
     "load_tone_texture",
     "read_channels",
     "read_frames",
     "read_image",
     "read_layers",
     "to_uint",
+    "write_art_maps",
     "write_channels",
     "write_frames",
     "write_image",
+    "write_tam",
 ]

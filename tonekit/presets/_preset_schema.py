@@ -42,6 +42,16 @@ _TEXTURE = {
     "shape": Key("shape", (64, 256), "[height, width] of a generated texture"),
     "seed": Key("int", 0, "random seed of the generator", low=0),
     "frames": Key("int", 0, "frames of an animated generator; 0 = static", low=0, high=1024),
+    "tam_levels": Key(
+        "int", 6, "tone levels of the tonal art map (a look with a pattern space)", low=2, high=32
+    ),
+    "detail_rows": Key(
+        "int",
+        4,
+        "detail rows of the tonal art map: row v is drawn at D = 1 - v / (rows - 1)",
+        low=1,
+        high=16,
+    ),
     "params": Key("free", {}, "generator parameters, validated by the generator registry"),
 }
 

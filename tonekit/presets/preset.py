@@ -126,8 +126,8 @@ class Preset:
     def _from_data(cls, data: dict, *, name: str, path: Path | None, source: str) -> Preset:
         where = str(path) if path is not None else name
         v = check_table(data, PRESET_SCHEMA, where, error=PresetError)
-        texture = _check_texture(v["texture"], where, path)
         look = _make_look(v["look"], where)
+        texture = _check_texture(v["texture"], where, path, tam=look.pattern_space != "tone")
         lights = v["lights"] if v["lights"] is not None else DEFAULT_LIGHTS
         lights = tuple(_check_light(spec, where, i) for i, spec in enumerate(lights))
         if not lights:
@@ -213,6 +213,10 @@ class Preset:
         if t["file"] is not None:
             from tonekit import io
 
+            if self.look_obj.pattern_space != "tone":  # a TAM file: one subimage a level
+                from renderer import TonalArtMap
+
+                return TonalArtMap(io.load_tam(t["file"], detail_at=t["detail_at"]))
             if t["frames"] > 0 or Path(t["file"]).suffix.lower() in SEQUENCE_EXTENSIONS:
                 seq = io.load_tone_sequence(t["file"], detail_at=t["detail_at"])
                 return seq if len(seq) > 1 else seq[0]  # a one-frame GIF is a still
@@ -222,6 +226,25 @@ class Preset:
         shape = tuple(t["shape"]) if shape is None else tuple(shape)
         rng = t["seed"] if seed is None else seed
         frames = t["frames"] or None
+        if self.look_obj.pattern_space != "tone":  # a tonal art map with its drawn mips
+            from renderer import TonalArtMap
+
+            levels = t["tam_levels"] * t["detail_rows"]
+            budget.check_memory(
+                budget.texture_bytes(shape, levels=levels) * 2,  # the mip chain, and copies
+                what=f"{self._where()}: art map {t['generator']} "
+                + budget.describe(shape, levels=levels),
+                limit=max_memory,
+            )
+            maps = generators.make_art_maps(
+                t["generator"],
+                shape,
+                levels=t["tam_levels"],
+                detail_rows=t["detail_rows"],
+                rng=rng,
+                **_thaw(t["params"]),
+            )
+            return TonalArtMap(maps)
         budget.check_memory(
             budget.texture_bytes(shape, frames=frames),
             what=f"{self._where()}: texture {t['generator']} "
@@ -324,7 +347,9 @@ def _flatten(changes: Mapping, prefix: str = ""):
             yield path, value
 
 
-def _check_texture(t: dict, where: str, path: Path | None) -> dict:
+def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False) -> dict:
+    """The ``[texture]`` table checked; with ``tam`` (a look in a pattern space) the
+    generator must make a tonal art map and its parameters are the TAM's."""
     import generators
     from generators import ParameterError
 
@@ -346,7 +371,14 @@ def _check_texture(t: dict, where: str, path: Path | None) -> dict:
             f"{where}: texture.generator: " + unknown("generator", name, generators.names())
         )
     gen = generators.get(name)
-    valid = [p.name for p in gen.params]
+    if tam and gen.tam is None:
+        raise PresetError(
+            f"{where}: texture.generator: {name!r} makes no tonal art map, which a look with "
+            f"a pattern space samples (generators with one: {', '.join(generators.tam_names())})",
+            key="texture.generator",
+        )
+    schema = gen.tam if tam else gen
+    valid = [p.name for p in schema.params]
     for key in t["params"]:
         if key not in valid:
             msg = unknown("parameter", key, valid, owner=f"for generator {name!r}")
@@ -354,7 +386,7 @@ def _check_texture(t: dict, where: str, path: Path | None) -> dict:
                 f"{where}: texture.params.{key}: {msg}", key=f"texture.params.{key}", reason=msg
             )
     try:
-        t["params"] = gen.validate(t["params"])
+        t["params"] = schema.validate(t["params"])
     except ParameterError as exc:
         name_ = str(exc).split(":")[0]
         raise PresetError(
