@@ -60,6 +60,23 @@ def scene_camera(cam: dict, bounds: np.ndarray):
     )
 
 
+def orbit_camera(camera, degrees: float):
+    """``camera`` turned by ``degrees`` about its up vector through its target (the eye
+    moves on a circle around the target; the target, up, fov and clip planes stay)."""
+    from dataclasses import replace
+
+    if degrees == 0.0:
+        return camera
+    axis = np.asarray(camera.up, np.float64)
+    axis = axis / np.linalg.norm(axis)
+    a = np.radians(degrees)
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    rot = np.eye(3) + np.sin(a) * k + (1.0 - np.cos(a)) * (k @ k)  # Rodrigues
+    target = np.asarray(camera.target, np.float64)
+    eye = target + rot @ (np.asarray(camera.eye, np.float64) - target)
+    return replace(camera, eye=tuple(float(v) for v in eye))
+
+
 class ModelCache:
     """Models and their bounds, loaded once per gallery run."""
 
@@ -206,9 +223,10 @@ def render_scene(
     """
     prepared = prepared or prepare_scene(scene, renderer, models)
     textures = textures or TextureCache()
-    camera, model = prepared.camera, prepared.model
+    model = prepared.model
     out = {}
     for spec in scene.renders:
+        camera = orbit_camera(prepared.camera, spec.orbit)
         preset = render_preset(scene, prepared, spec, control)
         tex = textures.get(preset, scene.texture_shape, scene.seed)
         settings = preset.render_settings(camera=camera, bounds=prepared.bounds, texture=tex)
@@ -259,7 +277,7 @@ def render_scene(
             preset=first.preset,
             settings=first.settings,
             frames=[beauty_frame(prepared, scene.beauty)],
-            camera=camera,
+            camera=prepared.camera,
             model=model,
             bounds=prepared.bounds,
         )

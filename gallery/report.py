@@ -65,6 +65,7 @@ class FigureResult:
     images: list[dict] = field(default_factory=list)  # {"file", "label", "animated"}
     texture: str | None = None
     texture_frame: int | None = None  # the frame shown, for an animated texture
+    texture_tam: bool = False  # the texture is a tonal art map (a sheet of its levels)
     metrics: dict = field(default_factory=dict)
     checks: list[dict] = field(default_factory=list)
     controls: list[ControlResult] = field(default_factory=list)
@@ -184,11 +185,24 @@ def showcase_frame(texture: np.ndarray) -> int:
     return int(np.argmax(spread))
 
 
+def tam_sheet(tam) -> np.ndarray:
+    """A tonal art map as one image: its finest levels side by side, darkest (x = 0) on the
+    left as in a tone texture, and its detail rows down (row 0, full detail, at the top)."""
+    full = tam.mips[0]  # (V, L, H, W, 4)
+    rows = [np.concatenate(list(row[::-1]), axis=1) for row in full]
+    return np.concatenate(rows, axis=0)
+
+
 def write_figure_files(result: FigureResult, renders: dict, out: Path) -> None:
     """Write the figure's images (PNG or GIF + PNG strip) and its tone texture (PNG)."""
     fid = result.scene.id
     result.images = _write_renders(renders, fid, out, gif=True)
     main = next(iter(renders.values()))
+    if hasattr(main.texture, "mips"):  # a tonal art map (renderer.TonalArtMap)
+        io.write_image(out / f"{fid}_texture.png", tam_sheet(main.texture))
+        result.texture = f"{fid}_texture.png"
+        result.texture_tam = True
+        return
     k = showcase_frame(main.texture)
     tex = main.texture if main.texture.ndim == 3 else main.texture[k]
     io.write_image(out / f"{fid}_texture.png", tex)
@@ -319,6 +333,8 @@ def _figure_html(r: FigureResult) -> str:
     ]
     if r.texture:
         which = "" if r.texture_frame is None else f" (frame {r.texture_frame} of the animation)"
+        if r.texture_tam:
+            which = " (a tonal art map: one tile per tone level, sampled on the surface)"
         parts.append(
             f'<figure><a href="{_e(r.texture)}"><img class="tex checker" '
             f'src="{_e(r.texture)}" alt="tone texture"></a>'

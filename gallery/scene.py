@@ -94,6 +94,14 @@ _RENDER = {
     "label": Key("str", "", "caption under the image"),
     "overrides": Key("free", {}, "preset overrides for this render"),
     "show": Key("bool", True, "show it in the gallery (false: only measured)"),
+    "orbit": Key(
+        "float",
+        0.0,
+        "turn the scene's camera by this many degrees about its up vector through its "
+        "target (a render of the same scene from a slightly different view)",
+        low=-180.0,
+        high=180.0,
+    ),
 }
 
 _EXPECT = {
@@ -160,6 +168,7 @@ class RenderSpec:
     label: str
     overrides: dict
     show: bool
+    orbit: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -155,10 +155,10 @@ class GpuArtMap:
                         src.release()
             finally:
                 copy.release()
+        # Trilinear, no anisotropic filtering: llvmpipe's spreads its taps over the footprint
+        # even when it is round, which softens every mark (measured: a facing quad is no
+        # longer texel-exact); the drawn mips keep marks crisp where the surface recedes.
         tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-        # Surfaces seen at a slant (and every triplanar plane away from its axis) squeeze the
-        # pattern along one direction: anisotropic filtering keeps the marks sharp across.
-        tex.anisotropy = min(8.0, ctx.max_anisotropy)
         self.tex = tracker.made("texture", tex)
 
     def release(self) -> None:
