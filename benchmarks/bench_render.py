@@ -28,7 +28,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import moderngl  # noqa: E402
 
-from renderer import Camera, Light, Look, Renderer, load_model, model_bounds  # noqa: E402
+import generators  # noqa: E402
+from renderer import (  # noqa: E402
+    Camera,
+    Light,
+    Look,
+    Renderer,
+    TonalArtMap,
+    load_model,
+    model_bounds,
+)
 
 LAMBERT_VS = """#version 330 core
 uniform mat4 u_view_proj;
@@ -94,7 +103,13 @@ def main(argv=None) -> None:
         "Transparency front": (base.replace(alpha="front"), key),
         "Transparency layered (OIT)": (base.replace(alpha="layered"), key),
         "Per-vertex X-Toon": (base.replace(per_vertex=True), key),
+        # Pattern spaces (issue 10): a 256x256 hatching art map, 6 tone levels, its drawn mip
+        # chain, one detail row (2 level taps); object space = 3 triplanar taps x 2 levels.
+        "TAM uv space": (base.replace(pattern_space="uv", pattern_scale=512.0), key),
+        "TAM object space (triplanar)": (base.replace(pattern_space="object"), key),
+        "TAM screen space": (base.replace(pattern_space="screen"), key),
     }
+    tam = TonalArtMap(generators.make_art_maps("hatching", (256, 256), levels=6, rng=0))
     size = (args.size, args.size)
     with Renderer(size=size) as r:
         info = r.gl_info
@@ -132,7 +147,13 @@ def main(argv=None) -> None:
         runs = {
             name: (
                 lambda lk=lk, li=li: r.draw(
-                    model, tone, camera=cam, lights=li, look=lk, aovs=False, finish=True
+                    model,
+                    tam if lk.pattern_space != "tone" else tone,
+                    camera=cam,
+                    lights=li,
+                    look=lk,
+                    aovs=False,
+                    finish=True,
                 )
             )
             for name, (lk, li) in methods.items()

@@ -94,9 +94,10 @@ class ModelCache:
         return self._models[key]
 
 
-def scene_preset(scene: Scene) -> Preset:
-    """The scene's preset with the scene-wide overrides (and model options) applied."""
-    preset = load_preset(scene.preset_ref())
+def scene_preset(scene: Scene, preset: str = "") -> Preset:
+    """The scene's preset (or ``preset``, a render's own) with the scene-wide overrides (and
+    model options) applied."""
+    preset = load_preset(scene.preset_ref(preset))
     changes = dict(scene.overrides)
     if scene.up_axis is not None:
         changes["preset.up_axis"] = scene.up_axis
@@ -183,7 +184,7 @@ def prepare_scene(scene: Scene, renderer, models: ModelCache) -> Prepared:
 def render_preset(scene: Scene, prepared: Prepared, spec: RenderSpec, control=None) -> Preset:
     """The preset of one render: the scene's, then the render's overrides, then the
     control's; the surface depth range goes to every render that still uses depth."""
-    preset = prepared.base
+    preset = scene_preset(scene, spec.preset) if spec.preset else prepared.base
     changes = [spec.overrides] + ([] if control is None else control.overrides_for(spec.name))
     for c in changes:
         if c:
@@ -291,7 +292,8 @@ def frame_count(scene: Scene) -> int:
     total = 0
     for control in (None, *scene.controls):
         for spec in scene.renders:
-            preset = base.override(spec.overrides) if spec.overrides else base
+            preset = scene_preset(scene, spec.preset) if spec.preset else base
+            preset = preset.override(spec.overrides) if spec.overrides else preset
             for c in [] if control is None else control.overrides_for(spec.name):
                 preset = preset.override(c)
             total += preset.frames

@@ -92,6 +92,12 @@ _CAMERA = {
 _RENDER = {
     "name": Key("str", REQUIRED, "file-name part and key for the signature"),
     "label": Key("str", "", "caption under the image"),
+    "preset": Key(
+        "str",
+        "",
+        "another preset for this render (name or file relative to the scene file; default: "
+        "the scene's), with the scene's overrides; the model and camera stay the scene's",
+    ),
     "overrides": Key("free", {}, "preset overrides for this render"),
     "show": Key("bool", True, "show it in the gallery (false: only measured)"),
     "orbit": Key(
@@ -169,6 +175,7 @@ class RenderSpec:
     overrides: dict
     show: bool
     orbit: float = 0.0
+    preset: str = ""
 
 
 @dataclass(frozen=True)
@@ -218,9 +225,10 @@ class Scene:
     expect: tuple[Expectation, ...]
     controls: tuple[Control, ...] = ()
 
-    def preset_ref(self) -> str:
-        """The preset name, or its file resolved against the scene file."""
-        p = self.preset
+    def preset_ref(self, preset: str = "") -> str:
+        """The preset name (``preset``, default: the scene's), or its file resolved against
+        the scene file."""
+        p = preset or self.preset
         if p.endswith(".toml") or "/" in p:
             return str((self.path.parent / p).resolve())
         return p
@@ -260,6 +268,8 @@ def load_scene(name_or_path) -> Scene:
         if sc[key] and not (path.parent / sc[key]).is_file():
             raise SceneError(f"{where}: scene.{key}: no such file {sc[key]!r}")
     renders = tuple(RenderSpec(**r) for r in v["renders"])
+    if sc["passes"] and any(r.orbit for r in renders):
+        raise SceneError(f"{where}: renders.orbit: a scene that shades passes has their camera")
     names = [r.name for r in renders]
     if len(set(names)) != len(names):
         raise SceneError(f"{where}: renders: names must be unique, got {names}")

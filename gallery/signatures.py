@@ -671,3 +671,263 @@ def passes_shading(renders, *, light, rim: int = 1):
         "colour_p99_255": max(c_err),
         "renders_checked": float(len(x_err)),
     }
+
+
+# ------------------------------------------------------------------ tonal art maps
+def paper_darkness(frame) -> np.ndarray:
+    """(H, W) darkness ``1 - luminance`` of the colour composited over white paper."""
+    a = np.clip(frame.color[..., 3], 0.0, 1.0)
+    return a * (1.0 - an.luminance(frame.color))
+
+
+def tam_ink(frame, mask, ink_luma: float) -> np.ndarray:
+    """Ink: pixels of ``mask`` whose luma over white paper is below ``ink_luma``."""
+    a = frame.color[..., 3]
+    y = an.luma(frame.color) * a + (1.0 - a)
+    return mask & (y < ink_luma)
+
+
+def _ink_kept(ink1, ink2, x1, x2, mask) -> tuple[float, float]:
+    """Of the ink of the first where the second is not lighter (x2 <= x1), the share that
+    is ink in the second; and how much of ``mask`` that base is."""
+    base = ink1 & mask & (x2 <= x1)
+    n = int(base.sum())
+    if n == 0:
+        raise an.AnalysisError("stay put: no ink pixel where the tone did not rise")
+    return float((base & ink2).sum() / n), float(n / max(mask.sum(), 1))
+
+
+def stay_put(f1, f2, *, rim: int, ink_luma: float) -> float:
+    """Marks stay put under a light change (same camera): pixel for pixel."""
+    m = interior(coverage(f1) & coverage(f2), rim)
+    kept, _ = _ink_kept(
+        tam_ink(f1, m, ink_luma), tam_ink(f2, m, ink_luma), f1.aovs["x"], f2.aovs["x"], m
+    )
+    return kept
+
+
+def project(points: np.ndarray, camera, size: tuple[int, int]):
+    """Pixel coordinates (col, row: pixel centres at integers) and view depth of world
+    ``points`` (..., 3) in ``camera`` for an image of ``size`` = (width, height)."""
+    w, h = size
+    s, u, f = camera.basis()
+    v = points - np.asarray(camera.eye)
+    z = v @ f
+    t = np.tan(np.radians(camera.fov) / 2.0)
+    px = (v @ s) / np.clip(z * t * (w / h), 1e-12, None)
+    py = (v @ u) / np.clip(z * t, 1e-12, None)
+    return (px + 1.0) * 0.5 * w - 0.5, (1.0 - py) * 0.5 * h - 0.5, z
+
+
+def orbit_kept(r1, r2, *, rim: int, ink_luma: float, depth_tol: float) -> tuple[float, float]:
+    """Marks move with the surface under a camera orbit: each surface point of the first
+    view (the depth AOV's), found in the second (projected with its camera, visible there:
+    its depth within ``depth_tol`` of the second's depth AOV), is ink in both.
+
+    The second's colour and x are resampled (bilinear) at the projected points. Returns
+    (kept share, share of the first's model pixels compared)."""
+    f1, f2 = r1.frame, r2.frame
+    h, w = f1.aovs["depth"].shape
+    m1 = interior(coverage(f1), rim)
+    p = world_positions(f1, r1.camera)
+    col, row, z = project(p, r2.camera, (w, h))
+    mapx, mapy = col.astype(np.float32), row.astype(np.float32)
+
+    def at(img, interp=cv2.INTER_LINEAR):
+        return cv2.remap(
+            np.ascontiguousarray(img, np.float32), mapx, mapy, interp,
+            borderMode=cv2.BORDER_CONSTANT, borderValue=0.0,
+        )  # fmt: skip
+
+    inside2 = at(interior(coverage(f2), rim).astype(np.float32), cv2.INTER_NEAREST) > 0.5
+    depth2 = at(f2.aovs["depth"], cv2.INTER_NEAREST)
+    visible = m1 & inside2 & (np.abs(depth2 - z) <= depth_tol * np.abs(z))
+    a2 = f2.color[..., 3]
+    y2 = at(an.luma(f2.color) * a2 + (1.0 - a2))
+    ink1 = tam_ink(f1, visible, ink_luma)
+    ink2 = visible & (y2 < ink_luma)
+    kept, _ = _ink_kept(ink1, ink2, f1.aovs["x"], at(f2.aovs["x"]), visible)
+    return kept, float(visible.sum() / max(m1.sum(), 1))
+
+
+def stroke_width(frame, mask, ink_luma: float, pct: float) -> float:
+    """Stroke width in pixels at the ``pct`` percentile: ``2 d - 1`` at the ink's skeleton
+    pixels inside ``mask``, d the distance transform of the ink (to the nearest paper)."""
+    from skimage.morphology import skeletonize
+
+    ink = tam_ink(frame, coverage(frame), ink_luma)
+    dist = cv2.distanceTransform(ink.astype(np.uint8), cv2.DIST_L2, 5)
+    skel = skeletonize(ink) & mask
+    if not skel.any():
+        raise an.AnalysisError("stroke width: no ink skeleton in the measured region")
+    return float(np.percentile(2.0 * dist[skel] - 1.0, pct))
+
+
+def texels_per_pixel_scale(rendered) -> float:
+    """The look's pattern_scale (art-map texels per object unit), or its automatic value:
+    a texel a pixel at the model's centre (the Look table's documented default)."""
+    look = rendered.settings.look
+    if look.pattern_scale is not None:
+        return float(look.pattern_scale)
+    cam = rendered.camera
+    h = rendered.frame.aovs["depth"].shape[0]
+    dist = float(np.dot(rendered.bounds.mean(axis=0) - np.asarray(cam.eye), cam.forward))
+    return h / (2.0 * dist * np.tan(np.radians(cam.fov) / 2.0))
+
+
+def dot_shapes(rendered, mask, ink_luma: float, radius: float, min_area: int):
+    """Stipple dots inside ``mask`` (ink blobs not touching its edge): median minor/major
+    axis ratio, and median equivalent radius over the expected one (``radius`` texels at
+    the blob's pixels per texel, from its depth and the pattern scale); and the count."""
+    from skimage.measure import label, regionprops
+
+    fr = rendered.frame
+    cam = rendered.camera
+    h = fr.aovs["depth"].shape[0]
+    ink = tam_ink(fr, coverage(fr), ink_luma)
+    lab = label(ink, connectivity=2)
+    outside = np.unique(lab[~mask])
+    scale = texels_per_pixel_scale(rendered)
+    ratio, size = [], []
+    for reg in regionprops(lab):
+        if reg.label in outside or reg.area < min_area:
+            continue
+        rr, cc = reg.coords[:, 0], reg.coords[:, 1]
+        z = float(np.median(fr.aovs["depth"][rr, cc]))
+        px_per_texel = h / (2.0 * z * np.tan(np.radians(cam.fov) / 2.0)) / scale
+        ratio.append(reg.minor_axis_length / max(reg.major_axis_length, 1e-9))
+        size.append(np.sqrt(reg.area / np.pi) / (radius * px_per_texel))
+    if len(ratio) < 3:
+        raise an.AnalysisError("dot shapes: fewer than 3 dots in the measured region")
+    return float(np.median(ratio)), float(np.median(size)), float(len(ratio))
+
+
+def tone_curve(rendered, mask, *, bins: int, min_pixels: int):
+    """Mean darkness over white in ``bins`` equal x bins against the art map's own darkness
+    there: each pixel's expectation is the (V, L) table of
+    :meth:`renderer.TonalArtMap.level_darkness` interpolated at the level position
+    ``t = (1 - x)(L - 1)`` and the row position ``r = (1 - D)(V - 1)`` (the art map's
+    sampling contract, linear in premultiplied colour as the darkness over white is).
+
+    Returns (Spearman of bin x and bin darkness, largest |rendered - expected| over the
+    bins, bins measured); NaN for the first two when the texture is not an art map.
+    """
+    fr = rendered.frame
+    x, d = fr.aovs["x"], fr.aovs["D"]
+    dark = paper_darkness(fr)
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    idx = np.clip(np.digitize(x, edges) - 1, 0, bins - 1)
+    tam = rendered.texture
+    expected = None
+    if hasattr(tam, "level_darkness"):
+        table = tam.level_darkness()  # (V, L)
+        v_count, l_count = table.shape
+        t = (1.0 - np.clip(x, 0, 1)) * (l_count - 1)
+        r = (1.0 - np.clip(d, 0, 1)) * (v_count - 1)
+        k0, v0 = np.floor(t).astype(int), np.floor(r).astype(int)
+        k1, v1 = np.minimum(k0 + 1, l_count - 1), np.minimum(v0 + 1, v_count - 1)
+        at, ar = t - k0, r - v0
+        row0 = table[v0, k0] * (1 - at) + table[v0, k1] * at
+        row1 = table[v1, k0] * (1 - at) + table[v1, k1] * at
+        expected = row0 * (1 - ar) + row1 * ar
+    centres, means, errors = [], [], []
+    for b in range(bins):
+        sel = mask & (idx == b)
+        if sel.sum() < min_pixels:
+            continue
+        centres.append(0.5 * (edges[b] + edges[b + 1]))
+        means.append(float(dark[sel].mean()))
+        if expected is not None:
+            errors.append(abs(means[-1] - float(expected[sel].mean())))
+    if len(centres) < 3:
+        return float("nan"), float("nan"), float(len(centres))
+    rho = an.spearman(
+        np.asarray(centres, np.float32)[None, :], np.asarray(means, np.float32)[None, :]
+    )
+    err = max(errors) if errors else float("nan")
+    return rho, err, float(len(centres))
+
+
+@signature("tam_marks")
+def tam_marks(
+    renders,
+    *,
+    rim: int = 2,
+    ink_luma: float = 0.5,
+    stay_put_pairs: dict | None = None,
+    stay_put_frames: list | None = None,
+    orbit_pairs: dict | None = None,
+    depth_tol: float = 0.01,
+    strokes: list | None = None,
+    stroke_x: tuple = (0.0, 1.0),
+    stroke_pct: float = 90.0,
+    dots: dict | None = None,
+    dot_x: tuple = (0.0, 1.0),
+    min_facing: float = 0.8,
+    min_dot_area: int = 2,
+    tone: list | None = None,
+    tone_bins: int = 16,
+    tone_min_pixels: int = 50,
+    tone_min_detail: float = 0.0,
+):
+    """Tonal art maps (issue 10): marks stay put, move with the surface, are marks, and
+    reproduce the tone. Every group is optional and names the renders it measures.
+
+    - ``stay_put_pairs = {A = B}``: B is A with the key light turned; ``stay_put_A`` is
+      the share of A's ink (luma over white < ``ink_luma``, inside the coverage less a
+      ``rim``) where B is not lighter (x_B <= x_A) that is still ink in B.
+      ``stay_put_frames = [A]``: the same between consecutive frames of an animation,
+      ``stay_put_min_A`` / ``stay_put_mean_A`` over the frame pairs.
+    - ``orbit_pairs = {A = B}``: B is A seen from an orbited camera; ``orbit_kept_A`` is
+      the same share through the surface points (:func:`orbit_kept`), and
+      ``orbit_compared_A`` the share of A's pixels visible in both.
+    - ``strokes = [A]``: ``stroke_width_A``, the ``stroke_pct`` percentile of the stroke
+      width in pixels where x lies in ``stroke_x`` (before the strokes cross and merge).
+    - ``dots = {A = dot_radius}``: ink blobs of A where x lies in ``dot_x`` and the surface
+      faces the camera (view normal z >= ``min_facing``): ``dot_roundness_A`` (median
+      minor/major axis), ``dot_size_A`` (median radius over ``dot_radius`` texels in
+      pixels), ``dot_count_A``.
+    - ``tone = [A]``: ``tone_rho_A`` (Spearman of the x bins' centres and mean darkness),
+      ``tone_error_A`` (largest bin difference from the art map's darkness),
+      ``tone_bins_A`` (bins with at least ``tone_min_pixels`` pixels where D >=
+      ``tone_min_detail``).
+    """
+    out = {}
+    for a, b in (stay_put_pairs or {}).items():
+        out[f"stay_put_{a}"] = stay_put(
+            renders[a].frame, renders[b].frame, rim=rim, ink_luma=ink_luma
+        )
+    for a in stay_put_frames or []:
+        fr = renders[a].frames
+        kept = [stay_put(fr[k], fr[k + 1], rim=rim, ink_luma=ink_luma) for k in range(len(fr) - 1)]
+        out[f"stay_put_min_{a}"] = float(min(kept))
+        out[f"stay_put_mean_{a}"] = float(np.mean(kept))
+    for a, b in (orbit_pairs or {}).items():
+        kept, compared = orbit_kept(
+            renders[a], renders[b], rim=rim, ink_luma=ink_luma, depth_tol=depth_tol
+        )
+        out[f"orbit_kept_{a}"] = kept
+        out[f"orbit_compared_{a}"] = compared
+    for a in strokes or []:
+        fr = renders[a].frame
+        x = fr.aovs["x"]
+        m = interior(coverage(fr), rim) & (x >= stroke_x[0]) & (x <= stroke_x[1])
+        out[f"stroke_width_{a}"] = stroke_width(fr, m, ink_luma, stroke_pct)
+    for a, radius in (dots or {}).items():
+        r = renders[a]
+        fr = r.frame
+        x = fr.aovs["x"]
+        m = interior(coverage(fr), rim) & (x >= dot_x[0]) & (x <= dot_x[1])
+        m &= fr.aovs["normal"][..., 2] >= min_facing
+        roundness, size, count = dot_shapes(r, m, ink_luma, float(radius), min_dot_area)
+        out[f"dot_roundness_{a}"] = roundness
+        out[f"dot_size_{a}"] = size
+        out[f"dot_count_{a}"] = count
+    for a in tone or []:
+        fr = renders[a].frame
+        m = interior(coverage(fr), rim) & (fr.aovs["D"] >= tone_min_detail)
+        rho, err, nbins = tone_curve(renders[a], m, bins=tone_bins, min_pixels=tone_min_pixels)
+        out[f"tone_rho_{a}"] = rho
+        out[f"tone_error_{a}"] = err
+        out[f"tone_bins_{a}"] = nbins
+    return out

@@ -100,7 +100,7 @@ class TonalArtMap:
 _COPY = """
 #version 430
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
-layout(rgba32f, binding = 0) writeonly uniform image2DArray u_dst;
+layout(rgba16f, binding = 0) writeonly uniform image2DArray u_dst;
 uniform sampler2DArray u_src;
 void main() {
     ivec3 p = ivec3(gl_GlobalInvocationID);
@@ -122,8 +122,10 @@ class GpuArtMap:
         first = premultiply(tam.mips[0])
         v, lv, h, w, _ = first.shape
         layers = v * lv
+        # Half floats: enough for marks (premultiplied linear, 11-bit mantissa), and half the
+        # memory traffic of float32, which is what sampling costs on a software rasteriser.
         tex = ctx.texture_array(
-            (w, h, layers), 4, first.reshape(layers, h, w, 4).tobytes(), dtype="f4"
+            (w, h, layers), 4, first.reshape(layers, h, w, 4).astype(np.float16), dtype="f2"
         )
         tex.repeat_x = tex.repeat_y = True
         drawn = len(tam.mips)
