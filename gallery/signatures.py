@@ -776,30 +776,46 @@ def texels_per_pixel_scale(rendered) -> float:
 
 
 def dot_shapes(rendered, mask, ink_luma: float, radius: float, min_area: int):
-    """Stipple dots inside ``mask`` (ink blobs not touching its edge): median minor/major
-    axis ratio, and median equivalent radius over the expected one (``radius`` texels at
-    the blob's pixels per texel, from its depth and the pattern scale); and the count."""
+    """Stipple dots inside ``mask``: ink blobs (8-connected, at least ``min_area`` pixels,
+    not touching the mask's edge), each grown by a pixel to hold its antialiased fringe and
+    weighted by its darkness over white, so that a dot of a few pixels still has a shape.
+
+    Returns the median roundness (sqrt of the weighted covariance's eigenvalue ratio: 1 for
+    a disc, ~0 for a streak), the median radius over the expected one (``radius`` art-map
+    texels at the blob's pixels per texel, from its depth and the pattern scale; the
+    radius of a disc is 2 sqrt of its covariance's eigenvalue, less the pixel's own 1/12),
+    and the number of dots measured."""
     from skimage.measure import label, regionprops
 
     fr = rendered.frame
     cam = rendered.camera
     h = fr.aovs["depth"].shape[0]
-    ink = tam_ink(fr, coverage(fr), ink_luma)
-    lab = label(ink, connectivity=2)
-    outside = np.unique(lab[~mask])
+    dark = paper_darkness(fr)
+    lab = label(tam_ink(fr, coverage(fr), ink_luma), connectivity=2)
+    grown = cv2.dilate(lab.astype(np.float32), np.ones((3, 3), np.uint8)).astype(np.int64)
+    outside = set(np.unique(lab[~mask]).tolist())
     scale = texels_per_pixel_scale(rendered)
-    ratio, size = [], []
-    for reg in regionprops(lab):
-        if reg.label in outside or reg.area < min_area:
+    focal = h / (2.0 * np.tan(np.radians(cam.fov) / 2.0))
+    roundness, size = [], []
+    for reg in regionprops(grown):
+        if reg.label in outside or int((lab == reg.label)[reg.slice].sum()) < min_area:
             continue
         rr, cc = reg.coords[:, 0], reg.coords[:, 1]
+        w = dark[rr, cc].astype(np.float64)
+        if w.sum() <= 0:
+            continue
+        pts = np.stack([rr, cc], axis=1).astype(np.float64)
+        mu = (w[:, None] * pts).sum(0) / w.sum()
+        d = pts - mu
+        cov = (w[:, None, None] * d[:, :, None] * d[:, None, :]).sum(0) / w.sum()
+        lo, hi = np.clip(np.linalg.eigvalsh(cov) - 1.0 / 12.0, 1e-9, None)
         z = float(np.median(fr.aovs["depth"][rr, cc]))
-        px_per_texel = h / (2.0 * z * np.tan(np.radians(cam.fov) / 2.0)) / scale
-        ratio.append(reg.minor_axis_length / max(reg.major_axis_length, 1e-9))
-        size.append(np.sqrt(reg.area / np.pi) / (radius * px_per_texel))
-    if len(ratio) < 3:
+        px_per_texel = focal / z / scale
+        roundness.append(float(np.sqrt(lo / hi)))
+        size.append(2.0 * float(np.sqrt(np.sqrt(lo * hi))) / (radius * px_per_texel))
+    if len(roundness) < 3:
         raise an.AnalysisError("dot shapes: fewer than 3 dots in the measured region")
-    return float(np.median(ratio)), float(np.median(size)), float(len(ratio))
+    return float(np.median(roundness)), float(np.median(size)), float(len(roundness))
 
 
 def tone_curve(rendered, mask, *, bins: int, min_pixels: int):
