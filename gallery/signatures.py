@@ -687,23 +687,29 @@ def tam_ink(frame, mask, ink_luma: float) -> np.ndarray:
     return mask & (y < ink_luma)
 
 
-def _ink_kept(ink1, ink2, x1, x2, mask) -> tuple[float, float]:
-    """Of the ink of the first where the second is not lighter (x2 <= x1), the share that
-    is ink in the second; and how much of ``mask`` that base is."""
-    base = ink1 & mask & (x2 <= x1)
+def _ink_kept(ink1, ink2, x1, x2, mask, min_change: float = 0.0) -> tuple[float, int]:
+    """Of the ink of the first where the second is not lighter (``x2 <= x1``; with
+    ``min_change`` > 0: where it got darker by at least that, ``x2 <= x1 - min_change``), the
+    share that is ink in the second, and how many pixels that share is of."""
+    base = ink1 & mask & ((x2 <= x1 - min_change) if min_change > 0 else (x2 <= x1))
     n = int(base.sum())
-    if n == 0:
-        raise an.AnalysisError("stay put: no ink pixel where the tone did not rise")
-    return float((base & ink2).sum() / n), float(n / max(mask.sum(), 1))
+    if n == 0:  # no ink where the tone fell: nothing to keep (NaN fails every bound)
+        return float("nan"), 0
+    return float((base & ink2).sum() / n), n
 
 
-def stay_put(f1, f2, *, rim: int, ink_luma: float) -> float:
-    """Marks stay put under a light change (same camera): pixel for pixel."""
+def stay_put(f1, f2, *, rim: int, ink_luma: float, min_change: float = 0.0):
+    """Marks stay put under a light change (same camera), pixel for pixel: (kept share,
+    pixels measured)."""
     m = interior(coverage(f1) & coverage(f2), rim)
-    kept, _ = _ink_kept(
-        tam_ink(f1, m, ink_luma), tam_ink(f2, m, ink_luma), f1.aovs["x"], f2.aovs["x"], m
+    return _ink_kept(
+        tam_ink(f1, m, ink_luma),
+        tam_ink(f2, m, ink_luma),
+        f1.aovs["x"],
+        f2.aovs["x"],
+        m,
+        min_change,
     )
-    return kept
 
 
 def project(points: np.ndarray, camera, size: tuple[int, int]):
@@ -758,8 +764,8 @@ def stroke_width(frame, mask, ink_luma: float, pct: float) -> float:
     ink = tam_ink(frame, coverage(frame), ink_luma)
     dist = cv2.distanceTransform(ink.astype(np.uint8), cv2.DIST_L2, 5)
     skel = skeletonize(ink) & mask
-    if not skel.any():
-        raise an.AnalysisError("stroke width: no ink skeleton in the measured region")
+    if not skel.any():  # no ink in the measured region: no stroke (NaN fails every bound)
+        return float("nan")
     return float(np.percentile(2.0 * dist[skel] - 1.0, pct))
 
 
@@ -813,8 +819,8 @@ def dot_shapes(rendered, mask, ink_luma: float, radius: float, min_area: int):
         px_per_texel = focal / z / scale
         roundness.append(float(np.sqrt(lo / hi)))
         size.append(2.0 * float(np.sqrt(np.sqrt(lo * hi))) / (radius * px_per_texel))
-    if len(roundness) < 3:
-        raise an.AnalysisError("dot shapes: fewer than 3 dots in the measured region")
+    if len(roundness) < 3:  # no dots to measure (NaN fails every bound)
+        return float("nan"), float("nan"), float(len(roundness))
     return float(np.median(roundness)), float(np.median(size)), float(len(roundness))
 
 
@@ -872,9 +878,11 @@ def tam_marks(
     ink_luma: float = 0.5,
     stay_put_pairs: dict | None = None,
     stay_put_frames: list | None = None,
+    min_change: float = 0.002,
     orbit_pairs: dict | None = None,
     depth_tol: float = 0.01,
     strokes: list | None = None,
+    stroke_luma: float = 0.75,
     stroke_x: tuple = (0.0, 1.0),
     stroke_pct: float = 90.0,
     dots: dict | None = None,
@@ -892,13 +900,19 @@ def tam_marks(
     - ``stay_put_pairs = {A = B}``: B is A with the key light turned; ``stay_put_A`` is
       the share of A's ink (luma over white < ``ink_luma``, inside the coverage less a
       ``rim``) where B is not lighter (x_B <= x_A) that is still ink in B.
-      ``stay_put_frames = [A]``: the same between consecutive frames of an animation,
-      ``stay_put_min_A`` / ``stay_put_mean_A`` over the frame pairs.
+      ``stay_put_darker_A`` counts only the pixels whose tone fell by ``min_change`` or
+      more: where x did not change (clamped in the shadow, or on the light's iso-line) every
+      look keeps its ink, and a nested art map keeps it wherever the tone falls;
+      ``stay_put_darker_pixels_A`` is how many ink pixels that share is of.
+      ``stay_put_frames = [A]``: ``stay_put_darker`` between consecutive frames of an
+      animation, ``stay_put_darker_min_A`` / ``stay_put_darker_mean_A`` over the pairs.
     - ``orbit_pairs = {A = B}``: B is A seen from an orbited camera; ``orbit_kept_A`` is
       the same share through the surface points (:func:`orbit_kept`), and
       ``orbit_compared_A`` the share of A's pixels visible in both.
     - ``strokes = [A]``: ``stroke_width_A``, the ``stroke_pct`` percentile of the stroke
-      width in pixels where x lies in ``stroke_x`` (before the strokes cross and merge).
+      width in pixels where x lies in ``stroke_x`` (before the strokes cross and merge);
+      a stroke is luma below ``stroke_luma``, its soft edge included (a stroke faded by the
+      detail map would be measured by its core alone at ``ink_luma``).
     - ``dots = {A = dot_radius}``: ink blobs of A where x lies in ``dot_x`` and the surface
       faces the camera (view normal z >= ``min_facing``): ``dot_roundness_A`` (median
       minor/major axis), ``dot_size_A`` (median radius over ``dot_radius`` texels in
@@ -909,15 +923,21 @@ def tam_marks(
       ``tone_min_detail``).
     """
     out = {}
+    opts = dict(rim=rim, ink_luma=ink_luma)
     for a, b in (stay_put_pairs or {}).items():
-        out[f"stay_put_{a}"] = stay_put(
-            renders[a].frame, renders[b].frame, rim=rim, ink_luma=ink_luma
-        )
+        f1, f2 = renders[a].frame, renders[b].frame
+        out[f"stay_put_{a}"] = stay_put(f1, f2, **opts)[0]
+        kept, n = stay_put(f1, f2, **opts, min_change=min_change)
+        out[f"stay_put_darker_{a}"] = kept
+        out[f"stay_put_darker_pixels_{a}"] = float(n)
     for a in stay_put_frames or []:
         fr = renders[a].frames
-        kept = [stay_put(fr[k], fr[k + 1], rim=rim, ink_luma=ink_luma) for k in range(len(fr) - 1)]
-        out[f"stay_put_min_{a}"] = float(min(kept))
-        out[f"stay_put_mean_{a}"] = float(np.mean(kept))
+        pairs = [(fr[k], fr[k + 1]) for k in range(len(fr) - 1)]
+        res = [stay_put(f1, f2, **opts, min_change=min_change) for f1, f2 in pairs]
+        kept = [k for k, _ in res]
+        out[f"stay_put_darker_min_{a}"] = float(min(kept))
+        out[f"stay_put_darker_mean_{a}"] = float(np.mean(kept))
+        out[f"stay_put_darker_pixels_min_{a}"] = float(min(n for _, n in res))
     for a, b in (orbit_pairs or {}).items():
         kept, compared = orbit_kept(
             renders[a], renders[b], rim=rim, ink_luma=ink_luma, depth_tol=depth_tol
@@ -928,7 +948,7 @@ def tam_marks(
         fr = renders[a].frame
         x = fr.aovs["x"]
         m = interior(coverage(fr), rim) & (x >= stroke_x[0]) & (x <= stroke_x[1])
-        out[f"stroke_width_{a}"] = stroke_width(fr, m, ink_luma, stroke_pct)
+        out[f"stroke_width_{a}"] = stroke_width(fr, m, stroke_luma, stroke_pct)
     for a, radius in (dots or {}).items():
         r = renders[a]
         fr = r.frame

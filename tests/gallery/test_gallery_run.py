@@ -120,7 +120,7 @@ def test_animations_have_the_preset_frame_count_and_move(gallery_out, results):
     from tonekit import io
 
     out, _ = gallery_out
-    for fid in ("fig19", "fig20"):
+    for fid in ("fig19", "fig20", "tam_light"):
         frames = io.read_frames(out / f"{fid}.gif")
         assert frames.shape[0] == scene_preset(results[fid].scene).frames
         assert frames.shape[1:3] == (CI_SIZE, CI_SIZE)

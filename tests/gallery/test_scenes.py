@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -156,8 +157,10 @@ def test_table1_methods_are_the_base_and_real_variants_of_it():
     for m in others:
         variant = base.override(m["overrides"]).to_dict()
         assert variant not in seen, f"{m['name']}: the same render as another row"
-        assert m["paper_diff"] is not None and m["paper_fps"] is not None
+        beyond_paper = m["name"].startswith("TAM ")  # issue 10's rows: the paper has none
+        assert (m["paper_diff"] is None) == (m["paper_fps"] is None) == beyond_paper, m["name"]
         seen.append(variant)
+    assert sum(m["name"].startswith("TAM ") for m in others) == 3  # uv, object, screen
 
 
 def _row(q1, q3, paper):
@@ -186,3 +189,75 @@ def test_showcase_frame_skips_a_blank_first_frame():
     frames[3, ..., 3] = 1.0  # fully covered, flat
     assert showcase_frame(frames) == 2
     assert showcase_frame(frames[0]) == 0  # a still texture is itself
+
+
+TAM_FIGURES = ["tam_bunny", "tam_spot", "tam_bracket", "tam_light"]
+
+
+@pytest.mark.parametrize("fid", TAM_FIGURES)
+def test_tam_scenes_are_beyond_the_paper_on_other_models(fid):
+    from gallery.render import scene_preset
+
+    s = load_scene(fid)
+    assert fid in scene_names() and s.order >= 40 and s.signature == "tam_marks"
+    assert not (s.model or scene_preset(s).model).endswith("ant")
+    for spec in s.renders:  # every render's preset and overrides validate
+        scene_preset(s, spec.preset).override(spec.overrides)
+    for e in s.expect:
+        assert e.why, f"{fid}: expectation of {e.metric} must say what it means"
+    assert s.controls
+
+
+def test_tam_presets_and_models_of_the_figures():
+    from gallery.render import scene_preset
+
+    bunny = load_scene("tam_bunny")
+    looks = {
+        r.name: scene_preset(bunny, r.preset).override(r.overrides).look() for r in bunny.renders
+    }
+    assert looks["hatching"].pattern_space == looks["stipple"].pattern_space == "object"
+    assert looks["tone"].pattern_space == "tone"  # X-Toon's lookup, for comparison
+    assert load_scene("tam_bracket").crease == 45.0
+    assert scene_preset(load_scene("tam_light")).frames == 12
+    spot = load_scene("tam_spot")
+    assert [r.orbit for r in spot.renders] == [0.0, 3.0]
+
+
+def test_orbit_camera_turns_the_eye_about_the_target():
+    from gallery.render import orbit_camera
+    from renderer import Camera
+
+    cam = Camera(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0))
+    assert orbit_camera(cam, 0.0) is cam
+    turned = orbit_camera(cam, 90.0)
+    assert np.allclose(turned.eye, (3.0, 0.0, 0.0), atol=1e-9)
+    assert turned.target == cam.target and turned.fov == cam.fov
+
+
+def test_projection_inverts_world_positions():
+    from gallery.geometry import world_positions
+    from gallery.signatures import project
+    from renderer import Camera
+
+    cam = Camera(eye=(0.3, 0.2, 3.0), target=(0.0, 0.1, 0.0), up=(0.0, 1.0, 0.0), fov=40.0)
+
+    class F:
+        aovs = {"depth": np.full((6, 8), 2.5, np.float32)}
+
+    p = world_positions(F, cam)
+    col, row, z = project(p, cam, (8, 6))
+    rows, cols = np.mgrid[0:6, 0:8]
+    assert np.allclose(col, cols, atol=1e-4) and np.allclose(row, rows, atol=1e-4)
+    assert np.allclose(z, 2.5, atol=1e-4)
+
+
+def test_orbit_is_refused_on_passes(tmp_path):
+    text = (Path(__file__).resolve().parents[2] / "gallery/scenes/shade_blender.toml").read_text()
+    text = text.replace('name = "cel_depth"', 'name = "cel_depth"\norbit = 2.0')
+    path = tmp_path / "scenes" / "x.toml"
+    path.parent.mkdir()
+    path.write_text(
+        text.replace("../data/", str(Path(__file__).resolve().parents[2] / "gallery/data") + "/")
+    )
+    with pytest.raises(SceneError, match="renders.orbit"):
+        load_scene(path)
