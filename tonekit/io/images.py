@@ -225,6 +225,42 @@ def read_image(
         inp.close()
 
 
+def each_subimage(
+    inp, path: Path, *, max_pixels: int, describe, unit: str = "subimage", cumulative=True
+):
+    """Yield ``(index, spec)`` of every subimage of an open file, in order.
+
+    The pixels of all subimages so far (of each one alone, with ``cumulative=False``)
+    are checked against ``max_pixels`` before it is decoded (``describe(index, spec,
+    total)`` words the size for the error). When the
+    file stops early (a truncated or corrupt file: fewer subimages than it declares, or
+    a read error instead of the end) an :class:`ImageIOError` names the ``unit`` it
+    stopped after. One loop for every multi-image reader (frames, TAM levels, passes).
+    """
+    declared = inp.spec().get_int_attribute("oiio:subimages", 0)
+    total = 0
+    index = 0
+    while True:
+        with quiet_stderr():
+            if not inp.seek_subimage(index, 0):
+                break
+        spec = inp.spec()
+        total = (total if cumulative else 0) + spec.width * spec.height
+        _check_pixels(total, max_pixels, path, describe(index, spec, total))
+        yield index, spec
+        index += 1
+    # The loop ends when seeking fails: at the end of the file, or where a truncated
+    # or corrupt file stops (GIF readers then report an I/O error, not an end).
+    end_error = _oiio_error(inp) if inp.has_error else ""
+    if end_error.lower().startswith(f"could not seek to subimage {index}"):
+        end_error = ""  # TIFF's way of saying "no more subimages"
+    if end_error or (declared and index < declared):
+        raise ImageIOError(
+            f"path: '{path}' is truncated or corrupt after {unit} {index} "
+            f"({end_error or f'{declared} {unit}s declared'})"
+        )
+
+
 def read_frames(
     path, *, colorspace: str = "srgb", max_pixels: int = DEFAULT_MAX_PIXELS
 ) -> np.ndarray:
@@ -241,37 +277,17 @@ def read_frames(
     frames = []
     try:
         first = inp.spec()
-        declared = first.get_int_attribute("oiio:subimages", 0)
-        index = 0
-        while True:
-            with quiet_stderr():
-                if not inp.seek_subimage(index, 0):
-                    break
-            spec = inp.spec()
-            if (spec.width, spec.height, spec.nchannels) != (
-                first.width,
-                first.height,
-                first.nchannels,
-            ):
+        shape = (first.width, first.height, first.nchannels)
+        for index, spec in each_subimage(
+            inp,
+            path,
+            max_pixels=max_pixels,
+            describe=lambda i, sp, _: f"{i + 1} frames of {sp.width}x{sp.height}",
+            unit="frame",
+        ):
+            if (spec.width, spec.height, spec.nchannels) != shape:
                 raise ImageIOError(f"path: frames of '{path}' differ in size or channels")
-            _check_pixels(
-                spec.width * spec.height * (index + 1),
-                max_pixels,
-                path,
-                f"{index + 1} frames of {spec.width}x{spec.height}",
-            )
             frames.append(_read_current(inp, path, index, colorspace))
-            index += 1
-        # The loop ends when seeking fails: at the end of the file, or where a truncated
-        # or corrupt file stops (GIF readers then report an I/O error, not an end).
-        end_error = _oiio_error(inp) if inp.has_error else ""
-        if end_error.lower().startswith(f"could not seek to subimage {index}"):
-            end_error = ""  # TIFF's way of saying "no more subimages"
-        if end_error or (declared and index < declared):
-            raise ImageIOError(
-                f"path: '{path}' is truncated or corrupt after frame {index} "
-                f"({end_error or f'{declared} frames declared'})"
-            )
     finally:
         with quiet_stderr():
             inp.close()

@@ -18,7 +18,7 @@ import numpy as np
 
 from tonekit.errors import ImageIOError
 
-from .images import DEFAULT_MAX_PIXELS, _open, _read_current, _text
+from .images import DEFAULT_MAX_PIXELS, _open, _read_current, _text, each_subimage
 
 #: Attributes that describe the file's layout rather than its content: not returned.
 _LAYOUT_ATTRIBUTES = ("oiio:", "openexr:", "compression", "name", "PixelAspectRatio")
@@ -40,9 +40,14 @@ def read_layers(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> tuple[dict, di
             for a in first.extra_attribs
             if not a.name.startswith(_LAYOUT_ATTRIBUTES)
         }
-        subimage = 0
-        while inp.seek_subimage(subimage, 0):
-            spec = inp.spec()
+        for subimage, spec in each_subimage(
+            inp,
+            path,
+            max_pixels=max_pixels,
+            describe=lambda i, sp, _: f"part {i} of {sp.width}x{sp.height}",
+            unit="part",
+            cumulative=False,  # each pass is an image of its own, as a renderer writes it
+        ):
             if (spec.width, spec.height) != size:
                 raise ImageIOError(
                     f"path: '{path}' part {subimage} is {spec.width}x{spec.height}, the first "
@@ -56,7 +61,6 @@ def read_layers(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> tuple[dict, di
                 if name in channels:
                     raise ImageIOError(f"path: '{path}' holds the channel {name!r} twice")
                 channels[name] = np.ascontiguousarray(data[..., i])
-            subimage += 1
     finally:
         inp.close()
     return channels, attributes

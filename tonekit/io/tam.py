@@ -43,15 +43,14 @@ from tonekit.errors import ImageIOError
 from ._convert import check_image_array
 from .images import (
     DEFAULT_MAX_PIXELS,
-    _check_pixels,
     _depth,
     _encode,
-    _oiio_error,
     _open,
     _read_current,
     _spec,
     _text,
     _write_subimages,
+    each_subimage,
     quiet_stderr,
 )
 from .tone_texture import as_tone_texture
@@ -214,27 +213,14 @@ def _read_subimages(path, *, max_pixels: int, what: str):
     path, inp = _open(path, max_pixels=max_pixels, what=what)
     out = []
     try:
-        declared = inp.spec().get_int_attribute("oiio:subimages", 0)
-        total = 0
-        index = 0
-        while True:
-            with quiet_stderr():
-                if not inp.seek_subimage(index, 0):
-                    break
-            spec = inp.spec()
-            total += spec.width * spec.height
-            _check_pixels(total, max_pixels, path, f"{index + 1} subimages, {total} pixels in all")
+        for index, spec in each_subimage(
+            inp,
+            path,
+            max_pixels=max_pixels,
+            describe=lambda i, _, total: f"{i + 1} subimages, {total} pixels in all",
+        ):
             tag, fields = _marker(spec)
             out.append((tag, fields, _read_current(inp, path, index, "srgb")))
-            index += 1
-        end_error = _oiio_error(inp) if inp.has_error else ""
-        if end_error.lower().startswith(f"could not seek to subimage {index}"):
-            end_error = ""  # TIFF's way of saying "no more subimages"
-        if end_error or (declared and index < declared):
-            raise ImageIOError(
-                f"path: '{path}' is truncated or corrupt after subimage {index} "
-                f"({end_error or f'{declared} subimages declared'})"
-            )
     finally:
         with quiet_stderr():
             inp.close()
