@@ -65,12 +65,10 @@ void main() {
     float x, D;
     vec3 n_shade;
     xtoon_eval(P, n, n, x, D, n_shade);
-#if defined(XT_PATTERN) && defined(GB_UV)
-    vec4 tone = sample_pattern(x, D, P, n, texelFetch(u_gb_uv, p, 0).xy);
-#elif defined(XT_PATTERN)
-    vec4 tone = sample_pattern(x, D, P, n, vec2(0.0));
+#ifdef GB_UV
+    vec4 tone = tone_at(x, D, P, n, texelFetch(u_gb_uv, p, 0).xy);
 #else
-    vec4 tone = sample_tone(x, D);
+    vec4 tone = tone_at(x, D, P, n, vec2(0.0));
 #endif
     vec3 rgb = tone.rgb;
     float a = tone.a;

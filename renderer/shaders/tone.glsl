@@ -74,3 +74,13 @@ vec4 sample_pattern(float x, float D, vec3 P, vec3 n, vec2 uv) {
     return unpremultiply(c);
 }
 #endif
+
+// The tone colour of a surface point, whatever the space: X-Toon's (x, D) lookup, or the
+// art map at the point's pattern coordinate (uv is read by PATTERN_UV only).
+vec4 tone_at(float x, float D, vec3 P, vec3 n, vec2 uv) {
+#ifdef XT_PATTERN
+    return sample_pattern(x, D, P, n, uv);
+#else
+    return sample_tone(x, D);
+#endif
+}

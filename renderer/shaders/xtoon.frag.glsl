@@ -56,14 +56,10 @@ void main() {
 #else
     xtoon_eval(v_position, v_normal, XT_SMOOTH_NORMAL, x, D, n_shade);
 #endif
-#ifdef XT_PATTERN
 #if defined(PATTERN_UV)
-    vec4 tone = sample_pattern(x, D, v_position, normalize(v_normal), v_uv);
+    vec4 tone = tone_at(x, D, v_position, normalize(v_normal), v_uv);
 #else
-    vec4 tone = sample_pattern(x, D, v_position, normalize(v_normal), vec2(0.0));
-#endif
-#else
-    vec4 tone = sample_tone(x, D);
+    vec4 tone = tone_at(x, D, v_position, normalize(v_normal), vec2(0.0));
 #endif
     vec3 rgb = tone.rgb;
     float a = tone.a;
