@@ -638,6 +638,12 @@ class Renderer:
         if not isinstance(look, Look):
             raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
         tone = self._tone_for(look, tone_texture)
+        if look.pattern_space == "uv" and any(m.uvs is None for m in meshes):
+            names = ", ".join(m.name for m in meshes if m.uvs is None)
+            raise RendererError(
+                f"pattern_space 'uv' needs texture coordinates; {names} has none "
+                "(pattern_space 'object' needs no UVs)"
+            )
         bounds = model_bounds(meshes).astype(np.float64)
         w, h = self.size
         if camera is None:

@@ -101,7 +101,8 @@ def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
         else:
             bounds = np.zeros((2, 3))
         lights = preset.lights(job.index % preset.frames, camera=camera, bounds=bounds)
-        time = float(job.index) if tone.ndim == 4 else 0.0  # one texture frame a frame
+        animated = isinstance(tone, np.ndarray) and tone.ndim == 4  # not a TAM's levels
+        time = float(job.index) if animated else 0.0  # one texture frame a frame
         frame = renderer_for(passes.size).shade(
             gbuffer,
             tone,

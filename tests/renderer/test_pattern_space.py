@@ -146,3 +146,14 @@ def test_art_map_mips_are_the_drawn_ones(renderer):
     )  # the GPU's own (filtered) mips
     # drawn marks stay ink; filtered ones average toward a grey of the same tone
     assert np.percentile(drawn, 5) < np.percentile(filtered, 5) - 0.05
+
+
+def test_uv_space_needs_texture_coordinates(renderer, tam):
+    bare = Mesh(
+        positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0]],
+        normals=[[0, 0, 1]] * 3,
+        indices=[[0, 1, 2]],
+        name="bare",
+    )
+    with pytest.raises(RendererError, match="pattern_space 'uv' needs texture coordinates; bare"):
+        renderer.render(bare, tam, camera=CAM, look=Look(pattern_space="uv"))

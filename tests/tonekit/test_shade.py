@@ -288,3 +288,12 @@ def test_analyze_reads_blender_passes_through_the_same_maps(tmp_path, blender):
     assert metrics["rho_luma_depth"] is not None and metrics["rho_luma_angle"] is not None
     res = run("analyze", png, "--aov", PASSES, "--json")  # no camera: normals left out
     assert res.exit_code == 0 and "warning: --aov: world-space normals" in res.output
+
+
+def test_a_tonal_art_map_look_shades_passes(tmp_path, blender):
+    """stipple_tam on Blender's passes: object space from the passes' own positions."""
+    channels, *_ = blender
+    color, aov = _shade(tmp_path, "--preset", "stipple_tam")
+    inside = interior(channels[V + "Combined.A"])
+    luma = color[..., :3].mean(axis=-1)[inside]
+    assert (luma < 0.5).mean() > 0.02 and (luma > 0.8).mean() > 0.3  # dots on paper
