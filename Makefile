@@ -1,6 +1,8 @@
 # tonekit — one entry point for setting up, running, testing and benchmarking.
 #   make gallery   set up .venv and run the main job (renders + checks every paper figure)
-#   make test      set up .venv and run the test suite
+#   make test      set up .venv (and .venv-blender) and run the whole test suite, browser
+#                  (chromium) and Blender (bpy) suites included; `make test-fast` leaves
+#                  those two out (pytest -m "not browser and not blender")
 #   make sheet     contact sheet of every texture generator
 #   make bench     set up .venv (with benchmark extras) and run every benchmark
 #   make lint      ruff (pinned in the test extra, so a fresh clone lints like this tree)
@@ -13,19 +15,34 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.tonekit-installed
 OUT    ?= out
+# Blender 5 as a Python module (pip's bpy) pins numpy < 2, so it lives in its own venv; the
+# Blender export test runs the exported script with it (TONEKIT_BLENDER_PYTHON overrides).
+BLENDER_VENV  ?= .venv-blender
+BLENDER_BPY   ?= bpy==5.0.1
+BLENDER_STAMP := $(BLENDER_VENV)/.bpy-installed
 
-.PHONY: all gallery run sheet test bench lint system clean
+.PHONY: all gallery run sheet test test-fast bench lint system system-browser blender clean
 
 all: test
 
 system:
 	@PYTHON=$(PYTHON) VENV=$(VENV) bash scripts/check_system.sh
 
+system-browser:
+	@PYTHON=$(PYTHON) VENV=$(VENV) bash scripts/check_system.sh --browser
+
+$(BLENDER_STAMP):
+	@test -x $(BLENDER_VENV)/bin/python || $(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install -q '$(BLENDER_BPY)'
+	@touch $(BLENDER_STAMP)
+
+blender: $(BLENDER_STAMP)
+
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "tonekit needs Python >= 3.11, found " + sys.version.split()[0])'
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[test,bench,cluster]'
+	$(BIN)/python -m pip install -q -e '.[test,bench,cluster,studio,browser]'
 	@touch $(STAMP)
 
 run: gallery
@@ -37,8 +54,11 @@ sheet: system $(STAMP)
 	@mkdir -p $(OUT)
 	$(BIN)/tonekit texture sheet -o $(OUT)/sheet.png
 
-test: system $(STAMP)
+test: system system-browser $(STAMP) $(BLENDER_STAMP)
 	$(BIN)/python -m pytest
+
+test-fast: system $(STAMP)
+	$(BIN)/python -m pytest -m "not browser and not blender"
 
 bench: system $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

@@ -41,6 +41,7 @@ from .models import smoothed_normals
 from .programs import ProgramCache, UniformSpec
 from .sources import BY_DEFINE, MAX_LIGHTS
 from .tam import GpuArtMap, TonalArtMap
+from .uniforms import ToneShape, frame_uniforms
 
 #: The default key light, in camera axes (x right, y up, z toward the viewer): from the
 #: upper left, slightly in front. Presets without lights use the same one.
@@ -74,7 +75,11 @@ def _tone_uniforms(flags: set[str]) -> set[str]:
     """The tone texture's uniforms: an art map's shape and scale, or an animation's frames."""
     if flags & _PATTERN_FLAGS:
         return {"u_tone", "u_tam_shape", "u_pattern_scale"}
-    return {"u_tone", "u_tone_frames"} if "ANIMATED" in flags else {"u_tone"}
+    if "ANIMATED" not in flags:
+        return {"u_tone"}
+    if "XT_TONE_STRAIGHT" in flags:  # exports: the frames stacked in one image
+        return {"u_tone", "u_tone_frames", "u_tone_frame_count"}
+    return {"u_tone", "u_tone_frames"}
 
 
 def _source_uniforms(flags: set[str]) -> set[str]:
@@ -92,6 +97,8 @@ def xtoon_uniforms(dset) -> UniformSpec:
         return UniformSpec(frozenset(req), frozenset())
     req |= _tone_uniforms(d)
     req |= _source_uniforms(d)
+    if "XT_MODEL_MATRIX" in d:  # exports
+        req |= {"u_model", "u_normal_matrix"}
     if "USE_BLEND" in d:
         req |= {"u_base_texture", "u_base_color"}
     if "PASS_AOV" in d:
@@ -133,6 +140,13 @@ def composite_uniforms(dset) -> UniformSpec:
             "u_normal_cos",
         }
     return UniformSpec(frozenset(req))
+
+
+def color_pass_defines(look) -> dict[str, None]:
+    """The colour pass's own defines (the exports write the same program): blended alpha
+    modes write the tone's alpha, the opaque one alpha 1."""
+    blended = look.alpha in ("naive", "front")
+    return {"PASS_COLOR": None, **({"USE_ALPHA": None} if blended else {})}
 
 
 def _as_meshes(model) -> list[Mesh]:
@@ -700,11 +714,10 @@ class Renderer:
             fbo.clear(*bg_premult, depth=1.0)
             fbo.depth_mask = True
             ctx.depth_func = "<"
-            defines = {**base, "PASS_COLOR": None}
+            defines = {**base, **color_pass_defines(look)}
             if look.alpha == "opaque":
                 ctx.enable_only(moderngl.DEPTH_TEST)
             else:
-                defines["USE_ALPHA"] = None
                 if look.alpha == "front":
                     # Depth pre-pass: only the nearest surface survives the LEQUAL test below.
                     ctx.enable_only(moderngl.DEPTH_TEST)
@@ -742,66 +755,13 @@ class Renderer:
             g.vao(prog).render(moderngl.TRIANGLES)
 
     def _uniforms(self, look, params, camera, lights, bounds, gtone, time) -> dict:
-        w, h = self.size
-        view = camera.view_matrix()
-        eye = np.asarray(camera.eye)
-        fwd = np.asarray(camera.forward)
-        u: dict[str, object] = {
-            "u_view_proj": camera.projection_matrix(w / h) @ view,
-            "u_view": view,
-            "u_eye": eye,
-            "u_forward": fwd,
-            "u_tone": _TONE_UNIT,
-            "u_base_texture": _BASE_UNIT,
-            "u_key_light": lights[0].to_vec4(),
-        }
-        u["u_light_count"] = len(lights)
-        u["u_lights"] = np.array([li.to_vec4() for li in lights])
-        u["u_light_weights"] = np.array([li.intensity for li in lights])
-        u["u_ld_sum"], u["u_ld_count"] = light_direction_uniforms(lights)
-        for src in look.sources:
-            u.update(src.values(params))
-        centre = bounds.mean(axis=0)
-        half = np.maximum((bounds[1] - bounds[0]) / 2.0, 1e-6 * max(np.ptp(bounds), 1e-12))
-        u["u_shape_amount"] = look.shape_amount
-        u["u_shape_center"] = centre
-        u["u_shape_inv_axes2"] = 1.0 / half**2
         if isinstance(gtone, GpuArtMap):
-            u["u_tam_shape"] = (float(gtone.levels), float(gtone.rows))
-            u["u_pattern_scale"] = self._pattern_tiles(look, camera, bounds, gtone)
-        if gtone.frames > 1:
-            f0 = math.floor(time)
-            u["u_tone_frames"] = (f0 % gtone.frames, (f0 + 1) % gtone.frames, time - f0)
-        corners = np.array(
-            [
-                [bounds[i, 0], bounds[j, 1], bounds[k, 2]]
-                for i in (0, 1)
-                for j in (0, 1)
-                for k in (0, 1)
-            ]
-        )
-        depths = (corners - eye) @ fwd
-        z0, z1 = float(depths.min()), float(depths.max())
-        u["u_oit_depth"] = (z0, 1.0 / max(z1 - z0, 1e-9))
+            tone = ToneShape(tam=(gtone.levels, gtone.rows), tam_size=tuple(gtone.source.size))
+        else:
+            tone = ToneShape(frames=gtone.frames)
+        u = frame_uniforms(look, params, camera, lights, bounds, self.size, tone=tone, time=time)
+        u["u_tone"], u["u_base_texture"] = _TONE_UNIT, _BASE_UNIT
         return u
-
-    def _pattern_tiles(self, look, camera, bounds, gtone) -> tuple[float, float]:
-        """Art-map tiles per pattern unit (uv unit, object unit, pixel) for the look's
-        pattern_scale, or its automatic value (see the Look table)."""
-        tam_w, tam_h = (float(v) for v in gtone.source.size)
-        scale = look.pattern_scale
-        if scale is None:
-            if look.pattern_space == "uv":
-                scale = tam_w  # one tile per uv unit
-            elif look.pattern_space == "object":  # a texel a pixel at the model's centre
-                dist = float(np.dot(bounds.mean(axis=0) - np.asarray(camera.eye), camera.forward))
-                px_per_unit = self.size[1] / (
-                    2.0 * max(dist, 1e-9) * math.tan(math.radians(camera.fov) / 2.0)
-                )
-                scale = px_per_unit
-            else:
-                scale = 1.0
-        return (scale / tam_w, scale / tam_h)  # texels are square whatever the map's shape
 
     def _composite(self, look: Look, bg_premult) -> None:
         defines: dict[str, object] = {}
@@ -834,20 +794,3 @@ class Renderer:
         self._out_fbo.use()
         self.ctx.enable_only(moderngl.NOTHING)
         self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
-
-
-def light_direction_uniforms(lights: Sequence[Light]) -> tuple[np.ndarray, float]:
-    """(S, n) for Dir = normalize(S - n P): the O(1) form of X^2-Toon Eq. 2.
-
-    Point lights: S = sum_i w_i L_i, n = sum_i w_i (w = intensity; all 1 gives Eq. 2
-    exactly). A directional light is the limit of a point light receding to infinity
-    along its direction: its term outweighs every finite one, so when any directional
-    light is present S = sum_j w_j d_j over the directional lights and n = 0
-    (Dir = their summed direction, the point lights drop out).
-    """
-    vecs = np.array([li.vector for li in lights], dtype=np.float64)
-    w = np.array([li.intensity for li in lights], dtype=np.float64)
-    directional = np.array([li.kind == "directional" for li in lights])
-    if directional.any():
-        return (vecs[directional] * w[directional, None]).sum(axis=0), 0.0
-    return (vecs * w[:, None]).sum(axis=0), float(w.sum())

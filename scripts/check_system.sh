@@ -9,11 +9,23 @@
 # When something is missing and this user can install (root, or `sudo -n true` works) and
 # apt-get exists, it says what it installs and installs it with apt-get. Otherwise it prints
 # the command to run. TONEKIT_NO_INSTALL=1 only checks.
+#
+# With --browser it also checks what the export and studio suites use (pytest -m browser):
+#   chromium:        Debian's headless browser, driven by Playwright (never its own download)
+#   glslang-tools:   glslangValidator, the GLSL ES compile check of the GLSL export
+#   npm:             installs three.js from the npm registry into tonekit's cache
 # Exit status: 0 when everything is present (or was installed), 1 when something is missing.
 set -u
 
 PYTHON=${PYTHON:-python3}
 VENV=${VENV:-.venv}
+BROWSER=0
+for arg in "$@"; do
+  case "$arg" in
+    --browser) BROWSER=1 ;;
+    *) echo "check_system.sh: unknown argument $arg" >&2; exit 2 ;;
+  esac
+done
 
 missing_packages() {
   local missing=()
@@ -29,6 +41,11 @@ missing_packages() {
   if [ ! -x "$VENV/bin/python" ] && command -v "$PYTHON" >/dev/null 2>&1 &&
     ! "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1; then
     missing+=(python3-venv)
+  fi
+  if [ "$BROWSER" = 1 ]; then
+    [ -x /usr/bin/chromium ] || missing+=(chromium)
+    command -v glslangValidator >/dev/null 2>&1 || missing+=(glslang-tools)
+    command -v npm >/dev/null 2>&1 || missing+=(npm)
   fi
   echo "${missing[*]:-}"
 }
@@ -49,7 +66,8 @@ missing=$(missing_packages)
 [ -z "$missing" ] && exit 0
 
 explain() {
-  echo "tonekit: system packages missing: $missing (headless OpenGL needs EGL and Mesa)" >&2
+  echo "tonekit: system packages missing: $missing (headless OpenGL needs EGL and Mesa;" \
+    "the browser suites chromium, glslang-tools, npm)" >&2
   echo "install them with:  sudo apt-get install -y $missing" >&2
 }
 

@@ -36,3 +36,22 @@ def pytest_runtest_setup(item):
     reason = _gl_unavailable()
     if reason is not None and not os.environ.get("TONEKIT_REQUIRE_GL"):
         pytest.skip(reason)
+
+
+#: Marker -> the variable that makes its skips failures. CI sets them: a suite whose
+#: browser or Blender is missing must not pass quietly there.
+_REQUIRED = {"browser": "TONEKIT_REQUIRE_BROWSER", "blender": "TONEKIT_REQUIRE_BLENDER"}
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if not report.skipped or hasattr(report, "wasxfail"):
+        return
+    for marker, env in _REQUIRED.items():
+        if item.get_closest_marker(marker) is not None and os.environ.get(env):
+            reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+            report.outcome = "failed"
+            report.longrepr = f"{env} is set, and this {marker} test was skipped: {reason}"
+            return

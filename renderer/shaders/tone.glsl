@@ -10,6 +10,15 @@
 uniform sampler2DArray u_tone;
 uniform vec2 u_tam_shape;      // (L levels, V rows)
 uniform vec2 u_pattern_scale;  // pattern tiles per unit (uv or object unit, or pixel), per axis
+#elif defined(XT_TONE_STRAIGHT)
+// Exports (tonekit.export): the tone image as engines load a PNG, straight alpha, decoded
+// from sRGB by the sampler, row 0 = full detail; an animation's F frames stacked top to
+// bottom in the one image.
+uniform sampler2D u_tone;
+#ifdef ANIMATED
+uniform vec3 u_tone_frames;
+uniform float u_tone_frame_count;
+#endif
 #elif defined(ANIMATED)
 uniform sampler2DArray u_tone;
 uniform vec3 u_tone_frames;  // (layer floor(t) mod F, layer floor(t)+1 mod F, fract(t))
@@ -23,9 +32,36 @@ vec2 tone_coords(float x, float D, vec2 size) {
     return (0.5 + vec2(x, 1.0 - D) * (size - 1.0)) / size;
 }
 
+#ifdef XT_TONE_STRAIGHT
+vec4 tone_texel(int x, int y) {
+    vec4 c = texelFetch(u_tone, ivec2(x, y), 0);
+    return vec4(c.rgb * c.a, c.a);
+}
+
+// Bilinear between texel centres, on premultiplied colour and by hand: what tonekit's
+// premultiplied texture gives with the sampler's filtering (a straight-alpha texture
+// filtered by the sampler would bleed the colour of transparent texels).
+vec4 tone_bilinear(float x, float D, int row0, ivec2 size) {
+    vec2 f = clamp(vec2(x, 1.0 - D), 0.0, 1.0) * vec2(size - 1);
+    ivec2 p = ivec2(floor(f));
+    ivec2 q = min(p + 1, size - 1);
+    vec2 t = f - vec2(p);
+    vec4 a = mix(tone_texel(p.x, row0 + p.y), tone_texel(q.x, row0 + p.y), t.x);
+    vec4 b = mix(tone_texel(p.x, row0 + q.y), tone_texel(q.x, row0 + q.y), t.x);
+    return mix(a, b, t.y);
+}
+#endif
+
 // Straight-alpha linear RGBA (the texture holds premultiplied linear colour).
 vec4 sample_tone(float x, float D) {
-#ifdef ANIMATED
+#if defined(XT_TONE_STRAIGHT) && defined(ANIMATED)
+    ivec2 size = textureSize(u_tone, 0);
+    size.y /= int(u_tone_frame_count);
+    vec4 c = mix(tone_bilinear(x, D, int(u_tone_frames.x) * size.y, size),
+                 tone_bilinear(x, D, int(u_tone_frames.y) * size.y, size), u_tone_frames.z);
+#elif defined(XT_TONE_STRAIGHT)
+    vec4 c = tone_bilinear(x, D, 0, textureSize(u_tone, 0));
+#elif defined(ANIMATED)
     vec2 uv = tone_coords(x, D, vec2(textureSize(u_tone, 0).xy));
     vec4 c = mix(texture(u_tone, vec3(uv, u_tone_frames.x)),
                  texture(u_tone, vec3(uv, u_tone_frames.y)), u_tone_frames.z);

@@ -24,6 +24,7 @@ _COMMANDS = {
     "texture": ("tonekit.cli.texture", "texture"),
     "render": ("tonekit.cli.render", "render"),
     "shade": ("tonekit.cli.shade", "shade"),
+    "export": ("tonekit.cli.export", "export"),
     "analyze": ("tonekit.cli.analyze", "analyze"),
     "presets": ("tonekit.cli.presets", "presets"),
 }

@@ -104,11 +104,34 @@ def _param_value(text: str):
         return value  # a name (highlight_model) or "auto"; the Look table checks it
 
 
-def look_changes(opts: dict, *, preset_outline) -> tuple[dict, dict]:
+#: Parameters that belong to a shape, not to a detail source.
+_SHAPE_PARAMS = frozenset(p.name for s in SHAPE_TABLE for p in s.params)
+
+
+def _restart_params(changes: dict, preset_look) -> dict:
+    """``changes`` where ``--detail`` picks another source than the preset's: the preset's
+    detail parameters belong to its own source, so the new one starts from its defaults
+    (its shape's parameters stay; ``--param`` still sets any)."""
+    detail = changes.get("look.detail_source")
+    if preset_look is None or detail is None or detail == preset_look.get("detail_source"):
+        return changes
+    given = {k: v for k, v in changes.items() if k.startswith("look.params.")}
+    out = {k: v for k, v in changes.items() if k not in given}
+    out["look.params"] = {}
+    for key, value in (preset_look.get("params") or {}).items():
+        if key in _SHAPE_PARAMS:
+            out[f"look.params.{key}"] = value
+    out.update(given)
+    return out
+
+
+def look_changes(opts: dict, *, preset_outline, preset_look=None) -> tuple[dict, dict]:
     """(preset overrides, {preset key: option}) for the look options that were given.
 
     ``preset_outline`` is the preset's outline in data form (None when it has none), so
     that ``--outline-width`` changes that outline, and is refused without one.
+    ``preset_look`` (the preset's ``[look]`` table): with it, ``--detail`` naming another
+    source drops the preset's detail parameters, which belong to its own source.
     """
     changes: dict = {}
     origin: dict = {}
@@ -147,4 +170,4 @@ def look_changes(opts: dict, *, preset_outline) -> tuple[dict, dict]:
             changes[f"look.outline.{key}"] = value
     elif outline_flag and preset_outline is None:
         changes["look.outline"] = True
-    return changes, origin
+    return _restart_params(changes, preset_look), origin

@@ -67,49 +67,10 @@ def parse_light(text: str) -> dict:
     }
 
 
-def _camera(model_bounds, size, eye, target, up, fov, near, far, view=None):
-    import numpy as np
-
-    from renderer import Camera, RendererError
-
-    w, h = size
-    try:
-        if eye is None:
-            if target is not None:
-                raise click.UsageError("--target needs --eye (without --eye the model is framed)")
-            cam = Camera.frame(
-                model_bounds,
-                **({"direction": view} if view is not None else {}),
-                fov=fov if fov is not None else 40.0,
-                up=up or (0.0, 1.0, 0.0),
-                aspect=w / h,
-            )
-            if near is None and far is None:
-                return cam
-            return Camera(
-                eye=cam.eye,
-                target=cam.target,
-                up=cam.up,
-                fov=cam.fov,
-                near=near if near is not None else cam.near,
-                far=far if far is not None else cam.far,
-            )
-        centre = model_bounds.mean(axis=0)
-        tgt = target if target is not None else tuple(centre)
-        radius = float(np.linalg.norm(model_bounds[1] - model_bounds[0])) / 2
-        dist = float(np.linalg.norm(np.subtract(eye, tgt)))
-        return Camera(
-            eye=eye,
-            target=tgt,
-            up=up or (0.0, 1.0, 0.0),
-            fov=fov if fov is not None else 40.0,
-            near=near if near is not None else max(dist - 2 * radius, dist * 1e-3, 1e-4),
-            far=far if far is not None else dist + 2 * radius + 1.0,
-        )
-    except RendererError as exc:
-        raise click.BadParameter(
-            str(exc), param_hint="--eye/--target/--up/--fov/--near/--far"
-        ) from None
+def camera_options(opts: dict) -> dict:
+    """The camera options of ``render``/``export`` (removed from ``opts``), for
+    :func:`tonekit.scene.load_scene`."""
+    return {k: opts.pop(k) for k in ("eye", "target", "up", "fov", "near", "far", "view")}
 
 
 def texture_changes(opts: dict, preset, *, tam: bool = False) -> tuple[dict, dict]:
@@ -221,6 +182,69 @@ def preset_options(func):
     return look_options(func)
 
 
+def scene_options(func=None, *, target_flags=("--target", "--camera-target")):
+    """The options that set the scene a look is seen in (``render`` and ``export``): the
+    model's up axis and creases, the image size, the camera and the lights.
+
+    ``target_flags``: the camera target's flags (``export`` keeps ``--target`` for what it
+    exports to, so there the camera target is ``--camera-target`` only)."""
+    if func is None:
+        return lambda f: scene_options(f, target_flags=target_flags)
+    options = [
+        click.option(
+            "--up-axis",
+            type=click.Choice(["y", "z"]),
+            default=None,
+            help="The model file's up axis (z for CAD, STL and Blender exports; default y).",
+        ),
+        click.option(
+            "--crease",
+            type=click.FloatRange(min=0.0, max=180.0),
+            default=None,
+            metavar="DEG",
+            help="Split normals across edges sharper than DEG degrees (flat faces shade flat).",
+        ),
+        click.option(
+            "--size",
+            type=SIZE,
+            default="512x512",
+            show_default=True,
+            help="Image size WIDTHxHEIGHT.",
+        ),
+        click.option("--eye", type=VECTOR3, default=None, help="Camera position X,Y,Z."),
+        click.option(
+            *target_flags, "target", type=VECTOR3, default=None, help="Camera target X,Y,Z."
+        ),
+        click.option(
+            "--view",
+            type=VECTOR3,
+            default=None,
+            help="Without --eye: frame the model seen from this direction X,Y,Z "
+            "(from the model toward the camera; default: the built-in's front, else 0.3,0.2,1).",
+        ),
+        click.option("--up", type=VECTOR3, default=None, help="Camera up X,Y,Z."),
+        click.option(
+            "--fov",
+            type=click.FloatRange(min=1.0, max=179.0),
+            default=None,
+            help="Vertical field of view in degrees (default 40).",
+        ),
+        click.option("--near", type=click.FloatRange(min=0.0, min_open=True), default=None),
+        click.option("--far", type=click.FloatRange(min=0.0, min_open=True), default=None),
+        click.option(
+            "--light",
+            "lights",
+            multiple=True,
+            metavar="dir:X,Y,Z[:I]|point:X,Y,Z[:I]",
+            help="A light in world space (dir: toward the light); repeatable; the first is the key "
+            "light. Replaces the preset's lights.",
+        ),
+    ]
+    for option in reversed(options):
+        func = option(func)
+    return func
+
+
 def _option_error(exc, origin: dict):
     """A preset error caused by an option, re-worded to name the option."""
     key = getattr(exc, "key", None)
@@ -250,17 +274,19 @@ def render_preset(preset, opts: dict, *, frames=None):
     chosen = load_preset(preset or DEFAULT_PRESET)
     space = opts.get("look__pattern_space") or chosen.look().pattern_space
     changes, origin = texture_changes(opts, chosen, tam=space != "tone")
-    more, more_origin = look_changes(opts, preset_outline=chosen.look_spec.get("outline"))
+    more, more_origin = look_changes(
+        opts, preset_outline=chosen.look_spec.get("outline"), preset_look=chosen.look_spec
+    )
     changes.update(more)
     origin.update(more_origin)
-    lights = [parse_light(t) for t in opts.pop("lights")]
+    lights = [parse_light(t) for t in opts.pop("lights", ())]
     if lights:
         changes["lights"] = lights
     for option, key, value in (
         ("--frames", "animation.frames", frames),
-        ("--fps", "animation.fps", opts.pop("fps")),
-        ("--up-axis", "preset.up_axis", opts.pop("up_axis")),
-        ("--crease", "preset.crease", opts.pop("crease")),
+        ("--fps", "animation.fps", opts.pop("fps", None)),
+        ("--up-axis", "preset.up_axis", opts.pop("up_axis", None)),
+        ("--crease", "preset.crease", opts.pop("crease", None)),
     ):
         origin[key] = option
         if value is not None:
@@ -288,48 +314,7 @@ def render_preset(preset, opts: dict, *, frames=None):
     help="Output image (.png .jpg .tif .exr .webp); .gif/.mp4 (or .tif/.exr) for an animation.",
 )
 @preset_options
-@click.option(
-    "--up-axis",
-    type=click.Choice(["y", "z"]),
-    default=None,
-    help="The model file's up axis (z for CAD, STL and Blender exports; default y).",
-)
-@click.option(
-    "--crease",
-    type=click.FloatRange(min=0.0, max=180.0),
-    default=None,
-    metavar="DEG",
-    help="Split normals across edges sharper than DEG degrees (flat faces shade flat).",
-)
-@click.option(
-    "--size", type=SIZE, default="512x512", show_default=True, help="Image size WIDTHxHEIGHT."
-)
-@click.option("--eye", type=VECTOR3, default=None, help="Camera position X,Y,Z.")
-@click.option("--target", type=VECTOR3, default=None, help="Camera target X,Y,Z.")
-@click.option(
-    "--view",
-    type=VECTOR3,
-    default=None,
-    help="Without --eye: frame the model seen from this direction X,Y,Z "
-    "(from the model toward the camera; default: the built-in's front, else 0.3,0.2,1).",
-)
-@click.option("--up", type=VECTOR3, default=None, help="Camera up X,Y,Z.")
-@click.option(
-    "--fov",
-    type=click.FloatRange(min=1.0, max=179.0),
-    default=None,
-    help="Vertical field of view in degrees (default 40).",
-)
-@click.option("--near", type=click.FloatRange(min=0.0, min_open=True), default=None)
-@click.option("--far", type=click.FloatRange(min=0.0, min_open=True), default=None)
-@click.option(
-    "--light",
-    "lights",
-    multiple=True,
-    metavar="dir:X,Y,Z[:I]|point:X,Y,Z[:I]",
-    help="A light in world space (dir: toward the light); repeatable; the first is the key "
-    "light. Replaces the preset's lights.",
-)
+@scene_options
 @click.option(
     "--frames",
     type=click.IntRange(min=1, max=10000),
@@ -377,13 +362,13 @@ def render(model, preset, output, **opts):
     """
     import numpy as np
 
-    from renderer import Renderer, load_model, model_bounds
-    from renderer.models import builtin_view
+    from renderer import Renderer
     from tonekit import budget
     from tonekit.errors import ImageIOError
     from tonekit.outputs import Outputs
     from tonekit.passes import camera_to_attributes
     from tonekit.progress import track
+    from tonekit.scene import CameraOptionError, load_scene
 
     aov, time_, frames = opts.pop("aov"), opts.pop("time_"), opts.pop("frames")
     size, quiet = opts["size"], opts.pop("quiet")
@@ -424,33 +409,15 @@ def render(model, preset, output, **opts):
         what=f"render of {count} frame(s) at {size[0]}x{size[1]} with {samples} samples",
     )
 
-    model = model or chosen.model
-    meshes = load_model(
-        model, **{k: v for k, v in chosen.model_options().items() if v not in (None, "y")}
-    )  # TEMP
-    bounds = model_bounds(meshes).astype(np.float64)
-    eye, view = opts.pop("eye"), opts.pop("view")
-    if view is not None and eye is not None:
-        raise click.UsageError("give --eye or --view, not both")
-    if view is None and eye is None:
-        view = builtin_view(model)  # e.g. Spot from its front, not its back
-    camera = _camera(
-        bounds,
-        size,
-        eye,
-        opts.pop("target"),
-        opts.pop("up"),
-        opts.pop("fov"),
-        opts.pop("near"),
-        opts.pop("far"),
-        view,
-    )
     try:
-        settings = chosen.render_settings(camera=camera, bounds=bounds)
+        scene = load_scene(chosen, model=model, size=size, **camera_options(opts))
+    except CameraOptionError as exc:
+        raise click.UsageError(str(exc)) from None
     except ImageIOError as exc:  # name the option, not tonekit.io's parameter
         where = "--texture" if opts_texture else f"{chosen.name}: texture.file"
         reason = str(exc).removeprefix("path: ")
         raise click.ClickException(f"{where}: {reason}") from None
+    meshes, camera, settings, bounds = scene.meshes, scene.camera, scene.settings, scene.bounds
     if count > 1 and settings.texture.ndim == 3 and chosen.animation["lights"] is None:
         raise _bad(
             "--frames",

@@ -1,0 +1,96 @@
+"""Looks the export checks run, their tonekit reference renders, and the comparison.
+
+The comparison is the issue's: RGB over covered pixels more than 1 px inside the
+silhouette (coverage from tonekit's AOVs, eroded by a 3x3 square), in 1/255 units.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+#: name -> (preset, overrides): the looks every GLSL-based target is checked on.
+LOOKS = {
+    "classic_toon": ("classic_toon", {}),
+    "depth_lod": ("xtoon_lod", {}),
+    # X-Toon's near-silhouette map on a transparent ramp: the model fades to nothing at
+    # its silhouette (alpha front), over a dark background.
+    "orientation_ghost": (
+        "angle_fade",
+        {
+            "look.detail_source": "orientation",
+            "look.params": {"r": 1.0},
+            "look.background": [0.1, 0.1, 0.14, 1.0],
+        },
+    ),
+    "texture_blend": ("texture_blend", {}),
+    "light_direction": ("light_direction", {}),
+    "hologram": ("hologram", {}),
+}
+#: The issue's bounds for a GLSL-based target, in 1/255.
+MEAN_MAX, P99_MAX = 3.0, 16.0
+
+
+def scene_for(name: str, size=(256, 256)):
+    from tonekit.presets import load_preset
+    from tonekit.scene import load_scene
+
+    preset, changes = LOOKS[name]
+    chosen = load_preset(preset)
+    if changes:
+        chosen = chosen.override(changes)
+    return load_scene(chosen, size=size)
+
+
+def reference(scene) -> tuple[np.ndarray, np.ndarray]:
+    """tonekit's own render of the scene: (H, W, 4) sRGB straight colour, (H, W) coverage."""
+    from renderer import Renderer
+
+    s = scene.settings
+    with Renderer(size=scene.size) as r:
+        f = r.render(
+            scene.meshes,
+            s.texture,
+            camera=scene.camera,
+            lights=list(s.lights[0]),
+            look=s.look,
+            time=s.times[0],
+            aovs=True,
+        )
+    return f.color, f.aovs["coverage"] > 0.5
+
+
+def interior(coverage: np.ndarray) -> np.ndarray:
+    """Covered pixels more than 1 px inside the silhouette."""
+    return ndimage.binary_erosion(coverage, structure=np.ones((3, 3), bool))
+
+
+def difference(image: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> dict[str, float]:
+    """Mean, 99th percentile and max of |image - ref| over ``mask``, RGB, in 1/255."""
+    assert image.shape[:2] == ref.shape[:2] == mask.shape, (image.shape, ref.shape, mask.shape)
+    assert mask.sum() > 500, "too few interior pixels to compare"
+    d = np.abs(image[..., :3].astype(np.float64) - ref[..., :3].astype(np.float64))[mask] * 255.0
+    return {
+        "mean": float(d.mean()),
+        "p99": float(np.percentile(d, 99)),
+        "max": float(d.max()),
+        "pixels": int(mask.sum()),
+    }
+
+
+def side_by_side(path, *images) -> None:
+    """Save images (H, W, >=3 float sRGB) next to each other, for a person to look at."""
+    from tonekit import io
+
+    io.write_image(path, np.concatenate([np.asarray(im)[..., :3] for im in images], axis=1))
+
+
+def record(path, name: str, stats: dict) -> None:
+    """Add one look's numbers to a JSON artefact (the note's table comes from these)."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    data = json.loads(path.read_text()) if path.exists() else {}
+    data[name] = stats
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")

@@ -1,0 +1,184 @@
+"""The files every export holds, the refusals, and the folder written whole or not at all."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from export_helpers import scene_for  # noqa: E402
+
+from renderer.look import LOOK_FIELDS  # noqa: E402
+from renderer.uniforms import UNIFORMS  # noqa: E402
+from tonekit.cli import cli  # noqa: E402
+from tonekit.export import ExportError, export_look, export_scene  # noqa: E402
+from tonekit.export.gltf import accessor_array, read_glb  # noqa: E402
+from tonekit.export.support import TARGETS, check_look, shader_field  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def blend_scene():
+    return scene_for("texture_blend", size=(96, 64))
+
+
+@pytest.fixture(scope="module")
+def blend_export(tmp_path_factory, blend_scene):
+    return export_scene(blend_scene, tmp_path_factory.mktemp("b") / "out", target="glsl")
+
+
+def test_glb_holds_the_exact_normals_tonekit_shades_with(blend_export, blend_scene):
+    doc, blob = read_glb((blend_export / "model.glb").read_bytes())
+    assert len(doc["meshes"]) == len(blend_scene.meshes)
+    for gl_mesh, mesh in zip(doc["meshes"], blend_scene.meshes, strict=True):
+        attrs = gl_mesh["primitives"][0]["attributes"]
+        np.testing.assert_array_equal(accessor_array(doc, blob, attrs["POSITION"]), mesh.positions)
+        np.testing.assert_array_equal(accessor_array(doc, blob, attrs["NORMAL"]), mesh.normals)
+        uv = accessor_array(doc, blob, attrs["TEXCOORD_0"])
+        np.testing.assert_allclose(uv[:, 1], 1.0 - mesh.uvs[:, 1], atol=1e-7)  # glTF's v
+        idx = accessor_array(doc, blob, gl_mesh["primitives"][0]["indices"]).reshape(-1, 3)
+        np.testing.assert_array_equal(idx, mesh.indices)
+
+
+def test_glb_loads_in_trimesh_with_its_texture(blend_export, blend_scene):
+    import trimesh
+
+    loaded = trimesh.load(blend_export / "model.glb", process=False, force="scene")
+    geoms = list(loaded.geometry.values())
+    assert sum(len(g.vertices) for g in geoms) == sum(len(m.positions) for m in blend_scene.meshes)
+    assert any(getattr(g.visual.material, "baseColorTexture", None) is not None for g in geoms)
+
+
+def test_look_json_has_every_uniform_with_value_type_and_meaning(blend_export, blend_scene):
+    look = json.loads((blend_export / "look.json").read_text())
+    assert look["look"] == blend_scene.settings.look.to_data()
+    assert {"u_view_proj", "u_eye", "u_key_light", "u_c", "u_base_color"} <= set(look["uniforms"])
+    for name, u in look["uniforms"].items():
+        assert u["type"] == UNIFORMS[name].glsl and u["meaning"] and "value" in u
+    assert look["uniforms"]["u_c"]["value"] == 1.0
+    assert look["defines"]["USE_BLEND"] is None and "X_SOURCE_LAMBERT" in look["defines"]
+    assert look["tone"]["width"] == 256 and look["tone"]["height"] == 16  # the preset's shape
+
+
+def test_scene_json_is_the_render_camera_and_lights(blend_export, blend_scene):
+    scene = json.loads((blend_export / "scene.json").read_text())
+    cam = blend_scene.camera
+    assert scene["size"] == [96, 64]
+    np.testing.assert_allclose(scene["camera"]["eye"], cam.eye)
+    np.testing.assert_allclose(scene["camera"]["target"], cam.target)
+    assert scene["camera"]["fov"] == cam.fov
+    key = blend_scene.settings.lights[0][0]
+    assert scene["lights"][0] == {"kind": key.kind, "vector": list(key.vector),
+                                  "intensity": key.intensity}  # fmt: skip
+
+
+def test_an_export_is_the_same_bytes_twice(tmp_path, blend_scene):
+    a = export_scene(blend_scene, tmp_path / "a", target="threejs")
+    b = export_scene(blend_scene, tmp_path / "b", target="threejs")
+    files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    for rel in files:
+        assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
+
+
+def test_animated_tone_frames_are_stacked_in_one_png(tmp_path):
+    out = export_look(tmp_path / "holo", target="glsl", preset="dissolve", size=(64, 64))
+    look = json.loads((out / "look.json").read_text())
+    from tonekit import io
+
+    tone = io.read_image(out / "tone.png")
+    assert look["tone"]["frames"] > 1
+    assert tone.shape[0] == look["tone"]["height"] * look["tone"]["frames"]
+    assert {"u_tone_frames", "u_tone_frame_count"} <= set(look["uniforms"])
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"look.alpha": "layered"}, "look.alpha"),
+        ({"look.outline": {"width": 2.0}}, "look.outline"),
+    ],
+)
+def test_what_a_target_cannot_express_is_refused_by_name(tmp_path, changes, field):
+    with pytest.raises(ExportError) as info:
+        export_look(tmp_path / "x", target="threejs", preset="classic_toon", changes=changes,
+                    size=(32, 32))  # fmt: skip
+    assert info.value.key == field and "threejs" in str(info.value)
+    assert not (tmp_path / "x").exists() and not list(tmp_path.iterdir())  # nothing half-written
+
+
+def test_a_tonal_art_map_look_is_refused_by_name(tmp_path):
+    with pytest.raises(ExportError, match="pattern_space"):
+        export_look(tmp_path / "x", target="glsl", preset="hatching_tam", size=(32, 32))
+
+
+def test_every_shader_field_is_exported_and_every_other_field_is_handled_or_refused():
+    """A new Look field either drives the shader (exported by the GLSL targets with no
+    export code) or is in each target's list; the others are refused, never dropped."""
+    for target in TARGETS.values():
+        for f in LOOK_FIELDS:
+            if target.shader_fields and shader_field(f):
+                continue
+            assert f.name in target.handles or f.name in target.refuse or not target.shader_fields
+
+
+def test_unhandled_field_is_refused(monkeypatch, blend_scene):
+    from tonekit.export import support
+
+    monkeypatch.setitem(support.TARGETS, "toy", support.Target("toy", shader_fields=False))
+    with pytest.raises(ExportError, match="cannot be exported to toy") as info:
+        check_look(blend_scene.settings.look, "toy")
+    assert info.value.key.startswith("look.")
+
+
+def test_export_replaces_a_previous_export_but_not_other_folders(tmp_path, blend_scene):
+    out = export_scene(blend_scene, tmp_path / "out", target="glsl")
+    (out / "stale.txt").write_text("from before")
+    export_scene(blend_scene, out, target="glsl")
+    assert not (out / "stale.txt").exists()
+    other = tmp_path / "mine"
+    other.mkdir()
+    (other / "notes.txt").write_text("keep me")
+    with pytest.raises(Exception, match="holds no tonekit export"):
+        export_scene(blend_scene, other, target="glsl")
+    assert (other / "notes.txt").read_text() == "keep me"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "out"]
+
+
+def test_cli_export_writes_the_folder(tmp_path):
+    res = CliRunner().invoke(
+        cli, ["export", "builtin:sphere", "--preset", "classic_toon", "--target", "threejs",
+              "-o", str(tmp_path / "web"), "--size", "64x48", "--detail", "orientation"],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    look = json.loads((tmp_path / "web" / "look.json").read_text())
+    scene = json.loads((tmp_path / "web" / "scene.json").read_text())
+    assert look["look"]["detail_source"] == "orientation" and scene["size"] == [64, 48]
+    assert scene["source_model"] == "builtin:sphere"
+    page = (tmp_path / "web" / "index.html").read_text()
+    assert "cdn.jsdelivr.net/npm/three@" in page and "__TONEKIT" not in page
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--alpha", "layered"], "--alpha: 'layered' cannot be exported to threejs"),
+        (["--camera-target", "0,0,0"], "needs --eye"),
+        (["--target", "unity"], "'unity' is not one of"),
+        (["--three-url", "x/", "--bundle-three"], "--three-url"),
+    ],
+)
+def test_cli_export_errors_are_one_line(tmp_path, args, message):
+    base = ["export", "--target", "threejs", "-o", str(tmp_path / "o"), "--size", "32x32"]
+    if "--target" in args:
+        base = ["export", "-o", str(tmp_path / "o")]
+    res = CliRunner().invoke(cli, [*base, *args])
+    assert res.exit_code != 0
+    assert message in res.output, res.output
+    assert "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

@@ -1,0 +1,268 @@
+"""The plain GLSL target: both dialects compile, and the 330 pair drawn with plain
+moderngl code (no tonekit renderer: the camera from scene.json, every other uniform from
+look.json, the model from model.glb, the texture from tone.png) gives tonekit's frame."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import moderngl
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from export_helpers import (  # noqa: E402
+    LOOKS,
+    MEAN_MAX,
+    P99_MAX,
+    difference,
+    interior,
+    record,
+    reference,
+    scene_for,
+    side_by_side,
+)
+
+from tonekit.export import export_scene  # noqa: E402
+from tonekit.export.gltf import accessor_array, read_glb  # noqa: E402
+
+pytestmark = pytest.mark.gl
+ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts" / "export"
+GL_SRGB8_ALPHA8 = 0x8C43
+DIALECT_STAGES = {"look.vert": "vert", "look.frag": "frag", "output.vert": "vert",
+                  "output.frag": "frag"}  # fmt: skip
+
+
+# ------------------------------------------------------------------ plain moderngl code
+def look_at(eye, target, up) -> np.ndarray:
+    f = np.subtract(target, eye)
+    f = f / np.linalg.norm(f)
+    s = np.cross(f, up)
+    s = s / np.linalg.norm(s)
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ np.asarray(eye)
+    return m
+
+
+def perspective(fov_deg, aspect, near, far) -> np.ndarray:
+    t = 1.0 / math.tan(math.radians(fov_deg) / 2)
+    m = np.zeros((4, 4))
+    m[0, 0], m[1, 1] = t / aspect, t
+    m[2, 2], m[2, 3] = (far + near) / (near - far), 2 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def set_uniform(prog, name, value, gl_type: str) -> None:
+    if name not in prog:
+        return
+    if gl_type.startswith("mat"):
+        prog[name].write(np.asarray(value, dtype="f4").T.tobytes())  # rows -> columns
+    elif gl_type == "int":
+        prog[name].value = int(value)
+    elif "[" in gl_type:
+        arr = np.zeros((prog[name].array_length, *np.shape(value)[1:]), dtype="f4")
+        arr[: len(value)] = value
+        prog[name].write(arr.tobytes())
+    else:
+        prog[name].value = tuple(value) if isinstance(value, list) else float(value)
+
+
+def png_texture(ctx, data: bytes, *, mipmaps: bool):
+    """An sRGB texture, row 0 of the image first (as engines upload glTF and PNG images)."""
+    import io as _io
+
+    from PIL import Image
+
+    img = np.asarray(Image.open(_io.BytesIO(data)).convert("RGBA"))
+    tex = ctx.texture((img.shape[1], img.shape[0]), 4, img.tobytes(),
+                      internal_format=GL_SRGB8_ALPHA8)  # fmt: skip
+    if mipmaps:
+        tex.build_mipmaps()
+        tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+    else:
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        tex.repeat_x = tex.repeat_y = False
+    return tex
+
+
+def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
+    """The frame as an engine following README.md would draw it: (H, W, 4) float sRGB."""
+    look = json.loads((folder / "look.json").read_text())
+    scene = json.loads((folder / "scene.json").read_text())
+    src = {n: (folder / "glsl" / dialect / n).read_text() for n in DIALECT_STAGES}
+    w, h = scene["size"]
+    c = scene["camera"]
+    camera = {
+        "u_view_proj": perspective(c["fov"], w / h, c["near"], c["far"])
+        @ look_at(c["eye"], c["target"], c["up"]),
+        "u_eye": c["eye"],
+        "u_forward": list(np.subtract(c["target"], c["eye"]) / np.linalg.norm(
+            np.subtract(c["target"], c["eye"]))),
+    }  # fmt: skip
+    ctx = moderngl.create_standalone_context(backend="egl")
+    try:
+        prog = ctx.program(vertex_shader=src["look.vert"], fragment_shader=src["look.frag"])
+        out = ctx.program(vertex_shader=src["output.vert"], fragment_shader=src["output.frag"])
+        for name, u in look["uniforms"].items():
+            value = camera.get(name, u["value"])
+            if u["type"] != "sampler" and not isinstance(value, str):
+                set_uniform(prog, name, value, u["type"])
+        tone = png_texture(ctx, (folder / look["tone"]["file"]).read_bytes(), mipmaps=False)
+        doc, blob = read_glb((folder / scene["model"]).read_bytes())
+        names = {v: k for k, v in look["attributes"].items()}
+        draws = []
+        for mesh in doc["meshes"]:
+            prim = mesh["primitives"][0]
+            material = doc["materials"][prim["material"]]
+            pbr = material["pbrMetallicRoughness"]
+            buffers, formats = [], []
+            for gltf_name, index in prim["attributes"].items():
+                if names.get(gltf_name) in prog:
+                    arr = accessor_array(doc, blob, index)
+                    buffers.append((ctx.buffer(arr.tobytes()), f"{arr.shape[1]}f",
+                                    names[gltf_name]))  # fmt: skip
+            if "in_color" in prog and "COLOR_0" not in prim["attributes"]:
+                n = doc["accessors"][prim["attributes"]["POSITION"]]["count"]
+                buffers.append((ctx.buffer(np.ones((n, 4), "f4").tobytes()), "4f", "in_color"))
+            idx = ctx.buffer(accessor_array(doc, blob, prim["indices"]).tobytes())
+            vao = ctx.vertex_array(prog, [(b, f, n) for b, f, n in buffers], index_buffer=idx,
+                                   index_element_size=4)  # fmt: skip
+            base = None
+            if "baseColorTexture" in pbr:
+                image = doc["images"][doc["textures"][pbr["baseColorTexture"]["index"]]["source"]]
+                view = doc["bufferViews"][image["bufferView"]]
+                data = blob[view["byteOffset"] : view["byteOffset"] + view["byteLength"]]
+                base = png_texture(ctx, data, mipmaps=True)
+            else:
+                base = ctx.texture((1, 1), 4, bytes([255] * 4))
+            draws.append((vao, base, pbr["baseColorFactor"]))
+            formats.append(None)
+
+        passes = look["passes"]
+        samples = passes["samples"] if passes["samples"] > 1 else 0
+        color = ctx.renderbuffer((w, h), 4, samples=samples, dtype="f4")
+        depth = ctx.depth_renderbuffer((w, h), samples=samples)
+        fbo = ctx.framebuffer([color], depth)
+        fbo.use()
+        fbo.clear(*passes["clear"], depth=1.0)
+        tone.use(0)
+        set_uniform(prog, "u_tone", 0, "int") if "u_tone" in prog else None
+
+        def draw_all():
+            for vao, base, factor in draws:
+                if "u_base_texture" in prog:
+                    base.use(1)
+                    prog["u_base_texture"].value = 1
+                    prog["u_base_color"].value = tuple(factor)
+                vao.render(moderngl.TRIANGLES)
+
+        alpha = passes["alpha"]
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        if alpha == "front":
+            fbo.color_mask = (False, False, False, False)
+            fbo.use()  # moderngl applies a framebuffer's masks when it is bound
+            draw_all()
+            fbo.color_mask = (True, True, True, True)
+            fbo.depth_mask = False
+            fbo.use()
+            ctx.depth_func = "<="
+        if alpha != "opaque":
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA,
+                              moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)  # fmt: skip
+        draw_all()
+        fbo.depth_mask = True
+        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
+
+        resolved = ctx.texture((w, h), 4, dtype="f4")
+        rfbo = ctx.framebuffer([resolved])
+        ctx.copy_framebuffer(rfbo, fbo)
+        final = ctx.texture((w, h), 4, dtype="f4")
+        ofbo = ctx.framebuffer([final])
+        ofbo.use()
+        resolved.use(0)
+        out["u_color"].value = 0
+        ctx.vertex_array(out, []).render(moderngl.TRIANGLES, vertices=3)
+        img = np.frombuffer(ofbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)
+        return img[::-1].copy()  # GL rows run bottom-up
+    finally:
+        ctx.release()
+
+
+# ------------------------------------------------------------------------------ tests
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    """look name -> (export folder, scene)."""
+    root = tmp_path_factory.mktemp("glsl")
+    out = {}
+    for name in LOOKS:
+        scene = scene_for(name)
+        out[name] = (export_scene(scene, root / name, target="glsl"), scene)
+    return out
+
+
+def test_both_dialects_are_written_with_every_include_resolved(exported):
+    folder, _ = exported["classic_toon"]
+    for dialect, version in (("330", "#version 330 core"), ("es300", "#version 300 es")):
+        for name in DIALECT_STAGES:
+            text = (folder / "glsl" / dialect / name).read_text()
+            assert text.splitlines()[0] == version
+            assert "#include" not in text
+
+
+@pytest.mark.parametrize("name", list(LOOKS))
+def test_330_compiles_and_look_json_lists_every_active_uniform(exported, name):
+    folder, _ = exported[name]
+    look = json.loads((folder / "look.json").read_text())
+    ctx = moderngl.create_standalone_context(backend="egl")
+    try:
+        src = folder / "glsl" / "330"
+        prog = ctx.program(vertex_shader=(src / "look.vert").read_text(),
+                           fragment_shader=(src / "look.frag").read_text())  # fmt: skip
+        active = {k for k, v in prog._members.items() if isinstance(v, moderngl.Uniform)}
+        assert active, "no active uniform: the program is not the look"
+        assert active <= set(look["uniforms"]), active - set(look["uniforms"])
+    finally:
+        ctx.release()
+
+
+@pytest.mark.skipif(shutil.which("glslangValidator") is None, reason="glslang-tools missing")
+@pytest.mark.parametrize("name", list(LOOKS))
+def test_es300_compiles_with_glslang(exported, name):
+    folder, _ = exported[name]
+    files = [str(folder / "glsl" / "es300" / n) for n in DIALECT_STAGES]
+    proc = subprocess.run(["glslangValidator", *files], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_glslang_rejects_a_broken_es_shader(tmp_path):
+    """The ES check can fail: a 330-only construct is an error for glslang in ES."""
+    if shutil.which("glslangValidator") is None:
+        pytest.skip("glslang-tools missing")
+    bad = tmp_path / "bad.frag"
+    bad.write_text("#version 300 es\nout vec4 o;\nvoid main() { o = vec4(1.0); }\n")  # no precision
+    proc = subprocess.run(["glslangValidator", str(bad)], capture_output=True, text=True)
+    assert proc.returncode != 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(LOOKS))
+def test_330_drawn_with_plain_moderngl_matches_tonekit_render(exported, name):
+    folder, scene = exported[name]
+    ref, coverage = reference(scene)
+    image = draw_export(folder)
+    stats = difference(image, ref, interior(coverage))
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    side_by_side(ARTIFACTS / f"glsl_{name}.png", image, ref)
+    record(ARTIFACTS / "glsl_stats.json", name, stats)
+    assert stats["mean"] <= MEAN_MAX and stats["p99"] <= P99_MAX, stats

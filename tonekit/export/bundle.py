@@ -1,0 +1,223 @@
+"""The files every export holds: ``look.json``, ``scene.json``, the tone texture, the model.
+
+``look.json`` is the contract between tonekit and the target: the look's Look-table data,
+its define set, every uniform of the exported program with its value, GLSL type and
+meaning (:data:`renderer.uniforms.UNIFORMS`), the tone texture's conventions and the
+passes the look needs. ``scene.json`` is the scene it was exported with: size, camera,
+lights, time. Both are written from the same values tonekit renders with.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+import tonekit
+from renderer.gpu import srgb_to_linear
+from renderer.look import look_defines, resolve_params
+from renderer.programs import define_set
+from renderer.renderer import color_pass_defines, xtoon_uniforms
+from renderer.uniforms import UNIFORMS, ToneShape, frame_uniforms
+
+from .glsl import EXPORT_DEFINES
+
+#: Bumped when a field of look.json or scene.json changes meaning.
+FORMAT_VERSION = 1
+TONE_FILE = "tone.png"
+MODEL_FILE = "model.glb"
+#: The exported program's vertex inputs -> the glTF attribute that feeds each.
+ATTRIBUTES = {
+    "in_position": "POSITION",
+    "in_normal": "NORMAL",
+    "in_uv": "TEXCOORD_0",
+    "in_color": "COLOR_0",
+    "in_smooth_normal": "_SMOOTH_NORMAL",
+}
+_PASS_ONLY = {"u_view", "u_oit_depth"}  # AOV and OIT passes: not exported
+
+
+def _plain(value):
+    """JSON-friendly: arrays and tuples as (nested) lists of floats, ints kept."""
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value)
+    if isinstance(value, (np.integer, int)) and not isinstance(value, bool):
+        return int(value)
+    return value
+
+
+def tone_image(texture: np.ndarray) -> np.ndarray:
+    """The tone texture as one (H x F, W, 4) image: an animation's frames stacked top to
+    bottom (frame 0 first), as ``XT_TONE_STRAIGHT`` samples them."""
+    return texture.reshape(-1, *texture.shape[-2:]) if texture.ndim == 4 else texture
+
+
+def color_defines(scene) -> dict[str, object]:
+    """The define set of the scene's colour pass, as tonekit's renderer draws it."""
+    look = scene.settings.look
+    return {
+        **look_defines(look, animated=scene.settings.texture.ndim == 4),
+        **color_pass_defines(look),
+    }
+
+
+def export_defines(scene) -> dict[str, object]:
+    """The exported colour program's define set (the colour pass's and the export's)."""
+    return {**color_defines(scene), **EXPORT_DEFINES}
+
+
+def look_data(scene) -> dict:
+    """The content of ``look.json``."""
+    s = scene.settings
+    look, tex = s.look, s.texture
+    frames = tex.shape[0] if tex.ndim == 4 else 1
+    params = resolve_params(look, camera=scene.camera, bounds=scene.bounds)
+    lights = list(s.lights[0])
+    values = frame_uniforms(
+        look,
+        params,
+        scene.camera,
+        lights,
+        scene.bounds,
+        scene.size,
+        tone=ToneShape(frames=frames),
+        time=s.times[0],
+    )
+    defines = export_defines(scene)
+    spec = xtoon_uniforms(define_set(defines))
+    uniforms = {}
+    for name in sorted((spec.required | spec.optional) - _PASS_ONLY):
+        u = UNIFORMS[name]
+        entry = {"type": u.glsl, "meaning": u.meaning, "changes_with": u.changes_with}
+        if name == "u_tone":
+            entry["value"] = TONE_FILE
+        elif name == "u_base_texture":
+            entry["value"] = "the glTF material's baseColorTexture (a 1x1 white texture if none)"
+        elif name == "u_base_color":
+            entry["value"] = "the glTF material's baseColorFactor (linear rgb, alpha)"
+        else:
+            entry["value"] = _plain(values[name])
+        uniforms[name] = entry
+    bg = np.asarray(look.background, dtype=np.float64)
+    h, w = tex.shape[-3], tex.shape[-2]
+    return {
+        "format": FORMAT_VERSION,
+        "tonekit": tonekit.__version__,
+        "preset": scene.preset.name,
+        "look": look.to_data(),
+        "params": _plain({k: v for k, v in params.items()}),
+        "defines": {k: (None if v is None else _plain(v)) for k, v in sorted(defines.items())},
+        "uniforms": uniforms,
+        "matrices": "mat4/mat3 values are written row by row (m[row][col]); GLSL's "
+        "uniformMatrix* takes them column by column: transpose, or pass transpose = true",
+        "attributes": ATTRIBUTES,
+        "tone": {
+            "file": TONE_FILE,
+            "width": int(w),
+            "height": int(h),
+            "frames": int(frames),
+            "layout": "x runs across (column 0: x = 0, the darkest tone), detail runs down: "
+            "row 0 is full detail D = 1, the last row D = 0; an animation's frames are "
+            "stacked top to bottom in the one image (frame 0 first)",
+            "color_space": "sRGB (decode to linear before filtering: an sRGB texture format)",
+            "alpha": "straight",
+            "upload": "row 0 first (flipY false), no mipmaps, clamp to edge; the shader "
+            "filters it by hand (texelFetch), bilinearly between texel centres on "
+            "premultiplied colour",
+        },
+        "passes": {
+            "alpha": look.alpha,
+            "blend": "none (opaque)"
+            if look.alpha == "opaque"
+            else "premultiplied over: src ONE, dst ONE_MINUS_SRC_ALPHA, in a linear target",
+            "depth_prepass": look.alpha == "front",
+            "depth": "depth test LESS; alpha front: a depth-only pre-pass of the same "
+            "vertex shader, then the colour pass with LEQUAL and no depth writes",
+            "samples": look.samples,
+            "clear": _plain([*(srgb_to_linear(bg[:3]) * bg[3]), bg[3]]),
+            "clear_meaning": "the background, premultiplied linear RGBA: clear the colour "
+            "target with it",
+            "output": "look.frag writes premultiplied linear RGBA into a float (or half "
+            "float) target; output.frag reads it (u_color) and writes straight-alpha sRGB",
+        },
+    }
+
+
+def scene_data(scene) -> dict:
+    """The content of ``scene.json``."""
+    cam = scene.camera
+    return {
+        "format": FORMAT_VERSION,
+        "size": list(scene.size),
+        "model": MODEL_FILE,
+        "source_model": scene.model,
+        "camera": {
+            "eye": list(cam.eye),
+            "target": list(cam.target),
+            "up": list(cam.up),
+            "fov": cam.fov,
+            "near": cam.near,
+            "far": cam.far,
+            "fov_meaning": "vertical field of view in degrees; aspect = size[0] / size[1]",
+        },
+        "lights": [
+            {"kind": li.kind, "vector": list(li.vector), "intensity": li.intensity}
+            for li in scene.settings.lights[0]
+        ],
+        "lights_meaning": "world space; directional: vector = unit direction toward the "
+        "light; point: vector = position. The first light is the key light",
+        "time": scene.settings.times[0],
+        "bounds": _plain(scene.bounds),
+    }
+
+
+def write_json(path, data) -> None:
+    """Deterministic, readable JSON."""
+    path.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n")
+
+
+def write_common(scene, dest, *, readme: str) -> dict:
+    """Write look.json, scene.json, tone.png, model.glb and README.md into ``dest`` (a
+    fresh folder); return the look data."""
+    from renderer.models import smoothed_normals
+    from tonekit import io
+
+    from .gltf import glb_bytes
+
+    data = look_data(scene)
+    write_json(dest / "look.json", data)
+    write_json(dest / "scene.json", scene_data(scene))
+    io.write_image(dest / TONE_FILE, tone_image(scene.settings.texture))
+    smooth = None
+    if scene.settings.look.shape == "smooth":
+        it = data["params"]["smooth_iterations"]
+        smooth = [smoothed_normals(m, iterations=it) for m in scene.meshes]
+    (dest / MODEL_FILE).write_bytes(glb_bytes(scene.meshes, smooth_normals=smooth))
+    (dest / "README.md").write_text(readme)
+    return data
+
+
+def readme_text(name: str, scene, **extra) -> str:
+    """The README of a target (``templates/README-<name>.md``) filled in for this scene."""
+    from string import Template
+
+    text = (Path(__file__).with_name("templates") / f"README-{name}.md").read_text()
+    w, h = scene.size
+    look = scene.settings.look
+    values = {
+        "preset": scene.preset.name,
+        "summary": scene.preset.summary or "",
+        "size": f"{w}x{h}",
+        "width": w,
+        "height": h,
+        "x_source": look.x_source,
+        "detail_source": look.detail_source,
+        "alpha": look.alpha,
+        **extra,
+    }
+    return Template(text).substitute(values)

@@ -1,0 +1,139 @@
+"""A preset on a model, seen by a camera: everything a render or an export needs.
+
+``tonekit render`` and ``tonekit export`` (and the studio) build their scene here, so the
+model loading, the default framing and the camera options mean the same in each.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from tonekit.errors import TonekitError
+
+
+class CameraOptionError(TonekitError):
+    """Camera options that do not go together, or a camera the renderer refuses."""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A resolved scene.
+
+    Attributes
+    ----------
+    preset : tonekit.presets.Preset, with every override applied.
+    model : str, the model as given (a file or ``builtin:NAME``).
+    meshes : list of renderer.Mesh, after the preset's up axis and crease splitting: the
+        normals tonekit shades with.
+    bounds : (2, 3) float64 model bounds.
+    camera : renderer.Camera.
+    size : (width, height) in pixels.
+    settings : tonekit.presets.RenderSettings (texture, look, per-frame lights and times).
+    """
+
+    preset: Any
+    model: str
+    meshes: list
+    bounds: np.ndarray
+    camera: Any
+    size: tuple[int, int]
+    settings: Any
+
+
+def frame_camera(
+    bounds: np.ndarray,
+    size: tuple[int, int],
+    *,
+    eye=None,
+    target=None,
+    up=None,
+    fov: float | None = None,
+    near: float | None = None,
+    far: float | None = None,
+    view=None,
+):
+    """The camera of a render: ``eye`` (with ``target``, default the bounds centre), or the
+    model framed from ``view`` (a direction from the model toward the camera); ``near`` /
+    ``far`` default to planes that hold the whole model.
+
+    Raises
+    ------
+    CameraOptionError
+        ``target`` without ``eye``, ``eye`` with ``view``, or a degenerate camera.
+    """
+    from renderer import Camera, RendererError
+
+    w, h = size
+    fov = 40.0 if fov is None else fov
+    up = up or (0.0, 1.0, 0.0)
+    if eye is not None and view is not None:
+        raise CameraOptionError("give --eye or --view, not both")
+    try:
+        if eye is None:
+            if target is not None:
+                raise CameraOptionError(
+                    "the camera target (--target) needs --eye (without --eye the model is framed)"
+                )
+            cam = Camera.frame(
+                bounds,
+                **({"direction": view} if view is not None else {}),
+                fov=fov,
+                up=up,
+                aspect=w / h,
+            )
+            if near is None and far is None:
+                return cam
+            return Camera(
+                eye=cam.eye,
+                target=cam.target,
+                up=cam.up,
+                fov=cam.fov,
+                near=near if near is not None else cam.near,
+                far=far if far is not None else cam.far,
+            )
+        tgt = target if target is not None else tuple(bounds.mean(axis=0))
+        radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2
+        dist = float(np.linalg.norm(np.subtract(eye, tgt)))
+        return Camera(
+            eye=eye,
+            target=tgt,
+            up=up,
+            fov=fov,
+            near=near if near is not None else max(dist - 2 * radius, dist * 1e-3, 1e-4),
+            far=far if far is not None else dist + 2 * radius + 1.0,
+        )
+    except RendererError as exc:
+        raise CameraOptionError(f"--eye/--target/--up/--fov/--near/--far: {exc}") from None
+
+
+def load_scene(preset, *, model: str | None = None, size=(512, 512), camera=None, **view) -> Scene:
+    """The scene of ``preset`` (a :class:`~tonekit.presets.Preset`, overrides applied) on
+    ``model`` (default the preset's), framed as :func:`frame_camera` does with the camera
+    options in ``view`` (``eye``, ``target``, ``up``, ``fov``, ``near``, ``far``, ``view``),
+    or seen by ``camera`` (a :class:`renderer.Camera`). A built-in model is seen from its
+    front unless ``eye`` or ``view`` is given.
+
+    Examples
+    --------
+    >>> from tonekit.presets import load_preset
+    >>> s = load_scene(load_preset("classic_toon"), size=(64, 48))
+    >>> s.size, s.settings.look.x_source
+    ((64, 48), 'lambert')
+    """
+    from renderer import load_model, model_bounds
+    from renderer.models import builtin_view
+
+    model = model or preset.model
+    options = {k: v for k, v in preset.model_options().items() if v is not None}
+    meshes = load_model(model, **options)
+    bounds = model_bounds(meshes).astype(np.float64)
+    size = (int(size[0]), int(size[1]))
+    if camera is None:
+        if view.get("view") is None and view.get("eye") is None:
+            view["view"] = builtin_view(model)  # e.g. Spot from its front, not its back
+        camera = frame_camera(bounds, size, **view)
+    settings = preset.render_settings(camera=camera, bounds=bounds)
+    return Scene(preset, str(model), meshes, bounds, camera, size, settings)
