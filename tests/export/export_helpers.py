@@ -24,8 +24,11 @@ LOOKS = {
         },
     ),
     "texture_blend": ("texture_blend", {}),
+    "hatching_tam": ("hatching_tam", {}),
+    "stipple_tam_screen": ("stipple_tam", {"look.pattern_space": "screen"}),
     "light_direction": ("light_direction", {}),
     "hologram": ("hologram", {}),
+    "half_transparent_naive": ("half_transparent", {"look.alpha": "naive"}),
 }
 #: The issue's bounds for a GLSL-based target, in 1/255.
 MEAN_MAX, P99_MAX = 3.0, 16.0
@@ -65,11 +68,23 @@ def interior(coverage: np.ndarray) -> np.ndarray:
     return ndimage.binary_erosion(coverage, structure=np.ones((3, 3), bool))
 
 
+def seen(image: np.ndarray) -> np.ndarray:
+    """RGB as a viewer sees it: straight-alpha sRGB composited over mid grey (a render with
+    a transparent background is compared where it is seen, not in its hidden colours)."""
+    image = np.asarray(image, dtype=np.float64)
+    if image.shape[-1] < 4:
+        return image
+    a = image[..., 3:4]
+    return image[..., :3] * a + 0.5 * (1.0 - a)
+
+
 def difference(image: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> dict[str, float]:
-    """Mean, 99th percentile and max of |image - ref| over ``mask``, RGB, in 1/255."""
+    """Mean, 99th percentile and max of |image - ref| over ``mask``, RGB seen over grey
+    (:func:`seen`), in 1/255."""
     assert image.shape[:2] == ref.shape[:2] == mask.shape, (image.shape, ref.shape, mask.shape)
+    assert image.shape[-1] == ref.shape[-1] == 4, "compare with alpha"
     assert mask.sum() > 500, "too few interior pixels to compare"
-    d = np.abs(image[..., :3].astype(np.float64) - ref[..., :3].astype(np.float64))[mask] * 255.0
+    d = np.abs(seen(image) - seen(ref))[mask] * 255.0
     return {
         "mean": float(d.mean()),
         "p99": float(np.percentile(d, 99)),
@@ -82,7 +97,7 @@ def side_by_side(path, *images) -> None:
     """Save images (H, W, >=3 float sRGB) next to each other, for a person to look at."""
     from tonekit import io
 
-    io.write_image(path, np.concatenate([np.asarray(im)[..., :3] for im in images], axis=1))
+    io.write_image(path, np.concatenate([seen(im) for im in images], axis=1))
 
 
 def record(path, name: str, stats: dict) -> None:

@@ -112,9 +112,26 @@ def test_what_a_target_cannot_express_is_refused_by_name(tmp_path, changes, fiel
     assert not (tmp_path / "x").exists() and not list(tmp_path.iterdir())  # nothing half-written
 
 
-def test_a_tonal_art_map_look_is_refused_by_name(tmp_path):
-    with pytest.raises(ExportError, match="pattern_space"):
-        export_look(tmp_path / "x", target="glsl", preset="hatching_tam", size=(32, 32))
+def test_a_tonal_art_map_is_written_as_its_drawn_mips(tmp_path):
+    from renderer.gpu import premultiplied_linear
+    from tonekit import io
+    from tonekit.presets import load_preset
+
+    out = export_look(tmp_path / "tam", target="glsl", preset="hatching_tam", size=(32, 32))
+    look = json.loads((out / "look.json").read_text())
+    tam = load_preset("hatching_tam").make_texture()
+    tone = look["tone"]
+    assert tone["kind"] == "art_map" and len(tone["mips"]) == len(tam.mips)
+    assert (tone["levels"], tone["rows"]) == (tam.levels, tam.rows)
+    assert "PATTERN_OBJECT" in look["defines"] and "u_tam_shape" in look["uniforms"]
+    data = (out / tone["data"]).read_bytes()
+    for m, (entry, mip) in enumerate(zip(tone["mips"], tam.mips, strict=True)):
+        layers = mip.reshape(-1, *mip.shape[2:])
+        raw = np.frombuffer(data[entry["offset"] : entry["offset"] + entry["bytes"]], "<f2")
+        np.testing.assert_allclose(raw.reshape(layers.shape), premultiplied_linear(layers),
+                                   atol=1e-3)  # fmt: skip
+        png = io.read_image(out / entry["file"])
+        assert png.shape == (layers.shape[0] * layers.shape[1], layers.shape[2], 4), m
 
 
 def test_every_shader_field_is_exported_and_every_other_field_is_handled_or_refused():

@@ -94,6 +94,47 @@ def png_texture(ctx, data: bytes, *, mipmaps: bool):
     return tex
 
 
+_COPY_LEVEL = """
+#version 430
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(rgba16f, binding = 0) writeonly uniform image2DArray u_dst;
+uniform sampler2DArray u_src;
+void main() {
+    ivec3 p = ivec3(gl_GlobalInvocationID);
+    if (any(greaterThanEqual(p, textureSize(u_src, 0)))) return;
+    imageStore(u_dst, p, texelFetch(u_src, p, 0));
+}
+"""
+
+
+def art_map_texture(ctx, entry: dict, data: bytes):
+    """tam.bin as look.json describes it: a half-float texture array whose mip levels are
+    the drawn chain (moderngl writes only level 0 of an array: a compute copy does the rest)."""
+    mips = entry["mips"]
+    layers = entry["layers"]
+
+    def level(m):
+        raw = data[mips[m]["offset"] : mips[m]["offset"] + mips[m]["bytes"]]
+        return np.frombuffer(raw, "<f2")
+
+    tex = ctx.texture_array((entry["width"], entry["height"], layers), 4, level(0), dtype="f2")
+    tex.build_mipmaps(0, len(mips) - 1)
+    copy = ctx.compute_shader(_COPY_LEVEL)
+    for m in range(1, len(mips)):
+        w, h = mips[m]["width"], mips[m]["height"]
+        src = ctx.texture_array((w, h, layers), 4, level(m).astype("f4").tobytes(), dtype="f4")
+        src.use(0)
+        copy["u_src"] = 0
+        tex.bind_to_image(0, read=False, write=True, level=m)
+        copy.run((w + 7) // 8, (h + 7) // 8, layers)
+        ctx.memory_barrier()
+        src.release()
+    copy.release()
+    tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+    tex.repeat_x = tex.repeat_y = True
+    return tex
+
+
 def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
     """The frame as an engine following README.md would draw it: (H, W, 4) float sRGB."""
     look = json.loads((folder / "look.json").read_text())
@@ -116,7 +157,11 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
             value = camera.get(name, u["value"])
             if u["type"] != "sampler" and not isinstance(value, str):
                 set_uniform(prog, name, value, u["type"])
-        tone = png_texture(ctx, (folder / look["tone"]["file"]).read_bytes(), mipmaps=False)
+        entry = look["tone"]
+        if entry["kind"] == "art_map":
+            tone = art_map_texture(ctx, entry, (folder / entry["data"]).read_bytes())
+        else:
+            tone = png_texture(ctx, (folder / entry["file"]).read_bytes(), mipmaps=False)
         doc, blob = read_glb((folder / scene["model"]).read_bytes())
         names = {v: k for k, v in look["attributes"].items()}
         draws = []

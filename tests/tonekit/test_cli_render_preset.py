@@ -182,3 +182,17 @@ def test_render_help_lists_every_look_field_from_the_table():
         if f.kind in ("bool", "outline"):
             assert f"--no-{f.option[2:]}" in res.output
     assert "light_direction_normal" in res.output and "highlight_model" in res.output
+
+
+def test_another_detail_source_starts_from_its_own_parameters():
+    """--detail drops the preset's detail parameters (they belong to its source); --param
+    still sets the new source's, and a shape's parameters stay."""
+    look = _preset("classic_toon", look__detail_source="orientation").look()
+    assert look.detail_source == "orientation" and look.params == {}
+    look = _preset("xtoon_lod", look__detail_source="focus", look__params=("r=3",)).look()
+    assert look.params == {"r": 3.0}
+    same = _preset("xtoon_lod", look__detail_source="depth").look()
+    assert same == _preset("xtoon_lod").look()  # the preset's own source: parameters kept
+    moved = _preset("xtoon_lod", look__shape="smooth", look__detail_source="orientation",
+                    look__params=("smooth_iterations=4", "r=2")).look()  # fmt: skip
+    assert moved.params == {"smooth_iterations": 4, "r": 2.0}

@@ -19,13 +19,13 @@ from renderer.gpu import srgb_to_linear
 from renderer.look import look_defines, resolve_params
 from renderer.programs import define_set
 from renderer.renderer import color_pass_defines, xtoon_uniforms
-from renderer.uniforms import UNIFORMS, ToneShape, frame_uniforms
+from renderer.uniforms import UNIFORMS, frame_uniforms
 
 from .glsl import EXPORT_DEFINES
+from .tone import is_animated, tone_entry, tone_shape, write_tone
 
 #: Bumped when a field of look.json or scene.json changes meaning.
 FORMAT_VERSION = 1
-TONE_FILE = "tone.png"
 MODEL_FILE = "model.glb"
 #: The exported program's vertex inputs -> the glTF attribute that feeds each.
 ATTRIBUTES = {
@@ -51,17 +51,11 @@ def _plain(value):
     return value
 
 
-def tone_image(texture: np.ndarray) -> np.ndarray:
-    """The tone texture as one (H x F, W, 4) image: an animation's frames stacked top to
-    bottom (frame 0 first), as ``XT_TONE_STRAIGHT`` samples them."""
-    return texture.reshape(-1, *texture.shape[-2:]) if texture.ndim == 4 else texture
-
-
 def color_defines(scene) -> dict[str, object]:
     """The define set of the scene's colour pass, as tonekit's renderer draws it."""
     look = scene.settings.look
     return {
-        **look_defines(look, animated=scene.settings.texture.ndim == 4),
+        **look_defines(look, animated=is_animated(scene.settings.texture)),
         **color_pass_defines(look),
     }
 
@@ -75,7 +69,6 @@ def look_data(scene) -> dict:
     """The content of ``look.json``."""
     s = scene.settings
     look, tex = s.look, s.texture
-    frames = tex.shape[0] if tex.ndim == 4 else 1
     params = resolve_params(look, camera=scene.camera, bounds=scene.bounds)
     lights = list(s.lights[0])
     values = frame_uniforms(
@@ -85,7 +78,7 @@ def look_data(scene) -> dict:
         lights,
         scene.bounds,
         scene.size,
-        tone=ToneShape(frames=frames),
+        tone=tone_shape(tex),
         time=s.times[0],
     )
     defines = export_defines(scene)
@@ -95,7 +88,7 @@ def look_data(scene) -> dict:
         u = UNIFORMS[name]
         entry = {"type": u.glsl, "meaning": u.meaning, "changes_with": u.changes_with}
         if name == "u_tone":
-            entry["value"] = TONE_FILE
+            entry["value"] = "the tone texture: look.json's tone entry"
         elif name == "u_base_texture":
             entry["value"] = "the glTF material's baseColorTexture (a 1x1 white texture if none)"
         elif name == "u_base_color":
@@ -104,7 +97,6 @@ def look_data(scene) -> dict:
             entry["value"] = _plain(values[name])
         uniforms[name] = entry
     bg = np.asarray(look.background, dtype=np.float64)
-    h, w = tex.shape[-3], tex.shape[-2]
     return {
         "format": FORMAT_VERSION,
         "tonekit": tonekit.__version__,
@@ -116,20 +108,7 @@ def look_data(scene) -> dict:
         "matrices": "mat4/mat3 values are written row by row (m[row][col]); GLSL's "
         "uniformMatrix* takes them column by column: transpose, or pass transpose = true",
         "attributes": ATTRIBUTES,
-        "tone": {
-            "file": TONE_FILE,
-            "width": int(w),
-            "height": int(h),
-            "frames": int(frames),
-            "layout": "x runs across (column 0: x = 0, the darkest tone), detail runs down: "
-            "row 0 is full detail D = 1, the last row D = 0; an animation's frames are "
-            "stacked top to bottom in the one image (frame 0 first)",
-            "color_space": "sRGB (decode to linear before filtering: an sRGB texture format)",
-            "alpha": "straight",
-            "upload": "row 0 first (flipY false), no mipmaps, clamp to edge; the shader "
-            "filters it by hand (texelFetch), bilinearly between texel centres on "
-            "premultiplied colour",
-        },
+        "tone": tone_entry(tex),
         "passes": {
             "alpha": look.alpha,
             "blend": "none (opaque)"
@@ -185,14 +164,13 @@ def write_common(scene, dest, *, readme: str) -> dict:
     """Write look.json, scene.json, tone.png, model.glb and README.md into ``dest`` (a
     fresh folder); return the look data."""
     from renderer.models import smoothed_normals
-    from tonekit import io
 
     from .gltf import glb_bytes
 
     data = look_data(scene)
     write_json(dest / "look.json", data)
     write_json(dest / "scene.json", scene_data(scene))
-    io.write_image(dest / TONE_FILE, tone_image(scene.settings.texture))
+    write_tone(scene.settings.texture, dest)
     smooth = None
     if scene.settings.look.shape == "smooth":
         it = data["params"]["smooth_iterations"]

@@ -100,13 +100,14 @@ def open_page(browser, url: str, size, *, timeout_s: float = 120.0):
 
 
 def canvas_image(page):
-    """The page's canvas as an (H, W, 4) float sRGB image."""
+    """The page's canvas as an (H, W, 4) float sRGB straight-alpha image (the page itself is
+    transparent: a transparent background stays transparent)."""
     import io as _io
 
     import numpy as np
     from PIL import Image
 
-    png = page.locator("canvas").screenshot()
+    png = page.locator("canvas").screenshot(omit_background=True)  # keep the canvas alpha
     return np.asarray(Image.open(_io.BytesIO(png)).convert("RGBA"), dtype=np.float32) / 255.0
 
 

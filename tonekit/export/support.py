@@ -45,16 +45,10 @@ class Target:
     refuse: dict = field(default_factory=dict)
 
 
-_ART_MAPS = (
-    "tonal art maps (pattern spaces uv, object, screen) need their drawn mip levels in a "
-    "texture array, which this export does not write yet; export a tone-space look"
-)
-
 #: The GLSL-based targets: the exported program, plus the passes the page (three.js) or
 #: the README (plain GLSL) sets up: depth pre-pass for 'front', MSAA, the background.
 _SHADER_PASSES = {"alpha": ("opaque", "naive", "front"), "background": None, "samples": None}
 _SHADER_REFUSE = {
-    "pattern_space": (("uv", "object", "screen"), _ART_MAPS),
     "alpha": (
         ("layered",),
         "weighted blended OIT needs two render targets and a resolve "

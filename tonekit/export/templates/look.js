@@ -83,7 +83,13 @@ export async function loadLook(THREE, { baseUrl = new URL(".", import.meta.url).
       return stripVersion(await r.text());
     }),
   );
-  const tone = await new THREE.TextureLoader().loadAsync(url(data.tone.file));
+  const tone =
+    data.tone.kind === "art_map" ? await loadArtMap(THREE, data.tone, url) : await loadTone(THREE, data.tone, url);
+  return new TonekitLook(THREE, data, sources, tone);
+}
+
+async function loadTone(THREE, entry, url) {
+  const tone = await new THREE.TextureLoader().loadAsync(url(entry.file));
   // As look.json's "tone.upload" says: row 0 first, sRGB, no mipmaps; the shader filters.
   tone.colorSpace = THREE.SRGBColorSpace;
   tone.flipY = false;
@@ -91,7 +97,52 @@ export async function loadLook(THREE, { baseUrl = new URL(".", import.meta.url).
   tone.minFilter = tone.magFilter = THREE.NearestFilter;
   tone.wrapS = tone.wrapT = THREE.ClampToEdgeWrapping;
   tone.needsUpdate = true;
-  return new TonekitLook(THREE, data, sources, tone);
+  return tone;
+}
+
+// A tonal art map: tam.bin as tonekit uploads it (premultiplied linear half floats) into a
+// texture array whose mip levels are the drawn chain. three.js uploads level 0; the drawn
+// levels are written by uploadDrawnMips() once a renderer exists (see init()).
+async function loadArtMap(THREE, entry, url) {
+  const r = await fetch(url(entry.data));
+  if (!r.ok) throw new Error(`tonekit look: cannot load ${entry.data} (${r.status})`);
+  const buffer = await r.arrayBuffer();
+  const mips = entry.mips.map((m) => ({
+    data: new Uint16Array(buffer, m.offset, m.bytes / 2),
+    width: m.width,
+    height: m.height,
+  }));
+  const tex = new THREE.DataArrayTexture(mips[0].data, entry.width, entry.height, entry.layers);
+  tex.type = THREE.HalfFloatType;
+  tex.format = THREE.RGBAFormat;
+  tex.colorSpace = THREE.NoColorSpace; // linear data
+  tex.flipY = false;
+  tex.unpackAlignment = 1;
+  tex.generateMipmaps = false;
+  tex.mipmaps = mips; // three.js allocates this many levels (and uploads only the first)
+  tex.minFilter = THREE.LinearMipmapLinearFilter;
+  tex.magFilter = THREE.LinearFilter;
+  tex.wrapS = tex.wrapT = THREE.RepeatWrapping;
+  tex.drawnMips = mips;
+  tex.needsUpdate = true;
+  return tex;
+}
+
+function uploadDrawnMips(renderer, tex) {
+  renderer.initTexture(tex);
+  const gl = renderer.getContext();
+  gl.bindTexture(gl.TEXTURE_2D_ARRAY, renderer.properties.get(tex).__webglTexture);
+  gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
+  gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+  const layers = tex.image.depth;
+  tex.drawnMips.forEach((m, level) => {
+    if (level === 0) return;
+    gl.texSubImage3D(gl.TEXTURE_2D_ARRAY, level, 0, 0, 0, m.width, m.height, layers,
+      gl.RGBA, gl.HALF_FLOAT, m.data);
+  });
+  gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MAX_LEVEL, tex.drawnMips.length - 1);
+  renderer.resetState(); // three.js's cached GL state no longer matches
 }
 
 export class TonekitLook {
@@ -249,9 +300,17 @@ export class TonekitLook {
     return meshes.length;
   }
 
+  // Once per renderer, before the first draw (render() calls it): a tonal art map's drawn
+  // mip levels go to the GPU through the renderer's context.
+  init(renderer) {
+    if (this.tone.drawnMips && this.initialised !== renderer) uploadDrawnMips(renderer, this.tone);
+    this.initialised = renderer;
+  }
+
   // Draw one frame: the look into a linear target, then the output pass into the canvas.
   render(renderer, scene, camera) {
     const THREE = this.THREE;
+    this.init(renderer);
     const size = renderer.getDrawingBufferSize(new THREE.Vector2());
     const samples = this.data.passes.samples > 1 ? this.data.passes.samples : 0;
     if (!this.target || this.target.width !== size.x || this.target.height !== size.y) {
