@@ -32,6 +32,8 @@ class Scene:
     camera : renderer.Camera.
     size : (width, height) in pixels.
     settings : tonekit.presets.RenderSettings (texture, look, per-frame lights and times).
+    time : float, the tone texture's time (in texture frames) of the scene's frame: the
+        preset's first frame, plus the ``time`` given to :func:`load_scene`.
     """
 
     preset: Any
@@ -41,6 +43,7 @@ class Scene:
     camera: Any
     size: tuple[int, int]
     settings: Any
+    time: float = 0.0
 
 
 def frame_camera(
@@ -109,12 +112,15 @@ def frame_camera(
         raise CameraOptionError(f"--eye/--target/--up/--fov/--near/--far: {exc}") from None
 
 
-def load_scene(preset, *, model: str | None = None, size=(512, 512), camera=None, **view) -> Scene:
+def load_scene(
+    preset, *, model: str | None = None, size=(512, 512), camera=None, time: float = 0.0, **view
+) -> Scene:
     """The scene of ``preset`` (a :class:`~tonekit.presets.Preset`, overrides applied) on
     ``model`` (default the preset's), framed as :func:`frame_camera` does with the camera
     options in ``view`` (``eye``, ``target``, ``up``, ``fov``, ``near``, ``far``, ``view``),
     or seen by ``camera`` (a :class:`renderer.Camera`). A built-in model is seen from its
-    front unless ``eye`` or ``view`` is given.
+    front unless ``eye`` or ``view`` is given. ``time`` offsets an animated texture (in
+    texture frames, as ``render --time``).
 
     Examples
     --------
@@ -136,4 +142,5 @@ def load_scene(preset, *, model: str | None = None, size=(512, 512), camera=None
             view["view"] = builtin_view(model)  # e.g. Spot from its front, not its back
         camera = frame_camera(bounds, size, **view)
     settings = preset.render_settings(camera=camera, bounds=bounds)
-    return Scene(preset, str(model), meshes, bounds, camera, size, settings)
+    time = settings.times[0] + float(time)
+    return Scene(preset, str(model), meshes, bounds, camera, size, settings, time)

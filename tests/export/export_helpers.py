@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-#: name -> (preset, overrides): the looks every GLSL-based target is checked on.
+#: name -> (preset, overrides[, texture time]): the looks the GLSL-based targets are checked on.
 LOOKS = {
     "classic_toon": ("classic_toon", {}),
     "depth_lod": ("xtoon_lod", {}),
@@ -29,6 +29,8 @@ LOOKS = {
     "light_direction": ("light_direction", {}),
     "hologram": ("hologram", {}),
     "half_transparent_naive": ("half_transparent", {"look.alpha": "naive"}),
+    # Half way through the loop, between two frames: the frame blend of an animation.
+    "dissolve_animated": ("dissolve", {}, 8.5),
 }
 #: The issue's bounds for a GLSL-based target, in 1/255.
 MEAN_MAX, P99_MAX = 3.0, 16.0
@@ -38,11 +40,11 @@ def scene_for(name: str, size=(256, 256)):
     from tonekit.presets import load_preset
     from tonekit.scene import load_scene
 
-    preset, changes = LOOKS[name]
+    preset, changes, *time = LOOKS[name]
     chosen = load_preset(preset)
     if changes:
         chosen = chosen.override(changes)
-    return load_scene(chosen, size=size)
+    return load_scene(chosen, size=size, time=time[0] if time else 0.0)
 
 
 def reference(scene) -> tuple[np.ndarray, np.ndarray]:
@@ -57,7 +59,7 @@ def reference(scene) -> tuple[np.ndarray, np.ndarray]:
             camera=scene.camera,
             lights=list(s.lights[0]),
             look=s.look,
-            time=s.times[0],
+            time=scene.time,
             aovs=True,
         )
     return f.color, f.aovs["coverage"] > 0.5

@@ -8,6 +8,8 @@ draws the frame ``tonekit render`` draws with the same options. See
 
 from __future__ import annotations
 
+import math
+
 import click
 
 from ._common import OneLineCommand
@@ -63,6 +65,13 @@ def _option_for(key: str) -> str:
     help="threejs: copy three.js (installed from npm into the cache on first use) beside "
     "the page, so the folder works offline.",
 )
+@click.option(
+    "--time",
+    "time_",
+    type=float,
+    default=0.0,
+    help="Texture time offset in frames (animated textures), as render --time.",
+)
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing on success.")
 def export(model, export_target, output, preset, **opts):
     """Export a look, its tone texture and MODEL for three.js, GLSL or Blender.
@@ -78,10 +87,15 @@ def export(model, export_target, output, preset, **opts):
     from tonekit.scene import CameraOptionError, load_scene
 
     three_url, bundle, quiet = opts.pop("three_url"), opts.pop("bundle_three"), opts.pop("quiet")
+    time_ = opts.pop("time_")
+    if not math.isfinite(time_):
+        raise click.BadParameter(f"{time_!r}: must be finite", param_hint="--time")
     opts_texture = opts["texture"] is not None
     chosen = render_preset(preset, opts)
     try:
-        scene = load_scene(chosen, model=model, size=opts.pop("size"), **camera_options(opts))
+        scene = load_scene(
+            chosen, model=model, size=opts.pop("size"), time=time_, **camera_options(opts)
+        )
     except CameraOptionError as exc:
         raise click.UsageError(str(exc)) from None
     except ImageIOError as exc:  # name the option, not tonekit.io's parameter

@@ -79,7 +79,7 @@ def look_data(scene) -> dict:
         scene.bounds,
         scene.size,
         tone=tone_shape(tex),
-        time=s.times[0],
+        time=scene.time,
     )
     defines = export_defines(scene)
     spec = xtoon_uniforms(define_set(defines))
@@ -150,7 +150,7 @@ def scene_data(scene) -> dict:
         ],
         "lights_meaning": "world space; directional: vector = unit direction toward the "
         "light; point: vector = position. The first light is the key light",
-        "time": scene.settings.times[0],
+        "time": scene.time,
         "bounds": _plain(scene.bounds),
     }
 
