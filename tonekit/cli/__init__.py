@@ -27,6 +27,7 @@ _COMMANDS = {
     "export": ("tonekit.cli.export", "export"),
     "analyze": ("tonekit.cli.analyze", "analyze"),
     "presets": ("tonekit.cli.presets", "presets"),
+    "studio": ("tonekit.cli.studio", "studio"),
 }
 
 #: Entry-point group through which other packages add sub-commands (the gallery does).

@@ -346,14 +346,26 @@ def texture():
     """Make tone-detail textures: `tonekit texture list`, `tonekit texture NAME -o OUT`."""
 
 
+def generators_json() -> list[dict]:
+    """Every generator and its parameter schema, as ``tonekit texture list --json`` prints it
+    (and ``tonekit studio`` serves it at ``GET /api/generators``): one list, one source.
+
+    Examples
+    --------
+    >>> [g["name"] for g in generators_json()] == generators.names()
+    True
+    """
+    return [g.to_json() for g in generators.all_generators()]
+
+
 @texture.command("list")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
 def list_generators(as_json):
     """List the generators and their parameters."""
-    gens = generators.all_generators()
     if as_json:
-        click.echo(json.dumps([g.to_json() for g in gens], indent=2))
+        click.echo(json.dumps(generators_json(), indent=2))
         return
+    gens = generators.all_generators()
     table = Table(title="tonekit generators", show_lines=True)
     table.add_column("name", style="bold")
     table.add_column("category")

@@ -1,0 +1,134 @@
+"""The studio page in a real browser: Playwright driving Debian's chromium (``-m browser``).
+
+Loads the page, moves a slider, waits until the texture preview and the 3D view have changed,
+asks for tonekit's render of the view, saves a preset, and finds no console errors. The
+screenshot is kept as ``out/test-artifacts/studio.png``.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--no-sandbox",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts"
+READY = (
+    "() => document.querySelector('.view-frame.front')?.contentDocument?.title === 'tonekit:ready'"
+)
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    if not Path(CHROMIUM).is_file() and shutil.which("chromium") is None:
+        pytest.skip(f"no chromium at {CHROMIUM} (Debian: apt-get install chromium)")
+    from tonekit.three_cache import ThreeError, three_dir
+
+    try:
+        three_dir()  # the 3D view needs it; installed with npm on first use
+    except ThreeError as exc:
+        pytest.skip(f"three.js is not available: {exc}")
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield browser
+        browser.close()
+
+
+def _wait_until(check, *, timeout: float, what: str):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = check()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"timed out after {timeout:g} s waiting for {what}")
+
+
+def test_author_see_on_a_model_and_save(chromium, live, workspace):
+    page = chromium.new_page(viewport={"width": 1600, "height": 1000})
+    errors: list[str] = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(f"uncaught: {e}"))
+    page.goto(live + "/")
+
+    # the texture preview and the 3D view of the default preset
+    page.wait_for_function("() => document.querySelector('#texture-img').naturalWidth > 0")
+    page.wait_for_function(READY, timeout=60_000)
+    page.wait_for_timeout(300)
+    before_src = page.get_attribute("#texture-img", "src")
+    before_png = page.locator("#texture-img").screenshot()
+    before_view = page.locator("#view-box").screenshot()
+    key = page.evaluate("() => document.querySelector('.view-frame.front').src")
+
+    # move a slider (the first one: the cel generator's band count) with the keyboard
+    slider = page.locator("#params input[type=range]").first
+    name = slider.evaluate("e => e.closest('.field').dataset.param")
+    value = page.locator("#params input[type=number]").first.input_value()
+    slider.focus()
+    for _ in range(3):
+        page.keyboard.press("ArrowRight")
+    assert page.locator("#params input[type=number]").first.input_value() != value
+
+    # the texture image changes...
+    page.wait_for_function(
+        "src => { const i = document.querySelector('#texture-img');"
+        " return i.src !== src && i.complete && i.naturalWidth > 0; }",
+        arg=before_src,
+    )
+    assert page.locator("#texture-img").screenshot() != before_png
+    # ...and the 3D canvas redraws with the new look
+    page.wait_for_function(
+        "src => { const f = document.querySelector('.view-frame.front');"
+        " return f.src !== src && f.contentDocument?.title === 'tonekit:ready'; }",
+        arg=key,
+        timeout=60_000,
+    )
+    _wait_until(
+        lambda: page.locator("#view-box").screenshot() != before_view,
+        timeout=20,
+        what="the 3D view to change",
+    )
+    redraws = page.evaluate(
+        "() => document.querySelector('.view-frame.front').contentWindow.tonekit.redraws"
+    )
+    assert redraws >= 1
+
+    # tonekit's own render of the same view, beside it
+    page.click("#render-btn")
+    page.wait_for_selector("#render-img:not([hidden])", timeout=60_000)
+    page.wait_for_function("() => document.querySelector('#render-img').naturalWidth > 0")
+
+    # save the state as a preset in the workspace
+    page.fill("#save-name", "from_the_browser")
+    page.fill("#save-summary", "cel bands, edited in the studio")
+    page.click("#save-btn")
+    page.wait_for_function(
+        "() => document.querySelector('#status').textContent.startsWith('saved')"
+    )
+    saved = workspace / "presets" / "from_the_browser.toml"
+    assert saved.is_file()
+    from tonekit.presets import load_preset
+
+    preset = load_preset(saved)
+    assert preset.summary == "cel bands, edited in the studio"
+    assert preset.texture["generator"] == "cel"
+    assert preset.texture["params"][name] != int(value)  # the slider's value, not the default
+
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "studio.png"))
+    assert errors == [], errors
+    page.close()

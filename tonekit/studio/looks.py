@@ -1,0 +1,307 @@
+"""The look on a model: the Look table as JSON, tonekit's own render of a view, and exports.
+
+A *look request* is the studio's state: a base preset (``preset``, default ``default``) and
+the tables that replace its own (``texture``, ``look``, ``lights``), on a ``model``
+(``builtin:NAME`` or a file in the workspace). :func:`look_request` turns it into a
+validated :class:`~tonekit.presets.Preset` (one :meth:`Preset.override`, the same path as
+``tonekit render``'s options); the scene is :func:`tonekit.scene.load_scene`'s, so the
+studio's render, ``tonekit render --preset`` and the exports frame and light it alike.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io as _pyio
+import json
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .errors import NO_VALUE, ApiError, bad, not_found, too_large
+from .inputs import (
+    LOOK_KEYS,
+    MAX_RENDER_PIXELS,
+    check_keys,
+    look_changes,
+    parameter_error,
+    preset_error,
+    size,
+)
+from .presets import find
+from .workspace import Workspace, prune, touch
+
+#: Export folders of the 3D view kept in ``.studio/exports`` (one per state shown).
+KEEP_EXPORTS = 24
+#: Size of a render when a request gives none (the CLI's ``--size`` default).
+DEFAULT_RENDER_SIZE = (512, 512)
+
+
+# ------------------------------------------------------------------ the Look table
+def _data(value):
+    """A default in data form (as :meth:`renderer.Look.to_data` writes it): tuples as
+    lists; None stays None (JSON null: automatic, or no shape)."""
+    if isinstance(value, tuple):
+        return [_data(v) for v in value]
+    return value
+
+
+def _field_json(f) -> dict:
+    return {
+        "name": f.name,
+        "kind": f.kind,
+        "default": _data(f.default),
+        "doc": f.doc,
+        "describe": f.describe(),
+        "choices": [_data(c) for c in f.choices] if f.choices else None,
+        "choice_names": list(f.choice_names) if f.choices else None,
+        "low": f.low,
+        "high": f.high,
+        "low_open": f.low_open,
+        "sizes": list(f.sizes) if f.kind == "color" else None,
+        "auto": f.auto or None,
+        "option": f.option,
+    }
+
+
+def _param_json(p) -> dict:
+    return {
+        "name": p.name,
+        "kind": p.kind,
+        "default": p.default,
+        "doc": p.doc,
+        "low": p.low,
+        "high": p.high,
+        "low_open": p.low_open,
+        "choices": list(p.choices) or None,
+        "auto": p.auto or None,
+    }
+
+
+def look_fields_json() -> dict:
+    """The Look table for the page's controls: every field (:data:`renderer.look.LOOK_FIELDS`),
+    the outline's, and each source's doc and parameters (:mod:`renderer.sources`)."""
+    from renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
+    from renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE, X_SOURCE_TABLE
+
+    def table(sources):
+        return {
+            s.name: {"doc": s.doc, "params": [_param_json(p) for p in s.params]} for s in sources
+        }
+
+    return {
+        "fields": [_field_json(f) for f in LOOK_FIELDS],
+        "outline": [_field_json(f) for f in OUTLINE_FIELDS],
+        "sources": {
+            "x_source": table(X_SOURCE_TABLE),
+            "detail_source": table(DETAIL_SOURCE_TABLE),
+            "shape": table(SHAPE_TABLE),
+        },
+    }
+
+
+def models_json(workspace: Workspace) -> dict:
+    """The models a request may name: the built-ins and the model files of the workspace."""
+    from renderer.models import builtin_names
+    from renderer.models._loader import SUPPORTED_EXTENSIONS
+
+    return {
+        "builtin": [f"builtin:{n}" for n in builtin_names()],
+        "workspace": workspace.model_files(SUPPORTED_EXTENSIONS),
+        "extensions": list(SUPPORTED_EXTENSIONS),
+    }
+
+
+# ------------------------------------------------------------------ look requests
+@dataclass(frozen=True)
+class LookRequest:
+    """A validated look request: the ``preset`` with every override applied, its ``base``
+    name, and the ``model`` (``builtin:NAME`` or an absolute path inside the workspace)."""
+
+    preset: Any
+    base: str
+    model: str
+    changes: dict
+
+
+def model_spec(value, *, workspace: Workspace) -> str:
+    """``builtin:NAME`` (404 unknown) or a model file in the workspace (403 outside, 404
+    missing, 422 not a model format) -> what :func:`renderer.load_model` takes."""
+    from renderer.models import builtin_names
+    from renderer.models._loader import SUPPORTED_EXTENSIONS
+    from tonekit.schema import unknown
+
+    if not isinstance(value, str):
+        raise bad("model", f"model: expected builtin:NAME or a workspace path, got {value!r}")
+    if value.startswith("builtin:"):
+        name = value.removeprefix("builtin:")
+        if name not in builtin_names():
+            raise not_found("model", "model: " + unknown("built-in", name, builtin_names()), value)
+        return value
+    path = workspace.existing_file(value, param="model")
+    if path.suffix.lower() not in SUPPORTED_EXTENSIONS:
+        raise bad(
+            "model",
+            f"model: {value!r} is not a model file ({' '.join(SUPPORTED_EXTENSIONS)})",
+            value,
+        )
+    return str(path)
+
+
+def look_request(body: dict, *, workspace: Workspace, extra=()) -> LookRequest:
+    """The :class:`LookRequest` of a body ``{preset, texture, look, lights, model, ...}``
+    (``extra``: the endpoint's own keys)."""
+    from tonekit.presets import PresetError
+
+    check_keys(body, (*LOOK_KEYS, *extra))
+    base_name = body.get("preset") or "default"
+    base, _ = find(workspace, base_name, param="preset")
+    changes, sent = look_changes(body)
+    if body.get("model") is not None:
+        changes["preset.model"] = model_spec(body["model"], workspace=workspace)
+    else:
+        own = base.model
+        if not own.startswith("builtin:") and workspace.relative(Path(own)) is None:
+            raise ApiError(
+                403,
+                f"model: the preset's model {own!r} is outside the workspace; send a model",
+                param="model",
+            )
+    try:
+        preset = base.override(changes) if changes else base
+    except PresetError as exc:
+        raise preset_error(exc, sent=sent) from None
+    return LookRequest(preset, str(base_name), preset.model, changes)
+
+
+def _user_error(exc: Exception, *, sent: dict) -> ApiError:
+    """422 for a user error raised while building a scene, naming its field when known."""
+    from generators import ParameterError
+    from renderer import LookError
+    from renderer.mesh import MeshError
+    from tonekit.errors import BudgetError
+    from tonekit.presets import PresetError
+
+    if isinstance(exc, BudgetError):
+        return too_large("size", str(exc))
+    if isinstance(exc, PresetError):
+        return preset_error(exc, sent=sent)
+    if isinstance(exc, LookError):
+        key = f"look.{exc.field}"
+        return bad(key, f"{key}: {exc.reason}", sent.get(key, NO_VALUE))
+    if isinstance(exc, ParameterError):
+        return parameter_error(exc, sent={}, prefix="texture.params.")
+    if isinstance(exc, MeshError):
+        return bad("model", f"model: {exc}")
+    if type(exc).__name__ == "CameraOptionError":
+        return bad("camera", str(exc).replace("--eye/--target/--up/--fov/--near/--far", "camera"))
+    if type(exc).__name__ == "ExportError":
+        return bad(getattr(exc, "key", None), str(exc))
+    return bad(None, str(exc))
+
+
+def build_scene(req: LookRequest, *, size_wh, camera: dict, max_memory=None):
+    """The :class:`tonekit.scene.Scene` of ``req`` at ``size_wh``, after the memory budget
+    agrees (413). Runs in a worker (it loads the model and makes the texture)."""
+    from tonekit import budget
+    from tonekit.errors import user_error_types
+    from tonekit.scene import load_scene
+
+    preset = req.preset
+    t = preset.texture
+    try:
+        if t["generator"] is not None:
+            frames = t["frames"] or None
+            budget.check_memory(
+                budget.texture_bytes(t["shape"], frames=frames)
+                + budget.render_bytes(size_wh, samples=preset.look().samples),
+                what=f"render of {size_wh[0]}x{size_wh[1]} with a {t['generator']} texture",
+                limit=max_memory,
+                option="tonekit studio --max-memory",
+            )
+        return load_scene(preset, model=req.model, size=size_wh, **camera)
+    except user_error_types() as exc:
+        raise _user_error(exc, sent={}) from None
+
+
+def render_png(renderer, scene) -> bytes:
+    """tonekit's render of ``scene`` (first frame) as PNG bytes; runs in the GL thread."""
+    from .textures import png_bytes
+
+    s = scene.settings
+    frame = renderer.render(
+        scene.meshes,
+        s.texture,
+        camera=scene.camera,
+        lights=list(s.lights[0]),
+        look=s.look,
+        time=s.times[0],
+        aovs=False,
+    )
+    return png_bytes(frame.color)
+
+
+def render_size(body: dict) -> tuple[int, int]:
+    return size(body.get("size"), default=DEFAULT_RENDER_SIZE, max_pixels=MAX_RENDER_PIXELS)
+
+
+# ------------------------------------------------------------------------ exports
+def export_key(req: LookRequest, *, size_wh, camera: dict, target: str) -> str:
+    """A short hash of what an export shows: same state, same folder."""
+    text = json.dumps(
+        [req.preset.to_dict(), req.model, list(size_wh), camera, target],
+        sort_keys=True,
+        default=str,
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def export_to(scene, dest: Path, *, target: str, **options) -> Path:
+    """Write ``scene``'s export for ``target`` into ``dest`` (``options``: three.js's
+    ``three_url`` or ``bundle_three``), by :func:`tonekit.export.export_scene`."""
+    from tonekit.errors import user_error_types
+    from tonekit.export import export_scene
+
+    try:
+        return export_scene(scene, dest, target=target, **options)
+    except user_error_types() as exc:
+        raise _user_error(exc, sent={}) from None
+
+
+def existing_export(*, workspace: Workspace, key: str) -> Path | None:
+    """The 3D view's export ``KEY`` when it was made already (marked as just used)."""
+    dest = workspace.scratch("exports") / key
+    if not (dest / "index.html").is_file():
+        return None
+    touch(dest)
+    return dest
+
+
+def view_export(scene, *, workspace: Workspace, key: str) -> Path:
+    """The three.js export of the 3D view in ``.studio/exports/KEY/`` (the oldest beyond
+    :data:`KEEP_EXPORTS` are removed). Runs in a worker."""
+    folder = workspace.scratch("exports")
+    dest = folder / key
+    export_to(scene, dest, target="threejs", three_url="/three/")
+    prune(folder, keep=KEEP_EXPORTS)
+    return dest
+
+
+def export_zip(scene, *, workspace: Workspace, target: str) -> bytes:
+    """A zip of ``scene``'s export for ``target`` (for a download; three.js bundled so the
+    folder works offline). Runs in a worker."""
+    with tempfile.TemporaryDirectory(dir=workspace.scratch("tmp")) as tmp:
+        dest = Path(tmp) / f"tonekit_{target}"
+        export_to(
+            scene, dest, target=target, **({"bundle_three": True} if target == "threejs" else {})
+        )
+        buf = _pyio.BytesIO()
+        with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+            for path in sorted(dest.rglob("*")):
+                if path.is_file():
+                    info = zipfile.ZipInfo(str(path.relative_to(dest.parent)))
+                    info.date_time = (1980, 1, 1, 0, 0, 0)  # same state, same bytes
+                    info.compress_type = zipfile.ZIP_DEFLATED
+                    zf.writestr(info, path.read_bytes())
+        return buf.getvalue()
