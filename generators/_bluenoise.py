@@ -92,33 +92,35 @@ def _dart_level(
         for ox in range(-kx, kx + 1)
         if (oy or ox) and (max(abs(ox) - 1, 0) * cx) ** 2 + (max(abs(oy) - 1, 0) * cy) ** 2 < r * r
     ]
-    # Cell contents: x, y and a priority (+inf for accepted points, a draw for
-    # darts, -inf for empty). Lookups go through a copy padded by a halo of
-    # (kx, ky) cells: periodic axes fill it with shifted images, the others
-    # leave it empty, so neighbour distances need no wrapping or bounds tests.
-    grid = np.full((ny, nx, 3), np.nan)
-    grid[..., 2] = -np.inf
+    # Cell contents, one array each: x, y and a priority (+inf for accepted points, a draw
+    # for darts, -inf for empty). Lookups go through copies padded by a halo of (kx, ky)
+    # cells: periodic axes fill it with shifted images, the others leave it empty, so
+    # neighbour distances need no wrapping or bounds tests. (Separate channels: the
+    # neighbour gathers below are 1-D takes, the bulk of the time at the finest levels.)
+    gx = np.full((ny, nx), np.nan)
+    gy = np.full((ny, nx), np.nan)
+    gp = np.full((ny, nx), -np.inf)
     if len(points):
         ix = np.clip((points[:, 0] / cx).astype(np.int64), 0, nx - 1)
         iy = np.clip((points[:, 1] / cy).astype(np.int64), 0, ny - 1)
-        grid[iy, ix, 0], grid[iy, ix, 1], grid[iy, ix, 2] = points[:, 0], points[:, 1], np.inf
+        gx[iy, ix], gy[iy, ix], gp[iy, ix] = points[:, 0], points[:, 1], np.inf
     px_idx = np.arange(-kx, nx + kx)
     py_idx = np.arange(-ky, ny + ky)
     shift_x = np.floor_divide(px_idx, nx) * w
     shift_y = np.floor_divide(py_idx, ny) * h
     valid_x = wrap[0] | ((px_idx >= 0) & (px_idx < nx))
     valid_y = wrap[1] | ((py_idx >= 0) & (py_idx < ny))
-    valid = valid_y[:, None] & valid_x[None, :]
+    invalid = ~(valid_y[:, None] & valid_x[None, :])
     gather = np.ix_(np.mod(py_idx, ny), np.mod(px_idx, nx))
     pw_ = nx + 2 * kx
-    flat_off = np.array([oy * pw_ + ox for oy, ox in offsets], dtype=np.int64)
+    flat_off = np.array([oy * pw_ + ox for oy, ox in offsets], dtype=np.int32)
 
-    def padded() -> np.ndarray:
-        pad = grid[gather]  # (ny + 2ky, nx + 2kx, 3)
-        pad[..., 0] += shift_x[None, :]
-        pad[..., 1] += shift_y[:, None]
-        pad[~valid] = (np.nan, np.nan, -np.inf)
-        return pad.reshape(-1, 3)
+    def padded() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        qx = gx[gather] + shift_x[None, :]
+        qy = gy[gather] + shift_y[:, None]
+        qp = gp[gather]
+        qx[invalid], qy[invalid], qp[invalid] = np.nan, np.nan, -np.inf
+        return qx.reshape(-1), qy.reshape(-1), qp.reshape(-1)
 
     fails = np.zeros((ny, nx), dtype=np.int64)
     r2 = r * r
@@ -127,34 +129,41 @@ def _dart_level(
     for _ in range(max_trials):
         if enough is not None and got >= enough:
             break
-        ey, ex = np.nonzero(np.isneginf(grid[..., 2]) & (fails < patience))
+        ey, ex = np.nonzero(np.isneginf(gp) & (fails < patience))
         m = len(ey)
         if m == 0:
             break
         px = (ex + rng.random(m)) * cx
         py = (ey + rng.random(m)) * cy
         prio = rng.random(m)
-        grid[ey, ex, 0], grid[ey, ex, 1], grid[ey, ex, 2] = px, py, prio
-        pad = padded()
-        base = (ey + ky) * pw_ + (ex + kx)
-        q = pad[base[:, None] + flat_off[None, :]]  # (m, offsets, 3)
-        ddx = px[:, None] - q[..., 0]
-        ddy = py[:, None] - q[..., 1]
-        close = ddx * ddx + ddy * ddy < r2  # NaN (empty cell) compares False
-        # Blocked by an accepted point counts as a failure; beaten by a rival
-        # dart of higher priority does not (the cell simply tries again).
-        blocked = (close & (q[..., 2] == np.inf)).any(axis=1)
-        beaten = (close & (q[..., 2] > prio[:, None])).any(axis=1)
-        ok = ~(blocked | beaten)
+        gx[ey, ex], gy[ey, ex], gp[ey, ex] = px, py, prio
+        qx, qy, qp = padded()
+        idx = ((ey + ky) * pw_ + (ex + kx)).astype(np.int32)[:, None] + flat_off[None, :]
+        ddx = np.take(qx, idx)
+        np.subtract(px[:, None], ddx, out=ddx)
+        np.multiply(ddx, ddx, out=ddx)
+        ddy = np.take(qy, idx)
+        np.subtract(py[:, None], ddy, out=ddy)
+        np.multiply(ddy, ddy, out=ddy)
+        np.add(ddx, ddy, out=ddx)
+        # The highest priority within r: far neighbours are masked out (an empty cell's
+        # distance is NaN, unmasked, but its priority is -inf already).
+        q_prio = np.take(qp, idx)
+        np.copyto(q_prio, -np.inf, where=ddx >= r2)
+        top = q_prio.max(axis=1)
+        # Beaten by a rival dart of higher priority, or blocked by an accepted point (+inf
+        # beats every dart): the dart leaves. Only blocking counts as a failure of the cell.
+        rej = top > prio
+        ok = ~rej
+        blocked = top == np.inf
         fails[ey[blocked], ex[blocked]] += 1
         fails[ey[ok], ex[ok]] = 0
-        rej = ~ok
-        grid[ey[rej], ex[rej]] = (np.nan, np.nan, -np.inf)  # rejected darts leave
+        gx[ey[rej], ex[rej]], gy[ey[rej], ex[rej]], gp[ey[rej], ex[rej]] = np.nan, np.nan, -np.inf
         if ok.any():
             order = np.argsort(-prio[ok], kind="stable")
             ay, ax = ey[ok][order], ex[ok][order]
-            grid[ay, ax, 2] = np.inf
-            new.append(grid[ay, ax, :2].copy())
+            gp[ay, ax] = np.inf
+            new.append(np.stack([gx[ay, ax], gy[ay, ax]], axis=1))
             got += len(ay)
     if not new:
         return np.zeros((0, 2))
