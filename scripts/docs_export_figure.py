@@ -35,7 +35,7 @@ def main() -> int:
     from tonekit.export import export_scene
     from tonekit.export.preview import frame_of
     from tonekit.presets import load_preset
-    from tonekit.scene import load_scene
+    from tonekit.scene import load_scene, render_scene
 
     tiles = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -43,10 +43,8 @@ def main() -> int:
             scene = load_scene(load_preset(name), size=SIZE)
             folder = export_scene(scene, Path(tmp) / name, target="threejs", bundle_three=True)
             web = frame_of(folder, SIZE)
-            s = scene.settings
             with Renderer(size=SIZE) as r:
-                f = r.render(scene.meshes, s.texture, camera=scene.camera,
-                             lights=list(s.lights[0]), look=s.look, aovs=True)  # fmt: skip
+                f = render_scene(r, scene, aovs=True)
             inside = ndimage.binary_erosion(f.aovs["coverage"] > 0.5, np.ones((3, 3), bool))
             diff = np.abs(web[..., :3] - f.color[..., :3])[inside].mean() * 255
             tiles.append(label(web, f"{name}: three.js"))

@@ -144,3 +144,18 @@ def load_scene(
     settings = preset.render_settings(camera=camera, bounds=bounds)
     time = settings.times[0] + float(time)
     return Scene(preset, str(model), meshes, bounds, camera, size, settings, time)
+
+
+def render_scene(renderer, scene: Scene, *, aovs: bool = False):
+    """tonekit's render of the scene's frame (its first frame's lights, at ``scene.time``)
+    with ``renderer`` (a :class:`renderer.Renderer` of ``scene.size``): a ``Frame``."""
+    s = scene.settings
+    return renderer.render(
+        scene.meshes,
+        s.texture,
+        camera=scene.camera,
+        lights=list(s.lights[0]),
+        look=s.look,
+        time=scene.time,
+        aovs=aovs,
+    )

@@ -50,18 +50,10 @@ def scene_for(name: str, size=(256, 256)):
 def reference(scene) -> tuple[np.ndarray, np.ndarray]:
     """tonekit's own render of the scene: (H, W, 4) sRGB straight colour, (H, W) coverage."""
     from renderer import Renderer
+    from tonekit.scene import render_scene
 
-    s = scene.settings
     with Renderer(size=scene.size) as r:
-        f = r.render(
-            scene.meshes,
-            s.texture,
-            camera=scene.camera,
-            lights=list(s.lights[0]),
-            look=s.look,
-            time=scene.time,
-            aovs=True,
-        )
+        f = render_scene(r, scene, aovs=True)
     return f.color, f.aovs["coverage"] > 0.5
 
 

@@ -7,7 +7,6 @@ screenshot is kept as ``out/test-artifacts/studio.png``.
 
 from __future__ import annotations
 
-import shutil
 import time
 from pathlib import Path
 
@@ -15,16 +14,6 @@ import pytest
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--no-sandbox",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts"
 READY = (
     "() => document.querySelector('.view-frame.front')?.contentDocument?.title === 'tonekit:ready'"
@@ -33,19 +22,18 @@ READY = (
 
 @pytest.fixture(scope="module")
 def chromium():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    if not Path(CHROMIUM).is_file() and shutil.which("chromium") is None:
-        pytest.skip(f"no chromium at {CHROMIUM} (Debian: apt-get install chromium)")
+    pytest.importorskip("playwright.sync_api")
+    from tonekit.export import preview
     from tonekit.three_cache import ThreeError, three_dir
 
+    if not preview.CHROMIUM.is_file():
+        pytest.skip(f"no chromium at {preview.CHROMIUM} (Debian: apt-get install chromium)")
     try:
         three_dir()  # the 3D view needs it; installed with npm on first use
     except ThreeError as exc:
         pytest.skip(f"three.js is not available: {exc}")
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+    with preview.chromium() as browser:
         yield browser
-        browser.close()
 
 
 def _wait_until(check, *, timeout: float, what: str):

@@ -227,19 +227,11 @@ def build_scene(req: LookRequest, *, size_wh, camera: dict, max_memory=None):
 
 def render_png(renderer, scene) -> bytes:
     """tonekit's render of ``scene`` (first frame) as PNG bytes; runs in the GL thread."""
+    from tonekit.scene import render_scene
+
     from .textures import png_bytes
 
-    s = scene.settings
-    frame = renderer.render(
-        scene.meshes,
-        s.texture,
-        camera=scene.camera,
-        lights=list(s.lights[0]),
-        look=s.look,
-        time=s.times[0],
-        aovs=False,
-    )
-    return png_bytes(frame.color)
+    return png_bytes(render_scene(renderer, scene).color)
 
 
 def render_size(body: dict) -> tuple[int, int]:
