@@ -449,18 +449,18 @@ def test_a_saved_preset_renders_with_tonekit_render(client, workspace, tmp_path)
 
 
 # ---------------------------------------------------------------- exports
-def _three_installed() -> bool:
+@pytest.fixture(scope="module")
+def three():
+    """three.js in tonekit's cache (installed with npm on first use, as the studio does)."""
     from tonekit.three_cache import ThreeError, three_dir
 
     try:
-        three_dir(install=False)
-    except ThreeError:
-        return False
-    return True
+        return three_dir()
+    except ThreeError as exc:  # no npm on this machine
+        pytest.skip(f"three.js cannot be installed: {exc}")
 
 
-@pytest.mark.skipif(not _three_installed(), reason="three.js is not in tonekit's cache")
-def test_view_export_is_served_from_the_workspace(client, workspace):
+def test_view_export_is_served_from_the_workspace(client, workspace, three):
     r = client.post("/api/look/export", json={"preset": "classic_toon", "size": [64, 64]})
     assert r.status_code == 200, r.text
     data = r.json()
