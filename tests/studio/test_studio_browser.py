@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.browser
@@ -118,5 +119,31 @@ def test_author_see_on_a_model_and_save(chromium, live, workspace):
 
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "studio.png"))
+
+    # another preset on another model: the view frames that model afresh (the camera of
+    # the view before is not carried over to a model of another size)
+    shown = page.evaluate("() => document.querySelector('.view-frame.front').src")
+    page.select_option("#preset-select", "shipped:hologram")
+    page.wait_for_function(
+        "src => { const f = document.querySelector('.view-frame.front');"
+        " return f.src !== src && f.contentDocument?.title === 'tonekit:ready'; }",
+        arg=shown,
+        timeout=60_000,
+    )
+    seen = page.evaluate(
+        """async () => {
+            const w = document.querySelector('.view-frame.front').contentWindow;
+            const scene = await (await w.fetch('scene.json')).json();
+            return [w.tonekit.camera().eye, scene.camera.eye, scene.source_model, scene.size];
+        }"""
+    )
+    assert seen[2] == "builtin:bunny"
+    from tonekit.presets import load_preset as _load
+    from tonekit.scene import load_scene
+
+    framed = load_scene(_load("hologram"), size=tuple(seen[3])).camera
+    # framed as `tonekit render` frames the bunny at the view's size, in the page too
+    np.testing.assert_allclose(seen[1], framed.eye, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(seen[0], framed.eye, rtol=1e-5, atol=1e-7)
     assert errors == [], errors
     page.close()

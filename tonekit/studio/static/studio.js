@@ -665,7 +665,10 @@ function lookBody() {
 
 const frames = () => [...document.querySelectorAll(".view-frame")];
 const frontFrame = () => document.querySelector(".view-frame.front");
-const view = { key: null, lights: null };
+// reframe: the next export frames the model afresh and keeps the state's lights (another
+// preset or model, or Reset view), so the camera and lights of the view shown now are not
+// read back into the state.
+const view = { key: null, lights: null, reframe: false };
 
 function viewApi() {
   try {
@@ -696,6 +699,7 @@ function viewLights() {
 }
 
 function syncFromView() {
+  if (view.reframe) return;
   const cam = viewCamera();
   if (cam) S.state.camera = cam;
   const lights = viewLights();
@@ -730,9 +734,9 @@ const viewJob = new Latest(
       return;
     }
     const { key, url } = await r.json();
-    if (key === view.key) return;
-    await showExport(url);
+    if (key !== view.key) await showExport(url);
     view.key = key;
+    view.reframe = false; // the view shown now is this state's
   },
   { delay: 60 },
 );
@@ -831,6 +835,7 @@ function applyState(st) {
   const t = st.texture;
   if (!t.file) t.params = t.params || {};
   S.state = { preset: st.preset, model: st.model, texture: t, look: st.look, lights: st.lights || [], camera: null };
+  view.reframe = true;
   if (!S.models.all.includes(st.model)) $("#model").append(el("option", { value: st.model, text: st.model }));
   $("#model").value = st.model;
   renderTextureForm();
@@ -920,13 +925,13 @@ function wire() {
   $("#model").addEventListener("change", (e) => {
     S.state.model = e.target.value;
     S.state.camera = null; // another model: frame it afresh
-    view.lights = null;
+    view.reframe = true;
     viewJob.request();
   });
   $("#reset-view").addEventListener("click", () => {
     S.state.camera = null;
     view.key = null;
-    frontFrame().classList.remove("front"); // so the sync does not read the old camera back
+    view.reframe = true;
     viewJob.request();
   });
   // The export is drawn at the view's size: a view that changes size gets a new export.
