@@ -41,7 +41,7 @@ from .models import smoothed_normals
 from .programs import ProgramCache, UniformSpec
 from .sources import BY_DEFINE, MAX_LIGHTS
 from .tam import GpuArtMap, TonalArtMap
-from .uniforms import ToneShape, frame_uniforms
+from .uniforms import ToneShape, composite_defines, frame_uniforms, outline_uniforms
 
 #: The default key light, in camera axes (x right, y up, z toward the viewer): from the
 #: upper left, slightly in front. Presets without lights use the same one.
@@ -764,13 +764,11 @@ class Renderer:
         return u
 
     def _composite(self, look: Look, bg_premult) -> None:
-        defines: dict[str, object] = {}
-        if look.alpha == "layered":
-            defines["COMPOSITE_OIT"] = None
-        if look.outline is not None:
-            defines["USE_OUTLINE"] = None
         prog = self.programs.get(
-            "fullscreen.vert.glsl", "composite.frag.glsl", defines, composite_uniforms
+            "fullscreen.vert.glsl",
+            "composite.frag.glsl",
+            composite_defines(look),
+            composite_uniforms,
         )
         values: dict[str, object] = {"u_color": 0}
         self._resolve_tex[0].use(location=0)
@@ -778,18 +776,9 @@ class Renderer:
             self._resolve_tex[1].use(location=1)
             values.update(u_oit_weight=1, u_background=bg_premult)
         if look.outline is not None:
-            o = look.outline
             self._aov_tex[0].use(location=2)
             self._aov_tex[1].use(location=3)
-            values.update(
-                u_aov_a=2,
-                u_aov_b=3,
-                u_outline_radius=int(math.ceil(o.width)),
-                u_outline_r2=o.width**2 + 1e-3,
-                u_outline_color=srgb_to_linear(np.asarray(o.color, dtype=np.float64)),
-                u_depth_threshold=o.depth_threshold,
-                u_normal_cos=math.cos(math.radians(o.normal_threshold)),
-            )
+            values.update(u_aov_a=2, u_aov_b=3, **outline_uniforms(look.outline))
         prog.set(values)
         self._out_fbo.use()
         self.ctx.enable_only(moderngl.NOTHING)

@@ -81,7 +81,7 @@ UNIFORMS: dict[str, Uniform] = {
     "u_shape_amount": Uniform("float", "shape abstraction amount s", "look"),
     "u_shape_center": Uniform("vec3", "centre of the model bounds", "model"),
     "u_shape_inv_axes2": Uniform("vec3", "1 / a_i^2 for the bounds' half extents", "model"),
-    "u_view": Uniform("mat4", "view matrix (AOV pass)", "camera"),
+    "u_view": Uniform("mat4", "view matrix (AOV pass: view-space normals)", "camera"),
     "u_oit_depth": Uniform("vec2", "layered alpha: (z_near, 1 / (z_far - z_near))", "camera"),
 }
 
@@ -181,3 +181,41 @@ def frame_uniforms(
     z0, z1 = float(depths.min()), float(depths.max())
     u["u_oit_depth"] = (z0, 1.0 / max(z1 - z0, 1e-9))
     return u
+
+
+#: The output (composite) pass's uniforms, by name.
+OUTPUT_UNIFORMS: dict[str, Uniform] = {
+    "u_color": Uniform("sampler", "the colour pass: premultiplied linear RGBA", "unit"),
+    "u_aov_a": Uniform("sampler", "AOV pass target 0: (x, D, alpha, coverage)", "unit"),
+    "u_aov_b": Uniform(
+        "sampler", "AOV pass target 1: (view-space normal, depth along the view axis)", "unit"
+    ),
+    "u_outline_radius": Uniform("int", "outline: neighbours searched, ceil(width) pixels", "look"),
+    "u_outline_r2": Uniform("float", "outline: width^2 (+ 1e-3), the search disk", "look"),
+    "u_outline_color": Uniform("vec3", "outline colour, linear", "look"),
+    "u_depth_threshold": Uniform("float", "outline: relative depth jump that is an edge", "look"),
+    "u_normal_cos": Uniform("float", "outline: cos of the crease angle", "look"),
+}
+
+
+def composite_defines(look) -> dict[str, None]:
+    """The output pass's defines: weighted blended OIT's resolve, the outline."""
+    d: dict[str, None] = {}
+    if look.alpha == "layered":
+        d["COMPOSITE_OIT"] = None
+    if look.outline is not None:
+        d["USE_OUTLINE"] = None
+    return d
+
+
+def outline_uniforms(outline) -> dict[str, object]:
+    """The outline's uniforms (see :data:`OUTPUT_UNIFORMS`) for a :class:`renderer.Outline`."""
+    from .gpu import srgb_to_linear
+
+    return {
+        "u_outline_radius": int(math.ceil(outline.width)),
+        "u_outline_r2": outline.width**2 + 1e-3,
+        "u_outline_color": srgb_to_linear(np.asarray(outline.color, dtype=np.float64)),
+        "u_depth_threshold": outline.depth_threshold,
+        "u_normal_cos": math.cos(math.radians(outline.normal_threshold)),
+    }

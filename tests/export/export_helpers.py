@@ -28,6 +28,8 @@ LOOKS = {
     "stipple_tam_screen": ("stipple_tam", {"look.pattern_space": "screen"}),
     "light_direction": ("light_direction", {}),
     "hologram": ("hologram", {}),
+    "outline_toon": ("classic_toon", {"look.outline": {"width": 1.5}}),
+    "hologram_outline": ("hologram", {"look.outline": {"color": [0.6, 0.9, 1.0]}}),
     "half_transparent_naive": ("half_transparent", {"look.alpha": "naive"}),
     # Half way through the loop, between two frames: the frame blend of an animation.
     "dissolve_animated": ("dissolve", {}, 8.5),

@@ -97,13 +97,25 @@ def test_animated_tone_frames_are_stacked_in_one_png(tmp_path):
     assert {"u_tone_frames", "u_tone_frame_count"} <= set(look["uniforms"])
 
 
-@pytest.mark.parametrize(
-    ("changes", "field"),
-    [
-        ({"look.alpha": "layered"}, "look.alpha"),
-        ({"look.outline": {"width": 2.0}}, "look.outline"),
-    ],
-)
+def test_an_outline_brings_the_aov_pass_and_its_output_uniforms(tmp_path):
+    out = export_look(tmp_path / "o", target="glsl", preset="classic_toon", size=(32, 32),
+                      changes={"look.outline": {"width": 2.5, "color": [1, 0, 0]}})  # fmt: skip
+    look = json.loads((out / "look.json").read_text())
+    assert look["passes"]["aov"] and "u_view" in look["uniforms"]
+    assert look["output"]["defines"] == {"USE_OUTLINE": None}
+    u = look["output"]["uniforms"]
+    assert u["u_outline_radius"]["value"] == 3 and u["u_outline_color"]["value"] == [1, 0, 0]
+    for dialect in ("330", "es300"):
+        names = sorted(p.name for p in (out / "glsl" / dialect).iterdir())
+        assert names == ["aov.frag", "aov.vert", "look.frag", "look.vert", "output.frag",
+                         "output.vert"]  # fmt: skip
+        assert "#define PASS_AOV" in (out / "glsl" / dialect / "aov.frag").read_text()
+        assert "#define USE_OUTLINE" in (out / "glsl" / dialect / "output.frag").read_text()
+    plain = export_look(tmp_path / "p", target="glsl", preset="classic_toon", size=(32, 32))
+    assert not (plain / "glsl" / "330" / "aov.vert").exists()
+
+
+@pytest.mark.parametrize(("changes", "field"), [({"look.alpha": "layered"}, "look.alpha")])
 def test_what_a_target_cannot_express_is_refused_by_name(tmp_path, changes, field):
     with pytest.raises(ExportError) as info:
         export_look(tmp_path / "x", target="threejs", preset="classic_toon", changes=changes,

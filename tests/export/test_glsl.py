@@ -35,8 +35,6 @@ from tonekit.export.gltf import accessor_array, read_glb  # noqa: E402
 pytestmark = pytest.mark.gl
 ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts" / "export"
 GL_SRGB8_ALPHA8 = 0x8C43
-DIALECT_STAGES = {"look.vert": "vert", "look.frag": "frag", "output.vert": "vert",
-                  "output.frag": "frag"}  # fmt: skip
 
 
 # ------------------------------------------------------------------ plain moderngl code
@@ -135,88 +133,114 @@ def art_map_texture(ctx, entry: dict, data: bytes):
     return tex
 
 
+def upload_model(ctx, doc: dict, blob: bytes, inputs: dict) -> list[dict]:
+    """Each glTF mesh as vertex buffers named by the program input they feed (look.json's
+    ``attributes``), an index buffer, its base-colour texture and factor."""
+    meshes = []
+    for mesh in doc["meshes"]:
+        prim = mesh["primitives"][0]
+        pbr = doc["materials"][prim["material"]]["pbrMetallicRoughness"]
+        buffers = {}
+        for gltf_name, index in prim["attributes"].items():
+            arr = accessor_array(doc, blob, index)
+            buffers[inputs[gltf_name]] = (ctx.buffer(arr.tobytes()), f"{arr.shape[1]}f")
+        if "COLOR_0" not in prim["attributes"]:  # white, as tonekit multiplies with white
+            n = doc["accessors"][prim["attributes"]["POSITION"]]["count"]
+            buffers["in_color"] = (ctx.buffer(np.ones((n, 4), "f4").tobytes()), "4f")
+        if "baseColorTexture" in pbr:
+            image = doc["images"][doc["textures"][pbr["baseColorTexture"]["index"]]["source"]]
+            view = doc["bufferViews"][image["bufferView"]]
+            data = blob[view["byteOffset"] : view["byteOffset"] + view["byteLength"]]
+            base = png_texture(ctx, data, mipmaps=True)
+        else:
+            base = ctx.texture((1, 1), 4, bytes([255] * 4))
+        meshes.append({
+            "buffers": buffers,
+            "indices": ctx.buffer(accessor_array(doc, blob, prim["indices"]).tobytes()),
+            "base": base,
+            "factor": tuple(pbr["baseColorFactor"]),
+        })  # fmt: skip
+    return meshes
+
+
+def draw_meshes(ctx, prog, meshes) -> None:
+    for m in meshes:
+        content = [(b, f, name) for name, (b, f) in m["buffers"].items() if name in prog]
+        vao = ctx.vertex_array(prog, content, index_buffer=m["indices"], index_element_size=4)
+        if "u_base_texture" in prog:
+            m["base"].use(1)
+            prog["u_base_texture"].value = 1
+            prog["u_base_color"].value = m["factor"]
+        vao.render(moderngl.TRIANGLES)
+        vao.release()
+
+
 def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
     """The frame as an engine following README.md would draw it: (H, W, 4) float sRGB."""
     look = json.loads((folder / "look.json").read_text())
     scene = json.loads((folder / "scene.json").read_text())
-    src = {n: (folder / "glsl" / dialect / n).read_text() for n in DIALECT_STAGES}
+    src = {p.name: p.read_text() for p in (folder / "glsl" / dialect).iterdir()}
     w, h = scene["size"]
     c = scene["camera"]
+    view = look_at(c["eye"], c["target"], c["up"])
     camera = {
-        "u_view_proj": perspective(c["fov"], w / h, c["near"], c["far"])
-        @ look_at(c["eye"], c["target"], c["up"]),
+        "u_view_proj": perspective(c["fov"], w / h, c["near"], c["far"]) @ view,
+        "u_view": view,
         "u_eye": c["eye"],
         "u_forward": list(np.subtract(c["target"], c["eye"]) / np.linalg.norm(
             np.subtract(c["target"], c["eye"]))),
     }  # fmt: skip
     ctx = moderngl.create_standalone_context(backend="egl")
     try:
-        prog = ctx.program(vertex_shader=src["look.vert"], fragment_shader=src["look.frag"])
-        out = ctx.program(vertex_shader=src["output.vert"], fragment_shader=src["output.frag"])
-        for name, u in look["uniforms"].items():
-            value = camera.get(name, u["value"])
-            if u["type"] != "sampler" and not isinstance(value, str):
-                set_uniform(prog, name, value, u["type"])
+        progs = {
+            kind: ctx.program(
+                vertex_shader=src[f"{kind}.vert"], fragment_shader=src[f"{kind}.frag"]
+            )
+            for kind in ("look", "aov", "output")
+            if f"{kind}.vert" in src
+        }
+        assert ("aov" in progs) == look["passes"]["aov"]
         entry = look["tone"]
         if entry["kind"] == "art_map":
             tone = art_map_texture(ctx, entry, (folder / entry["data"]).read_bytes())
         else:
             tone = png_texture(ctx, (folder / entry["file"]).read_bytes(), mipmaps=False)
+        tone.use(0)
+        for kind in ("look", "aov"):
+            if kind not in progs:
+                continue
+            for name, u in look["uniforms"].items():
+                value = camera.get(name, u["value"])
+                if u["type"] != "sampler" and not isinstance(value, str):
+                    set_uniform(progs[kind], name, value, u["type"])
+            progs[kind]["u_tone"].value = 0
         doc, blob = read_glb((folder / scene["model"]).read_bytes())
-        names = {v: k for k, v in look["attributes"].items()}
-        draws = []
-        for mesh in doc["meshes"]:
-            prim = mesh["primitives"][0]
-            material = doc["materials"][prim["material"]]
-            pbr = material["pbrMetallicRoughness"]
-            buffers, formats = [], []
-            for gltf_name, index in prim["attributes"].items():
-                if names.get(gltf_name) in prog:
-                    arr = accessor_array(doc, blob, index)
-                    buffers.append((ctx.buffer(arr.tobytes()), f"{arr.shape[1]}f",
-                                    names[gltf_name]))  # fmt: skip
-            if "in_color" in prog and "COLOR_0" not in prim["attributes"]:
-                n = doc["accessors"][prim["attributes"]["POSITION"]]["count"]
-                buffers.append((ctx.buffer(np.ones((n, 4), "f4").tobytes()), "4f", "in_color"))
-            idx = ctx.buffer(accessor_array(doc, blob, prim["indices"]).tobytes())
-            vao = ctx.vertex_array(prog, [(b, f, n) for b, f, n in buffers], index_buffer=idx,
-                                   index_element_size=4)  # fmt: skip
-            base = None
-            if "baseColorTexture" in pbr:
-                image = doc["images"][doc["textures"][pbr["baseColorTexture"]["index"]]["source"]]
-                view = doc["bufferViews"][image["bufferView"]]
-                data = blob[view["byteOffset"] : view["byteOffset"] + view["byteLength"]]
-                base = png_texture(ctx, data, mipmaps=True)
-            else:
-                base = ctx.texture((1, 1), 4, bytes([255] * 4))
-            draws.append((vao, base, pbr["baseColorFactor"]))
-            formats.append(None)
+        meshes = upload_model(ctx, doc, blob, {v: k for k, v in look["attributes"].items()})
+
+        aov = None
+        if "aov" in progs:  # single-sample float targets, as the README says
+            aov = [ctx.texture((w, h), 4, dtype="f4") for _ in range(3)]
+            afbo = ctx.framebuffer(aov, ctx.depth_renderbuffer((w, h)))
+            afbo.use()
+            afbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "<"
+            draw_meshes(ctx, progs["aov"], meshes)
+            ctx.disable(moderngl.DEPTH_TEST)
 
         passes = look["passes"]
         samples = passes["samples"] if passes["samples"] > 1 else 0
         color = ctx.renderbuffer((w, h), 4, samples=samples, dtype="f4")
-        depth = ctx.depth_renderbuffer((w, h), samples=samples)
-        fbo = ctx.framebuffer([color], depth)
+        fbo = ctx.framebuffer([color], ctx.depth_renderbuffer((w, h), samples=samples))
         fbo.use()
         fbo.clear(*passes["clear"], depth=1.0)
-        tone.use(0)
-        set_uniform(prog, "u_tone", 0, "int") if "u_tone" in prog else None
-
-        def draw_all():
-            for vao, base, factor in draws:
-                if "u_base_texture" in prog:
-                    base.use(1)
-                    prog["u_base_texture"].value = 1
-                    prog["u_base_color"].value = tuple(factor)
-                vao.render(moderngl.TRIANGLES)
-
         alpha = passes["alpha"]
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         if alpha == "front":
             fbo.color_mask = (False, False, False, False)
             fbo.use()  # moderngl applies a framebuffer's masks when it is bound
-            draw_all()
+            draw_meshes(ctx, progs["look"], meshes)
             fbo.color_mask = (True, True, True, True)
             fbo.depth_mask = False
             fbo.use()
@@ -225,18 +249,27 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA,
                               moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)  # fmt: skip
-        draw_all()
+        draw_meshes(ctx, progs["look"], meshes)
         fbo.depth_mask = True
         ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
 
         resolved = ctx.texture((w, h), 4, dtype="f4")
-        rfbo = ctx.framebuffer([resolved])
-        ctx.copy_framebuffer(rfbo, fbo)
+        ctx.copy_framebuffer(ctx.framebuffer([resolved]), fbo)
         final = ctx.texture((w, h), 4, dtype="f4")
         ofbo = ctx.framebuffer([final])
         ofbo.use()
+        out = progs["output"]
         resolved.use(0)
-        out["u_color"].value = 0
+        units = {"u_color": 0}
+        if aov is not None:
+            aov[0].use(2)
+            aov[1].use(3)
+            units.update(u_aov_a=2, u_aov_b=3)
+        for name, u in look["output"]["uniforms"].items():
+            if u["type"] == "sampler":
+                out[name].value = units[name]
+            else:
+                set_uniform(out, name, u["value"], u["type"])
         ctx.vertex_array(out, []).render(moderngl.TRIANGLES, vertices=3)
         img = np.frombuffer(ofbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)
         return img[::-1].copy()  # GL rows run bottom-up
@@ -259,8 +292,8 @@ def exported(tmp_path_factory):
 def test_both_dialects_are_written_with_every_include_resolved(exported):
     folder, _ = exported["classic_toon"]
     for dialect, version in (("330", "#version 330 core"), ("es300", "#version 300 es")):
-        for name in DIALECT_STAGES:
-            text = (folder / "glsl" / dialect / name).read_text()
+        for path in (folder / "glsl" / dialect).iterdir():
+            text = path.read_text()
             assert text.splitlines()[0] == version
             assert "#include" not in text
 
@@ -285,7 +318,7 @@ def test_330_compiles_and_look_json_lists_every_active_uniform(exported, name):
 @pytest.mark.parametrize("name", list(LOOKS))
 def test_es300_compiles_with_glslang(exported, name):
     folder, _ = exported[name]
-    files = [str(folder / "glsl" / "es300" / n) for n in DIALECT_STAGES]
+    files = sorted(str(p) for p in (folder / "glsl" / "es300").iterdir())
     proc = subprocess.run(["glslangValidator", *files], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 

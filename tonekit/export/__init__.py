@@ -7,7 +7,8 @@ folder with the look for one target:
   the tone texture's conventions, the passes), ``scene.json`` (size, camera, lights),
   ``tone.png``, ``model.glb`` (the normals tonekit shades with) and a ``README.md``;
 - ``glsl``: ``glsl/330/look.vert|frag`` and ``glsl/es300/look.vert|frag`` with the output
-  pass (``output.vert|frag``), every include resolved;
+  pass (``output.vert|frag``) and, for an outline, the AOV pass (``aov.vert|frag``), every
+  include resolved;
 - ``threejs``: ``look.js`` (an ES module that builds the materials and draws the frame),
   ``index.html`` and the GLSL ES shaders it loads;
 - ``blender``: ``tonekit_xtoon.py``, a script that builds the "tonekit X-Toon" node group.

@@ -19,9 +19,15 @@ from renderer.gpu import srgb_to_linear
 from renderer.look import look_defines, resolve_params
 from renderer.programs import define_set
 from renderer.renderer import color_pass_defines, xtoon_uniforms
-from renderer.uniforms import UNIFORMS, frame_uniforms
+from renderer.uniforms import (
+    OUTPUT_UNIFORMS,
+    UNIFORMS,
+    composite_defines,
+    frame_uniforms,
+    outline_uniforms,
+)
 
-from .glsl import EXPORT_DEFINES
+from .glsl import EXPORT_DEFINES, MESH_PROGRAMS
 from .tone import is_animated, tone_entry, tone_shape, write_tone
 
 #: Bumped when a field of look.json or scene.json changes meaning.
@@ -35,7 +41,7 @@ ATTRIBUTES = {
     "in_color": "COLOR_0",
     "in_smooth_normal": "_SMOOTH_NORMAL",
 }
-_PASS_ONLY = {"u_view", "u_oit_depth"}  # AOV and OIT passes: not exported
+_PASS_ONLY = {"u_oit_depth"}  # the OIT pass: not exported
 
 
 def _plain(value):
@@ -51,18 +57,16 @@ def _plain(value):
     return value
 
 
-def color_defines(scene) -> dict[str, object]:
-    """The define set of the scene's colour pass, as tonekit's renderer draws it."""
+def program_defines(scene) -> dict[str, dict]:
+    """The define set of each exported program, as tonekit's renderer draws the look:
+    ``look`` (the colour pass), ``aov`` (with an outline) and ``output``."""
     look = scene.settings.look
-    return {
-        **look_defines(look, animated=is_animated(scene.settings.texture)),
-        **color_pass_defines(look),
-    }
-
-
-def export_defines(scene) -> dict[str, object]:
-    """The exported colour program's define set (the colour pass's and the export's)."""
-    return {**color_defines(scene), **EXPORT_DEFINES}
+    base = look_defines(look, animated=is_animated(scene.settings.texture))
+    out = {"look": {**base, **color_pass_defines(look)}}
+    if look.outline is not None:
+        out["aov"] = {**base, "PASS_AOV": None}
+    out["output"] = composite_defines(look)
+    return out
 
 
 def look_data(scene) -> dict:
@@ -81,10 +85,15 @@ def look_data(scene) -> dict:
         tone=tone_shape(tex),
         time=scene.time,
     )
-    defines = export_defines(scene)
-    spec = xtoon_uniforms(define_set(defines))
+    programs = program_defines(scene)
+    defines = {**programs["look"], **EXPORT_DEFINES}
+    names: set[str] = set()
+    for kind in MESH_PROGRAMS:
+        if kind in programs:
+            spec = xtoon_uniforms(define_set({**programs[kind], **EXPORT_DEFINES}))
+            names |= spec.required | spec.optional
     uniforms = {}
-    for name in sorted((spec.required | spec.optional) - _PASS_ONLY):
+    for name in sorted(names - _PASS_ONLY):
         u = UNIFORMS[name]
         entry = {"type": u.glsl, "meaning": u.meaning, "changes_with": u.changes_with}
         if name == "u_tone":
@@ -123,8 +132,34 @@ def look_data(scene) -> dict:
             "target with it",
             "output": "look.frag writes premultiplied linear RGBA into a float (or half "
             "float) target; output.frag reads it (u_color) and writes straight-alpha sRGB",
+            "aov": look.outline is not None,
+            "aov_meaning": "with an outline, first an AOV pass (aov.vert|frag) into three "
+            "single-sample float targets (RGBA32F) cleared to 0 with a depth buffer: depth "
+            "test LESS with writes, no blending; the output pass reads targets 0 and 1",
         },
+        "output": output_data(look),
     }
+
+
+def output_data(look) -> dict:
+    """The output pass's defines and uniforms (look.json ``output``)."""
+    units = {
+        "u_color": "the resolved colour pass",
+        "u_aov_a": "AOV target 0",
+        "u_aov_b": "AOV target 1",
+    }
+    values = outline_uniforms(look.outline) if look.outline is not None else {}
+    names = ["u_color", *(["u_aov_a", "u_aov_b", *values] if look.outline is not None else [])]
+    uniforms = {}
+    for name in names:
+        u = OUTPUT_UNIFORMS[name]
+        uniforms[name] = {
+            "type": u.glsl,
+            "meaning": u.meaning,
+            "changes_with": u.changes_with,
+            "value": units[name] if name in units else _plain(values[name]),
+        }
+    return {"defines": dict(composite_defines(look)), "uniforms": uniforms}
 
 
 def scene_data(scene) -> dict:

@@ -24,13 +24,15 @@ _ES_PRECISION = (
     "precision highp sampler2D;",
     "precision highp sampler2DArray;",
 )
-#: exported file -> renderer shader file
+#: exported program -> (renderer vertex shader, fragment shader); ``aov`` only for looks
+#: with an outline (the output pass finds the lines in its targets).
 PROGRAM_FILES = {
-    "look.vert": "xtoon.vert.glsl",
-    "look.frag": "xtoon.frag.glsl",
-    "output.vert": "fullscreen.vert.glsl",
-    "output.frag": "composite.frag.glsl",
+    "look": ("xtoon.vert.glsl", "xtoon.frag.glsl"),
+    "aov": ("xtoon.vert.glsl", "xtoon.frag.glsl"),
+    "output": ("fullscreen.vert.glsl", "composite.frag.glsl"),
 }
+#: Programs that draw the meshes (and take the export switches).
+MESH_PROGRAMS = ("look", "aov")
 
 _HEADER = {
     "look": (
@@ -38,10 +40,16 @@ _HEADER = {
         "// Every uniform is listed with its value and meaning in look.json. Writes",
         "// premultiplied linear RGBA; output.frag turns that into the displayed sRGB frame.",
     ),
+    "aov": (
+        "// tonekit AOV pass (for the outline), exported from renderer/shaders/{src}: three",
+        "// float targets, (x, D, alpha, coverage), (view normal, depth), (u, v); cleared to 0,",
+        "// depth test LESS, no blending. Uniforms as look.frag's (and u_view).",
+    ),
     "output": (
         "// tonekit output pass, exported from renderer/shaders/{src}: reads the look's",
-        "// premultiplied linear colour (u_color, same size as the frame), writes straight",
-        "// sRGB. Draw 3 vertices with no vertex buffer (the triangle comes from gl_VertexID).",
+        "// premultiplied linear colour (u_color, same size as the frame; with an outline also",
+        "// the AOV targets u_aov_a, u_aov_b), writes straight sRGB. Draw 3 vertices with no",
+        "// vertex buffer (the triangle comes from gl_VertexID). Uniforms: look.json output.",
     ),
 }
 
@@ -55,29 +63,30 @@ def _dialect(text: str, dialect: str, header: tuple[str, ...]) -> str:
     return "\n".join(out + lines[1:]) + "\n"
 
 
-def program_sources(color_defines: dict, dialect: str) -> dict[str, str]:
-    """``{exported file name: GLSL}`` (see :data:`PROGRAM_FILES`) for the define set of a
-    look's colour pass (:func:`renderer.look.look_defines` and
-    :func:`renderer.renderer.color_pass_defines`) in ``dialect`` (a key of :data:`DIALECTS`).
+def program_sources(programs: dict[str, dict], dialect: str) -> dict[str, str]:
+    """``{exported file name: GLSL}`` for the programs of a look, ``{"look": defines,
+    "output": defines[, "aov": defines]}`` (see :func:`tonekit.export.bundle.program_defines`),
+    in ``dialect`` (a key of :data:`DIALECTS`).
 
     Examples
     --------
-    >>> src = program_sources({"X_SOURCE_LAMBERT": None, "D_SOURCE_CONSTANT": None,
-    ...                        "XT_KEY_LIGHT": None, "PASS_COLOR": None}, "es300")
-    >>> src["look.frag"].splitlines()[0]
-    '#version 300 es'
-    >>> "#include" in src["look.frag"]
-    False
+    >>> src = program_sources({"look": {"X_SOURCE_LAMBERT": None, "D_SOURCE_CONSTANT": None,
+    ...                        "XT_KEY_LIGHT": None, "PASS_COLOR": None}, "output": {}}, "es300")
+    >>> sorted(src)
+    ['look.frag', 'look.vert', 'output.frag', 'output.vert']
+    >>> src["look.frag"].splitlines()[0], "#include" in src["look.frag"]
+    ('#version 300 es', False)
     """
     if dialect not in DIALECTS:
         raise ValueError(f"dialect: expected one of {', '.join(DIALECTS)}, got {dialect!r}")
     out = {}
-    for name, src in PROGRAM_FILES.items():
-        kind = name.split(".")[0]
-        defines = {**color_defines, **EXPORT_DEFINES} if kind == "look" else {}
-        text = preprocess(src, defines=defines).text
-        header = tuple(line.format(src=src) for line in _HEADER[kind])
-        out[name] = _dialect(text, dialect, header)
+    for kind, defines in programs.items():
+        if kind in MESH_PROGRAMS:
+            defines = {**defines, **EXPORT_DEFINES}
+        for stage, src in zip(("vert", "frag"), PROGRAM_FILES[kind], strict=True):
+            text = preprocess(src, defines=defines).text
+            header = tuple(line.format(src=src) for line in _HEADER[kind])
+            out[f"{kind}.{stage}"] = _dialect(text, dialect, header)
     return out
 
 
@@ -90,11 +99,11 @@ def write_glsl(scene, dest) -> None:
 
 
 def write_shaders(scene, dest, dialects) -> None:
-    """``glsl/<dialect>/{look,output}.{vert,frag}`` for the scene's look."""
-    from .bundle import color_defines
+    """``glsl/<dialect>/{look,output[,aov]}.{vert,frag}`` for the scene's look."""
+    from .bundle import program_defines
 
     for dialect in dialects:
         folder = dest / "glsl" / dialect
         folder.mkdir(parents=True)
-        for name, text in program_sources(color_defines(scene), dialect).items():
+        for name, text in program_sources(program_defines(scene), dialect).items():
             (folder / name).write_text(text)

@@ -47,16 +47,17 @@ class Target:
 
 #: The GLSL-based targets: the exported program, plus the passes the page (three.js) or
 #: the README (plain GLSL) sets up: depth pre-pass for 'front', MSAA, the background.
-_SHADER_PASSES = {"alpha": ("opaque", "naive", "front"), "background": None, "samples": None}
+_SHADER_PASSES = {
+    "alpha": ("opaque", "naive", "front"),
+    "background": None,
+    "samples": None,
+    "outline": None,  # the AOV pass and the output pass's line search
+}
 _SHADER_REFUSE = {
     "alpha": (
         ("layered",),
         "weighted blended OIT needs two render targets and a resolve "
         "pass that the export does not write; use alpha front or naive",
-    ),
-    "outline": (
-        "any",
-        "outlines come from tonekit's AOV pass and composite, which the export does not write",
     ),
 }
 

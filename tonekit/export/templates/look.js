@@ -76,6 +76,7 @@ export async function loadLook(THREE, { baseUrl = new URL(".", import.meta.url).
   const url = (p) => new URL(p, baseUrl).href;
   const data = await (await fetch(url("look.json"))).json();
   const names = ["look.vert", "look.frag", "output.vert", "output.frag"];
+  if (data.passes.aov) names.push("aov.vert", "aov.frag"); // the outline's AOV pass
   const sources = await Promise.all(
     names.map(async (n) => {
       const r = await fetch(url(`glsl/es300/${n}`));
@@ -146,11 +147,13 @@ function uploadDrawnMips(renderer, tex) {
 }
 
 export class TonekitLook {
-  constructor(THREE, data, [vert, frag, outVert, outFrag], tone) {
+  constructor(THREE, data, [vert, frag, outVert, outFrag, aovVert, aovFrag], tone) {
     this.THREE = THREE;
     this.data = data;
     this.vert = vert;
     this.frag = frag;
+    this.aov = aovVert ? { vert: aovVert, frag: aovFrag } : null;
+    this.aovTarget = null;
     this.tone = tone;
     this.maxLights = data.defines.MAX_LIGHTS ?? 1;
     this.uniforms = {}; // shared by every material; per-mesh ones are added in materialFor
@@ -165,13 +168,20 @@ export class TonekitLook {
     this.target = null;
     const tri = new THREE.BufferGeometry();
     tri.setAttribute("position", new THREE.BufferAttribute(new Float32Array(9), 3));
+    // The output pass's uniforms: its textures, set in render(), and the outline's values.
+    const outputUniforms = {};
+    for (const [name, u] of Object.entries(data.output.uniforms)) {
+      outputUniforms[name] = {
+        value: u.type === "sampler" ? null : uniformValue(THREE, u.type, u.value, 0),
+      };
+    }
     this.output = new THREE.Mesh(
       tri,
       new THREE.RawShaderMaterial({
         glslVersion: THREE.GLSL3,
         vertexShader: outVert,
         fragmentShader: outFrag,
-        uniforms: { u_color: { value: null } },
+        uniforms: outputUniforms,
         depthTest: false,
         depthWrite: false,
         blending: THREE.NoBlending,
@@ -205,8 +215,9 @@ export class TonekitLook {
     this.uniforms.u_tone_frames.value.set(m(f0), m(f0 + 1), t - f0);
   }
 
-  // The X-Toon material for one mesh (its glTF material gives the base colour and map).
-  materialFor(mesh, { depthOnly = false } = {}) {
+  // The X-Toon material for one mesh (its glTF material gives the base colour and map);
+  // aov: the outline's AOV pass material instead.
+  materialFor(mesh, { depthOnly = false, aov = false } = {}) {
     const THREE = this.THREE;
     const src = mesh.material || {};
     const color = src.color ? src.color : new THREE.Color(1, 1, 1);
@@ -224,14 +235,17 @@ export class TonekitLook {
     const alpha = this.data.passes.alpha;
     const m = new THREE.RawShaderMaterial({
       glslVersion: THREE.GLSL3,
-      vertexShader: this.vert,
-      fragmentShader: this.frag,
+      vertexShader: aov ? this.aov.vert : this.vert,
+      fragmentShader: aov ? this.aov.frag : this.frag,
       uniforms,
       side: THREE.DoubleSide,
       depthTest: true,
     });
     m.depthFunc = THREE.LessDepth;
-    if (depthOnly) {
+    if (aov) {
+      m.blending = THREE.NoBlending; // exact values in every target
+      m.depthWrite = true;
+    } else if (depthOnly) {
       m.colorWrite = false;
       m.depthWrite = true;
     } else if (alpha === "opaque") {
@@ -270,6 +284,7 @@ export class TonekitLook {
       u.u_normal_matrix.value.getNormalMatrix(mesh.matrixWorld);
       if (u.u_view_proj)
         u.u_view_proj.value.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
+      if (u.u_view) u.u_view.value.copy(camera.matrixWorldInverse);
       if (u.u_eye) camera.getWorldPosition(u.u_eye.value);
       if (u.u_forward) camera.getWorldDirection(u.u_forward.value);
     };
@@ -282,8 +297,10 @@ export class TonekitLook {
       if (o.isMesh) meshes.push(o);
     });
     const n = meshes.length;
+    this.meshes = meshes;
     meshes.forEach((mesh, i) => {
       this._prepare(mesh);
+      if (this.aov) mesh.userData.tonekitAov = this.materialFor(mesh, { aov: true });
       const colour = this.materialFor(mesh);
       if (this.data.passes.depth_prepass) {
         // alpha front: a depth-only copy of every mesh first, then the colours at that depth
@@ -292,6 +309,7 @@ export class TonekitLook {
         depth.frustumCulled = mesh.frustumCulled = false;
         this._track(depth);
         mesh.add(depth);
+        mesh.userData.tonekitDepth = depth;
       }
       mesh.material = colour;
       mesh.renderOrder = n + i;
@@ -329,6 +347,7 @@ export class TonekitLook {
     const clear = new THREE.Color();
     const oldColor = renderer.getClearColor(new THREE.Color());
     const oldAlpha = renderer.getClearAlpha();
+    if (this.aov) this._renderAov(renderer, scene, camera, size);
     renderer.setRenderTarget(this.target); // first: the clear colour is set for the target
     clear.setRGB(r * k, g * k, b * k, THREE.LinearSRGBColorSpace);
     renderer.setClearColor(clear, a);
@@ -337,10 +356,48 @@ export class TonekitLook {
     renderer.autoClear = false;
     renderer.render(scene, camera);
     renderer.setRenderTarget(null);
-    this.output.material.uniforms.u_color.value = this.target.texture;
+    const ou = this.output.material.uniforms;
+    ou.u_color.value = this.target.texture;
+    if (this.aov) {
+      ou.u_aov_a.value = this.aovTarget.textures[0];
+      ou.u_aov_b.value = this.aovTarget.textures[1];
+    }
     renderer.render(this.outputScene, this.outputCamera);
     renderer.autoClear = autoClear;
     renderer.setClearColor(oldColor, oldAlpha);
+  }
+
+  // The outline's AOV pass: every mesh with its AOV material (the depth pre-pass copies
+  // hidden) into three single-sample float targets cleared to 0.
+  _renderAov(renderer, scene, camera, size) {
+    const THREE = this.THREE;
+    if (!this.aovTarget || this.aovTarget.width !== size.x || this.aovTarget.height !== size.y) {
+      if (this.aovTarget) this.aovTarget.dispose();
+      this.aovTarget = new THREE.WebGLRenderTarget(size.x, size.y, {
+        count: 3,
+        type: THREE.FloatType,
+        minFilter: THREE.NearestFilter,
+        magFilter: THREE.NearestFilter,
+        depthBuffer: true,
+      });
+    }
+    const swapped = this.meshes.map((mesh) => {
+      const colour = mesh.material;
+      mesh.material = mesh.userData.tonekitAov;
+      if (mesh.userData.tonekitDepth) mesh.userData.tonekitDepth.visible = false;
+      return [mesh, colour];
+    });
+    renderer.setRenderTarget(this.aovTarget);
+    renderer.setClearColor(new THREE.Color(0, 0, 0), 0);
+    renderer.clear(true, true, false);
+    const autoClear = renderer.autoClear;
+    renderer.autoClear = false;
+    renderer.render(scene, camera);
+    renderer.autoClear = autoClear;
+    for (const [mesh, colour] of swapped) {
+      mesh.material = colour;
+      if (mesh.userData.tonekitDepth) mesh.userData.tonekitDepth.visible = true;
+    }
   }
 
   dispose() {
@@ -350,5 +407,6 @@ export class TonekitLook {
     this.tone.dispose();
     this.white.dispose();
     if (this.target) this.target.dispose();
+    if (this.aovTarget) this.aovTarget.dispose();
   }
 }
