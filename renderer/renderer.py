@@ -144,7 +144,10 @@ def composite_uniforms(dset) -> UniformSpec:
 
 def color_pass_defines(look) -> dict[str, None]:
     """The colour pass's own defines (the exports write the same program): blended alpha
-    modes write the tone's alpha, the opaque one alpha 1."""
+    modes write the tone's alpha, the opaque one alpha 1; layered writes the weighted
+    blended OIT targets."""
+    if look.alpha == "layered":
+        return {"PASS_OIT": None}
     blended = look.alpha in ("naive", "front")
     return {"PASS_COLOR": None, **({"USE_ALPHA": None} if blended else {})}
 
@@ -706,7 +709,7 @@ class Renderer:
             fbo.clear(0.0, 0.0, 0.0, 1.0)  # accum 0, revealage 1; weight target r = 0
             ctx.enable_only(moderngl.BLEND)
             ctx.blend_func = _BLEND_OIT
-            self._draw_meshes({**base, "PASS_OIT": None}, meshes, gmeshes, uniforms)
+            self._draw_meshes({**base, **color_pass_defines(look)}, meshes, gmeshes, uniforms)
             ctx.copy_framebuffer(self._resolve_oit, fbo)
         else:
             fbo = targets["color"]

@@ -185,7 +185,13 @@ def frame_uniforms(
 
 #: The output (composite) pass's uniforms, by name.
 OUTPUT_UNIFORMS: dict[str, Uniform] = {
-    "u_color": Uniform("sampler", "the colour pass: premultiplied linear RGBA", "unit"),
+    "u_color": Uniform(
+        "sampler", "the colour pass: premultiplied linear RGBA (layered: OIT target 0)", "unit"
+    ),
+    "u_oit_weight": Uniform("sampler", "layered alpha: OIT target 1 (r: sum of w a)", "unit"),
+    "u_background": Uniform(
+        "vec4", "layered alpha: the background, premultiplied linear RGBA", "look"
+    ),
     "u_aov_a": Uniform("sampler", "AOV pass target 0: (x, D, alpha, coverage)", "unit"),
     "u_aov_b": Uniform(
         "sampler", "AOV pass target 1: (view-space normal, depth along the view axis)", "unit"

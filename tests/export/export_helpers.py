@@ -28,6 +28,7 @@ LOOKS = {
     "stipple_tam_screen": ("stipple_tam", {"look.pattern_space": "screen"}),
     "light_direction": ("light_direction", {}),
     "hologram": ("hologram", {}),
+    "hologram_layered": ("hologram", {"look.alpha": "layered"}),
     "outline_toon": ("classic_toon", {"look.outline": {"width": 1.5}}),
     "hologram_outline": ("hologram", {"look.outline": {"color": [0.6, 0.9, 1.0]}}),
     "half_transparent_naive": ("half_transparent", {"look.alpha": "naive"}),

@@ -115,12 +115,15 @@ def test_an_outline_brings_the_aov_pass_and_its_output_uniforms(tmp_path):
     assert not (plain / "glsl" / "330" / "aov.vert").exists()
 
 
-@pytest.mark.parametrize(("changes", "field"), [({"look.alpha": "layered"}, "look.alpha")])
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [({"look.alpha": "naive"}, "look.alpha"), ({"look.per_vertex": True}, "look.per_vertex")],
+)
 def test_what_a_target_cannot_express_is_refused_by_name(tmp_path, changes, field):
     with pytest.raises(ExportError) as info:
-        export_look(tmp_path / "x", target="threejs", preset="classic_toon", changes=changes,
+        export_look(tmp_path / "x", target="blender", preset="classic_toon", changes=changes,
                     size=(32, 32))  # fmt: skip
-    assert info.value.key == field and "threejs" in str(info.value)
+    assert info.value.key == field and "blender" in str(info.value)
     assert not (tmp_path / "x").exists() and not list(tmp_path.iterdir())  # nothing half-written
 
 
@@ -144,6 +147,19 @@ def test_a_tonal_art_map_is_written_as_its_drawn_mips(tmp_path):
                                    atol=1e-3)  # fmt: skip
         png = io.read_image(out / entry["file"])
         assert png.shape == (layers.shape[0] * layers.shape[1], layers.shape[2], 4), m
+
+
+def test_every_alpha_mode_and_outline_exports_to_the_glsl_targets(tmp_path):
+    from renderer.look import ALPHA_MODES
+
+    for target in ("threejs", "glsl"):
+        for alpha in ALPHA_MODES:
+            out = export_look(tmp_path / f"{target}-{alpha}", target=target, size=(16, 16),
+                              preset="classic_toon", changes={"look.alpha": alpha,
+                              "look.outline": True})  # fmt: skip
+            look = json.loads((out / "look.json").read_text())
+            assert look["passes"]["alpha"] == alpha and look["passes"]["aov"]
+            assert look["passes"]["layered"] == (alpha == "layered")
 
 
 def test_every_shader_field_is_exported_and_every_other_field_is_handled_or_refused():
@@ -196,14 +212,15 @@ def test_cli_export_writes_the_folder(tmp_path):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--alpha", "layered"], "--alpha: 'layered' cannot be exported to threejs"),
+        (["--alpha", "naive"], "--alpha: 'naive' cannot be exported to blender"),
         (["--camera-target", "0,0,0"], "needs --eye"),
         (["--target", "unity"], "'unity' is not one of"),
         (["--three-url", "x/", "--bundle-three"], "--three-url"),
     ],
 )
 def test_cli_export_errors_are_one_line(tmp_path, args, message):
-    base = ["export", "--target", "threejs", "-o", str(tmp_path / "o"), "--size", "32x32"]
+    target = "blender" if "--alpha" in args else "threejs"
+    base = ["export", "--target", target, "-o", str(tmp_path / "o"), "--size", "32x32"]
     if "--target" in args:
         base = ["export", "-o", str(tmp_path / "o")]
     res = CliRunner().invoke(cli, [*base, *args])

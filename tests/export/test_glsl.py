@@ -230,11 +230,24 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
 
         passes = look["passes"]
         samples = passes["samples"] if passes["samples"] > 1 else 0
+        alpha = passes["alpha"]
+        if passes["layered"]:  # weighted blended OIT: two targets, no depth test
+            targets = [ctx.renderbuffer((w, h), 4, samples=samples, dtype="f4") for _ in "ab"]
+            fbo = ctx.framebuffer(targets)
+            fbo.use()
+            fbo.clear(0.0, 0.0, 0.0, 1.0)
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = (moderngl.ONE, moderngl.ONE,
+                              moderngl.ZERO, moderngl.ONE_MINUS_SRC_ALPHA)  # fmt: skip
+            draw_meshes(ctx, progs["look"], meshes)
+            ctx.disable(moderngl.BLEND)
+            resolved = [ctx.texture((w, h), 4, dtype="f4") for _ in "ab"]
+            ctx.copy_framebuffer(ctx.framebuffer(resolved), fbo)
+            return output_pass(ctx, look, progs["output"], resolved, aov, (w, h))
         color = ctx.renderbuffer((w, h), 4, samples=samples, dtype="f4")
         fbo = ctx.framebuffer([color], ctx.depth_renderbuffer((w, h), samples=samples))
         fbo.use()
         fbo.clear(*passes["clear"], depth=1.0)
-        alpha = passes["alpha"]
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         if alpha == "front":
@@ -255,26 +268,31 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
 
         resolved = ctx.texture((w, h), 4, dtype="f4")
         ctx.copy_framebuffer(ctx.framebuffer([resolved]), fbo)
-        final = ctx.texture((w, h), 4, dtype="f4")
-        ofbo = ctx.framebuffer([final])
-        ofbo.use()
-        out = progs["output"]
-        resolved.use(0)
-        units = {"u_color": 0}
-        if aov is not None:
-            aov[0].use(2)
-            aov[1].use(3)
-            units.update(u_aov_a=2, u_aov_b=3)
-        for name, u in look["output"]["uniforms"].items():
-            if u["type"] == "sampler":
-                out[name].value = units[name]
-            else:
-                set_uniform(out, name, u["value"], u["type"])
-        ctx.vertex_array(out, []).render(moderngl.TRIANGLES, vertices=3)
-        img = np.frombuffer(ofbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)
-        return img[::-1].copy()  # GL rows run bottom-up
+        return output_pass(ctx, look, progs["output"], [resolved], aov, (w, h))
     finally:
         ctx.release()
+
+
+def output_pass(ctx, look, out, resolved, aov, size) -> np.ndarray:
+    """The output pass over the resolved colour (or OIT) targets and the AOV targets."""
+    w, h = size
+    final = ctx.texture((w, h), 4, dtype="f4")
+    ofbo = ctx.framebuffer([final])
+    ofbo.use()
+    units = {"u_color": 0, "u_oit_weight": 1, "u_aov_a": 2, "u_aov_b": 3}
+    for unit, tex in zip((0, 1), resolved, strict=False):
+        tex.use(unit)
+    if aov is not None:
+        aov[0].use(2)
+        aov[1].use(3)
+    for name, u in look["output"]["uniforms"].items():
+        if u["type"] == "sampler":
+            out[name].value = units[name]
+        else:
+            set_uniform(out, name, u["value"], u["type"])
+    ctx.vertex_array(out, []).render(moderngl.TRIANGLES, vertices=3)
+    img = np.frombuffer(ofbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)
+    return img[::-1].copy()  # GL rows run bottom-up
 
 
 # ------------------------------------------------------------------------------ tests

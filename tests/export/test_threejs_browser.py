@@ -122,6 +122,26 @@ def test_js_light_uniforms_match_look_json(browser, exported):
     assert got["u_key_light"][3] == 1.0  # point lights: w = 1
 
 
+def test_js_oit_depth_matches_look_json(browser, exported):
+    """look.js follows the camera with layered alpha's depth range by the rule tonekit
+    wrote it with (renderer/uniforms.py)."""
+    scene, url = exported["hologram_layered"]
+    page, _ = open_page(browser, url, scene.size)
+    try:
+        got, want = page.evaluate(
+            """async () => {
+                const { oitDepth } = await import("./look.js");
+                const look = await (await fetch("look.json")).json();
+                const u = look.uniforms;
+                return [oitDepth(look.bounds, u.u_eye.value, u.u_forward.value),
+                        u.u_oit_depth.value];
+            }"""
+        )
+    finally:
+        page.close()
+    np.testing.assert_allclose(got, want, rtol=1e-9)
+
+
 def test_interactive_page_redraws_when_the_key_light_moves(browser, exported):
     scene, url = exported["classic_toon"]
     page, log = open_page(browser, url + "?interactive=1", scene.size)

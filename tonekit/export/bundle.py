@@ -41,7 +41,6 @@ ATTRIBUTES = {
     "in_color": "COLOR_0",
     "in_smooth_normal": "_SMOOTH_NORMAL",
 }
-_PASS_ONLY = {"u_oit_depth"}  # the OIT pass: not exported
 
 
 def _plain(value):
@@ -93,7 +92,7 @@ def look_data(scene) -> dict:
             spec = xtoon_uniforms(define_set({**programs[kind], **EXPORT_DEFINES}))
             names |= spec.required | spec.optional
     uniforms = {}
-    for name in sorted(names - _PASS_ONLY):
+    for name in sorted(names):
         u = UNIFORMS[name]
         entry = {"type": u.glsl, "meaning": u.meaning, "changes_with": u.changes_with}
         if name == "u_tone":
@@ -117,15 +116,29 @@ def look_data(scene) -> dict:
         "matrices": "mat4/mat3 values are written row by row (m[row][col]); GLSL's "
         "uniformMatrix* takes them column by column: transpose, or pass transpose = true",
         "attributes": ATTRIBUTES,
+        "bounds": _plain(scene.bounds),
+        "bounds_meaning": "the model's world bounds (min, max corner): u_oit_depth follows "
+        "the camera over them",
         "tone": tone_entry(tex),
         "passes": {
             "alpha": look.alpha,
-            "blend": "none (opaque)"
-            if look.alpha == "opaque"
-            else "premultiplied over: src ONE, dst ONE_MINUS_SRC_ALPHA, in a linear target",
+            "blend": {
+                "opaque": "none",
+                "layered": "weighted blended OIT: see layered_meaning",
+            }.get(
+                look.alpha,
+                "premultiplied over: src ONE, dst ONE_MINUS_SRC_ALPHA, in a linear target",
+            ),
             "depth_prepass": look.alpha == "front",
             "depth": "depth test LESS; alpha front: a depth-only pre-pass of the same "
-            "vertex shader, then the colour pass with LEQUAL and no depth writes",
+            "vertex shader, then the colour pass with LEQUAL and no depth writes; alpha "
+            "layered: no depth test",
+            "layered": look.alpha == "layered",
+            "layered_meaning": "weighted blended OIT (McGuire & Bavoil 2013): look.frag "
+            "writes two targets (RGBA float: accumulation and revealage; weight in r), "
+            "cleared to (0, 0, 0, 1), blended with src ONE, dst ONE for rgb and src ZERO, "
+            "dst ONE_MINUS_SRC_ALPHA for alpha, no depth test; the output pass resolves "
+            "them over u_background (u_color = target 0, u_oit_weight = target 1)",
             "samples": look.samples,
             "clear": _plain([*(srgb_to_linear(bg[:3]) * bg[3]), bg[3]]),
             "clear_meaning": "the background, premultiplied linear RGBA: clear the colour "
@@ -144,12 +157,19 @@ def look_data(scene) -> dict:
 def output_data(look) -> dict:
     """The output pass's defines and uniforms (look.json ``output``)."""
     units = {
-        "u_color": "the resolved colour pass",
+        "u_color": "the resolved colour pass (layered: OIT target 0)",
+        "u_oit_weight": "the resolved OIT target 1",
         "u_aov_a": "AOV target 0",
         "u_aov_b": "AOV target 1",
     }
     values = outline_uniforms(look.outline) if look.outline is not None else {}
-    names = ["u_color", *(["u_aov_a", "u_aov_b", *values] if look.outline is not None else [])]
+    names = ["u_color"]
+    if look.alpha == "layered":
+        bg = np.asarray(look.background, dtype=np.float64)
+        values["u_background"] = [*(srgb_to_linear(bg[:3]) * bg[3]), bg[3]]
+        names += ["u_oit_weight", "u_background"]
+    if look.outline is not None:
+        names += ["u_aov_a", "u_aov_b", *outline_uniforms(look.outline)]
     uniforms = {}
     for name in names:
         u = OUTPUT_UNIFORMS[name]

@@ -48,18 +48,12 @@ class Target:
 #: The GLSL-based targets: the exported program, plus the passes the page (three.js) or
 #: the README (plain GLSL) sets up: depth pre-pass for 'front', MSAA, the background.
 _SHADER_PASSES = {
-    "alpha": ("opaque", "naive", "front"),
+    "alpha": ("opaque", "naive", "front", "layered"),
     "background": None,
     "samples": None,
     "outline": None,  # the AOV pass and the output pass's line search
 }
-_SHADER_REFUSE = {
-    "alpha": (
-        ("layered",),
-        "weighted blended OIT needs two render targets and a resolve "
-        "pass that the export does not write; use alpha front or naive",
-    ),
-}
+_SHADER_REFUSE: dict = {}
 
 TARGETS: dict[str, Target] = {
     "threejs": Target("threejs", True, _SHADER_PASSES, _SHADER_REFUSE),

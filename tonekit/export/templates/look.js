@@ -72,6 +72,21 @@ export function lightUniforms(lights) {
   };
 }
 
+// Layered alpha's (z_near, 1 / (z_far - z_near)): the view depths of the model bounds'
+// corners along the camera's look-at vector, as renderer/uniforms.py computes them.
+export function oitDepth(bounds, eye, forward) {
+  let z0 = Infinity;
+  let z1 = -Infinity;
+  for (const x of [bounds[0][0], bounds[1][0]])
+    for (const y of [bounds[0][1], bounds[1][1]])
+      for (const z of [bounds[0][2], bounds[1][2]]) {
+        const d = (x - eye[0]) * forward[0] + (y - eye[1]) * forward[1] + (z - eye[2]) * forward[2];
+        z0 = Math.min(z0, d);
+        z1 = Math.max(z1, d);
+      }
+  return [z0, 1 / Math.max(z1 - z0, 1e-9)];
+}
+
 export async function loadLook(THREE, { baseUrl = new URL(".", import.meta.url).href } = {}) {
   const url = (p) => new URL(p, baseUrl).href;
   const data = await (await fetch(url("look.json"))).json();
@@ -242,7 +257,14 @@ export class TonekitLook {
       depthTest: true,
     });
     m.depthFunc = THREE.LessDepth;
-    if (aov) {
+    if (alpha === "layered" && !aov) {
+      // weighted blended OIT: accumulation adds up, revealage multiplies; no depth test
+      m.blending = THREE.CustomBlending;
+      m.blendSrc = m.blendDst = THREE.OneFactor;
+      m.blendSrcAlpha = THREE.ZeroFactor;
+      m.blendDstAlpha = THREE.OneMinusSrcAlphaFactor;
+      m.depthTest = m.depthWrite = false;
+    } else if (aov) {
       m.blending = THREE.NoBlending; // exact values in every target
       m.depthWrite = true;
     } else if (depthOnly) {
@@ -285,6 +307,11 @@ export class TonekitLook {
       if (u.u_view_proj)
         u.u_view_proj.value.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
       if (u.u_view) u.u_view.value.copy(camera.matrixWorldInverse);
+      if (u.u_oit_depth) {
+        const eye = camera.getWorldPosition(new this.THREE.Vector3()).toArray();
+        const fwd = camera.getWorldDirection(new this.THREE.Vector3()).toArray();
+        u.u_oit_depth.value.fromArray(oitDepth(this.data.bounds, eye, fwd));
+      }
       if (u.u_eye) camera.getWorldPosition(u.u_eye.value);
       if (u.u_forward) camera.getWorldDirection(u.u_forward.value);
     };
@@ -331,17 +358,19 @@ export class TonekitLook {
     this.init(renderer);
     const size = renderer.getDrawingBufferSize(new THREE.Vector2());
     const samples = this.data.passes.samples > 1 ? this.data.passes.samples : 0;
+    const layered = this.data.passes.layered;
     if (!this.target || this.target.width !== size.x || this.target.height !== size.y) {
       if (this.target) this.target.dispose();
       this.target = new THREE.WebGLRenderTarget(size.x, size.y, {
         type: THREE.HalfFloatType,
         samples,
-        depthBuffer: true,
+        count: layered ? 2 : 1, // layered: OIT accumulation + weight
+        depthBuffer: !layered,
       });
     }
     // The background, premultiplied linear; three.js premultiplies the clear colour
     // itself when the canvas is premultiplied, so give it straight colour then.
-    const [r, g, b, a] = this.data.passes.clear;
+    const [r, g, b, a] = layered ? [0, 0, 0, 1] : this.data.passes.clear; // OIT: revealage 1
     const premultiplied = renderer.getContext().getContextAttributes().premultipliedAlpha;
     const k = premultiplied ? (a > 0 ? 1 / a : 0) : 1;
     const clear = new THREE.Color();
@@ -357,7 +386,8 @@ export class TonekitLook {
     renderer.render(scene, camera);
     renderer.setRenderTarget(null);
     const ou = this.output.material.uniforms;
-    ou.u_color.value = this.target.texture;
+    ou.u_color.value = this.target.textures[0];
+    if (layered) ou.u_oit_weight.value = this.target.textures[1];
     if (this.aov) {
       ou.u_aov_a.value = this.aovTarget.textures[0];
       ou.u_aov_b.value = this.aovTarget.textures[1];
