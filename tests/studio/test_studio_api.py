@@ -488,5 +488,5 @@ def test_export_download_is_a_zip_of_the_export(client):
     assert "tonekit_glsl/look.json" in names and any(n.endswith("look.frag") for n in names)
     error_of(client.post("/api/export", json={"target": "unity"}), 422, "target")
     # what a target cannot express is refused by name
-    r = client.post("/api/export", json={"look": {"alpha": "layered"}, "target": "glsl"})
+    r = client.post("/api/export", json={"look": {"alpha": "naive"}, "target": "blender"})
     error_of(r, 422, "look.alpha")
