@@ -93,28 +93,17 @@ def main(argv=None) -> None:
         lights = preset.lights(0, camera=passes.camera, bounds=passes.bounds)
         shade_t, floor_t = [], []
         with Renderer(size=(w, h)) as r:
-            r.shade(
-                gbuffer,
-                tone,
-                camera=passes.camera,
-                lights=lights,
-                look=look,
-                bounds=passes.bounds,
-                aovs=False,
-            )  # warm-up: compile, upload
+
+            def shade_once():
+                r.shade(gbuffer, tone, camera=passes.camera, lights=lights, look=look,
+                        bounds=passes.bounds, aovs=False)  # fmt: skip
+
+            shade_once()  # warm-up: compile, upload
             for k in range(args.repeats):
                 for which in (0, 1) if k % 2 == 0 else (1, 0):  # alternate the order
                     t = time.perf_counter()
                     if which == 0:
-                        r.shade(
-                            gbuffer,
-                            tone,
-                            camera=passes.camera,
-                            lights=lights,
-                            look=look,
-                            bounds=passes.bounds,
-                            aovs=False,
-                        )
+                        shade_once()
                         shade_t.append(time.perf_counter() - t)
                     else:
                         io_floor(paths[k % len(paths)], tmp / "floor.png")

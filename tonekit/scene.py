@@ -78,7 +78,7 @@ def frame_camera(
         if eye is None:
             if target is not None:
                 raise CameraOptionError(
-                    "the camera target (--target) needs --eye (without --eye the model is framed)"
+                    "a camera target needs --eye (without --eye the model is framed)"
                 )
             cam = Camera.frame(
                 bounds,

@@ -52,14 +52,6 @@ def browser():
         yield b
 
 
-def open_page(browser, url, size):
-    return preview.open_page(browser, url, size)
-
-
-def screenshot(page):
-    return preview.canvas_image(page)
-
-
 @pytest.fixture(scope="module")
 def exported(served):
     from tonekit.export import export_scene
@@ -77,7 +69,7 @@ def exported(served):
 @pytest.mark.parametrize("name", list(LOOKS))
 def test_threejs_page_draws_tonekits_frame(browser, exported, served, name):
     scene, url = exported[name]
-    page, log = open_page(browser, url, scene.size)
+    page, log = preview.open_page(browser, url, scene.size)
     try:
         assert page.title() == "tonekit:ready", page.inner_text("body")
         assert not log.errors, log.errors
@@ -91,7 +83,7 @@ def test_threejs_page_draws_tonekits_frame(browser, exported, served, name):
         scroll = page.evaluate("[document.documentElement.scrollWidth, "
                                "document.documentElement.scrollHeight]")  # fmt: skip
         assert tuple(scroll) == scene.size
-        image = screenshot(page)
+        image = preview.canvas_image(page)
     finally:
         page.close()
     ref, coverage = reference(scene)
@@ -105,7 +97,7 @@ def test_js_light_uniforms_match_look_json(browser, exported):
     """look.js's setLights computes the light uniforms tonekit wrote (one rule, two
     languages: this keeps them equal)."""
     scene, url = exported["light_direction"]
-    page, _ = open_page(browser, url, scene.size)
+    page, _ = preview.open_page(browser, url, scene.size)
     try:
         got = page.evaluate(
             """async () => {
@@ -126,7 +118,7 @@ def test_js_oit_depth_matches_look_json(browser, exported):
     """look.js follows the camera with layered alpha's depth range by the rule tonekit
     wrote it with (renderer/uniforms.py)."""
     scene, url = exported["hologram_layered"]
-    page, _ = open_page(browser, url, scene.size)
+    page, _ = preview.open_page(browser, url, scene.size)
     try:
         got, want = page.evaluate(
             """async () => {
@@ -144,10 +136,10 @@ def test_js_oit_depth_matches_look_json(browser, exported):
 
 def test_interactive_page_redraws_when_the_key_light_moves(browser, exported):
     scene, url = exported["classic_toon"]
-    page, log = open_page(browser, url + "?interactive=1", scene.size)
+    page, log = preview.open_page(browser, url + "?interactive=1", scene.size)
     try:
         before = page.evaluate("window.tonekit.redraws")
-        first = screenshot(page)
+        first = preview.canvas_image(page)
         page.keyboard.down("Shift")
         page.mouse.move(30, 30)
         page.mouse.down()
@@ -155,7 +147,7 @@ def test_interactive_page_redraws_when_the_key_light_moves(browser, exported):
         page.mouse.up()
         page.keyboard.up("Shift")
         page.wait_for_function(f"window.tonekit.redraws > {before}")
-        second = screenshot(page)
+        second = preview.canvas_image(page)
         key = np.array(page.evaluate("window.tonekit.lights()[0].vector"))
         cam = page.evaluate("window.tonekit.camera()")
     finally:

@@ -51,6 +51,31 @@ def _finite(v: float) -> bool:
     return v == v and abs(v) != float("inf")
 
 
+class FiniteFloat(click.ParamType):
+    """A float that is neither NaN nor infinite."""
+
+    name = "float"
+
+    def convert(self, value, param, ctx):
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not _finite(v):
+            self.fail(f"{value!r}: must be finite", param, ctx)
+        return v
+
+
+#: ``render`` and ``export``: the animated texture's time offset.
+TIME_OPTION = click.option(
+    "--time",
+    "time_",
+    type=FiniteFloat(),
+    default=0.0,
+    help="Texture time offset in frames (animated textures).",
+)
+
+
 def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
     """``'key=value'`` -> ``('key', 'value')`` with a clear error otherwise."""
     key, sep, value = text.partition("=")

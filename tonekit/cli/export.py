@@ -8,12 +8,13 @@ draws the frame ``tonekit render`` draws with the same options. See
 
 from __future__ import annotations
 
-import math
-
 import click
 
+from tonekit.export import TARGET_NAMES
+
 from ._common import OneLineCommand
-from .render import camera_options, preset_options, render_preset, scene_options
+from ._options import TIME_OPTION
+from .render import cli_scene, preset_options, render_preset, scene_options
 
 
 def _option_for(key: str) -> str:
@@ -31,7 +32,7 @@ def _option_for(key: str) -> str:
 @click.option(
     "--target",
     "export_target",
-    type=click.Choice(["threejs", "glsl", "blender"]),
+    type=click.Choice(TARGET_NAMES),
     required=True,
     help="What to export for: a three.js page and module, plain GLSL 330 + ES 3.00 "
     "shaders, or a Blender script that builds the node group.",
@@ -65,13 +66,7 @@ def _option_for(key: str) -> str:
     help="threejs: copy three.js (installed from npm into the cache on first use) beside "
     "the page, so the folder works offline.",
 )
-@click.option(
-    "--time",
-    "time_",
-    type=float,
-    default=0.0,
-    help="Texture time offset in frames (animated textures), as render --time.",
-)
+@TIME_OPTION
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing on success.")
 def export(model, export_target, output, preset, **opts):
     """Export a look, its tone texture and MODEL for three.js, GLSL or Blender.
@@ -82,25 +77,14 @@ def export(model, export_target, output, preset, **opts):
       tonekit export --preset xtoon_lod --target glsl -o lod-glsl
       tonekit export --preset hologram --target threejs --bundle-three -o holo
     """
-    from tonekit.errors import ImageIOError
     from tonekit.export import ExportError, export_scene
-    from tonekit.scene import CameraOptionError, load_scene
 
     three_url, bundle, quiet = opts.pop("three_url"), opts.pop("bundle_three"), opts.pop("quiet")
-    time_ = opts.pop("time_")
-    if not math.isfinite(time_):
-        raise click.BadParameter(f"{time_!r}: must be finite", param_hint="--time")
-    opts_texture = opts["texture"] is not None
+    texture_given = opts["texture"] is not None
     chosen = render_preset(preset, opts)
-    try:
-        scene = load_scene(
-            chosen, model=model, size=opts.pop("size"), time=time_, **camera_options(opts)
-        )
-    except CameraOptionError as exc:
-        raise click.UsageError(str(exc)) from None
-    except ImageIOError as exc:  # name the option, not tonekit.io's parameter
-        where = "--texture" if opts_texture else f"{chosen.name}: texture.file"
-        raise click.ClickException(f"{where}: {str(exc).removeprefix('path: ')}") from None
+    scene = cli_scene(
+        chosen, model, opts.pop("size"), opts, texture_given=texture_given, time=opts.pop("time_")
+    )
     try:
         dest = export_scene(
             scene, output, target=export_target, three_url=three_url, bundle_three=bundle

@@ -20,7 +20,7 @@ from tonekit import io
 
 from ._common import OneLineCommand
 from ._look_options import look_changes, look_options
-from ._options import SIZE, VECTOR3, parse_generator_sets
+from ._options import SIZE, TIME_OPTION, VECTOR3, parse_generator_sets
 
 #: The preset a render starts from when none is named.
 DEFAULT_PRESET = "default"
@@ -65,6 +65,21 @@ def parse_light(text: str) -> dict:
         "space": "world",
         "intensity": intensity,
     }
+
+
+def cli_scene(chosen, model, size, opts: dict, *, texture_given: bool, time: float = 0.0):
+    """:func:`tonekit.scene.load_scene` with the command's camera options (removed from
+    ``opts``); an error names the option that caused it."""
+    from tonekit.errors import ImageIOError
+    from tonekit.scene import CameraOptionError, load_scene
+
+    try:
+        return load_scene(chosen, model=model, size=size, time=time, **camera_options(opts))
+    except CameraOptionError as exc:
+        raise click.UsageError(str(exc)) from None
+    except ImageIOError as exc:  # name the option, not tonekit.io's parameter
+        where = "--texture" if texture_given else f"{chosen.name}: texture.file"
+        raise click.ClickException(f"{where}: {str(exc).removeprefix('path: ')}") from None
 
 
 def camera_options(opts: dict) -> dict:
@@ -327,13 +342,7 @@ def render_preset(preset, opts: dict, *, frames=None):
     default=None,
     help="Frames per second of an animation (default: the preset's, 12).",
 )
-@click.option(
-    "--time",
-    "time_",
-    type=float,
-    default=None,
-    help="Texture time offset in frames (animated textures).",
-)
+@TIME_OPTION
 @click.option(
     "--aov",
     type=click.Path(dir_okay=False),
@@ -364,16 +373,12 @@ def render(model, preset, output, **opts):
 
     from renderer import Renderer
     from tonekit import budget
-    from tonekit.errors import ImageIOError
     from tonekit.outputs import Outputs
     from tonekit.passes import camera_to_attributes
     from tonekit.progress import track
-    from tonekit.scene import CameraOptionError, load_scene
 
     aov, time_, frames = opts.pop("aov"), opts.pop("time_"), opts.pop("frames")
     size, quiet = opts["size"], opts.pop("quiet")
-    if time_ is not None and not math.isfinite(time_):
-        raise _bad("--time", time_, "must be finite")
     limit = budget.max_memory(opts.pop("max_memory"))
     out_ext = Path(output).suffix.lower()
     if frames is not None and out_ext not in _ANIMATION_EXTS:
@@ -409,14 +414,7 @@ def render(model, preset, output, **opts):
         what=f"render of {count} frame(s) at {size[0]}x{size[1]} with {samples} samples",
     )
 
-    try:
-        scene = load_scene(chosen, model=model, size=size, **camera_options(opts))
-    except CameraOptionError as exc:
-        raise click.UsageError(str(exc)) from None
-    except ImageIOError as exc:  # name the option, not tonekit.io's parameter
-        where = "--texture" if opts_texture else f"{chosen.name}: texture.file"
-        reason = str(exc).removeprefix("path: ")
-        raise click.ClickException(f"{where}: {reason}") from None
+    scene = cli_scene(chosen, model, size, opts, texture_given=opts_texture)
     meshes, camera, settings, bounds = scene.meshes, scene.camera, scene.settings, scene.bounds
     if count > 1 and settings.texture.ndim == 3 and chosen.animation["lights"] is None:
         raise _bad(
@@ -427,7 +425,7 @@ def render(model, preset, output, **opts):
         )
     if out_ext == ".mp4" and count == 1:
         raise _bad("-o/--output", output, ".mp4 needs an animation (--frames F with F > 1)")
-    offset = time_ or 0.0
+    offset = time_
     images, first = [], None
     with Renderer(size=size) as r:
         for k in track(range(count), desc="render", quiet=quiet or count == 1):

@@ -28,13 +28,15 @@ from tonekit.errors import OutputError
 
 from .support import TARGETS, ExportError, check_look
 
-__all__ = ["TARGETS", "ExportError", "export_look", "export_scene"]
+__all__ = ["TARGETS", "TARGET_NAMES", "ExportError", "export_look", "export_scene"]
 
 _WRITERS = {
     "threejs": ("tonekit.export.threejs", "write_threejs"),
     "glsl": ("tonekit.export.glsl", "write_glsl"),
     "blender": ("tonekit.export.blender", "write_blender"),
 }
+#: What ``tonekit export --target`` (and the studio) can export to.
+TARGET_NAMES = tuple(_WRITERS)
 #: A folder holding this file was written by an export and may be replaced by another.
 MARKER = "look.json"
 

@@ -110,7 +110,7 @@ def look_data(scene) -> dict:
         "tonekit": tonekit.__version__,
         "preset": scene.preset.name,
         "look": look.to_data(),
-        "params": _plain({k: v for k, v in params.items()}),
+        "params": _plain(dict(params)),
         "defines": {k: (None if v is None else _plain(v)) for k, v in sorted(defines.items())},
         "uniforms": uniforms,
         "matrices": "mat4/mat3 values are written row by row (m[row][col]); GLSL's "

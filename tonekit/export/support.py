@@ -53,11 +53,9 @@ _SHADER_PASSES = {
     "samples": None,
     "outline": None,  # the AOV pass and the output pass's line search
 }
-_SHADER_REFUSE: dict = {}
-
 TARGETS: dict[str, Target] = {
-    "threejs": Target("threejs", True, _SHADER_PASSES, _SHADER_REFUSE),
-    "glsl": Target("glsl", True, _SHADER_PASSES, _SHADER_REFUSE),
+    "threejs": Target("threejs", True, _SHADER_PASSES),
+    "glsl": Target("glsl", True, _SHADER_PASSES),
 }
 
 

@@ -30,6 +30,8 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
+from tonekit.export import TARGET_NAMES
+
 from . import looks, presets
 from .errors import ApiError, bad, not_found
 from .inputs import camera_options, parse_body, texture_request
@@ -46,7 +48,6 @@ MAX_BODY = 256 * 1024
 CHANNEL_HEADER = "x-tonekit-channel"
 _CHANNEL = re.compile(r"[A-Za-z0-9:_.-]{1,64}")
 _EXPORT_KEY = re.compile(r"[0-9a-f]{24}")
-EXPORT_TARGETS = ("threejs", "glsl", "blender")
 TEXTURE_FORMATS = ("png", "tam_tiff")
 _MEDIA = {".glb": "model/gltf-binary", ".js": "text/javascript", ".mjs": "text/javascript"}
 
@@ -267,8 +268,8 @@ def _routes(studio: Studio) -> list:
     async def export_download(request: Request):
         body = await _body(request)
         target = _pop(body, "target", "threejs")
-        if target not in EXPORT_TARGETS:
-            raise bad("target", f"target: expected one of {', '.join(EXPORT_TARGETS)}", target)
+        if target not in TARGET_NAMES:
+            raise bad("target", f"target: expected one of {', '.join(TARGET_NAMES)}", target)
         req = looks.look_request(body, workspace=ws, extra=("size", "camera"))
         wh = looks.render_size(body)
         cam = camera_options(body.get("camera"))
