@@ -70,15 +70,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from generators._bluenoise import centroidal_energy, hex_spacing, lloyd_relax  # noqa: E402
-from generators.hatching import hatching, hatching_levels, hatching_strokes  # noqa: E402
-from generators.stipple import (  # noqa: E402
+from tonekit.generators._bluenoise import centroidal_energy, hex_spacing, lloyd_relax  # noqa: E402
+from tonekit.generators.hatching import hatching, hatching_levels, hatching_strokes  # noqa: E402
+from tonekit.generators.stipple import (  # noqa: E402
     blue_noise_points,
     normalized_min_distance,
     radial_power_spectrum,
     stipple,
 )
-from generators.tam import make_art_maps, tam_darkness  # noqa: E402
+from tonekit.generators.tam import make_art_maps, tam_darkness  # noqa: E402
 
 N_POINTS, SIZE = 10_000, 512
 TAM_SHAPE = (256, 512)

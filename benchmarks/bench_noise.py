@@ -29,7 +29,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from generators.noise import noise_field  # noqa: E402
+from tonekit.generators.noise import noise_field  # noqa: E402
 
 OCTAVES, LACUNARITY, GAIN, SCALE = 5, 2.0, 0.5, 8.0
 

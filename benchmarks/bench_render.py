@@ -27,9 +27,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import moderngl  # noqa: E402
-
-import generators  # noqa: E402
-from renderer import (  # noqa: E402
+from tonekit.renderer import (  # noqa: E402
     Camera,
     Light,
     Look,
@@ -38,6 +36,8 @@ from renderer import (  # noqa: E402
     load_model,
     model_bounds,
 )
+
+from tonekit import generators  # noqa: E402
 
 LAMBERT_VS = """#version 330 core
 uniform mat4 u_view_proj;

@@ -31,7 +31,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from renderer import Camera, Look, Renderer, load_model, model_bounds  # noqa: E402
+from tonekit.renderer import Camera, Look, Renderer, load_model, model_bounds  # noqa: E402
+
 from tonekit import io  # noqa: E402
 from tonekit.passes import camera_to_attributes, read_passes, to_gbuffer  # noqa: E402
 from tonekit.presets import load_preset  # noqa: E402

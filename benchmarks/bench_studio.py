@@ -29,7 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import generators  # noqa: E402
+from tonekit import generators  # noqa: E402
 
 BUDGET_MS = 150.0
 WARMUP = 3

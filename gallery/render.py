@@ -39,7 +39,7 @@ class Rendered:
 
 def scene_camera(cam: dict, bounds: np.ndarray):
     """The scene's camera: :meth:`renderer.Camera.frame` of the bounds, distance scaled."""
-    from renderer import Camera
+    from tonekit.renderer import Camera
 
     base = Camera.frame(
         bounds, direction=cam["direction"], fov=cam["fov"], up=cam["up"], margin=cam["margin"]
@@ -85,7 +85,7 @@ class ModelCache:
 
     def get(self, name: str, *, up_axis: str = "y", crease_angle: float | None = None):
         """The model ``name`` loaded with these options, and its bounds."""
-        from renderer import load_model, model_bounds
+        from tonekit.renderer import load_model, model_bounds
 
         key = (name, up_axis, crease_angle)
         if key not in self._models:
@@ -152,8 +152,9 @@ def prepare_passes(scene: Scene, base: Preset) -> Prepared:
 
 def beauty_frame(prepared: Prepared, name: str):
     """The passes file's own beauty pass (``<layer>.<name>.R/G/B/A``, linear) as a Frame."""
-    from generators.color import linear_to_srgb
-    from renderer import Frame
+    from tonekit.generators.color import linear_to_srgb
+    from tonekit.renderer import Frame
+
     from tonekit import io
 
     channels, _ = io.read_layers(prepared.passes.path)

@@ -19,7 +19,7 @@ if __package__ in (None, ""):
 
 
 def main(argv=None):
-    from gallery.cli import gallery
+    from tonekit.gallery.cli import gallery
 
     return gallery.main(args=argv, prog_name="python gallery/reproduce.py")
 

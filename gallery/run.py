@@ -75,7 +75,7 @@ def run_gallery(
     progress: bool = True,
 ) -> GallerySummary:
     """Reproduce the figures into ``out``; returns a summary (``.passed``, ``.text()``)."""
-    from renderer import Renderer
+    from tonekit.renderer import Renderer
 
     t_start = time.perf_counter()
     size = DEFAULT_SIZE if size is None else int(size)

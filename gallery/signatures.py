@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from tonekit.generators.color import linear_to_srgb, srgb_to_linear
 
-from generators.color import linear_to_srgb, srgb_to_linear
 from tonekit import analysis as an
 
 from .geometry import (
@@ -176,8 +176,7 @@ def _far_fade(frame, mask, far_share: float) -> dict:
 def requested_levels(preset) -> int:
     """The band count the preset's texture recipe asks for (its ``levels``, else the
     generator's default): read from the recipe, not from the texture made of it."""
-    import generators
-
+    from tonekit import generators
     t = preset.to_dict()["texture"]
     if t.get("generator") is None:
         raise an.AnalysisError("tone_levels: the texture is a file; give [signature] levels")
@@ -634,7 +633,7 @@ def passes_shading(renders, *, light, rim: int = 1):
     recomputed here from the passes themselves (normal, depth, diffuse colour) and the
     scene's own light (``light``: the world direction toward the sun, as the passes'
     camera file gives it), not read from tonekit's shader."""
-    from renderer import Light
+    from tonekit.renderer import Light
 
     sun = [Light.directional(tuple(light))]
     x_err, d_err, c_err = [], [], []

@@ -225,7 +225,7 @@ class Renderer:
     Examples
     --------
     >>> import numpy as np
-    >>> from renderer import Renderer, Mesh
+    >>> from tonekit.renderer import Renderer, Mesh
     >>> quad = Mesh(positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
     ...             normals=[[0, 0, 1]] * 4, indices=[[0, 1, 2], [0, 2, 3]])
     >>> tone = np.ones((4, 8, 4), np.float32)
@@ -476,7 +476,7 @@ class Renderer:
         Examples
         --------
         >>> import numpy as np
-        >>> from renderer import Camera, GBuffer, Renderer
+        >>> from tonekit.renderer import Camera, GBuffer, Renderer
         >>> n = np.zeros((8, 8, 3), np.float32); n[..., 2] = 1
         >>> cam = Camera(eye=(0, 0, 3), target=(0, 0, 0))
         >>> with Renderer(size=(8, 8)) as r:

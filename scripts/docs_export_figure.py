@@ -30,7 +30,8 @@ def label(image: np.ndarray, text: str) -> np.ndarray:
 
 
 def main() -> int:
-    from renderer import Renderer
+    from tonekit.renderer import Renderer
+
     from tonekit import io
     from tonekit.export import export_scene
     from tonekit.export.preview import frame_of

@@ -60,7 +60,7 @@ def regenerate(names: list[str]) -> int:
 
 def _dump(path: str) -> int:
     """Render every GL case and save the float images (and the GL renderer string)."""
-    from renderer import Renderer
+    from tonekit.renderer import Renderer
 
     out = {n: np.clip(make(), 0.0, 1.0) for n, (make, kind) in CASES.items() if kind == "render"}
     with Renderer(size=(8, 8)) as r:

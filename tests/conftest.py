@@ -20,7 +20,7 @@ def _gl_unavailable() -> str | None:
     """None when a context can be made, else the reason (cached for the session)."""
     if "reason" not in _GL_STATE:
         try:
-            from renderer.gpu import create_context
+            from tonekit.renderer.gpu import create_context
 
             create_context("egl").release()
         except Exception as exc:  # RendererError, or an import failure of moderngl itself

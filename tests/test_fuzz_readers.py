@@ -24,8 +24,8 @@ import pytest
 import trimesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from tonekit.renderer.models import load_model
 
-from renderer.models import load_model
 from tonekit import io
 from tonekit.errors import user_error_types
 from tonekit.presets import preset as preset_module

@@ -166,8 +166,8 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
     >>> render_bytes((8192, 8192)) > DEFAULT_MAX_MEMORY
     True
     """
-    from renderer.errors import RendererError
-    from renderer.gpu import render_target_bytes
+    from tonekit.renderer.errors import RendererError
+    from tonekit.renderer.gpu import render_target_bytes
 
     if not isinstance(size, Sequence) or isinstance(size, str) or len(size) != 2:
         raise BudgetError(f"size: expected (width, height), got {size!r}")

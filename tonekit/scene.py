@@ -67,7 +67,7 @@ def frame_camera(
     CameraOptionError
         ``target`` without ``eye``, ``eye`` with ``view``, or a degenerate camera.
     """
-    from renderer import Camera, RendererError
+    from tonekit.renderer import Camera, RendererError
 
     w, h = size
     fov = 40.0 if fov is None else fov
@@ -129,8 +129,8 @@ def load_scene(
     >>> s.size, s.settings.look.x_source
     ((64, 48), 'lambert')
     """
-    from renderer import load_model, model_bounds
-    from renderer.models import builtin_view
+    from tonekit.renderer import load_model, model_bounds
+    from tonekit.renderer.models import builtin_view
 
     model = model or preset.model
     options = {k: v for k, v in preset.model_options().items() if v is not None}

@@ -42,8 +42,8 @@ class ShadeJob:
 
 
 def _camera_for(job: ShadeJob, passes):
-    from renderer import Camera, RendererError
     from tonekit.passes import camera_from_json
+    from tonekit.renderer import Camera, RendererError
 
     c = job.camera
     if c.get("camera_json"):
@@ -73,7 +73,7 @@ def _camera_for(job: ShadeJob, passes):
 
 def renderer_for(size):
     """This process's :class:`renderer.Renderer` of ``size`` (made once, kept)."""
-    from renderer import Renderer
+    from tonekit.renderer import Renderer
 
     r = _RENDERERS.get(size)
     if r is None:
@@ -83,10 +83,10 @@ def renderer_for(size):
 
 def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
     """Shade one frame and write its outputs; returns the output path."""
-    from renderer import RendererError
     from tonekit import io
     from tonekit.outputs import Outputs
     from tonekit.passes import camera_to_attributes, read_passes, to_gbuffer
+    from tonekit.renderer import RendererError
 
     try:
         passes = read_passes(job.passes, passes=job.map, channels=job.channels, space=job.space)

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import cv2
 import numpy as np
 
-from generators import all_generators, make_tam
+from tonekit.generators import all_generators, make_tam
 from tonekit.io import to_uint
 from tonekit.progress import track
 

@@ -177,7 +177,7 @@ def load_model(
 
     Examples
     --------
-    >>> from renderer.models import load_model
+    >>> from tonekit.renderer.models import load_model
     >>> [mesh] = load_model("builtin:sphere")
     >>> mesh.uvs.shape[1], round(float(abs(mesh.positions).max()), 3)
     (2, 1.0)
@@ -218,7 +218,7 @@ def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:
 
     Examples
     --------
-    >>> from renderer.models import load_model, smoothed_normals
+    >>> from tonekit.renderer.models import load_model, smoothed_normals
     >>> [ant] = load_model("builtin:ant")
     >>> smoothed_normals(ant, iterations=20).shape == ant.normals.shape
     True

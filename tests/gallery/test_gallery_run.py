@@ -18,8 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from gallery import load_scene, run_gallery, scene_names
+from tonekit.gallery import load_scene, run_gallery, scene_names
 
 pytestmark = pytest.mark.gl
 
@@ -116,7 +115,8 @@ def test_images_show_the_model_and_controls_differ_from_the_figure(gallery_out, 
 
 
 def test_animations_have_the_preset_frame_count_and_move(gallery_out, results):
-    from gallery.render import scene_preset
+    from tonekit.gallery.render import scene_preset
+
     from tonekit import io
 
     out, _ = gallery_out
@@ -165,7 +165,7 @@ def test_index_html_is_offline_links_full_size_images_and_reports_controls(galle
 
 
 def test_table1_marks_significant_rows_far_from_the_paper(gallery_out):
-    from gallery.table1 import load_table_spec
+    from tonekit.gallery.table1 import load_table_spec
 
     out, summary = gallery_out
     rows = summary.table1["rows"]
@@ -186,9 +186,9 @@ def test_table1_marks_significant_rows_far_from_the_paper(gallery_out):
 
 def test_a_control_that_changes_nothing_that_matters_fails_the_figure(tmp_path):
     """The gallery does not just report controls: one its signature accepts fails the run."""
-    from gallery.render import ModelCache
-    from gallery.run import run_scene
-    from renderer import Renderer
+    from tonekit.gallery.render import ModelCache
+    from tonekit.gallery.run import run_scene
+    from tonekit.renderer import Renderer
 
     text = (ROOT / "gallery" / "scenes" / "fig09.toml").read_text()
     text += """

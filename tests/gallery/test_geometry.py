@@ -10,9 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from gallery import geometry
-from renderer import Camera, Light, load_model
+from tonekit.gallery import geometry
+from tonekit.renderer import Camera, Light, load_model
 
 
 @pytest.mark.parametrize("name", ["builtin:ant", "builtin:bunny", "builtin:suzanne"])
@@ -55,7 +54,7 @@ def test_exact_distance_off_the_mesh():
 @pytest.mark.gl
 @pytest.mark.parametrize("name", ["builtin:ant", "builtin:spot", "builtin:suzanne"])
 def test_mesh_normals_agree_with_the_normal_aov(name):
-    from renderer import Renderer, model_bounds
+    from tonekit.renderer import Renderer, model_bounds
 
     model = load_model(name)
     cam = Camera.frame(model_bounds(model), direction=(1.0, 0.6, 0.9))

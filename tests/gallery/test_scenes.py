@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tonekit.gallery import load_scene, scene_names
+from tonekit.gallery.report import showcase_frame
+from tonekit.gallery.scene import Expectation, SceneError
+from tonekit.gallery.signatures import SIGNATURES
+from tonekit.gallery.table1 import Row, load_table_spec
 
-from gallery import load_scene, scene_names
-from gallery.report import showcase_frame
-from gallery.scene import Expectation, SceneError
-from gallery.signatures import SIGNATURES
-from gallery.table1 import Row, load_table_spec
 from tonekit.presets import load_preset
 
 FIGURES = ["fig01", "fig03", "fig04", "fig07", "fig08", "fig09", "fig11", "fig12", "fig13",
@@ -196,7 +196,7 @@ TAM_FIGURES = ["tam_bunny", "tam_spot", "tam_bracket", "tam_light"]
 
 @pytest.mark.parametrize("fid", TAM_FIGURES)
 def test_tam_scenes_are_beyond_the_paper_on_other_models(fid):
-    from gallery.render import scene_preset
+    from tonekit.gallery.render import scene_preset
 
     s = load_scene(fid)
     assert fid in scene_names() and s.order >= 40 and s.signature == "tam_marks"
@@ -209,7 +209,7 @@ def test_tam_scenes_are_beyond_the_paper_on_other_models(fid):
 
 
 def test_tam_presets_and_models_of_the_figures():
-    from gallery.render import scene_preset
+    from tonekit.gallery.render import scene_preset
 
     bunny = load_scene("tam_bunny")
     looks = {
@@ -224,8 +224,8 @@ def test_tam_presets_and_models_of_the_figures():
 
 
 def test_orbit_camera_turns_the_eye_about_the_target():
-    from gallery.render import orbit_camera
-    from renderer import Camera
+    from tonekit.gallery.render import orbit_camera
+    from tonekit.renderer import Camera
 
     cam = Camera(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0))
     assert orbit_camera(cam, 0.0) is cam
@@ -235,9 +235,9 @@ def test_orbit_camera_turns_the_eye_about_the_target():
 
 
 def test_projection_inverts_world_positions():
-    from gallery.geometry import world_positions
-    from gallery.signatures import project
-    from renderer import Camera
+    from tonekit.gallery.geometry import world_positions
+    from tonekit.gallery.signatures import project
+    from tonekit.renderer import Camera
 
     cam = Camera(eye=(0.3, 0.2, 3.0), target=(0.0, 0.1, 0.0), up=(0.0, 1.0, 0.0), fov=40.0)
 

@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-
-from generators import ParameterError, generate, get
-from generators._ramp import PALETTES
-from generators.color import linear_to_srgb, srgb_to_linear
-from generators.compose import (
+from tonekit.generators import ParameterError, generate, get
+from tonekit.generators._ramp import PALETTES
+from tonekit.generators.color import linear_to_srgb, srgb_to_linear
+from tonekit.generators.compose import (
     SOURCES,
     apply_alpha_ramp,
     blend_along_detail,

@@ -4,9 +4,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from scipy import ndimage
-
-from generators import ParameterError, generate, get
-from generators.color import luminance
+from tonekit.generators import ParameterError, generate, get
+from tonekit.generators.color import luminance
 
 SHAPE = (32, 64)
 STATIC = ["hologram", "self_shadow", "inverse_lighting", "dissolve", "metallic_sheen"]

@@ -3,10 +3,9 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-
-from generators import ParameterError, generate, get
-from generators._ramp import PALETTES
-from generators.color import linear_to_srgb, luminance, srgb_to_linear
+from tonekit.generators import ParameterError, generate, get
+from tonekit.generators._ramp import PALETTES
+from tonekit.generators.color import linear_to_srgb, luminance, srgb_to_linear
 
 SHAPE = (17, 64)
 

@@ -3,12 +3,11 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
-
-from generators import generate, get
-from generators._strokes import segments_log_transmission
-from generators._validate import ParameterError
-from generators.color import luminance, srgb_to_linear
-from generators.hatching import DETAIL_MODES, hatching, hatching_levels, hatching_strokes
+from tonekit.generators import generate, get
+from tonekit.generators._strokes import segments_log_transmission
+from tonekit.generators._validate import ParameterError
+from tonekit.generators.color import luminance, srgb_to_linear
+from tonekit.generators.hatching import DETAIL_MODES, hatching, hatching_levels, hatching_strokes
 
 SHAPE = (64, 256)  # 4 levels -> 64 x 64 strips
 LEVELS = 4

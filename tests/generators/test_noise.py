@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
-
-from generators import generate, get
-from generators._validate import ParameterError
-from generators.color import luminance
-from generators.noise import KINDS, TYPICAL_STD, noise, noise_field, noise_frames
+from tonekit.generators import generate, get
+from tonekit.generators._validate import ParameterError
+from tonekit.generators.color import luminance
+from tonekit.generators.noise import KINDS, TYPICAL_STD, noise, noise_field, noise_frames
 
 LATTICE = [k for k in KINDS if k != "white"]
 SEEDS = (21, 22, 23)

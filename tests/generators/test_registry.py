@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from tonekit.generators import ParameterError
+from tonekit.generators._registry import Param, register
 
-import generators
-from generators import ParameterError
-from generators._registry import Param, register
+from tonekit import generators
 
 
 def test_every_generator_follows_the_texture_contract():

@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.spatial import cKDTree
-
-from generators import generate, get
-from generators._bluenoise import relax_sites
-from generators._strokes import discs_log_transmission
-from generators._validate import ParameterError
-from generators.color import luminance
-from generators.stipple import (
+from tonekit.generators import generate, get
+from tonekit.generators._bluenoise import relax_sites
+from tonekit.generators._strokes import discs_log_transmission
+from tonekit.generators._validate import ParameterError
+from tonekit.generators.color import luminance
+from tonekit.generators.stipple import (
     DETAIL_MODES,
     blue_noise_points,
     centroidal_energy,

@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 from skimage.morphology import skeletonize
+from tonekit.generators import ParameterError, get, make_art_maps, make_tam, tam_darkness, tam_names
+from tonekit.generators._ink import DETAIL_MODES
+from tonekit.generators.color import luminance
+from tonekit.generators.hatching import hatching_tam
+from tonekit.generators.stipple import stipple_tam
 
-import generators
-from generators import ParameterError, get, make_art_maps, make_tam, tam_darkness, tam_names
-from generators._ink import DETAIL_MODES
-from generators.color import luminance
-from generators.hatching import hatching_tam
-from generators.stipple import stipple_tam
+from tonekit import generators
 
 NAMES = ("hatching", "stipple")
 SHAPE = (96, 128)

@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-
-from generators import ParameterError, generate, get
-from generators._ramp import saturation
-from generators.color import linear_to_srgb, luminance, srgb_to_linear
-from generators.xtoon import lod_from_ramp
+from tonekit.generators import ParameterError, generate, get
+from tonekit.generators._ramp import saturation
+from tonekit.generators.color import linear_to_srgb, luminance, srgb_to_linear
+from tonekit.generators.xtoon import lod_from_ramp
 
 SHAPE = (33, 64)
 NAMES = ["xtoon_lod", "xtoon_aerial", "xtoon_backlight", "xtoon_highlight", "xtoon_ghost"]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import generators
+from tonekit import generators
 
 #: name -> (maker, kind). Textures are pure NumPy (tight tolerance); renders go
 #: through GL, where rasterisers may differ on edge pixels (looser tolerance).
@@ -44,7 +44,7 @@ def _noise():
 
 
 def _render(model: str, tone: np.ndarray, size: int, **look) -> np.ndarray:
-    from renderer import Camera, Light, Look, Renderer, load_model, model_bounds
+    from tonekit.renderer import Camera, Light, Look, Renderer, load_model, model_bounds
 
     meshes = load_model(model)
     direction = look.pop("direction", (0.3, 0.2, 1.0))

@@ -16,8 +16,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 from renderer_helpers import SIZE, uv_sphere  # noqa: E402
-
-from renderer import Renderer, RendererError  # noqa: E402
+from tonekit.renderer import Renderer, RendererError  # noqa: E402
 
 
 @pytest.fixture(scope="session")

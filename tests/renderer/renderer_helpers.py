@@ -7,8 +7,7 @@ a fine UV sphere (faceting error < 1e-3) and planes/quads.
 from __future__ import annotations
 
 import numpy as np
-
-from renderer import Camera, Mesh
+from tonekit.renderer import Camera, Mesh
 
 SIZE = (64, 64)
 

@@ -14,8 +14,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from renderer_helpers import SIZE, quad, ray_plane, ray_sphere, solid_tone, unit, uv_sphere
-
-from renderer import Camera, Light, Look
+from tonekit.renderer import Camera, Light, Look
 
 pytestmark = pytest.mark.gl
 

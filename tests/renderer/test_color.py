@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from renderer_helpers import SIZE, linear_to_srgb, quad, solid_tone, srgb_to_linear
-
-from renderer import Camera, Light, Look, Outline, Renderer
+from tonekit.renderer import Camera, Light, Look, Outline, Renderer
 
 pytestmark = pytest.mark.gl
 

@@ -7,9 +7,7 @@ import itertools
 import cv2
 import numpy as np
 import pytest
-
-import generators
-from renderer import (
+from tonekit.renderer import (
     Camera,
     GBuffer,
     Light,
@@ -19,8 +17,10 @@ from renderer import (
     load_model,
     model_bounds,
 )
-from renderer.gbuffer import camera_rays
-from renderer.look import DETAIL_SOURCES, X_SOURCES
+from tonekit.renderer.gbuffer import camera_rays
+from tonekit.renderer.look import DETAIL_SOURCES, X_SOURCES
+
+from tonekit import generators
 
 pytestmark = pytest.mark.gl
 

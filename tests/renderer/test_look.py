@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import pytest
-
-from renderer import LOOK_FIELDS, Look, LookError, Outline
-from renderer.look import FIELD, look_defines
-from renderer.renderer import xtoon_uniforms
-from renderer.sources import BY_DEFINE, DETAIL_SOURCE_TABLE, X_SOURCE_TABLE
+from tonekit.renderer import LOOK_FIELDS, Look, LookError, Outline
+from tonekit.renderer.look import FIELD, look_defines
+from tonekit.renderer.renderer import xtoon_uniforms
+from tonekit.renderer.sources import BY_DEFINE, DETAIL_SOURCE_TABLE, X_SOURCE_TABLE
 
 
 @pytest.mark.parametrize(

@@ -7,11 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-
-from renderer.mesh import Mesh, MeshError
-from renderer.models import ModelError, builtin_names, load_model, smoothed_normals
-from renderer.models._builtins import DATA_DIR, builtin_path
-from renderer.models._normals import merge_positions
+from tonekit.renderer.mesh import Mesh, MeshError
+from tonekit.renderer.models import ModelError, builtin_names, load_model, smoothed_normals
+from tonekit.renderer.models._builtins import DATA_DIR, builtin_path
+from tonekit.renderer.models._normals import merge_positions
 
 BUILTINS = ["ant", "bracket", "bunny", "plane", "sphere", "spot", "suzanne", "torus"]
 PROCEDURAL = ["ant", "bracket", "plane", "sphere", "torus"]
@@ -196,7 +195,7 @@ def test_smoothed_normals_remove_bumps():
         indices=sphere.indices,
         uvs=sphere.uvs,
     )
-    from renderer.models._normals import vertex_normals
+    from tonekit.renderer.models._normals import vertex_normals
 
     radial = sphere.positions.astype(np.float64)
     raw = vertex_normals(noisy.positions, noisy.indices.astype(np.int64))

@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 import trimesh
 from numpy.testing import assert_allclose
-
-from renderer import Camera, Light
-from renderer.models import DEFAULT_CREASE_ANGLE, ModelError, load_model
+from tonekit.renderer import Camera, Light
+from tonekit.renderer.models import DEFAULT_CREASE_ANGLE, ModelError, load_model
 
 CUBE_OBJ = """# a cube as CAD exports it: 8 shared corners, no normals
 v -1 -1 -1

@@ -12,9 +12,8 @@ import pytest
 import trimesh
 from numpy.testing import assert_allclose
 from PIL import Image
-
-from renderer.mesh import MeshError
-from renderer.models import SUPPORTED_EXTENSIONS, ModelError, ModelWarning, load_model
+from tonekit.renderer.mesh import MeshError
+from tonekit.renderer.models import SUPPORTED_EXTENSIONS, ModelError, ModelWarning, load_model
 
 RED, GREEN, BLUE, YELLOW = (1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0)
 # Quad corners as (position x, y) = (u, v): the texture must appear upright on the quad.
@@ -404,7 +403,8 @@ BOMB = r"texture .*20000x20000 \(381\.5 Mpx\), over the pixel limit of 64\.0 Mpx
 
 
 def test_model_texture_limit_equals_tonekit_io_limit():
-    from renderer.models import DEFAULT_MAX_PIXELS
+    from tonekit.renderer.models import DEFAULT_MAX_PIXELS
+
     from tonekit.io import DEFAULT_MAX_PIXELS as IO_LIMIT
 
     assert DEFAULT_MAX_PIXELS == IO_LIMIT == 8192 * 8192
@@ -512,7 +512,7 @@ def test_draco_glb_without_dracopy_names_the_package(tmp_path):
 
 
 def test_missing_optional_module_is_not_reported_as_corrupt(tmp_path, monkeypatch):
-    from renderer.models import _loader
+    from tonekit.renderer.models import _loader
 
     def needs_networkx(*args, **kwargs):
         raise ModuleNotFoundError("No module named 'networkx'", name="networkx")

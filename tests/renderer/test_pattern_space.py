@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-import generators
-from renderer import (
+from tonekit.renderer import (
     Camera,
     GBuffer,
     Light,
@@ -18,6 +16,8 @@ from renderer import (
     RendererError,
     TonalArtMap,
 )
+
+from tonekit import generators
 
 pytestmark = pytest.mark.gl
 
@@ -133,7 +133,7 @@ def test_art_map_mips_are_the_drawn_ones(renderer):
     far = Camera(eye=(0.0, 0.0, 12.0), target=(0.0, 0.0, 0.0), fov=40.0)
     look = Look(pattern_space="object", pattern_scale=128.0, samples=1)
     f = renderer.render(quad(), tam, camera=far, lights=GRAZING, look=look)
-    from renderer.gpu import srgb_to_linear
+    from tonekit.renderer.gpu import srgb_to_linear
 
     def lum(frame):
         c = frame.color[frame.aovs["coverage"] > 0.5][:, :3].astype(np.float64)

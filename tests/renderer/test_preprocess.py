@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import pytest
-
-from renderer.preprocess import (
+from tonekit.renderer.preprocess import (
     DEFINES_FILE,
     SHADER_DIR,
     PreprocessError,

@@ -5,11 +5,10 @@ from __future__ import annotations
 import itertools
 
 import pytest
-
-from renderer import Look, ShaderError
-from renderer.look import DETAIL_SOURCES, X_SOURCES
-from renderer.programs import ProgramCache, UniformSpec, build_program, define_set
-from renderer.renderer import look_defines, xtoon_uniforms
+from tonekit.renderer import Look, ShaderError
+from tonekit.renderer.look import DETAIL_SOURCES, X_SOURCES
+from tonekit.renderer.programs import ProgramCache, UniformSpec, build_program, define_set
+from tonekit.renderer.renderer import look_defines, xtoon_uniforms
 
 pytestmark = pytest.mark.gl
 

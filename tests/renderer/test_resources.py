@@ -8,9 +8,8 @@ import moderngl
 import numpy as np
 import pytest
 from renderer_helpers import quad, solid_tone, uv_sphere
-
-from renderer import Camera, Light, Look, Renderer, RendererError
-from renderer.errors import EGL_PACKAGES
+from tonekit.renderer import Camera, Light, Look, Renderer, RendererError
+from tonekit.renderer.errors import EGL_PACKAGES
 
 pytestmark = pytest.mark.gl
 
@@ -200,7 +199,7 @@ def test_allocation_failure_is_a_renderer_error(monkeypatch):
 
 def test_target_estimate_matches_what_the_renderer_allocates():
     """renderer.gpu.gpu_target_bytes (what tonekit.budget counts) == the real targets."""
-    from renderer.gpu import gpu_target_bytes
+    from tonekit.renderer.gpu import gpu_target_bytes
 
     def allocated(r):
         total = 0

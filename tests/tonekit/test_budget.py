@@ -1,8 +1,8 @@
 """The memory budget: size parsing, the budget's sources, estimates and the refusal message."""
 
 import pytest
+from tonekit.renderer.gpu import render_target_bytes
 
-from renderer.gpu import render_target_bytes
 from tonekit import budget
 from tonekit.errors import BudgetError, TonekitError, user_error_types
 

@@ -11,12 +11,11 @@ import cv2
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from tonekit.gallery.signatures import sample_tone_reference
+from tonekit.generators.color import linear_to_srgb
+from tonekit.renderer.look import DETAIL_SOURCES, X_SOURCES
 
-import generators
-from gallery.signatures import sample_tone_reference
-from generators.color import linear_to_srgb
-from renderer.look import DETAIL_SOURCES, X_SOURCES
-from tonekit import io
+from tonekit import generators, io
 from tonekit.cli import cli
 from tonekit.passes import detect_map, load_map, read_passes
 

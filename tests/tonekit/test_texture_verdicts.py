@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-import generators
+from tonekit import generators
 from tonekit.analysis import AnalysisError, texture_report
 from tonekit.analysis.texture_qa import TEXTURE_METRICS, texture_verdicts
 

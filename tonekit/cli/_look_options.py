@@ -12,8 +12,8 @@ import re
 
 import click
 
-from renderer.look import LOOK_FIELDS, OUTLINE_FIELDS, Field
-from renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
+from tonekit.renderer.look import LOOK_FIELDS, OUTLINE_FIELDS, Field
+from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
 
 from ._options import split_assignment
 

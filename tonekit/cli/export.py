@@ -19,7 +19,7 @@ from .render import cli_scene, preset_options, render_preset, scene_options
 
 def _option_for(key: str) -> str:
     """The option that sets an export error's key (``look.alpha`` -> ``--alpha``)."""
-    from renderer.look import FIELD
+    from tonekit.renderer.look import FIELD
 
     name = key.removeprefix("look.")
     if key.startswith("look.") and name in FIELD and FIELD[name].option:

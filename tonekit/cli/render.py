@@ -15,8 +15,7 @@ from pathlib import Path
 
 import click
 
-import generators
-from tonekit import io
+from tonekit import generators, io
 
 from ._common import OneLineCommand
 from ._look_options import look_changes, look_options
@@ -117,7 +116,7 @@ def texture_changes(opts: dict, preset, *, tam: bool = False) -> tuple[dict, dic
         changes["texture.file"] = str(path.resolve())
     if generator is not None:
         if generator not in generators.names():
-            from generators._registry import unknown_message
+            from tonekit.generators._registry import unknown_message
 
             raise click.BadParameter(
                 unknown_message("generator", generator, generators.names()),
@@ -371,11 +370,11 @@ def render(model, preset, output, **opts):
     """
     import numpy as np
 
-    from renderer import Renderer
     from tonekit import budget
     from tonekit.outputs import Outputs
     from tonekit.passes import camera_to_attributes
     from tonekit.progress import track
+    from tonekit.renderer import Renderer
 
     aov, time_, frames = opts.pop("aov"), opts.pop("time_"), opts.pop("frames")
     size, quiet = opts["size"], opts.pop("quiet")

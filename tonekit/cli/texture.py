@@ -20,9 +20,8 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-import generators
-from generators._registry import unknown_message
-from tonekit import budget, io
+from tonekit import budget, generators, io
+from tonekit.generators._registry import unknown_message
 from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress

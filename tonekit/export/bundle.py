@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 
 import tonekit
-from renderer.gpu import srgb_to_linear
-from renderer.look import look_defines, resolve_params
-from renderer.programs import define_set
-from renderer.renderer import color_pass_defines, xtoon_uniforms
-from renderer.uniforms import (
+from tonekit.renderer.gpu import srgb_to_linear
+from tonekit.renderer.look import look_defines, resolve_params
+from tonekit.renderer.programs import define_set
+from tonekit.renderer.renderer import color_pass_defines, xtoon_uniforms
+from tonekit.renderer.uniforms import (
     OUTPUT_UNIFORMS,
     UNIFORMS,
     composite_defines,
@@ -218,7 +218,7 @@ def write_json(path, data) -> None:
 def write_common(scene, dest, *, readme: str) -> dict:
     """Write look.json, scene.json, tone.png, model.glb and README.md into ``dest`` (a
     fresh folder); return the look data."""
-    from renderer.models import smoothed_normals
+    from tonekit.renderer.models import smoothed_normals
 
     from .gltf import glb_bytes
 

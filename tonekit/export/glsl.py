@@ -10,7 +10,7 @@ gets the precision statements it requires.
 
 from __future__ import annotations
 
-from renderer.preprocess import preprocess
+from tonekit.renderer.preprocess import preprocess
 
 #: The dialects: folder name -> #version line.
 DIALECTS = {"330": "#version 330 core", "es300": "#version 300 es"}

@@ -19,7 +19,7 @@ import struct
 
 import numpy as np
 
-from renderer.gpu import srgb_to_linear
+from tonekit.renderer.gpu import srgb_to_linear
 
 _FLOAT, _UINT = 5126, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963

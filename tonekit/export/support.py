@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from renderer.look import FIELD, LOOK_FIELDS
 from tonekit.errors import TonekitError
+from tonekit.renderer.look import FIELD, LOOK_FIELDS
 
 
 class ExportError(TonekitError):

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.gpu import premultiplied_linear
-from renderer.tam import TonalArtMap
-from renderer.uniforms import ToneShape
+from tonekit.renderer.gpu import premultiplied_linear
+from tonekit.renderer.tam import TonalArtMap
+from tonekit.renderer.uniforms import ToneShape
 
 TONE_FILE = "tone.png"
 TAM_DATA = "tam.bin"

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from generators.color import linear_to_srgb, srgb_to_linear
 from tonekit.errors import ImageIOError
+from tonekit.generators.color import linear_to_srgb, srgb_to_linear
 
 _INT_MAX = {8: 255.0, 16: 65535.0}
 

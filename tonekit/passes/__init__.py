@@ -128,7 +128,7 @@ def read_passes(path, *, passes: str = "auto", channels=(), space: str | None = 
 
 def to_gbuffer(passes: Passes, camera):
     """A world-space :class:`renderer.GBuffer` of ``passes`` seen by ``camera``."""
-    from renderer import GBuffer
+    from tonekit.renderer import GBuffer
 
     a = dict(passes.arrays)
     if passes.space == "camera":

@@ -72,7 +72,7 @@ def bounds_from_attributes(attributes: dict) -> np.ndarray | None:
 
 def camera_from_attributes(attributes: dict, size: tuple[int, int]):
     """The :class:`renderer.Camera` in a file's attributes, or None when it has none."""
-    from renderer import Camera
+    from tonekit.renderer import Camera
 
     if "worldToCamera" not in attributes or "worldToNDC" not in attributes:
         return None
@@ -101,7 +101,7 @@ def camera_from_attributes(attributes: dict, size: tuple[int, int]):
 
 def camera_from_json(path) -> tuple[object, tuple[int, int]]:
     """(:class:`renderer.Camera`, (width, height)) from a camera JSON file."""
-    from renderer import Camera, RendererError
+    from tonekit.renderer import Camera, RendererError
 
     path = Path(path)
     try:

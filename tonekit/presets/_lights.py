@@ -48,7 +48,7 @@ def light_angle(animation: dict, frame: int) -> float:
 
 def world_lights(specs, *, animation: dict, frame: int, camera=None, bounds=None, where=""):
     """Renderer :class:`~renderer.Light` objects for ``frame``."""
-    from renderer import Light
+    from tonekit.renderer import Light
 
     motion = animation.get("lights")
     rot = rotation(motion["axis"], light_angle(animation, frame)) if motion else None

@@ -207,14 +207,13 @@ class Preset:
         texture is estimated first and refused (:class:`tonekit.budget.BudgetError`) when
         it would not fit ``max_memory`` (default: :func:`tonekit.budget.max_memory`).
         """
-        import generators
-
+        from tonekit import generators
         t = self.texture
         if t["file"] is not None:
             from tonekit import io
 
             if self.look_obj.pattern_space != "tone":  # a TAM file: one subimage a level
-                from renderer import TonalArtMap
+                from tonekit.renderer import TonalArtMap
 
                 return TonalArtMap(io.load_tam(t["file"], detail_at=t["detail_at"]))
             if t["frames"] > 0 or Path(t["file"]).suffix.lower() in SEQUENCE_EXTENSIONS:
@@ -227,7 +226,7 @@ class Preset:
         rng = t["seed"] if seed is None else seed
         frames = t["frames"] or None
         if self.look_obj.pattern_space != "tone":  # a tonal art map with its drawn mips
-            from renderer import TonalArtMap
+            from tonekit.renderer import TonalArtMap
 
             levels = t["tam_levels"] * t["detail_rows"]
             budget.check_memory(
@@ -258,7 +257,7 @@ class Preset:
         """The :class:`renderer.Look` (``changes`` replace fields, e.g. ``alpha="front"``)."""
         if not changes:
             return self.look_obj
-        from renderer import RendererError
+        from tonekit.renderer import RendererError
 
         try:
             return self.look_obj.replace(**changes)
@@ -350,8 +349,8 @@ def _flatten(changes: Mapping, prefix: str = ""):
 def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False) -> dict:
     """The ``[texture]`` table checked; with ``tam`` (a look in a pattern space) the
     generator must make a tonal art map and its parameters are the TAM's."""
-    import generators
-    from generators import ParameterError
+    from tonekit import generators
+    from tonekit.generators import ParameterError
 
     if (t["generator"] is None) == (t["file"] is None):
         raise PresetError(f"{where}: texture: give exactly one of 'generator' or 'file'")
@@ -404,7 +403,7 @@ def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False)
 
 def _make_look(data: dict, where: str):
     """The renderer.Look of a ``[look]`` table: the Look table checks every key, once."""
-    from renderer import Look, LookError
+    from tonekit.renderer import Look, LookError
 
     try:
         return Look.from_data(data)

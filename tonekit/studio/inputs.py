@@ -101,8 +101,7 @@ def seed(value, *, param: str = "seed") -> int:
 
 def generator(name, *, param: str = "generator"):
     """The registered generator ``name`` (404 with the closest name; 422 if not a string)."""
-    import generators
-
+    from tonekit import generators
     if not isinstance(name, str):
         raise bad(param, f"{param}: expected a generator name, got {name!r}", name)
     if name not in generators.names():
@@ -129,7 +128,7 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     Each value goes through the registry's own :meth:`generators.Param.validate`; an
     unknown name or a bad value is a 422 naming that parameter and echoing the value.
     """
-    from generators import ParameterError
+    from tonekit.generators import ParameterError
 
     if params is None:
         params = {}
@@ -154,7 +153,7 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
 
 def _param(schema, key, value):
     """The registry's :class:`generators.Param` ``key`` of ``schema`` (422 when unknown)."""
-    from generators import ParameterError
+    from tonekit.generators import ParameterError
 
     try:
         return schema.param(key)
@@ -193,8 +192,7 @@ TEXTURE_REQUEST_KEYS = ("generator", "params", "size", "seed", "tam_levels")
 
 def texture_request(body: dict, *, extra=()) -> TextureRequest:
     """The :class:`TextureRequest` of a body ``{generator, params, size, seed, tam_levels}``."""
-    import generators
-
+    from tonekit import generators
     check_keys(body, (*TEXTURE_REQUEST_KEYS, *extra))
     gen = generator(body.get("generator"))
     levels = body.get("tam_levels")

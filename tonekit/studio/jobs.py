@@ -124,7 +124,7 @@ class GLWorker(Pool):
         return await self.run(lambda: fn(self._renderer_of(size)), channel=channel)
 
     def _renderer_of(self, size: tuple[int, int]):
-        from renderer import Renderer
+        from tonekit.renderer import Renderer
 
         if self._renderer is not None and self._renderer.size != tuple(size):
             self._renderer.release()

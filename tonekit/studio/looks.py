@@ -82,8 +82,8 @@ def _param_json(p) -> dict:
 def look_fields_json() -> dict:
     """The Look table for the page's controls: every field (:data:`renderer.look.LOOK_FIELDS`),
     the outline's, and each source's doc and parameters (:mod:`renderer.sources`)."""
-    from renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
-    from renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE, X_SOURCE_TABLE
+    from tonekit.renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
+    from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE, X_SOURCE_TABLE
 
     def table(sources):
         return {
@@ -103,8 +103,8 @@ def look_fields_json() -> dict:
 
 def models_json(workspace: Workspace) -> dict:
     """The models a request may name: the built-ins and the model files of the workspace."""
-    from renderer.models import builtin_names
-    from renderer.models._loader import SUPPORTED_EXTENSIONS
+    from tonekit.renderer.models import builtin_names
+    from tonekit.renderer.models._loader import SUPPORTED_EXTENSIONS
 
     return {
         "builtin": [f"builtin:{n}" for n in builtin_names()],
@@ -128,8 +128,8 @@ class LookRequest:
 def model_spec(value, *, workspace: Workspace) -> str:
     """``builtin:NAME`` (404 unknown) or a model file in the workspace (403 outside, 404
     missing, 422 not a model format) -> what :func:`renderer.load_model` takes."""
-    from renderer.models import builtin_names
-    from renderer.models._loader import SUPPORTED_EXTENSIONS
+    from tonekit.renderer.models import builtin_names
+    from tonekit.renderer.models._loader import SUPPORTED_EXTENSIONS
     from tonekit.schema import unknown
 
     if not isinstance(value, str):
@@ -177,11 +177,11 @@ def look_request(body: dict, *, workspace: Workspace, extra=()) -> LookRequest:
 
 def _user_error(exc: Exception, *, sent: dict) -> ApiError:
     """422 for a user error raised while building a scene, naming its field when known."""
-    from generators import ParameterError
-    from renderer import LookError
-    from renderer.mesh import MeshError
     from tonekit.errors import BudgetError
+    from tonekit.generators import ParameterError
     from tonekit.presets import PresetError
+    from tonekit.renderer import LookError
+    from tonekit.renderer.mesh import MeshError
 
     if isinstance(exc, BudgetError):
         return too_large("size", str(exc))

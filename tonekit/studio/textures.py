@@ -132,8 +132,8 @@ class Textures:
 
     def make(self, req: TextureRequest) -> np.ndarray:
         """The texture ``(H, W, 4)`` (a TAM: ``(L, H, W, 4)``), cached. Runs in a worker."""
-        import generators
-        from generators import ParameterError
+        from tonekit import generators
+        from tonekit.generators import ParameterError
 
         key = req.key()
         hit = self._cache.get(key)

@@ -31,7 +31,7 @@ from tonekit.export import preview  # noqa: E402
 
 pytestmark = [pytest.mark.browser, pytest.mark.gl]
 
-ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts" / "export"
+ARTIFACTS = Path(__file__).resolve().parents[3] / "out" / "test-artifacts" / "export"
 SIZE = (256, 256)
 
 

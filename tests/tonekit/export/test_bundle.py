@@ -13,9 +13,9 @@ from click.testing import CliRunner
 sys.path.insert(0, str(Path(__file__).parent))
 
 from export_helpers import scene_for  # noqa: E402
+from tonekit.renderer.look import LOOK_FIELDS  # noqa: E402
+from tonekit.renderer.uniforms import UNIFORMS  # noqa: E402
 
-from renderer.look import LOOK_FIELDS  # noqa: E402
-from renderer.uniforms import UNIFORMS  # noqa: E402
 from tonekit.cli import cli  # noqa: E402
 from tonekit.export import ExportError, export_look, export_scene  # noqa: E402
 from tonekit.export.gltf import accessor_array, read_glb  # noqa: E402
@@ -128,7 +128,8 @@ def test_what_a_target_cannot_express_is_refused_by_name(tmp_path, changes, fiel
 
 
 def test_a_tonal_art_map_is_written_as_its_drawn_mips(tmp_path):
-    from renderer.gpu import premultiplied_linear
+    from tonekit.renderer.gpu import premultiplied_linear
+
     from tonekit import io
     from tonekit.presets import load_preset
 
@@ -150,7 +151,7 @@ def test_a_tonal_art_map_is_written_as_its_drawn_mips(tmp_path):
 
 
 def test_every_alpha_mode_and_outline_exports_to_the_glsl_targets(tmp_path):
-    from renderer.look import ALPHA_MODES
+    from tonekit.renderer.look import ALPHA_MODES
 
     for target in ("threejs", "glsl"):
         for alpha in ALPHA_MODES:

@@ -21,14 +21,14 @@ BOUNDS = np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
 
 @pytest.fixture(scope="module")
 def camera():
-    from renderer import Camera
+    from tonekit.renderer import Camera
 
     return Camera.frame(BOUNDS, direction=(0.3, 0.2, 1.0))
 
 
 @pytest.fixture(scope="module")
 def renderer():
-    from renderer import Renderer, RendererError
+    from tonekit.renderer import Renderer, RendererError
 
     try:
         r = Renderer(size=(48, 48))
@@ -54,7 +54,7 @@ def test_preset_loads_and_describes_itself(name):
 @pytest.mark.gl
 @pytest.mark.parametrize("name", preset_names())
 def test_preset_renders_small(name, renderer):
-    from renderer import Camera, load_model, model_bounds
+    from tonekit.renderer import Camera, load_model, model_bounds
 
     p = load_preset(name)
     model = load_model(p.model)

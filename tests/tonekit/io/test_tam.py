@@ -5,8 +5,7 @@ import OpenImageIO as oiio
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-import generators
-from tonekit import io
+from tonekit import generators, io
 from tonekit.errors import ImageIOError
 
 

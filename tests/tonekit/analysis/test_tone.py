@@ -4,8 +4,8 @@ import cv2
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from tonekit.generators.color import luminance as generators_luminance
 
-from generators.color import luminance as generators_luminance
 from tonekit.analysis import (
     local_contrast,
     local_contrast_map,

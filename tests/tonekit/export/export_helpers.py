@@ -52,7 +52,8 @@ def scene_for(name: str, size=(256, 256)):
 
 def reference(scene) -> tuple[np.ndarray, np.ndarray]:
     """tonekit's own render of the scene: (H, W, 4) sRGB straight colour, (H, W) coverage."""
-    from renderer import Renderer
+    from tonekit.renderer import Renderer
+
     from tonekit.scene import render_scene
 
     with Renderer(size=scene.size) as r:

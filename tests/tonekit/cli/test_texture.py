@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-import generators
-from tonekit import io
+from tonekit import generators, io
 from tonekit.cli import cli
 
 

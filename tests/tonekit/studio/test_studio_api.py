@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 from PIL import Image
 
-import generators
+from tonekit import generators
 from tonekit.cli import cli
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
@@ -247,8 +247,8 @@ def test_tam_tiff_download_loads_as_a_tam(client, tmp_path):
 
 # ----------------------------------------------------------------- the Look
 def test_look_fields_are_the_look_table(client):
-    from renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
-    from renderer.sources import DETAIL_SOURCE_TABLE
+    from tonekit.renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
+    from tonekit.renderer.sources import DETAIL_SOURCE_TABLE
 
     data = client.get("/api/look/fields").json()
     assert [f["name"] for f in data["fields"]] == [f.name for f in LOOK_FIELDS]

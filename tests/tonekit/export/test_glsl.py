@@ -33,7 +33,7 @@ from tonekit.export import export_scene  # noqa: E402
 from tonekit.export.gltf import accessor_array, read_glb  # noqa: E402
 
 pytestmark = pytest.mark.gl
-ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts" / "export"
+ARTIFACTS = Path(__file__).resolve().parents[3] / "out" / "test-artifacts" / "export"
 GL_SRGB8_ALPHA8 = 0x8C43
 
 

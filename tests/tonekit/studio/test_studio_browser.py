@@ -15,7 +15,7 @@ import pytest
 
 pytestmark = pytest.mark.browser
 
-ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts"
+ARTIFACTS = Path(__file__).resolve().parents[3] / "out" / "test-artifacts"
 READY = (
     "() => document.querySelector('.view-frame.front')?.contentDocument?.title === 'tonekit:ready'"
 )

@@ -109,7 +109,7 @@ def test_preset_user_errors(tmp_path, monkeypatch, args, needle):
 
 def test_builtins_are_framed_from_their_front_by_default(tmp_path):
     """Spot faces -z: without --eye/--view the CLI uses the built-in's front view."""
-    from renderer.models import builtin_view
+    from tonekit.renderer.models import builtin_view
 
     assert builtin_view("builtin:spot") == (-1.0, 0.4, -1.0)
     assert builtin_view("builtin:sphere") is None and builtin_view("cow.obj") is None
@@ -140,7 +140,7 @@ def test_without_a_preset_the_default_preset_renders(tmp_path):
 
 
 def test_each_option_overrides_one_field_of_the_preset():
-    from renderer import Outline
+    from tonekit.renderer import Outline
 
     base = _preset("texture_blend").look()
     assert base.blend
@@ -173,7 +173,7 @@ def test_empty_table_override_clears_to_the_default():
 
 
 def test_render_help_lists_every_look_field_from_the_table():
-    from renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
+    from tonekit.renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
 
     res = CliRunner().invoke(cli, ["render", "--help"], terminal_width=200)
     assert res.exit_code == 0

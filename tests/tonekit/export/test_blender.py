@@ -37,7 +37,7 @@ from export_helpers import (  # noqa: E402
 from tonekit.export import ExportError, export_look, export_scene  # noqa: E402
 from tonekit.export.blender import SCRIPT, TEMPLATE  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 ARTIFACTS = ROOT / "out" / "test-artifacts" / "export"
 #: The issue's bound for Blender: mean |difference| over interior covered pixels, in 1/255.
 MEAN_MAX = 4.0
@@ -316,7 +316,8 @@ def test_every_node_formula_renders_as_tonekit(tmp_path):
     Samples at the pixel centres (a tiny Gaussian filter), as tonekit shades a pixel, so
     the bound holds on a small image where band edges are many of the pixels.
     """
-    from renderer import Renderer
+    from tonekit.renderer import Renderer
+
     from tonekit import io
     from tonekit.presets import load_preset
     from tonekit.scene import load_scene, render_scene
