@@ -177,6 +177,7 @@ def requested_levels(preset) -> int:
     """The band count the preset's texture recipe asks for (its ``levels``, else the
     generator's default): read from the recipe, not from the texture made of it."""
     from tonekit import generators
+
     t = preset.to_dict()["texture"]
     if t.get("generator") is None:
         raise an.AnalysisError("tone_levels: the texture is a file; give [signature] levels")

@@ -208,6 +208,7 @@ class Preset:
         it would not fit ``max_memory`` (default: :func:`tonekit.budget.max_memory`).
         """
         from tonekit import generators
+
         t = self.texture
         if t["file"] is not None:
             from tonekit import io

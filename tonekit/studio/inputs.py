@@ -102,6 +102,7 @@ def seed(value, *, param: str = "seed") -> int:
 def generator(name, *, param: str = "generator"):
     """The registered generator ``name`` (404 with the closest name; 422 if not a string)."""
     from tonekit import generators
+
     if not isinstance(name, str):
         raise bad(param, f"{param}: expected a generator name, got {name!r}", name)
     if name not in generators.names():
@@ -193,6 +194,7 @@ TEXTURE_REQUEST_KEYS = ("generator", "params", "size", "seed", "tam_levels")
 def texture_request(body: dict, *, extra=()) -> TextureRequest:
     """The :class:`TextureRequest` of a body ``{generator, params, size, seed, tam_levels}``."""
     from tonekit import generators
+
     check_keys(body, (*TEXTURE_REQUEST_KEYS, *extra))
     gen = generator(body.get("generator"))
     levels = body.get("tam_levels")
