@@ -34,19 +34,21 @@ def create_context(backend: str | None = "egl") -> moderngl.Context:
     return ctx
 
 
-#: Bytes per pixel of the renderer's single-sample targets (see ``Renderer._make_targets``):
-#: AOV MRT (3 RGBA float32) + its depth, the resolve targets (colour + OIT weight, RGBA
-#: float32), the RGBA float32 output. Depth buffers count 4 bytes (24-bit depth, padded).
-SINGLE_TARGET_BYTES_PER_PIXEL = 3 * 16 + 4 + 2 * 16 + 16
-#: Bytes per pixel *per sample* of the multisampled targets (``Renderer._msaa_targets``):
-#: colour and OIT weight (RGBA float32) and depth. ``samples=1`` still allocates them once.
+#: Bytes per pixel of the renderer's single-sample targets (``renderer.plan.STANDARD_TARGETS``,
+#: made by the constructor): the AOV MRT (2 RGBA + 1 RG float32) and its depth, the RGBA
+#: float32 output. Depth buffers count 4 bytes (24-bit depth, padded).
+SINGLE_TARGET_BYTES_PER_PIXEL = 2 * 16 + 8 + 4 + 16
+#: Bytes per pixel *per sample* of the colour-pass targets of a sample count: colour and OIT
+#: weight (RGBA float32) and depth (``samples=1``: single-sample, sampled directly).
 MSAA_TARGET_BYTES_PER_SAMPLE = 2 * 16 + 4
+#: Bytes per pixel of the resolve textures of a multisampled colour pass (colour, OIT weight).
+RESOLVE_BYTES_PER_PIXEL = 2 * 16
 #: Bytes per pixel of one read-back :class:`~renderer.frame.Frame`: the colour (RGBA
-#: float32) and the AOVs (alpha, x, D, depth, coverage, normal xyz, uv: 10 float32).
-FRAME_BYTES_PER_PIXEL = 16 + 10 * 4
-#: Transient bytes per pixel while reading back: each of the 4 attachments (colour + 3 AOV
-#: targets) is held as the raw buffer and its row-flipped copy.
-READBACK_BYTES_PER_PIXEL = 4 * 2 * 16
+#: float32) and the AOV targets' arrays its AOVs are views of (RGBA + RGBA + RG float32).
+FRAME_BYTES_PER_PIXEL = 16 + 16 + 16 + 8
+#: Transient bytes per pixel while reading back: none, the targets are read straight into
+#: the frame's arrays.
+READBACK_BYTES_PER_PIXEL = 0
 
 
 def _size_pixels(size) -> int:
@@ -63,13 +65,15 @@ def gpu_target_bytes(size, *, samples: int = 4) -> int:
     """Bytes of the GL render targets alone (constructor's + multisampled of ``samples``).
 
     >>> gpu_target_bytes((512, 512), samples=4) / 2**20  # MiB
-    61.0
+    59.0
     """
     px = _size_pixels(size)
     if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 0:
         raise RendererError(f"samples must be an integer >= 0, got {samples!r}")
+    resolve = RESOLVE_BYTES_PER_PIXEL if samples > 1 else 0
     return int(
-        px * (SINGLE_TARGET_BYTES_PER_PIXEL + MSAA_TARGET_BYTES_PER_SAMPLE * max(samples, 1))
+        px
+        * (SINGLE_TARGET_BYTES_PER_PIXEL + MSAA_TARGET_BYTES_PER_SAMPLE * max(samples, 1) + resolve)
     )
 
 
@@ -87,13 +91,13 @@ def render_target_bytes(size, *, samples: int = 4, aovs: bool = True) -> int:
     Examples
     --------
     >>> render_target_bytes((512, 512), samples=4) / 2**20  # MiB
-    107.0
+    73.0
     >>> render_target_bytes((8192, 8192)) > 16 * 2**30
     True
     """
     gpu = gpu_target_bytes(size, samples=samples)
     px = _size_pixels(size)
-    readback = px * (READBACK_BYTES_PER_PIXEL if aovs else 2 * 16)
+    readback = px * READBACK_BYTES_PER_PIXEL
     kept = px * (FRAME_BYTES_PER_PIXEL if aovs else 16)
     return int(gpu + readback + kept)
 

@@ -1,15 +1,15 @@
-"""The offscreen X-Toon renderer.
+"""The offscreen X-Toon renderer: it runs render plans (:mod:`renderer.plan`).
 
-Passes of one render (all offscreen, in one EGL context):
+:meth:`Renderer.render` and :meth:`Renderer.shade` build the plan of the frame (its passes,
+targets, programs and uniforms, some of them rules of the frame context) and run it in one
+EGL context: each pass draws into its targets with its state; a multisampled target is
+resolved once per frame, only when a later pass samples it; the output and the AOV targets
+are read back once each, into the arrays the :class:`Frame` holds.
 
-1. **AOV pass** (single-sample, so every value is exact per pixel): the nearest surface's
-   x, D, alpha, coverage, view-space normal, depth and uv into three float32 targets (MRT).
-2. **Colour pass** into a multisampled float target, premultiplied linear colour:
-   ``opaque`` (no blending), ``naive`` (alpha blending, depth test + writes, index order:
-   the paper's Fig. 11 artefact), ``front`` (depth pre-pass, then blend only fragments at
-   the stored depth), ``layered`` (weighted blended OIT: accumulation + revealage).
-3. **Resolve** the MSAA target, then a **composite** pass: OIT resolve, outline from the
-   AOVs, un-premultiply and sRGB-encode into a float32 target that is read back.
+The passes of a render (see :func:`renderer.plan.render_plan`): the AOV pass
+(single-sample, exact per pixel), the colour pass into a multisampled float target
+(``opaque``, ``naive``, ``front`` with its depth pre-pass, ``layered`` OIT), and the output
+pass: OIT resolve, outline from the AOVs, un-premultiply, sRGB.
 """
 
 from __future__ import annotations
@@ -35,121 +35,79 @@ from .gpu import (
     premultiplied_linear,
     srgb_to_linear,
 )
-from .look import Look, look_defines, resolve_params
+from .look import Look, LookError, look_defines, resolve_params
 from .mesh import Mesh, model_bounds
 from .models import smoothed_normals
-from .programs import ProgramCache, UniformSpec
-from .sources import BY_DEFINE, MAX_LIGHTS
+from .plan import (
+    SPECS,
+    STANDARD_TARGETS,
+    Draw,
+    FrameContext,
+    Pass,
+    PerMesh,
+    Plan,
+    Target,
+    color_pass_defines,
+    evaluate_rules,
+    render_plan,
+    shade_plan,
+    uniform_values,
+    xtoon_uniforms,
+)
+from .programs import ProgramCache
+from .rules import RuleError
+from .sources import MAX_LIGHTS
 from .tam import GpuArtMap, TonalArtMap
-from .uniforms import ToneShape, composite_defines, frame_uniforms, outline_uniforms
+from .uniforms import ToneShape
 
 #: The default key light, in camera axes (x right, y up, z toward the viewer): from the
 #: upper left, slightly in front. Presets without lights use the same one.
 DEFAULT_KEY_LIGHT = (-0.5, 0.7, 0.6)
 
-__all__ = ["DEFAULT_KEY_LIGHT", "MAX_LIGHTS", "Renderer", "look_defines", "xtoon_uniforms"]
+__all__ = [
+    "DEFAULT_KEY_LIGHT",
+    "MAX_LIGHTS",
+    "Renderer",
+    "color_pass_defines",
+    "look_defines",
+    "xtoon_uniforms",
+]
 
-_TONE_UNIT, _BASE_UNIT = 0, 1
-_BLEND_OVER = (
-    moderngl.ONE,
-    moderngl.ONE_MINUS_SRC_ALPHA,
-    moderngl.ONE,
-    moderngl.ONE_MINUS_SRC_ALPHA,
-)
-# OIT: rgb (and the weight target's r) add up; alpha multiplies dst by (1 - a): revealage.
-_BLEND_OIT = (moderngl.ONE, moderngl.ONE, moderngl.ZERO, moderngl.ONE_MINUS_SRC_ALPHA)
-
-
-def _flag_set(dset) -> set[str]:
-    return {k for k, _ in dset}
-
-
-_PATTERN_FLAGS = frozenset({"PATTERN_UV", "PATTERN_OBJECT", "PATTERN_SCREEN"})
-
-
-def _animated(tone) -> bool:
-    return isinstance(tone, np.ndarray) and tone.ndim == 4
-
-
-def _tone_uniforms(flags: set[str]) -> set[str]:
-    """The tone texture's uniforms: an art map's shape and scale, or an animation's frames."""
-    if flags & _PATTERN_FLAGS:
-        return {"u_tone", "u_tam_shape", "u_pattern_scale"}
-    if "ANIMATED" not in flags:
-        return {"u_tone"}
-    if "XT_TONE_STRAIGHT" in flags:  # exports: the frames stacked in one image
-        return {"u_tone", "u_tone_frames", "u_tone_frame_count"}
-    return {"u_tone", "u_tone_frames"}
+#: moderngl's blend factors by the plan's names.
+_FACTORS = {
+    "zero": moderngl.ZERO,
+    "one": moderngl.ONE,
+    "src_alpha": moderngl.SRC_ALPHA,
+    "one_minus_src_alpha": moderngl.ONE_MINUS_SRC_ALPHA,
+}
+_DEPTH_FUNCS = {"less": "<", "lequal": "<="}
+#: Output programs that write only the pixel they shade (no screen position read, no
+#: derivatives): they can write the image upside down for a read-back without a flip.
+_ROW_FREE = {"composite.frag.glsl"}
+_PATTERNS = ("PATTERN_UV", "PATTERN_OBJECT", "PATTERN_SCREEN")
 
 
-def _source_uniforms(flags: set[str]) -> set[str]:
-    """The uniforms of every source (x, D, shape) a define set selects, from their tables."""
-    return {u for flag in flags if flag in BY_DEFINE for u in BY_DEFINE[flag].uniforms}
+def _row_free(d: Draw) -> bool:
+    """Whether a full-screen program reads nothing of its screen position but the pixel it
+    writes (so it may write the image upside down): the output pass, and the deferred pass
+    of a tone-space look (pattern spaces sample at the screen position, with derivatives)."""
+    if d.fragment == "gbuffer.frag.glsl":
+        return not any(f in d.defines for f in _PATTERNS)
+    return d.fragment in _ROW_FREE
 
 
-def xtoon_uniforms(dset) -> UniformSpec:
-    """Uniforms the uber-program requires for a define set: each pass's own, plus those of
-    every source the set selects (read from the source tables, like the GLSL's #ifdefs)."""
-    d = _flag_set(dset)
-    req = {"u_view_proj"}
-    optional = {"u_eye", "u_forward"}
-    if "PASS_DEPTH" in d:
-        return UniformSpec(frozenset(req), frozenset())
-    req |= _tone_uniforms(d)
-    req |= _source_uniforms(d)
-    if "XT_MODEL_MATRIX" in d:  # exports
-        req |= {"u_model", "u_normal_matrix"}
-    if "USE_BLEND" in d:
-        req |= {"u_base_texture", "u_base_color"}
-    if "PASS_AOV" in d:
-        req |= {"u_view", "u_eye", "u_forward"}
-    if "PASS_OIT" in d:
-        req |= {"u_oit_depth", "u_eye", "u_forward"}
-    return UniformSpec(frozenset(req), frozenset(optional - req))
+def _tone_shape(gtone) -> ToneShape:
+    """What the plan needs of an uploaded tone texture or art map."""
+    if isinstance(gtone, GpuArtMap):
+        return ToneShape(tam=(gtone.levels, gtone.rows), tam_size=tuple(gtone.source.size))
+    return ToneShape(frames=gtone.frames)
 
 
-def gbuffer_uniforms(dset) -> UniformSpec:
-    """Uniforms of the deferred pass: the passes, and those of the sources it selects."""
-    d = _flag_set(dset)
-    req = {"u_gb_normal", "u_gb_coverage", "u_view", "u_background"} | _tone_uniforms(d)
-    if "GB_DEPTH" in d:
-        req |= {"u_gb_depth", "u_ray_x", "u_ray_y", "u_eye", "u_forward"}
-    elif "GB_POSITION" in d:
-        req.add("u_gb_position")
-    if "GB_UV" in d:
-        req.add("u_gb_uv")
-    req |= _source_uniforms(d)
-    if "USE_BLEND" in d:
-        req.add("u_gb_diffuse")
-    return UniformSpec(frozenset(req), frozenset({"u_eye", "u_forward"} - req))
-
-
-def composite_uniforms(dset) -> UniformSpec:
-    d = _flag_set(dset)
-    req = {"u_color"}
-    if "COMPOSITE_OIT" in d:
-        req |= {"u_oit_weight", "u_background"}
-    if "USE_OUTLINE" in d:
-        req |= {
-            "u_aov_a",
-            "u_aov_b",
-            "u_outline_radius",
-            "u_outline_r2",
-            "u_outline_color",
-            "u_depth_threshold",
-            "u_normal_cos",
-        }
-    return UniformSpec(frozenset(req))
-
-
-def color_pass_defines(look) -> dict[str, None]:
-    """The colour pass's own defines (the exports write the same program): blended alpha
-    modes write the tone's alpha, the opaque one alpha 1; layered writes the weighted
-    blended OIT targets."""
-    if look.alpha == "layered":
-        return {"PASS_OIT": None}
-    blended = look.alpha in ("naive", "front")
-    return {"PASS_COLOR": None, **({"USE_ALPHA": None} if blended else {})}
+def _per_mesh_value(mesh: Mesh, what: str):
+    if what == "base_color":  # the material colour, linear rgb and alpha
+        bc = np.asarray(mesh.base_color, dtype=np.float64)
+        return (*srgb_to_linear(bc[:3]), bc[3])
+    return np.eye(4) if what == "model_matrix" else np.eye(3)  # world-space vertices
 
 
 def _as_meshes(model) -> list[Mesh]:
@@ -251,7 +209,9 @@ class Renderer:
         self._meshes = LRU(mesh_cache)
         self._tones = LRU(texture_cache)
         self._objs: list[tuple[str, object]] = []
-        self._msaa: dict[int, dict] = {}
+        self._targets: dict[tuple, object] = {}  # (name, Target) -> texture / renderbuffer
+        self._resolved: dict[tuple, object] = {}  # (name, Target) -> its resolve texture
+        self._fbos: dict[tuple, moderngl.Framebuffer] = {}
         self._fullscreen: dict[tuple, moderngl.VertexArray] = {}
         from .gpu import allocation_error, check_size_limits
 
@@ -273,53 +233,74 @@ class Renderer:
         return self.tracker.made(kind, obj)
 
     def _make_targets(self) -> None:
-        ctx, size = self.ctx, self.size
-        self._aov_tex = [self._own("texture", ctx.texture(size, 4, dtype="f4")) for _ in range(3)]
-        for t in self._aov_tex:
-            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._aov_fbo = self._own(
-            "framebuffer",
-            ctx.framebuffer(self._aov_tex, self._own("renderbuffer", ctx.depth_renderbuffer(size))),
-        )
-        self._resolve_tex = [
-            self._own("texture", ctx.texture(size, 4, dtype="f4")) for _ in range(2)
-        ]
-        for t in self._resolve_tex:
-            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._resolve_color = self._own("framebuffer", ctx.framebuffer(self._resolve_tex[:1]))
-        self._resolve_oit = self._own("framebuffer", ctx.framebuffer(self._resolve_tex))
-        self._out_tex = self._own("texture", ctx.texture(size, 4, dtype="f4"))
-        self._out_fbo = self._own("framebuffer", ctx.framebuffer([self._out_tex]))
+        """The single-sample targets every frame may use, made at once so that a size the
+        driver cannot hold fails here, before any work."""
         white = np.ones((1, 1, 4), np.float32)
-        self._white = self._own("texture", ctx.texture((1, 1), 4, white.tobytes(), dtype="f4"))
+        self._white = self._own("texture", self.ctx.texture((1, 1), 4, white.tobytes(), dtype="f4"))
+        for name, target in STANDARD_TARGETS.items():
+            self._target(name, target)
 
-    def _msaa_targets(self, samples: int) -> dict:
-        t = self._msaa.get(samples)
-        if t is None:
-            if samples > self.ctx.max_samples:
-                raise RendererError(
-                    f"samples={samples} exceeds this GPU's maximum of {self.ctx.max_samples}"
+    def _target(self, name: str, target: Target):
+        """The GL object of a plan target (made on first use, kept): a texture for a
+        single-sample colour target, a renderbuffer for a multisampled or depth one."""
+        key = (name, target)
+        obj = self._targets.get(key)
+        if obj is not None:
+            return obj
+        ctx, size = self.ctx, self.size
+        if target.samples > ctx.max_samples:
+            raise RendererError(
+                f"samples={target.samples} exceeds this GPU's maximum of {ctx.max_samples}"
+            )
+        ms = 0 if target.samples == 1 else target.samples
+        try:
+            if target.kind == "depth":
+                obj = self._own("renderbuffer", ctx.depth_renderbuffer(size, samples=ms))
+            elif ms:
+                obj = self._own(
+                    "renderbuffer",
+                    ctx.renderbuffer(size, target.components, samples=ms, dtype=target.dtype),
                 )
-            ctx, size, ms = self.ctx, self.size, (0 if samples == 1 else samples)
-            try:
-                color = self._own("renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4"))
-                weight = self._own(
-                    "renderbuffer", ctx.renderbuffer(size, 4, samples=ms, dtype="f4")
-                )
-                depth = self._own("renderbuffer", ctx.depth_renderbuffer(size, samples=ms))
-                t = {
-                    "color": self._own("framebuffer", ctx.framebuffer([color], depth)),
-                    "oit": self._own("framebuffer", ctx.framebuffer([color, weight])),
-                    # The depth pre-pass draws into this (same depth buffer, no colour):
-                    # moderngl's color_mask did not take effect on llvmpipe.
-                    "depth": self._own("framebuffer", ctx.framebuffer(depth_attachment=depth)),
-                }
-            except moderngl.Error as exc:  # llvmpipe refuses single resources of a few GiB
-                raise allocation_error(
-                    exc, size, f"{samples}x multisampled colour target"
-                ) from None
-            self._msaa[samples] = t
-        return t
+            else:
+                obj = self._own("texture", ctx.texture(size, target.components, dtype=target.dtype))
+                obj.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        except moderngl.Error as exc:  # llvmpipe refuses single resources of a few GiB
+            what = f"{target.samples}x multisampled colour target" if ms else "render targets"
+            raise allocation_error(exc, size, what) from None
+        self._targets[key] = obj
+        return obj
+
+    def _framebuffer(self, plan: Plan, colors: tuple[str, ...], depth: str | None):
+        """A framebuffer of plan targets (cached): ``colors`` in attachment order, ``depth``."""
+        key = (tuple((n, plan.targets[n]) for n in colors), depth and (depth, plan.targets[depth]))
+        fbo = self._fbos.get(key)
+        if fbo is None:
+            attachments = [self._target(n, t) for n, t in key[0]]
+            depth_obj = self._target(*key[1]) if depth else None
+            fbo = self._own("framebuffer", self.ctx.framebuffer(attachments, depth_obj))
+            self._fbos[key] = fbo
+        return fbo
+
+    def _sampled_texture(self, plan: Plan, name: str, resolved: set):
+        """The texture a pass samples for target ``name``: itself, or for a multisampled
+        target its resolve, made once per frame (``resolved`` holds this frame's)."""
+        target = plan.targets[name]
+        if target.samples == 1:
+            return self._target(name, target)
+        key = (name, target)
+        tex = self._resolved.get(key)
+        if tex is None:
+            single = Target(target.kind, target.components, target.dtype, 1)
+            tex = self._own("texture", self.ctx.texture(self.size, single.components,
+                            dtype=single.dtype))  # fmt: skip
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._resolved[key] = tex
+            self._fbos[("resolve", key)] = self._own("framebuffer", self.ctx.framebuffer([tex]))
+        if name not in resolved:
+            source = self._framebuffer(plan, (name,), None)
+            self.ctx.copy_framebuffer(self._fbos[("resolve", key)], source)
+            resolved.add(name)
+        return tex
 
     def _gpu_mesh(self, mesh: Mesh) -> GpuMesh:
         fp = GpuMesh.fingerprint_of(mesh)
@@ -432,20 +413,30 @@ class Renderer:
         return self._read_frame(state, aovs=aovs)
 
     def _read_frame(self, state: dict, *, aovs: bool) -> Frame:
-        color = self._read(self._out_fbo, 0)
+        """Read the output and the AOV targets of the plan just run, each once, into the
+        arrays the frame keeps: the AOVs are views into their target's array (rows
+        flipped by the view when the target holds GL's bottom-up rows)."""
+        plan = state.pop("plan")
+        color = self._read_target(plan, plan.output)
+        if color.strides[0] < 0:  # a program that keeps GL's row order wrote it
+            color = np.ascontiguousarray(color)
         out_aovs = {}
         if aovs:
-            a, b, c = (self._read(self._aov_fbo, i) for i in range(3))
-            out_aovs = {
-                "alpha": a[..., 2].copy(),
-                "x": a[..., 0].copy(),
-                "D": a[..., 1].copy(),
-                "depth": b[..., 3].copy(),
-                "normal": b[..., :3].copy(),
-                "coverage": a[..., 3].copy(),
-                "uv": c[..., :2].copy(),
-            }
+            raw: dict[str, np.ndarray] = {}
+            for name, (target, first, count) in plan.aovs.items():
+                if target not in raw:
+                    raw[target] = self._read_target(plan, target)
+                arr = raw[target]
+                out_aovs[name] = arr[..., first] if count == 1 else arr[..., first : first + count]
         return Frame(color=color, aovs=out_aovs, info=state)
+
+    def _read_target(self, plan: Plan, name: str) -> np.ndarray:
+        """(H, W, C) float32 of a single-sample target, row 0 = top of the image."""
+        target = plan.targets[name]
+        w, h = self.size
+        arr = np.empty((h, w, target.components), dtype=np.float32)
+        self._target(name, target).read_into(arr)
+        return arr if self._top_first.get(name) else arr[::-1]
 
     @_in_context
     def shade(
@@ -542,56 +533,34 @@ class Renderer:
             raise RendererError(f"bounds must be (2, 3) finite world min/max, got {bounds!r}")
         params = resolve_params(look, camera=camera, bounds=bounds)
         gtone = self._gpu_tone(tone)
-        uniforms = self._uniforms(look, params, camera, lights, bounds, gtone, time)
-        defines = {**look_defines(look, animated=_animated(tone))}
-        if look.alpha == "front":
-            defines["USE_ALPHA"] = None
-        planes = {"u_gb_normal": gbuffer.normal, "u_gb_coverage": cov}
-        if gbuffer.depth is not None:  # the shader rebuilds P = eye + depth * ray
-            defines["GB_DEPTH"] = None
-            planes["u_gb_depth"] = gbuffer.filled_depth()
-            s, u, _ = camera.basis()
-            t = math.tan(math.radians(camera.fov) / 2.0)
-            uniforms["u_ray_x"] = s * t * (self.size[0] / self.size[1])
-            uniforms["u_ray_y"] = u * t
+        planes = {"gbuffer.normal": gbuffer.normal, "gbuffer.coverage": cov}
+        if gbuffer.depth is not None:
+            planes["gbuffer.depth"] = gbuffer.filled_depth()
         elif gbuffer.position is not None:
-            defines["GB_POSITION"] = None
-            planes["u_gb_position"] = gbuffer.world_positions(camera)
-        direct = look.outline is None  # no outline: the pass writes the final colour itself
-        if direct:
-            defines["GB_DIRECT"] = None
+            planes["gbuffer.position"] = gbuffer.world_positions(camera)
         if look.pattern_space == "uv" and gbuffer.uv is None:
             raise RendererError("pattern_space 'uv' needs a uv pass; the passes have none")
-        if gbuffer.uv is not None and (aovs or not direct or look.pattern_space == "uv"):
-            defines["GB_UV"] = None
-            planes["u_gb_uv"] = gbuffer.uv
+        if gbuffer.uv is not None:
+            planes["gbuffer.uv"] = gbuffer.uv
         if look.blend:
-            planes["u_gb_diffuse"] = gbuffer.diffuse
-        textures = [self._pass_texture(arr) for arr in planes.values()]
+            planes["gbuffer.diffuse"] = gbuffer.diffuse
+        given = frozenset(k.split(".")[1] for k in planes)
+        plan = shade_plan(look, _tone_shape(gtone), aovs=aovs, passes=given)
+        textures = {k: self._pass_texture(planes[k]) for k in plan.inputs if k in planes}
         try:
-            for unit, tex in enumerate(textures, start=2):
-                tex.use(location=unit)
-            gtone.tex.use(location=_TONE_UNIT)
-            bg = np.asarray(look.background, dtype=np.float64)
-            bg_premult = (*(srgb_to_linear(bg[:3]) * bg[3]), bg[3])
-            prog = self.programs.get(
-                "fullscreen.vert.glsl", "gbuffer.frag.glsl", defines, gbuffer_uniforms
-            )
-            wanted = prog.spec.required | prog.spec.optional
-            values = {k: v for k, v in uniforms.items() if k in wanted}
-            values.update({name: unit for unit, name in enumerate(planes, start=2)})
-            values["u_background"] = bg_premult
-            prog.set(values)
-            fbo = self._gbuffer_fbo(direct=direct, aovs=aovs)
-            fbo.use()
-            self.ctx.enable_only(moderngl.NOTHING)
-            self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
-            if not direct:
-                self._composite(look, bg_premult)
+            ctx = FrameContext(camera, bounds, tuple(lights), time, self.size)
+            self._run(plan, ctx, {**textures, "tone": gtone.tex})
         finally:
-            for tex in textures:
+            for tex in textures.values():
                 tex.release()
-        return {"params": params, "time": time, "camera": camera, "lights": lights, "look": look}
+        return {
+            "params": params,
+            "time": time,
+            "camera": camera,
+            "lights": lights,
+            "look": look,
+            "plan": plan,
+        }
 
     def _pass_texture(self, arr: np.ndarray):
         h, w = arr.shape[:2]
@@ -601,29 +570,12 @@ class Renderer:
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         return tex
 
-    def _gbuffer_fbo(self, *, direct: bool, aovs: bool):
-        """Targets of the deferred pass: the output itself (direct) or the composite's input,
-        and the AOV targets when they are read back or drawn from (outline)."""
-        fbos = self.__dict__.setdefault("_gb_fbos", {})
-        key = (direct, aovs or not direct)
-        if key not in fbos:
-            first = self._out_tex if direct else self._resolve_tex[0]
-            attachments = [first, *self._aov_tex] if key[1] else [first]
-            fbos[key] = self._own("framebuffer", self.ctx.framebuffer(attachments))
-        return fbos[key]
-
     def _fullscreen_vao(self, prog):
         vao = self._fullscreen.get(prog.key)
         if vao is None:
             vao = self.tracker.made("vertex_array", self.ctx.vertex_array(prog.mglo, []))
             self._fullscreen[prog.key] = vao
         return vao
-
-    def _read(self, fbo, attachment: int) -> np.ndarray:
-        w, h = self.size
-        raw = fbo.read(components=4, dtype="f4", attachment=attachment)
-        # glReadPixels returns the bottom row first: flip so row 0 = top.
-        return np.frombuffer(raw, dtype=np.float32).reshape(h, w, 4)[::-1].copy()
 
     @_in_context
     def draw(
@@ -682,107 +634,113 @@ class Renderer:
         if not math.isfinite(time):
             raise RendererError(f"time must be finite, got {time!r}")
         params = resolve_params(look, camera=camera, bounds=bounds)
-        animated = _animated(tone)
         gtone = self._gpu_tone(tone)
         gmeshes = [self._gpu_mesh(m) for m in meshes]
         if look.shape == "smooth":
             self._upload_smooth(meshes, gmeshes, params["smooth_iterations"])
-
-        uniforms = self._uniforms(look, params, camera, lights, bounds, gtone, time)
-        base = look_defines(look, animated=animated)
-        gtone.tex.use(location=_TONE_UNIT)
-        ctx = self.ctx
-        if aovs or look.outline is not None:
-            self._aov_fbo.use()
-            self._aov_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            ctx.enable_only(moderngl.DEPTH_TEST)
-            ctx.depth_func = "<"
-            self._aov_fbo.depth_mask = True
-            self._draw_meshes({**base, "PASS_AOV": None}, meshes, gmeshes, uniforms)
-
-        targets = self._msaa_targets(look.samples)
-        bg = np.asarray(look.background, dtype=np.float64)
-        bg_premult = (*(srgb_to_linear(bg[:3]) * bg[3]), bg[3])
-        if look.alpha == "layered":
-            fbo = targets["oit"]
-            fbo.use()
-            fbo.clear(0.0, 0.0, 0.0, 1.0)  # accum 0, revealage 1; weight target r = 0
-            ctx.enable_only(moderngl.BLEND)
-            ctx.blend_func = _BLEND_OIT
-            self._draw_meshes({**base, **color_pass_defines(look)}, meshes, gmeshes, uniforms)
-            ctx.copy_framebuffer(self._resolve_oit, fbo)
-        else:
-            fbo = targets["color"]
-            fbo.use()
-            fbo.clear(*bg_premult, depth=1.0)
-            fbo.depth_mask = True
-            ctx.depth_func = "<"
-            defines = {**base, **color_pass_defines(look)}
-            if look.alpha == "opaque":
-                ctx.enable_only(moderngl.DEPTH_TEST)
-            else:
-                if look.alpha == "front":
-                    # Depth pre-pass: only the nearest surface survives the LEQUAL test below.
-                    ctx.enable_only(moderngl.DEPTH_TEST)
-                    targets["depth"].use()
-                    targets["depth"].depth_mask = True
-                    self._draw_meshes({"PASS_DEPTH": None}, meshes, gmeshes, uniforms)
-                    fbo.use()
-                    fbo.depth_mask = False
-                    ctx.depth_func = "<="
-                ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
-                ctx.blend_func = _BLEND_OVER
-            self._draw_meshes(defines, meshes, gmeshes, uniforms)
-            fbo.depth_mask = True
-            ctx.copy_framebuffer(self._resolve_color, fbo)
-
-        self._composite(look, bg_premult)
-        return {"params": params, "time": time, "camera": camera, "lights": lights, "look": look}
+        plan = render_plan(look, _tone_shape(gtone), aovs=aovs)
+        ctx = FrameContext(camera, bounds, tuple(lights), time, self.size)
+        self._run(plan, ctx, {"tone": gtone.tex}, meshes=list(zip(meshes, gmeshes, strict=True)))
+        return {
+            "params": params,
+            "time": time,
+            "camera": camera,
+            "lights": lights,
+            "look": look,
+            "plan": plan,
+        }
 
     def _upload_smooth(self, meshes, gmeshes, iterations: int) -> None:
         for mesh, g in zip(meshes, gmeshes, strict=True):
             if g.smooth_key != iterations:
                 g.set_smooth_normals(iterations, smoothed_normals(mesh, iterations=iterations))
 
-    def _draw_meshes(self, defines, meshes, gmeshes, uniforms) -> None:
-        prog = self.programs.get("xtoon.vert.glsl", "xtoon.frag.glsl", defines, xtoon_uniforms)
-        wanted = prog.spec.required | prog.spec.optional
-        common = {k: v for k, v in uniforms.items() if k in wanted}
-        for mesh, g in zip(meshes, gmeshes, strict=True):
-            values = dict(common)
-            if "u_base_color" in wanted:
-                bc = np.asarray(mesh.base_color, dtype=np.float64)
-                values["u_base_color"] = (*srgb_to_linear(bc[:3]), bc[3])
-                (g.texture.tex if g.texture is not None else self._white).use(location=_BASE_UNIT)
+    # ---- the plan executor ---------------------------------------------------------------
+    def _run(self, plan: Plan, ctx: FrameContext, inputs: dict, *, meshes=()) -> None:
+        """Run ``plan`` for the frame ``ctx``: ``inputs`` maps its input resources to GL
+        textures, ``meshes`` holds (Mesh, GpuMesh) pairs of the ``model`` geometry."""
+        try:
+            results = evaluate_rules(plan, ctx)
+        except RuleError as exc:
+            raise LookError(exc.where, exc.reason) from None
+        resolved: set[str] = set()
+        self._top_first = {}
+        later: set[str] = set()
+        sampled_after = []
+        for p in reversed(plan.passes):  # what the passes after each one sample
+            sampled_after.append(set(later))
+            later |= p.samples()
+        sampled_after.reverse()
+        for p, after in zip(plan.passes, sampled_after, strict=True):
+            # A full-screen pass whose targets are only read back writes them top row first.
+            flip = (
+                p.depth is None
+                and not (set(p.targets) & after)
+                and all(d.fullscreen and _row_free(d) for d in p.draws)
+            )
+            fbo = self._begin_pass(plan, p)
+            for d in p.draws:
+                self._run_draw(plan, d, results, inputs, resolved, meshes, flip=flip)
+            if p.depth is not None and not p.state.depth_write:
+                fbo.depth_mask = True
+            for t in p.targets:
+                self._top_first[t] = flip
+
+    def _begin_pass(self, plan: Plan, p: Pass):
+        """Bind the pass's framebuffer, clear it, set its state; returns what it draws into."""
+        st, ctx = p.state, self.ctx
+        fbo = self._framebuffer(plan, p.targets, p.depth)
+        fbo.use()
+        if st.clear_color is not None or st.clear_depth is not None:
+            if p.depth is not None:
+                fbo.depth_mask = True
+            depth = 1.0 if st.clear_depth is None else st.clear_depth
+            fbo.clear(*(st.clear_color or (0.0, 0.0, 0.0, 0.0)), depth=depth)
+        if not st.color_write:
+            # Into the same depth buffer with no colour attachment (moderngl's color_mask
+            # did not take effect on llvmpipe).
+            fbo = self._framebuffer(plan, (), p.depth)
+            fbo.use()
+        flags = moderngl.NOTHING
+        if st.depth_test is not None:
+            flags |= moderngl.DEPTH_TEST
+        if st.blend is not None:
+            flags |= moderngl.BLEND
+        if st.cull is not None:
+            flags |= moderngl.CULL_FACE
+        ctx.enable_only(flags)
+        if st.depth_test is not None:
+            ctx.depth_func = _DEPTH_FUNCS[st.depth_test]
+        if p.depth is not None:
+            fbo.depth_mask = st.depth_write
+        if st.blend is not None:
+            ctx.blend_func = tuple(_FACTORS[f] for f in st.blend)
+        if st.cull is not None:
+            ctx.cull_face = st.cull
+        return fbo
+
+    def _run_draw(self, plan, d: Draw, results, inputs, resolved, meshes, *, flip: bool) -> None:
+        defines = {**d.defines, "READBACK_TOP_FIRST": None} if flip else d.defines
+        prog = self.programs.get(d.vertex, d.fragment, defines, SPECS[d.fragment])
+        values = uniform_values(d, results)
+        base_unit = None
+        for unit, (sampler, res) in enumerate(d.textures.items()):
+            values[sampler] = unit
+            if res == "material.base_texture":
+                base_unit = unit  # each mesh's own, bound below
+            elif res in inputs:
+                inputs[res].use(location=unit)
+            else:
+                self._sampled_texture(plan, res, resolved).use(location=unit)
+        if d.fullscreen:
+            prog.set(values)
+            self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
+            return
+        per_mesh = {k: v.what for k, v in d.uniforms.items() if isinstance(v, PerMesh)}
+        for mesh, g in meshes:
+            for name, what in per_mesh.items():
+                values[name] = _per_mesh_value(mesh, what)
+            if base_unit is not None:
+                (g.texture.tex if g.texture is not None else self._white).use(location=base_unit)
             prog.set(values)
             g.vao(prog).render(moderngl.TRIANGLES)
-
-    def _uniforms(self, look, params, camera, lights, bounds, gtone, time) -> dict:
-        if isinstance(gtone, GpuArtMap):
-            tone = ToneShape(tam=(gtone.levels, gtone.rows), tam_size=tuple(gtone.source.size))
-        else:
-            tone = ToneShape(frames=gtone.frames)
-        u = frame_uniforms(look, params, camera, lights, bounds, self.size, tone=tone, time=time)
-        u["u_tone"], u["u_base_texture"] = _TONE_UNIT, _BASE_UNIT
-        return u
-
-    def _composite(self, look: Look, bg_premult) -> None:
-        prog = self.programs.get(
-            "fullscreen.vert.glsl",
-            "composite.frag.glsl",
-            composite_defines(look),
-            composite_uniforms,
-        )
-        values: dict[str, object] = {"u_color": 0}
-        self._resolve_tex[0].use(location=0)
-        if look.alpha == "layered":
-            self._resolve_tex[1].use(location=1)
-            values.update(u_oit_weight=1, u_background=bg_premult)
-        if look.outline is not None:
-            self._aov_tex[0].use(location=2)
-            self._aov_tex[1].use(location=3)
-            values.update(u_aov_a=2, u_aov_b=3, **outline_uniforms(look.outline))
-        prog.set(values)
-        self._out_fbo.use()
-        self.ctx.enable_only(moderngl.NOTHING)
-        self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)

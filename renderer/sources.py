@@ -16,12 +16,10 @@ its ``#elif defined(D_SOURCE_<NAME>)`` branch in ``xtoon_detail()``.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-import numpy as np
-
+from . import rules
 from ._validate import LookError, check_choice, check_number
 
 #: Uniforms of the light-direction vector Dir = normalize(S - n P) (X^2-Toon Eq. 2).
@@ -89,6 +87,8 @@ class Source:
         vector), ``forward`` (the camera's look-at vector), ``lights`` (and so the
         position too when a light is a point light).
     resolve : fills the automatic params from ``(params, camera, bounds)``.
+    rule : the render-plan rule (:data:`renderer.rules.RULES`) that sets its uniforms when
+        a parameter is automatic: evaluated at every frame, by tonekit and the exports.
     check : cross-parameter rules on the given params.
     extra_defines : params -> defines besides the source's own.
     """
@@ -102,6 +102,7 @@ class Source:
     resolve: Callable | None = None
     check: Callable[[Mapping], None] | None = None
     extra_defines: Callable[[Mapping], dict] | None = None
+    rule: str = ""
     define_prefix: str = field(default="", repr=False)
 
     @property
@@ -123,27 +124,23 @@ class Source:
 
 
 # ------------------------------------------------------------------------- detail D
-def _bounds_depths(camera, bounds: np.ndarray) -> np.ndarray:
-    corners = np.array(
-        [[bounds[i, 0], bounds[j, 1], bounds[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
-    )
-    return (corners - np.asarray(camera.eye)) @ np.asarray(camera.forward)
+def _rule_context(camera, bounds):
+    from types import SimpleNamespace
+
+    return SimpleNamespace(camera=camera, bounds=bounds)
 
 
-def _resolve_depth(p: dict, camera, bounds) -> None:
-    depths = _bounds_depths(camera, bounds)
-    if p["z_min"] is None:
-        p["z_min"] = max(float(depths.min()), camera.near)
-    if p["r"] is None:
-        z_max = p["z_max"] if p["z_max"] is not None else float(depths.max())
-        if z_max <= p["z_min"] * (1 + 1e-6):
-            raise LookError(
-                "params.z_max",
-                f"z_max ({z_max:g}) must be > z_min ({p['z_min']:g}); set params z_min and "
-                "z_max (the automatic range from the model bounds is empty)",
-            )
-        p["r"] = z_max / p["z_min"]
-    p["z_max"] = p["z_min"] * p["r"]
+def _resolve_with(params_of: Callable, names: tuple[str, ...]) -> Callable:
+    """A source's ``resolve``: its rule's parameter function (:mod:`renderer.rules`, the
+    one implementation the render plan also evaluates), errors as :class:`LookError`."""
+
+    def resolve(p: dict, camera, bounds) -> None:
+        try:
+            p.update(params_of(_rule_context(camera, bounds), **{n: p[n] for n in names}))
+        except rules.RuleError as exc:
+            raise LookError(exc.where, exc.reason) from None
+
+    return resolve
 
 
 def _check_depth(p: Mapping) -> None:
@@ -154,27 +151,10 @@ def _check_depth(p: Mapping) -> None:
 
 
 def _check_focus(p: Mapping) -> None:
-    zc, zmin, r = p.get("focus"), p.get("z_min"), p.get("r", 4.0)
-    if zc is not None and zmin is not None and zc - r * zmin <= 0.0:
-        raise LookError(
-            "params.focus",
-            f"need focus - r * z_min > 0 (near side of the focus formula), got "
-            f"focus={zc:g}, z_min={zmin:g}, r={r:g}",
-        )
-
-
-def _resolve_focus(p: dict, camera, bounds) -> None:
-    if p["focus"] is None:
-        p["focus"] = float(np.linalg.norm(bounds.mean(axis=0) - np.asarray(camera.eye)))
-    if p["z_min"] is None:
-        p["z_min"] = p["focus"] / 20.0
-    _check_focus(p)
-
-
-def _focus_uniforms(p: Mapping) -> dict:
-    zc, zm, r = p["focus"], p["z_min"], p["r"]
-    lo, hi = zc - zm, zc + zm
-    return {"u_focus": (lo, hi, math.log((zc + r * zm) / hi), math.log((zc - r * zm) / lo))}
+    try:
+        rules.focus_check(p)
+    except rules.RuleError as exc:
+        raise LookError(exc.where, exc.reason) from None
 
 
 _EXPONENT = "exponent: larger values fall off faster"
@@ -224,9 +204,10 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
                 ),
             ),
             uniforms=frozenset({"u_z_min", "u_log_r", "u_eye", "u_forward"}),
-            values=lambda p: {"u_z_min": p["z_min"], "u_log_r": math.log(p["r"])},
+            values=rules.depth_uniforms,
             reads=frozenset({"position", "forward"}),
-            resolve=_resolve_depth,
+            resolve=_resolve_with(rules.depth_params, ("z_min", "z_max", "r")),
+            rule="depth_range",
             check=_check_depth,
         ),
         dict(
@@ -254,9 +235,10 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
                 Param("r", "number", 4.0, "blur ratio", low=1.0, low_open=True),
             ),
             uniforms=frozenset({"u_focus", "u_eye"}),
-            values=_focus_uniforms,
+            values=rules.focus_uniforms,
             reads=frozenset({"position"}),
-            resolve=_resolve_focus,
+            resolve=_resolve_with(rules.focus_params, ("focus", "z_min", "r")),
+            rule="focus_range",
             check=_check_focus,
         ),
         dict(

@@ -162,7 +162,7 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
     Examples
     --------
     >>> render_bytes((512, 512)) / 2**20  # MiB
-    107.0
+    73.0
     >>> render_bytes((8192, 8192)) > DEFAULT_MAX_MEMORY
     True
     """

@@ -41,7 +41,13 @@ float outline_edge(ivec2 p) {
 layout(location = 0) out vec4 o_color;  // sRGB, straight alpha
 
 void main() {
+#ifdef READBACK_TOP_FIRST
+    // Read back by glReadPixels (bottom row first): write the image upside down, so the
+    // rows come back top first with no flipping copy. The inputs are fetched unflipped.
+    ivec2 p = ivec2(int(gl_FragCoord.x), textureSize(u_color, 0).y - 1 - int(gl_FragCoord.y));
+#else
     ivec2 p = ivec2(gl_FragCoord.xy);
+#endif
     vec4 c = texelFetch(u_color, p, 0);
 #ifdef COMPOSITE_OIT
     float reveal = c.a;

@@ -45,7 +45,15 @@ vec4 emit(vec4 premult) {
 
 void main() {
     ivec2 size = textureSize(u_gb_normal, 0);
+#ifdef READBACK_TOP_FIRST
+    // Read back by glReadPixels (bottom row first): image row r goes to GL row r, so the
+    // rows come back top first; frag is where the pixel sits in the unflipped frame.
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    vec2 frag = vec2(gl_FragCoord.x, float(size.y) - gl_FragCoord.y);
+#else
     ivec2 p = ivec2(int(gl_FragCoord.x), size.y - 1 - int(gl_FragCoord.y));  // image row
+    vec2 frag = gl_FragCoord.xy;
+#endif
     vec3 nn = texelFetch(u_gb_normal, p, 0).xyz;
     float cov = clamp(texelFetch(u_gb_coverage, p, 0).r, 0.0, 1.0);
     if (cov <= 0.0 || dot(nn, nn) < 1e-12) {
@@ -54,7 +62,7 @@ void main() {
         return;
     }
 #if defined(GB_DEPTH)
-    vec2 ndc = gl_FragCoord.xy / vec2(size) * 2.0 - 1.0;
+    vec2 ndc = frag / vec2(size) * 2.0 - 1.0;
     vec3 P = u_eye + texelFetch(u_gb_depth, p, 0).r * (u_forward + ndc.x * u_ray_x + ndc.y * u_ray_y);
 #elif defined(GB_POSITION)
     vec3 P = texelFetch(u_gb_position, p, 0).xyz;

@@ -199,7 +199,7 @@ def test_allocation_failure_is_a_renderer_error(monkeypatch):
 
 def test_target_estimate_matches_what_the_renderer_allocates():
     """renderer.gpu.gpu_target_bytes (what tonekit.budget counts) == the real targets."""
-    from tonekit.renderer.gpu import gpu_target_bytes
+    from tonekit.renderer.gpu import SINGLE_TARGET_BYTES_PER_PIXEL, gpu_target_bytes
 
     def allocated(r):
         total = 0
@@ -212,8 +212,10 @@ def test_target_estimate_matches_what_the_renderer_allocates():
     tone = solid_tone((0.5, 0.5, 0.5, 1.0), (4, 4))
     with Renderer(size=(40, 24)) as r:
         for samples in (4, 1):
-            r.render(quad(), tone, look=Look(samples=samples))
-        # Both sample counts are now allocated; the 1x1 white texture is 16 bytes.
+            for alpha in ("opaque", "layered"):  # every colour-pass target of the count
+                r.render(quad(), tone, look=Look(samples=samples, alpha=alpha))
+        # Both sample counts are now allocated; the 1x1 white texture is 16 bytes; the
+        # constructor's single-sample targets are made once.
         both = gpu_target_bytes((40, 24), samples=4) + gpu_target_bytes((40, 24), samples=1)
-        single = gpu_target_bytes((40, 24), samples=0) - 40 * 24 * 36
-        assert allocated(r) - 16 == both - single
+        once = 40 * 24 * SINGLE_TARGET_BYTES_PER_PIXEL
+        assert allocated(r) - 16 == both - once
