@@ -255,12 +255,16 @@ def _data(value):
     return value
 
 
-def _uniform_data(src) -> dict:
+def _uniform_data(name: str, src) -> dict:
+    u = UNIFORMS.get(name) or OUTPUT_UNIFORMS.get(name)
+    out = {"type": u.glsl if u is not None else ""}
     if isinstance(src, Value):
-        return {"value": _data(src.value)}
-    if isinstance(src, FromRule):
-        return {"rule": src.call, "output": src.output}
-    return {"per_mesh": src.what}
+        out["value"] = _data(src.value)
+    elif isinstance(src, FromRule):
+        out.update(rule=src.call, output=src.output)
+    else:
+        out["per_mesh"] = src.what
+    return out
 
 
 def _pass_data(p: Pass) -> dict:
@@ -275,7 +279,7 @@ def _pass_data(p: Pass) -> dict:
                 "geometry": d.geometry,
                 "defines": {k: (None if v is None else _data(v)) for k, v in d.defines.items()},
                 "textures": dict(d.textures),
-                "uniforms": {k: _uniform_data(v) for k, v in sorted(d.uniforms.items())},
+                "uniforms": {k: _uniform_data(k, v) for k, v in sorted(d.uniforms.items())},
             }
             for d in p.draws
         ],

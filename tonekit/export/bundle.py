@@ -1,10 +1,13 @@
 """The files every export holds: ``look.json``, ``scene.json``, the tone texture, the model.
 
 ``look.json`` is the contract between tonekit and the target: the look's Look-table data,
-its define set, every uniform of the exported program with its value, GLSL type and
-meaning (:data:`renderer.uniforms.UNIFORMS`), the tone texture's conventions and the
-passes the look needs. ``scene.json`` is the scene it was exported with: size, camera,
-lights, time. Both are written from the same values tonekit renders with.
+its **render plan** (:mod:`renderer.plan`, ``plan``: the passes with their programs, render
+state, targets, textures and uniforms, each uniform a fixed value or a rule of the frame
+context; documented in ``docs/plan.md``), every uniform of the exported programs with its
+value at the export's frame, GLSL type and meaning (:data:`renderer.uniforms.UNIFORMS`),
+the frame context those values were evaluated with (``context``) and the tone texture's
+conventions. ``scene.json`` is the scene it was exported with: size, camera, lights, time.
+Both are written from the same plan tonekit renders with.
 """
 
 from __future__ import annotations
@@ -12,26 +15,17 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 import tonekit
-from tonekit.renderer.gpu import srgb_to_linear
-from tonekit.renderer.look import look_defines, resolve_params
-from tonekit.renderer.programs import define_set
-from tonekit.renderer.renderer import color_pass_defines, xtoon_uniforms
-from tonekit.renderer.uniforms import (
-    OUTPUT_UNIFORMS,
-    UNIFORMS,
-    composite_defines,
-    frame_uniforms,
-    outline_uniforms,
-)
+from tonekit.renderer import plan as _plan
+from tonekit.renderer.look import resolve_params
+from tonekit.renderer.rules import RULES
+from tonekit.renderer.uniforms import OUTPUT_UNIFORMS, UNIFORMS
 
-from .glsl import EXPORT_DEFINES, MESH_PROGRAMS
-from .tone import is_animated, tone_entry, tone_shape, write_tone
+from .tone import tone_entry, tone_shape, write_tone
 
-#: Bumped when a field of look.json or scene.json changes meaning.
-FORMAT_VERSION = 1
+#: Bumped when a field of look.json or scene.json changes meaning. 2: the render plan
+#: (``plan``, ``context``) replaces ``passes`` and ``output``.
+FORMAT_VERSION = 2
 MODEL_FILE = "model.glb"
 #: The exported program's vertex inputs -> the glTF attribute that feeds each.
 ATTRIBUTES = {
@@ -41,31 +35,91 @@ ATTRIBUTES = {
     "in_color": "COLOR_0",
     "in_smooth_normal": "_SMOOTH_NORMAL",
 }
+#: Where an exported program's files are, per dialect folder.
+PROGRAM_PATH = "glsl/{dialect}/{program}.{stage}"
+#: What a sampler of the exported programs is bound to, in words.
+_SAMPLER_VALUES = {
+    "tone": "the tone texture: look.json's tone entry",
+    "material.base_texture": "the glTF material's baseColorTexture (a 1x1 white texture if none)",
+}
+_PER_MESH_VALUES = {
+    "base_color": "the glTF material's baseColorFactor (linear rgb, alpha)",
+    "model_matrix": "the mesh's model matrix (the glTF node's: the identity here)",
+    "normal_matrix": "inverse transpose of the model matrix's upper 3x3",
+}
 
 
 def _plain(value):
     """JSON-friendly: arrays and tuples as (nested) lists of floats, ints kept."""
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value)
-    if isinstance(value, (np.integer, int)) and not isinstance(value, bool):
-        return int(value)
-    return value
+    return _plan._data(value)
 
 
-def program_defines(scene) -> dict[str, dict]:
-    """The define set of each exported program, as tonekit's renderer draws the look:
-    ``look`` (the colour pass), ``aov`` (with an outline) and ``output``."""
-    look = scene.settings.look
-    base = look_defines(look, animated=is_animated(scene.settings.texture))
-    out = {"look": {**base, **color_pass_defines(look)}}
-    if look.outline is not None:
-        out["aov"] = {**base, "PASS_AOV": None}
-    out["output"] = composite_defines(look)
-    return out
+def export_plan(scene) -> _plan.Plan:
+    """The plan the exports write: tonekit's render plan of the scene's look with the
+    export switches (:data:`renderer.plan.EXPORT_DEFINES`), without the AOV read-back."""
+    s = scene.settings
+    return _plan.render_plan(s.look, tone_shape(s.texture), aovs=False, export=True)
+
+
+def frame_context(scene) -> _plan.FrameContext:
+    """The frame context of the scene's frame (its first frame's lights, at its time)."""
+    return _plan.FrameContext(
+        scene.camera, scene.bounds, tuple(scene.settings.lights[0]), scene.time, scene.size
+    )
+
+
+def context_data(ctx: _plan.FrameContext) -> dict:
+    """A frame context as data (look.json ``context``)."""
+    cam = ctx.camera
+    return {
+        "camera": {
+            "eye": list(cam.eye),
+            "target": list(cam.target),
+            "up": list(cam.up),
+            "fov": cam.fov,
+            "near": cam.near,
+            "far": cam.far,
+        },
+        "bounds": _plain(ctx.bounds),
+        "lights": [
+            {"kind": li.kind, "vector": list(li.vector), "intensity": li.intensity}
+            for li in ctx.lights
+        ],
+        "time": ctx.time,
+        "size": list(ctx.size),
+    }
+
+
+def program_defines(plan: _plan.Plan) -> dict[str, dict]:
+    """The define set of each exported program of ``plan``: ``{name: defines}``."""
+    return {name: dict(d.defines) for name, d in plan.programs().items()}
+
+
+def _uniform_table(plan: _plan.Plan, results: dict) -> dict:
+    """Every uniform of the exported programs: type, meaning, what it changes with, its
+    value at the export's frame, and the rule that sets it per frame (if one does)."""
+    out: dict[str, dict] = {}
+    for p in plan.passes:
+        for d in p.draws:
+            for name, res in d.textures.items():
+                u = UNIFORMS.get(name) or OUTPUT_UNIFORMS[name]
+                value = _SAMPLER_VALUES.get(res, f"the target {res!r} of an earlier pass")
+                out.setdefault(name, _entry(u, value))
+            for name, src in d.uniforms.items():
+                u = UNIFORMS.get(name) or OUTPUT_UNIFORMS[name]
+                if isinstance(src, _plan.PerMesh):
+                    out.setdefault(name, _entry(u, _PER_MESH_VALUES[src.what]))
+                elif isinstance(src, _plan.FromRule):
+                    entry = _entry(u, _plain(results[src.call][src.output]))
+                    entry["rule"] = src.call
+                    out.setdefault(name, entry)
+                else:
+                    out.setdefault(name, _entry(u, _plain(src.value)))
+    return dict(sorted(out.items()))
+
+
+def _entry(u, value) -> dict:
+    return {"type": u.glsl, "meaning": u.meaning, "changes_with": u.changes_with, "value": value}
 
 
 def look_data(scene) -> dict:
@@ -73,113 +127,47 @@ def look_data(scene) -> dict:
     s = scene.settings
     look, tex = s.look, s.texture
     params = resolve_params(look, camera=scene.camera, bounds=scene.bounds)
-    lights = list(s.lights[0])
-    values = frame_uniforms(
-        look,
-        params,
-        scene.camera,
-        lights,
-        scene.bounds,
-        scene.size,
-        tone=tone_shape(tex),
-        time=scene.time,
-    )
-    programs = program_defines(scene)
-    defines = {**programs["look"], **EXPORT_DEFINES}
-    names: set[str] = set()
-    for kind in MESH_PROGRAMS:
-        if kind in programs:
-            spec = xtoon_uniforms(define_set({**programs[kind], **EXPORT_DEFINES}))
-            names |= spec.required | spec.optional
-    uniforms = {}
-    for name in sorted(names):
-        u = UNIFORMS[name]
-        entry = {"type": u.glsl, "meaning": u.meaning, "changes_with": u.changes_with}
-        if name == "u_tone":
-            entry["value"] = "the tone texture: look.json's tone entry"
-        elif name == "u_base_texture":
-            entry["value"] = "the glTF material's baseColorTexture (a 1x1 white texture if none)"
-        elif name == "u_base_color":
-            entry["value"] = "the glTF material's baseColorFactor (linear rgb, alpha)"
-        else:
-            entry["value"] = _plain(values[name])
-        uniforms[name] = entry
-    bg = np.asarray(look.background, dtype=np.float64)
+    plan = export_plan(scene)
+    ctx = frame_context(scene)
+    results = _plan.evaluate_rules(plan, ctx)
+    programs = plan.programs()
+    plan_data = plan.to_data()
+    plan_data["programs"] = {
+        name: {"vertex": d.vertex, "fragment": d.fragment, "files": PROGRAM_PATH.format(
+            dialect="<dialect>", program=name, stage="vert|frag")}
+        for name, d in programs.items()
+    }  # fmt: skip
     return {
         "format": FORMAT_VERSION,
         "tonekit": tonekit.__version__,
         "preset": scene.preset.name,
         "look": look.to_data(),
         "params": _plain(dict(params)),
-        "defines": {k: (None if v is None else _plain(v)) for k, v in sorted(defines.items())},
-        "uniforms": uniforms,
+        "defines": {
+            k: (None if v is None else _plain(v))
+            for k, v in sorted(programs["look"].defines.items())
+        },
+        "uniforms": _uniform_table(plan, results),
         "matrices": "mat4/mat3 values are written row by row (m[row][col]); GLSL's "
         "uniformMatrix* takes them column by column: transpose, or pass transpose = true",
         "attributes": ATTRIBUTES,
         "bounds": _plain(scene.bounds),
-        "bounds_meaning": "the model's world bounds (min, max corner): u_oit_depth follows "
-        "the camera over them",
+        "bounds_meaning": "the model's world bounds (min, max corner) at export; the rules "
+        "read each frame's own bounds (context.bounds)",
         "tone": tone_entry(tex),
-        "passes": {
-            "alpha": look.alpha,
-            "blend": {
-                "opaque": "none",
-                "layered": "weighted blended OIT: see layered_meaning",
-            }.get(
-                look.alpha,
-                "premultiplied over: src ONE, dst ONE_MINUS_SRC_ALPHA, in a linear target",
-            ),
-            "depth_prepass": look.alpha == "front",
-            "depth": "depth test LESS; alpha front: a depth-only pre-pass of the same "
-            "vertex shader, then the colour pass with LEQUAL and no depth writes; alpha "
-            "layered: no depth test",
-            "layered": look.alpha == "layered",
-            "layered_meaning": "weighted blended OIT (McGuire & Bavoil 2013): look.frag "
-            "writes two targets (RGBA float: accumulation and revealage; weight in r), "
-            "cleared to (0, 0, 0, 1), blended with src ONE, dst ONE for rgb and src ZERO, "
-            "dst ONE_MINUS_SRC_ALPHA for alpha, no depth test; the output pass resolves "
-            "them over u_background (u_color = target 0, u_oit_weight = target 1)",
-            "samples": look.samples,
-            "clear": _plain([*(srgb_to_linear(bg[:3]) * bg[3]), bg[3]]),
-            "clear_meaning": "the background, premultiplied linear RGBA: clear the colour "
-            "target with it",
-            "output": "look.frag writes premultiplied linear RGBA into a float (or half "
-            "float) target; output.frag reads it (u_color) and writes straight-alpha sRGB",
-            "aov": look.outline is not None,
-            "aov_meaning": "with an outline, first an AOV pass (aov.vert|frag) into three "
-            "single-sample float targets (RGBA32F) cleared to 0 with a depth buffer: depth "
-            "test LESS with writes, no blending; the output pass reads targets 0 and 1",
-        },
-        "output": output_data(look),
+        "plan": plan_data,
+        "rules": {
+            name: {
+                "doc": r.doc,
+                "reads": sorted(r.reads),
+                "sets": list(r.sets),
+                "args": list(r.args),
+            }
+            for name, r in RULES.items()
+            if r.exported
+        },  # fmt: skip
+        "context": context_data(ctx),
     }
-
-
-def output_data(look) -> dict:
-    """The output pass's defines and uniforms (look.json ``output``)."""
-    units = {
-        "u_color": "the resolved colour pass (layered: OIT target 0)",
-        "u_oit_weight": "the resolved OIT target 1",
-        "u_aov_a": "AOV target 0",
-        "u_aov_b": "AOV target 1",
-    }
-    values = outline_uniforms(look.outline) if look.outline is not None else {}
-    names = ["u_color"]
-    if look.alpha == "layered":
-        bg = np.asarray(look.background, dtype=np.float64)
-        values["u_background"] = [*(srgb_to_linear(bg[:3]) * bg[3]), bg[3]]
-        names += ["u_oit_weight", "u_background"]
-    if look.outline is not None:
-        names += ["u_aov_a", "u_aov_b", *outline_uniforms(look.outline)]
-    uniforms = {}
-    for name in names:
-        u = OUTPUT_UNIFORMS[name]
-        uniforms[name] = {
-            "type": u.glsl,
-            "meaning": u.meaning,
-            "changes_with": u.changes_with,
-            "value": units[name] if name in units else _plain(values[name]),
-        }
-    return {"defines": dict(composite_defines(look)), "uniforms": uniforms}
 
 
 def scene_data(scene) -> dict:
@@ -198,6 +186,8 @@ def scene_data(scene) -> dict:
             "near": cam.near,
             "far": cam.far,
             "fov_meaning": "vertical field of view in degrees; aspect = size[0] / size[1]",
+            "near_far_meaning": "clip distances; leave them out for tonekit's automatic "
+            "clip planes of the camera's eye and target over the model's bounds",
         },
         "lights": [
             {"kind": li.kind, "vector": list(li.vector), "intensity": li.intensity}

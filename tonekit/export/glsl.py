@@ -1,22 +1,25 @@
 """Self-contained GLSL of a look: the renderer's own shader files, includes resolved.
 
-The exported shaders are not a second copy of the X-Toon formulas: they are
-``renderer/shaders/xtoon.vert/frag.glsl`` (and the output pass, ``composite.frag.glsl``)
-run through the renderer's preprocessor with the look's define set and three export
-switches (:data:`EXPORT_DEFINES`). Every ``#ifdef`` branch stays in the text, so a user
-can change a define by hand; the ``#version`` line is the target dialect's, and GLSL ES
-gets the precision statements it requires.
+The exported shaders are not a second copy of the X-Toon formulas: they are the programs
+of the look's render plan (:func:`tonekit.export.bundle.export_plan`):
+``renderer/shaders/xtoon.vert/frag.glsl`` and the output pass, ``composite.frag.glsl``,
+run through the renderer's preprocessor with each draw's define set (the mesh programs
+with three export switches, :data:`renderer.plan.EXPORT_DEFINES`). Every ``#ifdef``
+branch stays in the text, so a user can change a define by hand; the ``#version`` line is
+the target dialect's, and GLSL ES gets the precision statements it requires.
 """
 
 from __future__ import annotations
 
+from tonekit.renderer.plan import EXPORT_DEFINES, Plan
 from tonekit.renderer.preprocess import preprocess
+
+from .bundle import PROGRAM_PATH, export_plan, readme_text, write_common
+
+__all__ = ["DIALECTS", "EXPORT_DEFINES", "program_sources", "write_glsl", "write_shaders"]
 
 #: The dialects: folder name -> #version line.
 DIALECTS = {"330": "#version 330 core", "es300": "#version 300 es"}
-#: What the exported programs need that tonekit's own do not: meshes with a model matrix,
-#: vertex data in glTF's conventions, the tone image as engines load a PNG.
-EXPORT_DEFINES = {"XT_MODEL_MATRIX": None, "XT_GLTF_INPUTS": None, "XT_TONE_STRAIGHT": None}
 #: GLSL ES has no default float precision in fragment shaders, nor for array samplers.
 _ES_PRECISION = (
     "precision highp float;",
@@ -24,21 +27,16 @@ _ES_PRECISION = (
     "precision highp sampler2D;",
     "precision highp sampler2DArray;",
 )
-#: exported program -> (renderer vertex shader, fragment shader); ``aov`` only for looks
-#: with an outline (the output pass finds the lines in its targets).
-PROGRAM_FILES = {
-    "look": ("xtoon.vert.glsl", "xtoon.frag.glsl"),
-    "aov": ("xtoon.vert.glsl", "xtoon.frag.glsl"),
-    "output": ("fullscreen.vert.glsl", "composite.frag.glsl"),
-}
-#: Programs that draw the meshes (and take the export switches).
-MESH_PROGRAMS = ("look", "aov")
 
 _HEADER = {
     "look": (
         "// tonekit X-Toon look, exported by `tonekit export` from renderer/shaders/{src}.",
         "// Every uniform is listed with its value and meaning in look.json. Writes",
         "// premultiplied linear RGBA; output.frag turns that into the displayed sRGB frame.",
+    ),
+    "depth": (
+        "// tonekit depth pre-pass (alpha front), exported from renderer/shaders/{src}: the",
+        "// look's vertex positions, no colour; then look.* draws at the stored depth (LEQUAL).",
     ),
     "aov": (
         "// tonekit AOV pass (for the outline), exported from renderer/shaders/{src}: three",
@@ -49,7 +47,7 @@ _HEADER = {
         "// tonekit output pass, exported from renderer/shaders/{src}: reads the look's",
         "// premultiplied linear colour (u_color, same size as the frame; with an outline also",
         "// the AOV targets u_aov_a, u_aov_b), writes straight sRGB. Draw 3 vertices with no",
-        "// vertex buffer (the triangle comes from gl_VertexID). Uniforms: look.json output.",
+        "// vertex buffer (the triangle comes from gl_VertexID). Uniforms: look.json plan.",
     ),
 }
 
@@ -63,15 +61,16 @@ def _dialect(text: str, dialect: str, header: tuple[str, ...]) -> str:
     return "\n".join(out + lines[1:]) + "\n"
 
 
-def program_sources(programs: dict[str, dict], dialect: str) -> dict[str, str]:
-    """``{exported file name: GLSL}`` for the programs of a look, ``{"look": defines,
-    "output": defines[, "aov": defines]}`` (see :func:`tonekit.export.bundle.program_defines`),
-    in ``dialect`` (a key of :data:`DIALECTS`).
+def program_sources(plan: Plan, dialect: str) -> dict[str, str]:
+    """``{exported file name: GLSL}`` for every program of a render plan (one per program
+    name: ``look``, ``output`` and, as the look needs them, ``depth`` and ``aov``), in
+    ``dialect`` (a key of :data:`DIALECTS`).
 
     Examples
     --------
-    >>> src = program_sources({"look": {"X_SOURCE_LAMBERT": None, "D_SOURCE_CONSTANT": None,
-    ...                        "XT_KEY_LIGHT": None, "PASS_COLOR": None}, "output": {}}, "es300")
+    >>> from tonekit.renderer import Look
+    >>> from tonekit.renderer.plan import render_plan
+    >>> src = program_sources(render_plan(Look(), aovs=False, export=True), "es300")
     >>> sorted(src)
     ['look.frag', 'look.vert', 'output.frag', 'output.vert']
     >>> src["look.frag"].splitlines()[0], "#include" in src["look.frag"]
@@ -80,30 +79,26 @@ def program_sources(programs: dict[str, dict], dialect: str) -> dict[str, str]:
     if dialect not in DIALECTS:
         raise ValueError(f"dialect: expected one of {', '.join(DIALECTS)}, got {dialect!r}")
     out = {}
-    for kind, defines in programs.items():
-        if kind in MESH_PROGRAMS:
-            defines = {**defines, **EXPORT_DEFINES}
-        for stage, src in zip(("vert", "frag"), PROGRAM_FILES[kind], strict=True):
-            text = preprocess(src, defines=defines).text
-            header = tuple(line.format(src=src) for line in _HEADER[kind])
-            out[f"{kind}.{stage}"] = _dialect(text, dialect, header)
+    for name, draw in plan.programs().items():
+        for stage, src in (("vert", draw.vertex), ("frag", draw.fragment)):
+            text = preprocess(src, defines=dict(draw.defines)).text
+            header = tuple(line.format(src=src) for line in _HEADER[name])
+            out[f"{name}.{stage}"] = _dialect(text, dialect, header)
     return out
 
 
 def write_glsl(scene, dest) -> None:
     """The plain GLSL target: the common files and ``glsl/<dialect>/`` for each dialect."""
-    from .bundle import readme_text, write_common
-
     write_common(scene, dest, readme=readme_text("glsl", scene))
     write_shaders(scene, dest, DIALECTS)
 
 
 def write_shaders(scene, dest, dialects) -> None:
-    """``glsl/<dialect>/{look,output[,aov]}.{vert,frag}`` for the scene's look."""
-    from .bundle import program_defines
-
+    """``glsl/<dialect>/<program>.{vert,frag}`` for every program of the scene's plan."""
+    plan = export_plan(scene)
     for dialect in dialects:
-        folder = dest / "glsl" / dialect
-        folder.mkdir(parents=True)
-        for name, text in program_sources(program_defines(scene), dialect).items():
-            (folder / name).write_text(text)
+        for name, text in program_sources(plan, dialect).items():
+            program, stage = name.split(".")
+            path = dest / PROGRAM_PATH.format(dialect=dialect, program=program, stage=stage)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)

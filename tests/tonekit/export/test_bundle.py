@@ -14,7 +14,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from export_helpers import scene_for  # noqa: E402
 from tonekit.renderer.look import LOOK_FIELDS  # noqa: E402
-from tonekit.renderer.uniforms import UNIFORMS  # noqa: E402
+from tonekit.renderer.uniforms import OUTPUT_UNIFORMS, UNIFORMS  # noqa: E402
 
 from tonekit.cli import cli  # noqa: E402
 from tonekit.export import ExportError, export_look, export_scene  # noqa: E402
@@ -59,7 +59,8 @@ def test_look_json_has_every_uniform_with_value_type_and_meaning(blend_export, b
     assert look["look"] == blend_scene.settings.look.to_data()
     assert {"u_view_proj", "u_eye", "u_key_light", "u_c", "u_base_color"} <= set(look["uniforms"])
     for name, u in look["uniforms"].items():
-        assert u["type"] == UNIFORMS[name].glsl and u["meaning"] and "value" in u
+        table = UNIFORMS if name in UNIFORMS else OUTPUT_UNIFORMS  # every exported program's
+        assert u["type"] == table[name].glsl and u["meaning"] and "value" in u
     assert look["uniforms"]["u_c"]["value"] == 1.0
     assert look["defines"]["USE_BLEND"] is None and "X_SOURCE_LAMBERT" in look["defines"]
     assert look["tone"]["width"] == 256 and look["tone"]["height"] == 16  # the preset's shape
@@ -101,9 +102,12 @@ def test_an_outline_brings_the_aov_pass_and_its_output_uniforms(tmp_path):
     out = export_look(tmp_path / "o", target="glsl", preset="classic_toon", size=(32, 32),
                       changes={"look.outline": {"width": 2.5, "color": [1, 0, 0]}})  # fmt: skip
     look = json.loads((out / "look.json").read_text())
-    assert look["passes"]["aov"] and "u_view" in look["uniforms"]
-    assert look["output"]["defines"] == {"USE_OUTLINE": None}
-    u = look["output"]["uniforms"]
+    passes = {p["name"]: p for p in look["plan"]["passes"]}
+    assert "aov" in passes and "u_view" in look["uniforms"]
+    (output,) = passes["output"]["draws"]
+    assert output["defines"] == {"USE_OUTLINE": None}
+    assert output["textures"] == {"u_color": "color", "u_aov_a": "aov_a", "u_aov_b": "aov_b"}
+    u = output["uniforms"]
     assert u["u_outline_radius"]["value"] == 3 and u["u_outline_color"]["value"] == [1, 0, 0]
     for dialect in ("330", "es300"):
         names = sorted(p.name for p in (out / "glsl" / dialect).iterdir())
@@ -159,8 +163,11 @@ def test_every_alpha_mode_and_outline_exports_to_the_glsl_targets(tmp_path):
                               preset="classic_toon", changes={"look.alpha": alpha,
                               "look.outline": True})  # fmt: skip
             look = json.loads((out / "look.json").read_text())
-            assert look["passes"]["alpha"] == alpha and look["passes"]["aov"]
-            assert look["passes"]["layered"] == (alpha == "layered")
+            plan = look["plan"]
+            names = [p["name"] for p in plan["passes"]]
+            assert look["look"]["alpha"] == alpha and names[0] == "aov"
+            assert ("oit_weight" in plan["targets"]) == (alpha == "layered")
+            assert ("depth" in names) == (alpha == "front")
 
 
 def test_every_shader_field_is_exported_and_every_other_field_is_handled_or_refused():

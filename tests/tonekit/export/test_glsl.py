@@ -163,27 +163,36 @@ def upload_model(ctx, doc: dict, blob: bytes, inputs: dict) -> list[dict]:
     return meshes
 
 
-def draw_meshes(ctx, prog, meshes) -> None:
+def draw_meshes(ctx, prog, meshes, base_unit) -> None:
     for m in meshes:
         content = [(b, f, name) for name, (b, f) in m["buffers"].items() if name in prog]
         vao = ctx.vertex_array(prog, content, index_buffer=m["indices"], index_element_size=4)
-        if "u_base_texture" in prog:
-            m["base"].use(1)
-            prog["u_base_texture"].value = 1
+        if base_unit is not None and "u_base_texture" in prog:
+            m["base"].use(base_unit)
             prog["u_base_color"].value = m["factor"]
         vao.render(moderngl.TRIANGLES)
         vao.release()
 
 
+_FACTORS = {
+    "zero": moderngl.ZERO,
+    "one": moderngl.ONE,
+    "src_alpha": moderngl.SRC_ALPHA,
+    "one_minus_src_alpha": moderngl.ONE_MINUS_SRC_ALPHA,
+}
+
+
 def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
-    """The frame as an engine following README.md would draw it: (H, W, 4) float sRGB."""
+    """The frame as an engine following README.md would draw it: run look.json's plan with
+    plain moderngl code; (H, W, 4) float sRGB."""
     look = json.loads((folder / "look.json").read_text())
     scene = json.loads((folder / "scene.json").read_text())
+    plan = look["plan"]
     src = {p.name: p.read_text() for p in (folder / "glsl" / dialect).iterdir()}
     w, h = scene["size"]
     c = scene["camera"]
     view = look_at(c["eye"], c["target"], c["up"])
-    camera = {
+    camera = {  # the camera rule, from scene.json's camera
         "u_view_proj": perspective(c["fov"], w / h, c["near"], c["far"]) @ view,
         "u_view": view,
         "u_eye": c["eye"],
@@ -193,106 +202,90 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
     ctx = moderngl.create_standalone_context(backend="egl")
     try:
         progs = {
-            kind: ctx.program(
-                vertex_shader=src[f"{kind}.vert"], fragment_shader=src[f"{kind}.frag"]
+            name: ctx.program(
+                vertex_shader=src[f"{name}.vert"], fragment_shader=src[f"{name}.frag"]
             )
-            for kind in ("look", "aov", "output")
-            if f"{kind}.vert" in src
+            for name in plan["programs"]
         }
-        assert ("aov" in progs) == look["passes"]["aov"]
         entry = look["tone"]
         if entry["kind"] == "art_map":
             tone = art_map_texture(ctx, entry, (folder / entry["data"]).read_bytes())
         else:
             tone = png_texture(ctx, (folder / entry["file"]).read_bytes(), mipmaps=False)
-        tone.use(0)
-        for kind in ("look", "aov"):
-            if kind not in progs:
-                continue
-            for name, u in look["uniforms"].items():
-                value = camera.get(name, u["value"])
-                if u["type"] != "sampler" and not isinstance(value, str):
-                    set_uniform(progs[kind], name, value, u["type"])
-            progs[kind]["u_tone"].value = 0
         doc, blob = read_glb((folder / scene["model"]).read_bytes())
         meshes = upload_model(ctx, doc, blob, {v: k for k, v in look["attributes"].items()})
+        gl = {}  # target -> texture or renderbuffer
+        for name, t in plan["targets"].items():
+            ms = t["samples"] if t["samples"] > 1 else 0
+            if t["kind"] == "depth":
+                gl[name] = ctx.depth_renderbuffer((w, h), samples=ms)
+            elif ms:
+                gl[name] = ctx.renderbuffer((w, h), 4, samples=ms, dtype="f4")
+            else:
+                gl[name] = ctx.texture((w, h), t["components"], dtype="f4")
+        resolved = {}
 
-        aov = None
-        if "aov" in progs:  # single-sample float targets, as the README says
-            aov = [ctx.texture((w, h), 4, dtype="f4") for _ in range(3)]
-            afbo = ctx.framebuffer(aov, ctx.depth_renderbuffer((w, h)))
-            afbo.use()
-            afbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            ctx.enable(moderngl.DEPTH_TEST)
-            ctx.depth_func = "<"
-            draw_meshes(ctx, progs["aov"], meshes)
-            ctx.disable(moderngl.DEPTH_TEST)
+        def sampled(name):  # a multisampled target is resolved once, when first sampled
+            if plan["targets"][name]["samples"] == 1:
+                return gl[name]
+            if name not in resolved:
+                resolved[name] = ctx.texture((w, h), 4, dtype="f4")
+                ctx.copy_framebuffer(ctx.framebuffer([resolved[name]]), ctx.framebuffer([gl[name]]))
+            return resolved[name]
 
-        passes = look["passes"]
-        samples = passes["samples"] if passes["samples"] > 1 else 0
-        alpha = passes["alpha"]
-        if passes["layered"]:  # weighted blended OIT: two targets, no depth test
-            targets = [ctx.renderbuffer((w, h), 4, samples=samples, dtype="f4") for _ in "ab"]
-            fbo = ctx.framebuffer(targets)
+        for p in plan["passes"]:
+            st = p["state"]
+            fbo = ctx.framebuffer(
+                [gl[t] for t in p["targets"]], gl[p["depth"]] if p["depth"] else None
+            )
             fbo.use()
-            fbo.clear(0.0, 0.0, 0.0, 1.0)
-            ctx.enable(moderngl.BLEND)
-            ctx.blend_func = (moderngl.ONE, moderngl.ONE,
-                              moderngl.ZERO, moderngl.ONE_MINUS_SRC_ALPHA)  # fmt: skip
-            draw_meshes(ctx, progs["look"], meshes)
-            ctx.disable(moderngl.BLEND)
-            resolved = [ctx.texture((w, h), 4, dtype="f4") for _ in "ab"]
-            ctx.copy_framebuffer(ctx.framebuffer(resolved), fbo)
-            return output_pass(ctx, look, progs["output"], resolved, aov, (w, h))
-        color = ctx.renderbuffer((w, h), 4, samples=samples, dtype="f4")
-        fbo = ctx.framebuffer([color], ctx.depth_renderbuffer((w, h), samples=samples))
-        fbo.use()
-        fbo.clear(*passes["clear"], depth=1.0)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = "<"
-        if alpha == "front":
-            fbo.color_mask = (False, False, False, False)
+            if st["clear_color"] is not None or st["clear_depth"] is not None:
+                fbo.clear(*(st["clear_color"] or (0, 0, 0, 0)), depth=st["clear_depth"] or 1.0)
+            if not st["color_write"]:  # (a depth pre-pass draws into one colour target)
+                fbo.color_mask = (False,) * 4
+            fbo.depth_mask = st["depth_write"]
             fbo.use()  # moderngl applies a framebuffer's masks when it is bound
-            draw_meshes(ctx, progs["look"], meshes)
-            fbo.color_mask = (True, True, True, True)
-            fbo.depth_mask = False
-            fbo.use()
-            ctx.depth_func = "<="
-        if alpha != "opaque":
-            ctx.enable(moderngl.BLEND)
-            ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA,
-                              moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)  # fmt: skip
-        draw_meshes(ctx, progs["look"], meshes)
-        fbo.depth_mask = True
-        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST)
-
-        resolved = ctx.texture((w, h), 4, dtype="f4")
-        ctx.copy_framebuffer(ctx.framebuffer([resolved]), fbo)
-        return output_pass(ctx, look, progs["output"], [resolved], aov, (w, h))
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+            if st["depth_test"]:
+                ctx.enable(moderngl.DEPTH_TEST)
+                ctx.depth_func = {"less": "<", "lequal": "<="}[st["depth_test"]]
+            if st["blend"]:
+                ctx.enable(moderngl.BLEND)
+                ctx.blend_func = tuple(_FACTORS[f] for f in st["blend"])
+            for d in p["draws"]:
+                prog = progs[d["program"]]
+                for name, u in d["uniforms"].items():
+                    if u.get("per_mesh") in ("model_matrix", "normal_matrix"):
+                        # model.glb's nodes have no transform (its vertices are world space)
+                        set_uniform(prog, name, np.eye(4 if u["type"] == "mat4" else 3), u["type"])
+                        continue
+                    if "per_mesh" in u:
+                        continue  # the base colour: draw_meshes sets each mesh's own
+                    value = (
+                        camera[name]
+                        if u.get("rule") == "camera"
+                        else (u["value"] if "value" in u else look["uniforms"][name]["value"])
+                    )
+                    set_uniform(prog, name, value, u["type"])
+                units = {}
+                for unit, (name, res) in enumerate(d["textures"].items()):
+                    units[res] = unit
+                    if name in prog:
+                        prog[name].value = unit
+                    if res == "tone":
+                        tone.use(unit)
+                    elif res != "material.base_texture":
+                        sampled(res).use(unit)
+                if d["geometry"] == "fullscreen":
+                    ctx.vertex_array(prog, []).render(moderngl.TRIANGLES, vertices=3)
+                else:
+                    draw_meshes(ctx, prog, meshes, units.get("material.base_texture"))
+            fbo.depth_mask = True
+        ofbo = ctx.framebuffer([gl[plan["output"]]])
+        img = np.frombuffer(ofbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)
+        return img[::-1].copy()  # GL rows run bottom-up
     finally:
         ctx.release()
-
-
-def output_pass(ctx, look, out, resolved, aov, size) -> np.ndarray:
-    """The output pass over the resolved colour (or OIT) targets and the AOV targets."""
-    w, h = size
-    final = ctx.texture((w, h), 4, dtype="f4")
-    ofbo = ctx.framebuffer([final])
-    ofbo.use()
-    units = {"u_color": 0, "u_oit_weight": 1, "u_aov_a": 2, "u_aov_b": 3}
-    for unit, tex in zip((0, 1), resolved, strict=False):
-        tex.use(unit)
-    if aov is not None:
-        aov[0].use(2)
-        aov[1].use(3)
-    for name, u in look["output"]["uniforms"].items():
-        if u["type"] == "sampler":
-            out[name].value = units[name]
-        else:
-            set_uniform(out, name, u["value"], u["type"])
-    ctx.vertex_array(out, []).render(moderngl.TRIANGLES, vertices=3)
-    img = np.frombuffer(ofbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)
-    return img[::-1].copy()  # GL rows run bottom-up
 
 
 # ------------------------------------------------------------------------------ tests
