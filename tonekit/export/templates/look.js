@@ -1,20 +1,24 @@
 // tonekit X-Toon look for three.js, written by `tonekit export --target threejs`.
 //
-// The materials run the exported GLSL ES 3.00 program (glsl/es300/look.vert|frag) as a
-// THREE.RawShaderMaterial (GLSL 3): the same shader files as tonekit's renderer, so the
-// same formulas. Every uniform's value and meaning is in look.json; camera and model
-// uniforms are updated before each draw, lights by setLights() and time by setTime().
+// A runner of look.json's render plan (tonekit's own, see docs/plan.md): its passes in
+// order, each into its targets with its render state, each draw a THREE.RawShaderMaterial
+// (GLSL 3) of an exported program (glsl/es300/<program>.vert|frag: tonekit's own shader
+// files, so the same formulas). A uniform is a value, or a rule of the frame context that
+// is evaluated at every frame from three.js's camera, the meshes' bounding boxes, the
+// lights and the time (RULES below: the same rules as tonekit's renderer/rules.py). So
+// your own camera and your own object refit an automatic depth range as tonekit would; a
+// parameter the look gave explicitly stays fixed.
 //
 //   import * as THREE from "three";
 //   import { loadLook } from "./look.js";
 //   const look = await loadLook(THREE);          // reads look.json, the shaders, tone.png
 //   look.apply(gltf.scene);                      // X-Toon materials on every mesh
-//   look.render(renderer, scene, camera);        // linear target, then the sRGB output pass
+//   look.render(renderer, scene, camera);        // the plan: linear targets, then sRGB
 //
-// The look writes premultiplied linear colour; render() draws it into a half-float,
-// multisampled target cleared to the background and then runs the output pass (straight
-// sRGB) into the canvas, as tonekit does. In an EffectComposer pipeline use
-// materialFor(mesh) and an output pass of your own.
+// The colour pass writes premultiplied linear colour into a half-float multisampled
+// target cleared to the background; the output pass (straight sRGB) draws into the
+// canvas. In an EffectComposer pipeline use materialFor(mesh) and an output pass of your
+// own.
 
 const GLTF_TO_THREE = {
   POSITION: "position",
@@ -24,14 +28,188 @@ const GLTF_TO_THREE = {
   _SMOOTH_NORMAL: "_smooth_normal",
 };
 
-// Uniforms each mesh has its own value of (set in materialFor and before each draw).
-const PER_MESH = new Set(["u_model", "u_normal_matrix", "u_base_color", "u_base_texture"]);
-
 function stripVersion(src) {
   // three.js writes "#version 300 es" itself for glslVersion GLSL3.
   return src.replace(/^#version[^\n]*\n/, "");
 }
 
+// ------------------------------------------------------------------------ the rules
+// One function per rule of tonekit's rule table (renderer/rules.py), on a frame context
+// (frameContext below): eye, forward (unit look-at), near, far, fov (vertical, degrees),
+// aspect, view and proj (row-major 4x4), bounds ([min, max] world corners of the object),
+// lights ([{kind, vector, intensity}], the first is the key light), time, size ([w, h]).
+// Matrices come out row-major (m[row][col]), as look.json writes them.
+
+export class RuleError extends Error {
+  constructor(where, reason) {
+    super(`${where}: ${reason}`);
+    this.where = where;
+    this.reason = reason;
+  }
+}
+
+const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const norm = (a) => Math.sqrt(dot(a, a));
+const centre = (b) => [0, 1, 2].map((i) => (b[0][i] + b[1][i]) / 2);
+const g = (v) => (Number.isInteger(v) ? String(v) : String(Number(v.toPrecision(6))));
+
+function matmul(a, b) {
+  return a.map((row) => b[0].map((_, j) => row.reduce((s, v, k) => s + v * b[k][j], 0)));
+}
+
+// The view depths (along the look-at vector) of the 8 corners of the bounds.
+export function cornerDepths(ctx) {
+  const out = [];
+  for (const x of [ctx.bounds[0][0], ctx.bounds[1][0]])
+    for (const y of [ctx.bounds[0][1], ctx.bounds[1][1]])
+      for (const z of [ctx.bounds[0][2], ctx.bounds[1][2]])
+        out.push(dot(sub([x, y, z], ctx.eye), ctx.forward));
+  return out;
+}
+
+const lightVec4 = (l) => [...l.vector, l.kind === "point" ? 1 : 0];
+
+function lightSums(lights) {
+  // X^2-Toon Eq. 2 in O(1): Dir = normalize(S - n P); a directional light outweighs
+  // every point light, so with any, S sums the directional ones and n = 0.
+  const dirs = lights.filter((l) => l.kind === "directional");
+  const sumOf = (ls) =>
+    ls.reduce((s, l) => s.map((c, i) => c + l.intensity * l.vector[i]), [0, 0, 0]);
+  if (dirs.length) return [sumOf(dirs), 0];
+  return [sumOf(lights), lights.reduce((s, l) => s + l.intensity, 0)];
+}
+
+export function depthParams(ctx, { z_min = null, z_max = null, r = null } = {}) {
+  const depths = cornerDepths(ctx);
+  if (z_min === null) z_min = Math.max(Math.min(...depths), ctx.near);
+  if (r === null) {
+    if (z_max === null) z_max = Math.max(...depths);
+    if (z_max <= z_min * (1 + 1e-6))
+      throw new RuleError(
+        "params.z_max",
+        `z_max (${g(z_max)}) must be > z_min (${g(z_min)}); set params z_min and z_max ` +
+          "(the automatic range from the model bounds is empty)",
+      );
+    r = z_max / z_min;
+  }
+  return { z_min, z_max: z_min * r, r };
+}
+
+export function focusParams(ctx, { focus = null, z_min = null, r = 4.0 } = {}) {
+  if (focus === null) focus = norm(sub(centre(ctx.bounds), ctx.eye));
+  if (z_min === null) z_min = focus / 20;
+  if (focus - r * z_min <= 0)
+    throw new RuleError(
+      "params.focus",
+      "need focus - r * z_min > 0 (near side of the focus formula), got " +
+        `focus=${g(focus)}, z_min=${g(z_min)}, r=${g(r)}`,
+    );
+  return { focus, z_min, r };
+}
+
+export const RULES = {
+  camera: (ctx) => ({
+    u_view_proj: matmul(ctx.proj, ctx.view),
+    u_view: ctx.view,
+    u_eye: ctx.eye,
+    u_forward: ctx.forward,
+  }),
+  lights: (ctx) => {
+    const [s, n] = lightSums(ctx.lights);
+    return {
+      u_key_light: lightVec4(ctx.lights[0]),
+      u_light_count: ctx.lights.length,
+      u_lights: ctx.lights.map(lightVec4),
+      u_light_weights: ctx.lights.map((l) => l.intensity),
+      u_ld_sum: s,
+      u_ld_count: n,
+    };
+  },
+  depth_range: (ctx, args) => {
+    const p = depthParams(ctx, args);
+    return { u_z_min: p.z_min, u_log_r: Math.log(p.r) };
+  },
+  focus_range: (ctx, args) => {
+    const { focus: zc, z_min: zm, r } = focusParams(ctx, args);
+    const lo = zc - zm;
+    const hi = zc + zm;
+    return { u_focus: [lo, hi, Math.log((zc + r * zm) / hi), Math.log((zc - r * zm) / lo)] };
+  },
+  oit_depth: (ctx) => {
+    const d = cornerDepths(ctx);
+    const z0 = Math.min(...d);
+    return { u_oit_depth: [z0, 1 / Math.max(Math.max(...d) - z0, 1e-9)] };
+  },
+  shape_bounds: (ctx) => {
+    const b = ctx.bounds;
+    const ptp = Math.max(...b[0], ...b[1]) - Math.min(...b[0], ...b[1]);
+    const half = [0, 1, 2].map((i) => Math.max((b[1][i] - b[0][i]) / 2, 1e-6 * Math.max(ptp, 1e-12)));
+    return { u_shape_center: centre(b), u_shape_inv_axes2: half.map((h) => 1 / (h * h)) };
+  },
+  pattern_scale: (ctx, { space, scale = null, tam_size }) => {
+    const [w, h] = tam_size;
+    if (scale === null) {
+      if (space === "uv") scale = w; // one tile per uv unit
+      else if (space === "object") {
+        // a texel a pixel at the model's centre
+        const dist = dot(sub(centre(ctx.bounds), ctx.eye), ctx.forward);
+        scale = ctx.size[1] / (2 * Math.max(dist, 1e-9) * Math.tan((ctx.fov * Math.PI) / 360));
+      } else scale = 1;
+    }
+    return { u_pattern_scale: [scale / w, scale / h] };
+  },
+  tone_frames: (ctx, { frames }) => {
+    const f0 = Math.floor(ctx.time);
+    const m = (k) => ((k % frames) + frames) % frames;
+    return { u_tone_frames: [m(f0), m(f0 + 1), ctx.time - f0] };
+  },
+};
+
+// tonekit's automatic clip planes for a camera at eye looking at target: the whole of the
+// bounds between them, with room (renderer/rules.py clip_planes).
+export function clipPlanes(eye, target, bounds) {
+  const radius = norm(sub(bounds[1], bounds[0])) / 2;
+  const dist = norm(sub(eye, target));
+  return [Math.max(dist - 2 * radius, dist * 1e-3, 1e-4), dist + 2 * radius + 1];
+}
+
+const rowsOf = (m) => {
+  const e = m.elements; // column-major
+  return [0, 1, 2, 3].map((r) => [e[r], e[r + 4], e[r + 8], e[r + 12]]);
+};
+
+// The frame context of a three.js camera (its matrices as three.js computed them).
+export function frameContext(THREE, camera, bounds, lights, time, size) {
+  camera.updateMatrixWorld();
+  return {
+    eye: camera.getWorldPosition(new THREE.Vector3()).toArray(),
+    forward: camera.getWorldDirection(new THREE.Vector3()).toArray(),
+    near: camera.near,
+    far: camera.far,
+    fov: camera.fov,
+    aspect: camera.aspect,
+    view: rowsOf(camera.matrixWorldInverse),
+    proj: rowsOf(camera.projectionMatrix),
+    bounds,
+    lights,
+    time,
+    size,
+  };
+}
+
+// Every rule call of a plan on a context: call id -> {uniform: value}.
+export function evaluateRules(plan, ctx) {
+  const out = {};
+  for (const [key, call] of Object.entries(plan.rules)) {
+    const rule = RULES[call.rule];
+    if (!rule) throw new Error(`tonekit look: look.json's plan uses rule ${call.rule}, unknown here`);
+    out[key] = rule(ctx, call.args);
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------- three.js values
 function uniformValue(THREE, type, value, maxLights) {
   if (type === "mat4") return new THREE.Matrix4().set(...value.flat());
   if (type === "mat3") return new THREE.Matrix3().set(...value.flat());
@@ -52,56 +230,29 @@ function uniformValue(THREE, type, value, maxLights) {
 }
 
 // The light uniforms of a list of lights ({kind, vector, intensity}, world space; the
-// first is the key light), as renderer/uniforms.py computes them.
+// first is the key light): the "lights" rule.
 export function lightUniforms(lights) {
-  const vec4 = (l) => [...l.vector, l.kind === "point" ? 1 : 0];
-  const dirs = lights.filter((l) => l.kind === "directional");
-  const sumOf = (ls) =>
-    ls.reduce((s, l) => s.map((c, i) => c + l.intensity * l.vector[i]), [0, 0, 0]);
-  // X^2-Toon Eq. 2 in O(1): Dir = normalize(S - n P); a directional light outweighs
-  // every point light, so with any, S sums the directional ones and n = 0.
-  const ldSum = dirs.length ? sumOf(dirs) : sumOf(lights);
-  const ldCount = dirs.length ? 0 : lights.reduce((s, l) => s + l.intensity, 0);
-  return {
-    u_key_light: vec4(lights[0]),
-    u_light_count: lights.length,
-    u_lights: lights.map(vec4),
-    u_light_weights: lights.map((l) => l.intensity),
-    u_ld_sum: ldSum,
-    u_ld_count: ldCount,
-  };
-}
-
-// Layered alpha's (z_near, 1 / (z_far - z_near)): the view depths of the model bounds'
-// corners along the camera's look-at vector, as renderer/uniforms.py computes them.
-export function oitDepth(bounds, eye, forward) {
-  let z0 = Infinity;
-  let z1 = -Infinity;
-  for (const x of [bounds[0][0], bounds[1][0]])
-    for (const y of [bounds[0][1], bounds[1][1]])
-      for (const z of [bounds[0][2], bounds[1][2]]) {
-        const d = (x - eye[0]) * forward[0] + (y - eye[1]) * forward[1] + (z - eye[2]) * forward[2];
-        z0 = Math.min(z0, d);
-        z1 = Math.max(z1, d);
-      }
-  return [z0, 1 / Math.max(z1 - z0, 1e-9)];
+  return RULES.lights({ lights });
 }
 
 export async function loadLook(THREE, { baseUrl = new URL(".", import.meta.url).href } = {}) {
   const url = (p) => new URL(p, baseUrl).href;
   const data = await (await fetch(url("look.json"))).json();
-  const names = ["look.vert", "look.frag", "output.vert", "output.frag"];
-  if (data.passes.aov) names.push("aov.vert", "aov.frag"); // the outline's AOV pass
-  const sources = await Promise.all(
-    names.map(async (n) => {
-      const r = await fetch(url(`glsl/es300/${n}`));
-      if (!r.ok) throw new Error(`tonekit look: cannot load glsl/es300/${n} (${r.status})`);
-      return stripVersion(await r.text());
-    }),
-  );
+  if (data.format !== 2) throw new Error(`tonekit look: look.json format ${data.format}, expected 2`);
+  const programs = {};
+  for (const name of Object.keys(data.plan.programs)) {
+    const [vert, frag] = await Promise.all(
+      ["vert", "frag"].map(async (stage) => {
+        const r = await fetch(url(`glsl/es300/${name}.${stage}`));
+        if (!r.ok) throw new Error(`tonekit look: cannot load glsl/es300/${name}.${stage} (${r.status})`);
+        return stripVersion(await r.text());
+      }),
+    );
+    programs[name] = { vert, frag };
+  }
   const tone =
     data.tone.kind === "art_map" ? await loadArtMap(THREE, data.tone, url) : await loadTone(THREE, data.tone, url);
-  return new TonekitLook(THREE, data, sources, tone);
+  return new TonekitLook(THREE, data, programs, tone);
 }
 
 async function loadTone(THREE, entry, url) {
@@ -161,128 +312,100 @@ function uploadDrawnMips(renderer, tex) {
   renderer.resetState(); // three.js's cached GL state no longer matches
 }
 
+// --------------------------------------------------------------------- the plan runner
 export class TonekitLook {
-  constructor(THREE, data, [vert, frag, outVert, outFrag, aovVert, aovFrag], tone) {
+  constructor(THREE, data, programs, tone) {
     this.THREE = THREE;
     this.data = data;
-    this.vert = vert;
-    this.frag = frag;
-    this.aov = aovVert ? { vert: aovVert, frag: aovFrag } : null;
-    this.aovTarget = null;
+    this.plan = data.plan;
+    this.programs = programs;
     this.tone = tone;
+    this.lights = data.context.lights.map((l) => ({ ...l, vector: l.vector.slice() }));
+    this.time = data.context.time;
+    this.lastContext = null;
     this.maxLights = data.defines.MAX_LIGHTS ?? 1;
-    this.uniforms = {}; // shared by every material; per-mesh ones are added in materialFor
-    for (const [name, u] of Object.entries(data.uniforms)) {
-      if (name === "u_tone") this.uniforms[name] = { value: tone };
-      else if (!PER_MESH.has(name))
-        this.uniforms[name] = { value: uniformValue(THREE, u.type, u.value, this.maxLights) };
-    }
     this.white = new THREE.DataTexture(new Uint8Array([255, 255, 255, 255]), 1, 1);
     this.white.needsUpdate = true;
-    this.materials = [];
-    this.target = null;
-    const tri = new THREE.BufferGeometry();
-    tri.setAttribute("position", new THREE.BufferAttribute(new Float32Array(9), 3));
-    // The output pass's uniforms: its textures, set in render(), and the outline's values.
-    const outputUniforms = {};
-    for (const [name, u] of Object.entries(data.output.uniforms)) {
-      outputUniforms[name] = {
-        value: u.type === "sampler" ? null : uniformValue(THREE, u.type, u.value, 0),
-      };
-    }
-    this.output = new THREE.Mesh(
-      tri,
-      new THREE.RawShaderMaterial({
-        glslVersion: THREE.GLSL3,
-        vertexShader: outVert,
-        fragmentShader: outFrag,
-        uniforms: outputUniforms,
-        depthTest: false,
-        depthWrite: false,
-        blending: THREE.NoBlending,
+    this.meshes = [];
+    this.renderTargets = new Map(); // pass targets key -> WebGLRenderTarget
+    this.where = new Map(); // plan target -> [render target key, attachment index]
+    this.materials = []; // every material made, for dispose()
+    // One uniform object per draw, shared by the draw's materials (per-mesh ones apart).
+    this.drawUniforms = this.plan.passes.map((p) =>
+      p.draws.map((d) => {
+        const out = {};
+        for (const [name, u] of Object.entries(d.uniforms)) {
+          if ("value" in u) out[name] = { value: uniformValue(THREE, u.type, u.value, this.maxLights) };
+          else if ("rule" in u) out[name] = { value: null };
+        }
+        for (const name of Object.keys(d.textures)) out[name] = { value: null };
+        return out;
       }),
     );
-    this.output.frustumCulled = false;
-    this.outputScene = new THREE.Scene();
-    this.outputScene.add(this.output);
-    this.outputCamera = new THREE.OrthographicCamera();
+    // Full-screen draws: one triangle each, in a scene of its own.
+    const tri = new THREE.BufferGeometry();
+    tri.setAttribute("position", new THREE.BufferAttribute(new Float32Array(9), 3));
+    this.triangle = tri;
+    this.fullscreen = this.plan.passes.map((p, i) =>
+      p.draws.map((d, j) => {
+        if (d.geometry !== "fullscreen") return null;
+        const mesh = new THREE.Mesh(tri, this._material(p, d, this.drawUniforms[i][j]));
+        mesh.frustumCulled = false;
+        const scene = new THREE.Scene();
+        scene.add(mesh);
+        return scene;
+      }),
+    );
+    this.screenCamera = new THREE.OrthographicCamera();
+    this.colorPass = this.plan.passes.findIndex((p) => p.name === "color");
   }
 
   has(name) {
-    return name in this.uniforms;
+    return this.drawUniforms.some((ds) => ds.some((u) => name in u));
   }
 
-  // Lights in scene.json's form; the first is the key light.
+  // Lights in scene.json's form; the first is the key light. Used from the next frame on.
   setLights(lights) {
-    for (const [name, value] of Object.entries(lightUniforms(lights))) {
-      if (!this.has(name)) continue;
-      const type = this.data.uniforms[name].type;
-      this.uniforms[name].value = uniformValue(this.THREE, type, value, this.maxLights);
-    }
+    this.lights = lights.map((l) => ({ ...l, vector: l.vector.slice() }));
   }
 
   // Time in frames of an animated tone texture (scene.json's "time" at export).
   setTime(t) {
-    if (!this.has("u_tone_frames")) return;
-    const F = this.data.tone.frames;
-    const f0 = Math.floor(t);
-    const m = (k) => ((k % F) + F) % F;
-    this.uniforms.u_tone_frames.value.set(m(f0), m(f0 + 1), t - f0);
+    this.time = t;
   }
 
-  // The X-Toon material for one mesh (its glTF material gives the base colour and map);
-  // aov: the outline's AOV pass material instead.
-  materialFor(mesh, { depthOnly = false, aov = false } = {}) {
+  // A material with a pass's render state for one draw of the plan.
+  _material(pass, draw, shared, extra = {}) {
     const THREE = this.THREE;
-    const src = mesh.material || {};
-    const color = src.color ? src.color : new THREE.Color(1, 1, 1);
-    const uniforms = {
-      ...this.uniforms,
-      u_model: { value: new THREE.Matrix4() },
-      u_normal_matrix: { value: new THREE.Matrix3() },
-    };
-    if ("u_base_color" in this.data.uniforms) {
-      uniforms.u_base_color = {
-        value: new THREE.Vector4(color.r, color.g, color.b, src.opacity ?? 1),
-      };
-      uniforms.u_base_texture = { value: src.map || this.white };
-    }
-    const alpha = this.data.passes.alpha;
+    const st = pass.state;
     const m = new THREE.RawShaderMaterial({
       glslVersion: THREE.GLSL3,
-      vertexShader: aov ? this.aov.vert : this.vert,
-      fragmentShader: aov ? this.aov.frag : this.frag,
-      uniforms,
-      side: THREE.DoubleSide,
-      depthTest: true,
+      vertexShader: this.programs[draw.program].vert,
+      fragmentShader: this.programs[draw.program].frag,
+      uniforms: { ...shared, ...extra },
+      side: st.cull === "back" ? THREE.FrontSide : st.cull === "front" ? THREE.BackSide : THREE.DoubleSide,
+      depthTest: st.depth_test !== null,
+      depthWrite: st.depth_write,
+      colorWrite: st.color_write,
     });
-    m.depthFunc = THREE.LessDepth;
-    if (alpha === "layered" && !aov) {
-      // weighted blended OIT: accumulation adds up, revealage multiplies; no depth test
+    m.depthFunc = st.depth_test === "lequal" ? THREE.LessEqualDepth : THREE.LessDepth;
+    if (st.blend) {
+      const f = {
+        zero: THREE.ZeroFactor,
+        one: THREE.OneFactor,
+        src_alpha: THREE.SrcAlphaFactor,
+        one_minus_src_alpha: THREE.OneMinusSrcAlphaFactor,
+      };
       m.blending = THREE.CustomBlending;
-      m.blendSrc = m.blendDst = THREE.OneFactor;
-      m.blendSrcAlpha = THREE.ZeroFactor;
-      m.blendDstAlpha = THREE.OneMinusSrcAlphaFactor;
-      m.depthTest = m.depthWrite = false;
-    } else if (aov) {
-      m.blending = THREE.NoBlending; // exact values in every target
-      m.depthWrite = true;
-    } else if (depthOnly) {
-      m.colorWrite = false;
-      m.depthWrite = true;
-    } else if (alpha === "opaque") {
-      m.blending = THREE.NoBlending;
-      m.depthWrite = true;
-    } else {
-      // premultiplied "over", as tonekit's colour pass blends
-      m.blending = THREE.CustomBlending;
-      m.blendSrc = m.blendSrcAlpha = THREE.OneFactor;
-      m.blendDst = m.blendDstAlpha = THREE.OneMinusSrcAlphaFactor;
-      m.depthWrite = alpha === "naive";
-      if (alpha === "front") m.depthFunc = THREE.LessEqualDepth;
-    }
+      [m.blendSrc, m.blendDst, m.blendSrcAlpha, m.blendDstAlpha] = st.blend.map((n) => f[n]);
+    } else m.blending = THREE.NoBlending;
     this.materials.push(m);
     return m;
+  }
+
+  // The colour pass's material of a mesh (after apply()).
+  materialFor(mesh) {
+    return mesh.userData.tonekit[this.colorPass][0];
   }
 
   _prepare(mesh) {
@@ -298,22 +421,29 @@ export class TonekitLook {
     }
   }
 
+  // Per-mesh uniforms: the model matrix and its normal matrix, the material's colour.
+  _perMesh(mesh, draw) {
+    const THREE = this.THREE;
+    const src = mesh.material || {};
+    const out = {};
+    for (const [name, u] of Object.entries(draw.uniforms)) {
+      if (u.per_mesh === "model_matrix") out[name] = { value: new THREE.Matrix4() };
+      else if (u.per_mesh === "normal_matrix") out[name] = { value: new THREE.Matrix3() };
+      else if (u.per_mesh === "base_color") {
+        const c = src.color ? src.color : new THREE.Color(1, 1, 1);
+        out[name] = { value: new THREE.Vector4(c.r, c.g, c.b, src.opacity ?? 1) };
+      }
+    }
+    for (const [name, res] of Object.entries(draw.textures))
+      if (res === "material.base_texture") out[name] = { value: src.map || this.white };
+    return out;
+  }
+
   _track(mesh) {
-    // model matrix and its normal matrix from the mesh, camera uniforms from the camera
     mesh.onBeforeRender = (renderer, scene, camera, geometry, material) => {
       const u = material.uniforms;
-      u.u_model.value.copy(mesh.matrixWorld);
-      u.u_normal_matrix.value.getNormalMatrix(mesh.matrixWorld);
-      if (u.u_view_proj)
-        u.u_view_proj.value.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
-      if (u.u_view) u.u_view.value.copy(camera.matrixWorldInverse);
-      if (u.u_oit_depth) {
-        const eye = camera.getWorldPosition(new this.THREE.Vector3()).toArray();
-        const fwd = camera.getWorldDirection(new this.THREE.Vector3()).toArray();
-        u.u_oit_depth.value.fromArray(oitDepth(this.data.bounds, eye, fwd));
-      }
-      if (u.u_eye) camera.getWorldPosition(u.u_eye.value);
-      if (u.u_forward) camera.getWorldDirection(u.u_forward.value);
+      if (u.u_model) u.u_model.value.copy(mesh.matrixWorld);
+      if (u.u_normal_matrix) u.u_normal_matrix.value.getNormalMatrix(mesh.matrixWorld);
     };
   }
 
@@ -323,26 +453,47 @@ export class TonekitLook {
     object.traverse((o) => {
       if (o.isMesh) meshes.push(o);
     });
-    const n = meshes.length;
-    this.meshes = meshes;
     meshes.forEach((mesh, i) => {
       this._prepare(mesh);
-      if (this.aov) mesh.userData.tonekitAov = this.materialFor(mesh, { aov: true });
-      const colour = this.materialFor(mesh);
-      if (this.data.passes.depth_prepass) {
-        // alpha front: a depth-only copy of every mesh first, then the colours at that depth
-        const depth = new this.THREE.Mesh(mesh.geometry, this.materialFor(mesh, { depthOnly: true }));
-        depth.renderOrder = i;
-        depth.frustumCulled = mesh.frustumCulled = false;
-        this._track(depth);
-        mesh.add(depth);
-        mesh.userData.tonekitDepth = depth;
-      }
-      mesh.material = colour;
-      mesh.renderOrder = n + i;
+      mesh.userData.tonekit = this.plan.passes.map((p, pi) =>
+        p.draws.map((d, di) =>
+          d.geometry === "fullscreen" ? null : this._material(p, d, this.drawUniforms[pi][di], this._perMesh(mesh, d)),
+        ),
+      );
+      mesh.material = this.materialFor(mesh);
+      mesh.renderOrder = i; // draw order matters to alpha 'naive'
       this._track(mesh);
     });
+    this.meshes.push(...meshes);
     return meshes.length;
+  }
+
+  // The world bounds ([min, max]) of the meshes the look is on, as tonekit's: every vertex
+  // in world space (recomputed when a mesh moves).
+  bounds() {
+    const THREE = this.THREE;
+    const box = new THREE.Box3();
+    for (const mesh of this.meshes) {
+      mesh.updateWorldMatrix(true, false);
+      const key = mesh.matrixWorld.elements.join(",") + mesh.geometry.uuid;
+      if (mesh.userData.tonekitBoundsKey !== key) {
+        mesh.userData.tonekitBounds = new THREE.Box3().setFromObject(mesh, true);
+        mesh.userData.tonekitBoundsKey = key;
+      }
+      box.union(mesh.userData.tonekitBounds);
+    }
+    return [box.min.toArray(), box.max.toArray()];
+  }
+
+  // tonekit's automatic clip planes for camera looking at target over the look's meshes:
+  // sets camera.near and camera.far (those not given in keep: {near, far}).
+  fitClipPlanes(camera, target, keep = {}) {
+    camera.updateMatrixWorld();
+    const eye = camera.getWorldPosition(new this.THREE.Vector3()).toArray();
+    const [near, far] = clipPlanes(eye, target, this.bounds());
+    camera.near = keep.near ?? near;
+    camera.far = keep.far ?? far;
+    camera.updateProjectionMatrix();
   }
 
   // Once per renderer, before the first draw (render() calls it): a tonal art map's drawn
@@ -352,91 +503,91 @@ export class TonekitLook {
     this.initialised = renderer;
   }
 
-  // Draw one frame: the look into a linear target, then the output pass into the canvas.
+  // The render target of a pass's colour targets (null: the canvas, for the plan's output).
+  _target(pass, size) {
+    const THREE = this.THREE;
+    if (pass.targets.length === 1 && pass.targets[0] === this.plan.output) return null;
+    const key = pass.targets.join("+");
+    let rt = this.renderTargets.get(key);
+    if (rt && (rt.width !== size.x || rt.height !== size.y)) {
+      rt.dispose();
+      rt = null;
+    }
+    if (!rt) {
+      const spec = this.plan.targets[pass.targets[0]];
+      const depth = pass.depth ? this.plan.targets[pass.depth] : null;
+      rt = new THREE.WebGLRenderTarget(size.x, size.y, {
+        type: spec.samples > 1 ? THREE.HalfFloatType : THREE.FloatType,
+        samples: spec.samples > 1 ? spec.samples : 0,
+        count: pass.targets.length,
+        depthBuffer: depth !== null,
+        minFilter: THREE.NearestFilter,
+        magFilter: THREE.NearestFilter,
+      });
+      this.renderTargets.set(key, rt);
+      pass.targets.forEach((t, i) => this.where.set(t, [key, i]));
+    }
+    return rt;
+  }
+
+  _texture(res) {
+    if (res === "tone") return this.tone;
+    const [key, i] = this.where.get(res);
+    return this.renderTargets.get(key).textures[i]; // three.js resolves multisampling
+  }
+
+  // Draw one frame: the plan's passes, the last into the canvas.
   render(renderer, scene, camera) {
     const THREE = this.THREE;
     this.init(renderer);
     const size = renderer.getDrawingBufferSize(new THREE.Vector2());
-    const samples = this.data.passes.samples > 1 ? this.data.passes.samples : 0;
-    const layered = this.data.passes.layered;
-    if (!this.target || this.target.width !== size.x || this.target.height !== size.y) {
-      if (this.target) this.target.dispose();
-      this.target = new THREE.WebGLRenderTarget(size.x, size.y, {
-        type: THREE.HalfFloatType,
-        samples,
-        count: layered ? 2 : 1, // layered: OIT accumulation + weight
-        depthBuffer: !layered,
-      });
-    }
-    // The background, premultiplied linear; three.js premultiplies the clear colour
-    // itself when the canvas is premultiplied, so give it straight colour then.
-    const [r, g, b, a] = layered ? [0, 0, 0, 1] : this.data.passes.clear; // OIT: revealage 1
-    const premultiplied = renderer.getContext().getContextAttributes().premultipliedAlpha;
-    const k = premultiplied ? (a > 0 ? 1 / a : 0) : 1;
-    const clear = new THREE.Color();
+    const ctx = frameContext(THREE, camera, this.bounds(), this.lights, this.time, [size.x, size.y]);
+    const results = evaluateRules(this.plan, ctx);
+    this.lastContext = ctx;
+    this.lastResults = results;
     const oldColor = renderer.getClearColor(new THREE.Color());
     const oldAlpha = renderer.getClearAlpha();
-    if (this.aov) this._renderAov(renderer, scene, camera, size);
-    renderer.setRenderTarget(this.target); // first: the clear colour is set for the target
-    clear.setRGB(r * k, g * k, b * k, THREE.LinearSRGBColorSpace);
-    renderer.setClearColor(clear, a);
-    renderer.clear(true, true, false);
+    const oldTarget = renderer.getRenderTarget();
     const autoClear = renderer.autoClear;
     renderer.autoClear = false;
-    renderer.render(scene, camera);
-    renderer.setRenderTarget(null);
-    const ou = this.output.material.uniforms;
-    ou.u_color.value = this.target.textures[0];
-    if (layered) ou.u_oit_weight.value = this.target.textures[1];
-    if (this.aov) {
-      ou.u_aov_a.value = this.aovTarget.textures[0];
-      ou.u_aov_b.value = this.aovTarget.textures[1];
-    }
-    renderer.render(this.outputScene, this.outputCamera);
+    // three.js premultiplies the clear colour itself when the canvas is premultiplied: give
+    // it straight colour then.
+    const premultiplied = renderer.getContext().getContextAttributes().premultipliedAlpha;
+    this.plan.passes.forEach((pass, pi) => {
+      const rt = this._target(pass, size);
+      renderer.setRenderTarget(rt);
+      const st = pass.state;
+      if (st.clear_color !== null || st.clear_depth !== null) {
+        const [r, gr, b, a] = st.clear_color ?? [0, 0, 0, 0];
+        const k = premultiplied ? (a > 0 ? 1 / a : 0) : 1;
+        renderer.setClearColor(new THREE.Color().setRGB(r * k, gr * k, b * k, THREE.LinearSRGBColorSpace), a);
+        renderer.clear(true, st.clear_depth !== null, false);
+      }
+      pass.draws.forEach((d, di) => {
+        const u = this.drawUniforms[pi][di];
+        for (const [name, src] of Object.entries(d.uniforms))
+          if ("rule" in src) u[name].value = uniformValue(THREE, src.type, results[src.rule][src.output], this.maxLights);
+        for (const [name, res] of Object.entries(d.textures))
+          if (res !== "material.base_texture") u[name].value = this._texture(res);
+        if (d.geometry === "fullscreen") {
+          renderer.render(this.fullscreen[pi][di], this.screenCamera);
+          return;
+        }
+        for (const mesh of this.meshes) mesh.material = mesh.userData.tonekit[pi][di];
+        renderer.render(scene, camera);
+      });
+    });
+    for (const mesh of this.meshes) mesh.material = this.materialFor(mesh);
+    renderer.setRenderTarget(oldTarget);
     renderer.autoClear = autoClear;
     renderer.setClearColor(oldColor, oldAlpha);
   }
 
-  // The outline's AOV pass: every mesh with its AOV material (the depth pre-pass copies
-  // hidden) into three single-sample float targets cleared to 0.
-  _renderAov(renderer, scene, camera, size) {
-    const THREE = this.THREE;
-    if (!this.aovTarget || this.aovTarget.width !== size.x || this.aovTarget.height !== size.y) {
-      if (this.aovTarget) this.aovTarget.dispose();
-      this.aovTarget = new THREE.WebGLRenderTarget(size.x, size.y, {
-        count: 3,
-        type: THREE.FloatType,
-        minFilter: THREE.NearestFilter,
-        magFilter: THREE.NearestFilter,
-        depthBuffer: true,
-      });
-    }
-    const swapped = this.meshes.map((mesh) => {
-      const colour = mesh.material;
-      mesh.material = mesh.userData.tonekitAov;
-      if (mesh.userData.tonekitDepth) mesh.userData.tonekitDepth.visible = false;
-      return [mesh, colour];
-    });
-    renderer.setRenderTarget(this.aovTarget);
-    renderer.setClearColor(new THREE.Color(0, 0, 0), 0);
-    renderer.clear(true, true, false);
-    const autoClear = renderer.autoClear;
-    renderer.autoClear = false;
-    renderer.render(scene, camera);
-    renderer.autoClear = autoClear;
-    for (const [mesh, colour] of swapped) {
-      mesh.material = colour;
-      if (mesh.userData.tonekitDepth) mesh.userData.tonekitDepth.visible = true;
-    }
-  }
-
   dispose() {
     for (const m of this.materials) m.dispose();
-    this.output.material.dispose();
-    this.output.geometry.dispose();
+    this.triangle.dispose();
     this.tone.dispose();
     this.white.dispose();
-    if (this.target) this.target.dispose();
-    if (this.aovTarget) this.aovTarget.dispose();
+    for (const rt of this.renderTargets.values()) rt.dispose();
   }
 }
