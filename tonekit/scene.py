@@ -60,7 +60,9 @@ def frame_camera(
 ):
     """The camera of a render: ``eye`` (with ``target``, default the bounds centre), or the
     model framed from ``view`` (a direction from the model toward the camera); ``near`` /
-    ``far`` default to planes that hold the whole model.
+    ``far`` default to planes that hold the whole model (with ``eye``: the rule
+    :func:`renderer.rules.clip_planes`, which the exports evaluate for a ``scene.json``
+    camera without them).
 
     Raises
     ------
@@ -68,6 +70,7 @@ def frame_camera(
         ``target`` without ``eye``, ``eye`` with ``view``, or a degenerate camera.
     """
     from tonekit.renderer import Camera, RendererError
+    from tonekit.renderer.rules import clip_planes
 
     w, h = size
     fov = 40.0 if fov is None else fov
@@ -98,15 +101,14 @@ def frame_camera(
                 far=far if far is not None else cam.far,
             )
         tgt = target if target is not None else tuple(bounds.mean(axis=0))
-        radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2
-        dist = float(np.linalg.norm(np.subtract(eye, tgt)))
+        auto_near, auto_far = clip_planes(eye, tgt, bounds)  # the exports' rule too
         return Camera(
             eye=eye,
             target=tgt,
             up=up,
             fov=fov,
-            near=near if near is not None else max(dist - 2 * radius, dist * 1e-3, 1e-4),
-            far=far if far is not None else dist + 2 * radius + 1.0,
+            near=near if near is not None else auto_near,
+            far=far if far is not None else auto_far,
         )
     except RendererError as exc:
         raise CameraOptionError(f"--eye/--target/--up/--fov/--near/--far: {exc}") from None

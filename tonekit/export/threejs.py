@@ -36,9 +36,18 @@ def write_threejs(scene, dest, *, three_url: str | None = None, bundle_three: bo
     if bundle_three:
         three_cache.copy_three(dest / BUNDLED_THREE)
         url = "./" + BUNDLED_THREE
+        note = (
+            f"three.js {three_cache.THREE_VERSION} is bundled in `{BUNDLED_THREE}` beside the "
+            "page (the page's import map points there): the folder works offline as it is."
+        )
     else:
         url = three_url or three_cache.THREE_CDN_URL
-    readme = readme_text("threejs", scene, three_url=url, three_version=three_cache.THREE_VERSION)
+        note = (
+            f"The page finds three.js through its import map, at `{url}`. Re-export with "
+            "`--bundle-three` for a folder that works offline, or `--three-url URL` to point "
+            "elsewhere."
+        )
+    readme = readme_text("threejs", scene, three_note=note, three_version=three_cache.THREE_VERSION)
     write_common(scene, dest, readme=readme)
     write_shaders(scene, dest, ("es300",))
     shutil.copyfile(TEMPLATES / "look.js", dest / "look.js")

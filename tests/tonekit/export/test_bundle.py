@@ -237,3 +237,21 @@ def test_cli_export_errors_are_one_line(tmp_path, args, message):
     assert message in res.output, res.output
     assert "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+def test_the_readme_of_a_bundled_three_export_says_it_is_bundled(tmp_path, blend_scene):
+    from tonekit import three_cache
+
+    try:
+        three_cache.three_dir(install=False)
+    except three_cache.ThreeError:
+        pytest.skip("three.js is not in tonekit's cache")
+    bundled = export_scene(blend_scene, tmp_path / "b", target="threejs", bundle_three=True)
+    readme = (bundled / "README.md").read_text()
+    assert "--bundle-three" not in readme  # no advice to do what was done
+    assert "bundled in `three/`" in readme and "works offline" in readme
+    assert (bundled / "three").is_dir()
+    plain = (export_scene(blend_scene, tmp_path / "p", target="threejs") / "README.md").read_text()
+    assert "Re-export with `--bundle-three`" in plain and three_cache.THREE_CDN_URL in plain
+    for text in (readme, plain):
+        assert "python3 -m http.server --directory . 8000" in text

@@ -63,6 +63,7 @@ def exported(served):
         scene = scene_for(name, size=SIZE)
         export_scene(scene, root / name, target="threejs", bundle_three=True)
         out[name] = (scene, f"{base}/{name}/index.html")
+    out["__root__"] = root
     return out
 
 
@@ -114,24 +115,168 @@ def test_js_light_uniforms_match_look_json(browser, exported):
     assert got["u_key_light"][3] == 1.0  # point lights: w = 1
 
 
-def test_js_oit_depth_matches_look_json(browser, exported):
-    """look.js follows the camera with layered alpha's depth range by the rule tonekit
-    wrote it with (renderer/uniforms.py)."""
-    scene, url = exported["hologram_layered"]
-    page, _ = preview.open_page(browser, url, scene.size)
+#: How much farther from the model the user's camera is than the export's.
+FARTHER = 1.8
+
+
+def _moved_camera(scene, factor: float):
+    """The scene's camera moved ``factor`` times farther from its target (the model's
+    centre), along the same line: tonekit's camera there, with tonekit's automatic clip
+    planes (what the page computes for a scene.json camera without near / far)."""
+    from tonekit.scene import frame_camera
+
+    cam = scene.camera
+    eye = np.asarray(cam.target) + factor * (np.asarray(cam.eye) - np.asarray(cam.target))
+    return frame_camera(scene.bounds, scene.size, eye=tuple(eye), target=cam.target,
+                        up=cam.up, fov=cam.fov)  # fmt: skip
+
+
+def test_page_with_its_camera_moved_farther_matches_tonekit_there(browser, served):
+    """A user's own camera 1.8 times farther away, with no near / far in scene.json: the
+    page refits the automatic depth range and the clip planes by tonekit's rules, so it
+    draws what ``tonekit render`` draws at that camera."""
+    import dataclasses
+    import json
+
+    from tonekit.export import export_scene
+
+    root, base = served
+    scene = scene_for("depth_lod", size=SIZE)
+    folder = export_scene(scene, root / "moved", target="threejs", bundle_three=True)
+    moved = _moved_camera(scene, FARTHER)
+    data = json.loads((folder / "scene.json").read_text())
+    data["camera"]["eye"] = list(moved.eye)
+    del data["camera"]["near"], data["camera"]["far"]
+    (folder / "scene.json").write_text(json.dumps(data))
+    page, log = preview.open_page(browser, f"{base}/moved/index.html", scene.size)
     try:
-        got, want = page.evaluate(
-            """async () => {
-                const { oitDepth } = await import("./look.js");
-                const look = await (await fetch("look.json")).json();
-                const u = look.uniforms;
-                return [oitDepth(look.bounds, u.u_eye.value, u.u_forward.value),
-                        u.u_oit_depth.value];
-            }"""
-        )
+        assert page.title() == "tonekit:ready" and not log.errors, log.errors
+        image = preview.canvas_image(page)
+        clip = page.evaluate("[window.tonekit.camera().near, window.tonekit.camera().far]")
+        used = page.evaluate("window.tonekit.look.lastResults.depth_range")
     finally:
         page.close()
-    np.testing.assert_allclose(got, want, rtol=1e-9)
+    np.testing.assert_allclose(clip, (moved.near, moved.far), rtol=1e-6)
+    there = dataclasses.replace(scene, camera=moved)
+    ref, coverage = reference(there)
+    stats = difference(image, ref, interior(coverage))
+    side_by_side(ARTIFACTS / "threejs_moved_camera.png", image, ref)
+    record(ARTIFACTS / "threejs_stats.json", "moved_camera_1.8x", stats)
+    from tonekit.renderer.plan import FrameContext
+    from tonekit.renderer.rules import RULES
+
+    ctx = FrameContext(moved, scene.bounds, tuple(scene.settings.lights[0]), scene.time, SIZE)
+    want = RULES["depth_range"](ctx, z_min=None, z_max=None, r=None)
+    np.testing.assert_allclose([used["u_z_min"], used["u_log_r"]],
+                               [want["u_z_min"], want["u_log_r"]], rtol=1e-9)  # fmt: skip
+    assert stats["mean"] <= MEAN_MAX, stats
+    assert coverage.sum() < 0.6 * reference(scene)[1].sum()  # it is another frame: smaller
+
+
+def test_page_with_a_torus_knot_of_another_size_spans_the_full_detail_range(browser, served):
+    """The model swapped for a three.js TorusKnotGeometry of another size, farther away: the
+    automatic depth range follows the knot's own bounds, so D spans the detail range over
+    it and the page draws what tonekit draws of the same knot (with the export's frozen
+    range, fitted to Spot, D would sit at its floor)."""
+    import dataclasses
+    import json
+
+    from tonekit.renderer import Mesh, Renderer
+
+    from tonekit.export import export_scene
+    from tonekit.scene import render_scene
+
+    root, base = served
+    scene = scene_for("depth_lod", size=SIZE)
+    folder = export_scene(scene, root / "knot", target="threejs", bundle_three=True)
+    data = json.loads((folder / "scene.json").read_text())
+    del data["camera"]["near"], data["camera"]["far"]  # clip planes fitted to the knot
+    (folder / "scene.json").write_text(json.dumps(data))
+    page, log = preview.open_page(browser, f"{base}/knot/index.html", scene.size)
+    try:
+        assert page.title() == "tonekit:ready" and not log.errors, log.errors
+        got = page.evaluate(
+            """() => {
+                const { THREE, look, world } = window.tonekit;
+                world.clear();
+                look.meshes = [];
+                // 2.4 times Spot's size, 3 units behind it: about as large on screen
+                const knot = new THREE.Mesh(new THREE.TorusKnotGeometry(1.2, 0.38, 200, 32));
+                const c = look.lastContext;
+                const target = window.tonekit.camera().target;
+                knot.position.fromArray(target.map((t, i) => t + 3.0 * c.forward[i]));
+                const group = new THREE.Group();
+                group.add(knot);
+                world.add(group);
+                look.apply(group);
+                window.tonekit.draw();
+                knot.updateMatrixWorld();
+                const g = knot.geometry;
+                const pos = g.getAttribute("position").clone().applyMatrix4(knot.matrixWorld);
+                return { clip: [window.tonekit.camera().near, window.tonekit.camera().far],
+                         positions: Array.from(pos.array), normals: Array.from(
+                         g.getAttribute("normal").array), indices: Array.from(g.index.array),
+                         range: look.lastResults.depth_range, bounds: look.lastContext.bounds };
+            }"""
+        )
+        image = preview.canvas_image(page)
+    finally:
+        page.close()
+    assert not log.errors, log.errors
+    knot = Mesh(
+        positions=np.reshape(got["positions"], (-1, 3)),
+        normals=np.reshape(got["normals"], (-1, 3)),
+        indices=np.reshape(got["indices"], (-1, 3)),
+    )
+    np.testing.assert_allclose(got["bounds"], [knot.positions.min(0), knot.positions.max(0)],
+                               rtol=1e-6, atol=1e-6)  # fmt: skip
+    from tonekit.scene import frame_camera
+
+    bounds = np.array(got["bounds"])
+    cam = scene.camera
+    camera = frame_camera(bounds, SIZE, eye=cam.eye, target=cam.target, up=cam.up, fov=cam.fov)
+    there = dataclasses.replace(scene, meshes=[knot], bounds=bounds, camera=camera)
+    np.testing.assert_allclose(got["clip"], (camera.near, camera.far), rtol=1e-6)
+    with Renderer(size=SIZE) as r:
+        f = render_scene(r, there, aovs=True)
+    cov = f.aovs["coverage"] > 0.5
+    stats = difference(image, f.color, interior(cov))
+    side_by_side(ARTIFACTS / "threejs_torus_knot.png", image, f.color)
+    np.testing.assert_allclose([got["range"]["u_z_min"], got["range"]["u_log_r"]],
+                               [f.info["params"]["z_min"], np.log(f.info["params"]["r"])],
+                               rtol=1e-6)  # fmt: skip
+    look = json.loads((root / "knot" / "look.json").read_text())
+    z = f.aovs["depth"][cov]
+    frozen = np.clip(1.0 - np.log(z / look["uniforms"]["u_z_min"]["value"])
+                     / look["uniforms"]["u_log_r"]["value"], 0.0, 1.0)  # fmt: skip
+    live = f.aovs["D"][cov]
+    record(ARTIFACTS / "threejs_stats.json", "torus_knot",
+           {**stats, "D_min": float(live.min()), "D_max": float(live.max()),
+            "frozen_clamped": float(np.mean((frozen <= 0.0) | (frozen >= 1.0)))})  # fmt: skip
+    assert stats["mean"] <= MEAN_MAX, stats
+    # tonekit's rule: D = 1 at the knot's nearest bounding-box corner, 0 at the farthest;
+    # its surface runs over most of that range, clamped nowhere.
+    assert live.max() > 0.7 and live.min() < 0.3, (live.min(), live.max())
+    assert np.mean((live <= 0.0) | (live >= 1.0)) == 0.0
+    assert np.mean((frozen <= 0.0) | (frozen >= 1.0)) > 0.5  # the frozen range: clamped
+
+
+def test_a_page_opened_from_a_file_says_how_to_serve_its_folder(browser, exported):
+    folder = _root(exported) / "classic_toon"
+    page = browser.new_page()
+    try:
+        page.goto((folder / "index.html").as_uri())
+        page.wait_for_function("document.title === 'tonekit:error'", timeout=30_000)
+        page.wait_for_selector("#tonekit-file-url")
+        text = page.inner_text("body")
+    finally:
+        page.close()
+    assert "python3 -m http.server --directory" in text and "http://localhost:8000/" in text
+    assert str(folder) in text  # the folder to serve, spelt out
+
+
+def _root(exported) -> Path:
+    return exported["__root__"]
 
 
 def test_interactive_page_redraws_when_the_key_light_moves(browser, exported):

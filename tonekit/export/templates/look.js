@@ -52,7 +52,17 @@ const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 const norm = (a) => Math.sqrt(dot(a, a));
 const centre = (b) => [0, 1, 2].map((i) => (b[0][i] + b[1][i]) / 2);
-const g = (v) => (Number.isInteger(v) ? String(v) : String(Number(v.toPrecision(6))));
+// Python's format(v, "g"), for messages that read as tonekit's.
+function g(v) {
+  if (v === 0 || !Number.isFinite(v)) return String(v);
+  const exp = Math.floor(Math.log10(Math.abs(Number(v.toPrecision(6)))));
+  if (exp < -4 || exp >= 6) {
+    const [m, e] = v.toExponential(5).split("e");
+    const n = Number.parseInt(e, 10);
+    return `${m.replace(/\.?0+$/, "")}e${n < 0 ? "-" : "+"}${String(Math.abs(n)).padStart(2, "0")}`;
+  }
+  return String(Number(v.toPrecision(6)));
+}
 
 function matmul(a, b) {
   return a.map((row) => b[0].map((_, j) => row.reduce((s, v, k) => s + v * b[k][j], 0)));
