@@ -454,7 +454,7 @@ class _Builder:
         for src in look.sources:
             if src.rule:
                 args = {a: self.params[a] for a in _rules.RULES[src.rule].args}
-                if any(v is None for v in args.values()):
+                if _rules.RULES[src.rule].is_automatic(args):
                     self.calls[src.rule] = RuleCall(src.rule, args)
                     continue
                 out.update(_rules.RULES[src.rule](None, **args))  # nothing automatic

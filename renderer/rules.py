@@ -36,8 +36,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -241,22 +240,30 @@ def clip_planes(eye, target, bounds) -> tuple[float, float]:
     return max(dist - 2 * radius, dist * 1e-3, 1e-4), dist + 2 * radius + 1.0
 
 
-@dataclass(frozen=True)
 class Rule:
     """One rule: what it reads of the context, the uniforms it sets, its arguments.
 
     ``exported``: whether an exported plan may hold it (``camera_rays`` belongs to the
-    deferred ``shade`` pass, which no export runs).
+    deferred ``shade`` pass, which no export runs). ``automatic(args)``: whether a call
+    with these arguments computes anything from the frame (default: always).
+    (A plain class, not a dataclass: the Blender export runs this module's text inside
+    its script, where a dataclass's module lookup may find no module.)
     """
 
-    name: str
-    doc: str
-    fn: Callable[..., dict]
-    reads: frozenset[str]
-    sets: tuple[str, ...]
-    args: tuple[str, ...] = ()
-    exported: bool = True
-    extra: dict = field(default_factory=dict, repr=False)
+    __slots__ = ("name", "doc", "fn", "reads", "sets", "args", "exported", "automatic")
+
+    def __init__(self, name, doc, fn, reads, sets, args=(), *, exported=True, automatic=None):
+        self.name, self.doc, self.fn = name, doc, fn
+        self.reads, self.sets, self.args = frozenset(reads), tuple(sets), tuple(args)
+        self.exported, self.automatic = exported, automatic
+
+    def __repr__(self) -> str:
+        return f"Rule({self.name!r}, sets={self.sets}, args={self.args})"
+
+    def is_automatic(self, args: Mapping) -> bool:
+        """Whether a call with ``args`` computes anything from the frame (else its values
+        are fixed: the plan holds them as values)."""
+        return True if self.automatic is None else self.automatic(args)
 
     def __call__(self, ctx, **args) -> dict:
         unknown = set(args) - set(self.args)
@@ -266,64 +273,43 @@ class Rule:
 
 
 def _rule(name, fn, reads, sets, args=(), **kw) -> Rule:
-    return Rule(name, (fn.__doc__ or "").split("\n")[0], fn, frozenset(reads), sets, args, **kw)
+    return Rule(name, (fn.__doc__ or "").split("\n")[0], fn, reads, sets, args, **kw)
 
 
+def _depth_automatic(a: Mapping) -> bool:
+    return a["z_min"] is None or (a["r"] is None and a["z_max"] is None)
+
+
+def _focus_automatic(a: Mapping) -> bool:
+    return a["focus"] is None or a["z_min"] is None
+
+
+_LIGHT_UNIFORMS = (
+    "u_key_light",
+    "u_light_count",
+    "u_lights",
+    "u_light_weights",
+    "u_ld_sum",
+    "u_ld_count",
+)
 #: Every rule, by name.
 RULES: dict[str, Rule] = {
     r.name: r
     for r in (
-        _rule(
-            "camera",
-            camera_rule,
-            {"camera", "size"},
-            ("u_view_proj", "u_view", "u_eye", "u_forward"),
-        ),  # fmt: skip
-        _rule(
-            "camera_rays",
-            camera_rays_rule,
-            {"camera", "size"},
-            ("u_ray_x", "u_ray_y"),
-            exported=False,
-        ),  # fmt: skip
-        _rule(
-            "lights",
-            lights_rule,
-            {"lights"},
-            (
-                "u_key_light",
-                "u_light_count",
-                "u_lights",
-                "u_light_weights",
-                "u_ld_sum",
-                "u_ld_count",
-            ),
-        ),  # fmt: skip
-        _rule(
-            "depth_range",
-            depth_range_rule,
-            {"camera", "bounds"},
-            ("u_z_min", "u_log_r"),
-            ("z_min", "z_max", "r"),
-        ),  # fmt: skip
-        _rule(
-            "focus_range",
-            focus_range_rule,
-            {"camera", "bounds"},
-            ("u_focus",),
-            ("focus", "z_min", "r"),
-        ),  # fmt: skip
+        _rule("camera", camera_rule, {"camera", "size"},
+              ("u_view_proj", "u_view", "u_eye", "u_forward")),
+        _rule("camera_rays", camera_rays_rule, {"camera", "size"}, ("u_ray_x", "u_ray_y"),
+              exported=False),
+        _rule("lights", lights_rule, {"lights"}, _LIGHT_UNIFORMS),
+        _rule("depth_range", depth_range_rule, {"camera", "bounds"}, ("u_z_min", "u_log_r"),
+              ("z_min", "z_max", "r"), automatic=_depth_automatic),
+        _rule("focus_range", focus_range_rule, {"camera", "bounds"}, ("u_focus",),
+              ("focus", "z_min", "r"), automatic=_focus_automatic),
         _rule("oit_depth", oit_depth_rule, {"camera", "bounds"}, ("u_oit_depth",)),
-        _rule(
-            "shape_bounds", shape_bounds_rule, {"bounds"}, ("u_shape_center", "u_shape_inv_axes2")
-        ),  # fmt: skip
-        _rule(
-            "pattern_scale",
-            pattern_scale_rule,
-            {"camera", "bounds", "size"},
-            ("u_pattern_scale",),
-            ("space", "scale", "tam_size"),
-        ),  # fmt: skip
+        _rule("shape_bounds", shape_bounds_rule, {"bounds"},
+              ("u_shape_center", "u_shape_inv_axes2")),
+        _rule("pattern_scale", pattern_scale_rule, {"camera", "bounds", "size"},
+              ("u_pattern_scale",), ("space", "scale", "tam_size")),
         _rule("tone_frames", tone_frames_rule, {"time"}, ("u_tone_frames",), ("frames",)),
     )
-}
+}  # fmt: skip

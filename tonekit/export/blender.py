@@ -1,7 +1,8 @@
 """The Blender target: ``tonekit_xtoon.py``, a script that builds the look as shader nodes.
 
-The script (``templates/tonekit_xtoon.py.in``, copied as is but for its header line)
-reads ``look.json`` and ``tone.png`` beside it and builds the node group
+The script (``templates/tonekit_xtoon.py.in``, copied with its header line filled in and
+tonekit's rule module, :mod:`renderer.rules`, copied in) reads ``look.json`` and
+``tone.png`` beside it, evaluates the look's render plan, and builds the node group
 "tonekit X-Toon": tone x from the normal and the exported lights, detail D from Blender's
 camera data (view Z depth, view distance, the view vector), the tone texture sampled at
 (x, 1 - D) at texel centres, texture blending with the object's base colour, emission
@@ -94,9 +95,23 @@ def _check_background(look) -> None:
         )
 
 
+def rules_source() -> str:
+    """tonekit's rule module (:mod:`renderer.rules`) as the script holds it: the code after
+    its docstring and ``from __future__`` line (the script has its own)."""
+    from tonekit.renderer import rules
+
+    text = Path(rules.__file__).read_text()
+    marker = "from __future__ import annotations\n"
+    if marker not in text:
+        raise AssertionError("renderer/rules.py lost its __future__ import line")
+    return text.split(marker, 1)[1].strip("\n") + "\n"
+
+
 def script_text() -> str:
-    """The script as shipped: the template with tonekit's version in its header."""
-    return TEMPLATE.read_text().replace("@TONEKIT_VERSION@", tonekit.__version__)
+    """The script as shipped: the template with tonekit's version in its header and
+    tonekit's rules (renderer/rules.py) copied in, so that it runs the same Python."""
+    text = TEMPLATE.read_text().replace("@TONEKIT_VERSION@", tonekit.__version__)
+    return text.replace("# @RULES@\n", rules_source())
 
 
 def write_blender(scene, dest) -> None:

@@ -62,9 +62,14 @@ BLENDER_LOOKS = (
 
 
 @pytest.fixture(scope="module")
-def xtoon():
-    """The script's functions, run from the template as plain Python (no ``bpy``)."""
-    return runpy.run_path(str(TEMPLATE), run_name="tonekit_xtoon")
+def xtoon(tmp_path_factory):
+    """The script's functions, run as exported (tonekit's rules copied in) as plain Python
+    (no ``bpy``)."""
+    from tonekit.export.blender import script_text
+
+    path = tmp_path_factory.mktemp("script") / SCRIPT
+    path.write_text(script_text())
+    return runpy.run_path(str(path), run_name="tonekit_xtoon")
 
 
 def _export(tmp_path, name="look", **kwargs) -> Path:
@@ -158,10 +163,16 @@ def test_script_doctests():
     import doctest
     import types
 
+    from tonekit.export.blender import script_text
+
     module = types.ModuleType("tonekit_xtoon")
-    exec(compile(TEMPLATE.read_text(), str(TEMPLATE), "exec"), module.__dict__)
-    result = doctest.testmod(module)
-    assert result.attempted >= 6 and result.failed == 0
+    sys.modules["tonekit_xtoon"] = module  # as Blender runs a script: a module
+    try:
+        exec(compile(script_text(), str(TEMPLATE), "exec"), module.__dict__)
+        result = doctest.testmod(module)
+    finally:
+        del sys.modules["tonekit_xtoon"]
+    assert result.attempted >= 8 and result.failed == 0
 
 
 def test_to_blender_is_the_gltf_importers_turn(xtoon):
@@ -200,14 +211,37 @@ def test_camera_matrix_looks_at_the_target(xtoon):
 
 
 def test_look_inputs_are_look_json_values(tmp_path, xtoon):
-    out = _export(tmp_path, preset="xtoon_lod")
-    look = json.loads((out / "look.json").read_text())
+    """Fixed parameters are look.json's values; an automatic depth range is computed by
+    the group's nodes from the bounds and the camera, so its inputs are those."""
+    fixed = _export(tmp_path, "fixed", preset="xtoon_lod",
+                    changes={"look.params": {"z_min": 2.0, "r": 3.0}})  # fmt: skip
+    look = json.loads((fixed / "look.json").read_text())
     inputs = {name: value for name, _kind, value in xtoon["look_inputs"](look)}
     u = {k: v["value"] for k, v in look["uniforms"].items()}
-    assert inputs["z_min"] == u["u_z_min"] and inputs["log r"] == u["u_log_r"]
+    assert inputs["z_min"] == u["u_z_min"] == 2.0 and inputs["log r"] == u["u_log_r"]
     assert inputs["Key Light"] == xtoon["to_blender"](u["u_key_light"])
     assert inputs["Key Light W"] == u["u_key_light"][3]
     assert "c" not in inputs and "Base Color" not in inputs  # only what the look reads
+    auto = json.loads((_export(tmp_path, "auto", preset="xtoon_lod") / "look.json").read_text())
+    inputs = {name: value for name, _kind, value in xtoon["look_inputs"](auto)}
+    assert "z_min" not in inputs and "log r" not in inputs
+    lo, hi = xtoon["blender_bounds"](auto["context"]["bounds"])
+    assert inputs["Bounds Min"] == lo and inputs["Bounds Max"] == hi
+    assert inputs["Near"] == auto["context"]["camera"]["near"]
+
+
+def test_a_positional_blend_is_refused_with_the_open_hint(xtoon):
+    for argv in (
+        ["tonekit_xtoon.py", "scene.blend"],
+        ["blender", "-b", "--python", SCRIPT, "--", "--render", "a.png", "x.blend"],
+    ):
+        with pytest.raises(SystemExit, match=r"--open .*\.blend") as info:
+            xtoon["parse_args"](argv)
+        assert "would be ignored" in str(info.value)
+    args = xtoon["parse_args"](["tonekit_xtoon.py", "--open", "scene.blend", "--render", "o.png"])
+    assert args.open == Path("scene.blend") and args.render == Path("o.png")
+    # Blender's own command line opened the file before the script: not ours to refuse
+    assert xtoon["parse_args"](["blender", "scene.blend", "--python", SCRIPT]).open is None
 
 
 def test_cli_reads_only_after_the_double_dash(xtoon):
