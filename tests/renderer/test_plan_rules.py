@@ -284,3 +284,107 @@ def test_rule_table_outputs_are_declared_uniforms():
         for u in rule.sets:
             assert u in UNIFORMS or u in ("u_ray_x", "u_ray_y"), (name, u)
         assert math.isfinite(len(rule.args))
+
+
+_BLENDER_CONTEXTS = """
+import json, runpy, sys
+import bpy
+import numpy as np
+from mathutils import Matrix
+
+folder, cases = sys.argv[sys.argv.index("--") + 1 :]
+x = runpy.run_path(folder + "/tonekit_xtoon.py", run_name="tonekit_xtoon")
+look = x["read_look"](__import__("pathlib").Path(folder))
+out = []
+for case in json.loads(cases):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    objects = x["import_model"](folder + "/model.glb")
+    m = Matrix(case["matrix"])
+    for obj in objects:
+        if obj.parent is None:
+            obj.matrix_world = m @ obj.matrix_world
+    bpy.context.view_layer.update()
+    bounds = x["selected_bounds"](objects)
+    context = x["run_context"](look, bounds=bounds, lights=case["lights"], time=case["time"])
+    inputs = {name: list(v) if hasattr(v, "__len__") else v
+              for name, _kind, v in x["look_inputs"](look, context)}
+    out.append({"bounds": bounds.tolist(), "inputs": inputs})
+print("RESULT" + json.dumps(out))
+"""
+
+
+def _blender_python() -> Path | None:
+    import os
+
+    python = os.environ.get("TONEKIT_BLENDER_PYTHON") or str(ROOT / ".venv-blender/bin/python")
+    return Path(python) if Path(python).is_file() else None
+
+
+@pytest.mark.blender
+@pytest.mark.slow
+def test_blender_run_rules_give_pythons_values_on_random_contexts(tmp_path):
+    """The rules the Blender script evaluates when it runs (shape bounds, lights, the
+    animated texture's frames), on the exported model moved, turned and scaled in Blender at
+    random, with random lights and times: the group's inputs are tonekit's values for the
+    same frame (bounds from the meshes' vertices, turned into Blender's axes)."""
+    python = _blender_python()
+    if python is None:
+        pytest.skip("no bpy: .venv-blender or TONEKIT_BLENDER_PYTHON")
+    from tonekit.renderer.plan import FrameContext as Ctx
+
+    from tonekit.export import export_look
+
+    out = export_look(tmp_path / "look", target="blender", preset="dissolve", size=(32, 32),
+                      model="builtin:spot",
+                      changes={"look.x_source": "lambert_sum", "look.shape": "ellipsoid",
+                               "look.shape_amount": 0.5})  # fmt: skip
+    look = json.loads((out / "look.json").read_text())
+    ns = runpy.run_path(_write_script((out / "tonekit_xtoon.py").read_text()),
+                        run_name="tonekit_xtoon")  # fmt: skip
+    to_b, from_b = ns["to_blender"], ns["from_blender"]
+    rng = np.random.default_rng(11)
+    cases = []
+    for _ in range(6):
+        angle = rng.uniform(0, 2 * np.pi)
+        c, s = np.cos(angle), np.sin(angle)
+        k = rng.uniform(0.3, 3.0)
+        m = np.array([[c * k, -s * k, 0, rng.uniform(-3, 3)], [s * k, c * k, 0, rng.uniform(-3, 3)],
+                      [0, 0, k, rng.uniform(-3, 3)], [0, 0, 0, 1]])  # fmt: skip
+        d = rng.normal(size=3)
+        lights = [
+            {"kind": "point", "vector": list(rng.normal(scale=3, size=3)), "intensity": 0.7},
+            {"kind": "directional", "vector": list(d / np.linalg.norm(d)), "intensity": 1.2},
+        ]  # as scene.json holds them: directions of unit length
+        cases.append({"matrix": m.tolist(), "lights": lights, "time": float(rng.uniform(0, 30))})
+    script = tmp_path / "contexts.py"
+    script.write_text(_BLENDER_CONTEXTS)
+    done = subprocess.run([str(python), str(script), "--", str(out), json.dumps(cases)],
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    got = json.loads(done.stdout.split("RESULT", 1)[1].splitlines()[0])
+    from tonekit.export.gltf import accessor_array, read_glb
+
+    doc, blob = read_glb((out / "model.glb").read_bytes())
+    verts = np.concatenate([accessor_array(doc, blob, mesh["primitives"][0]["attributes"]
+                            ["POSITION"]) for mesh in doc["meshes"]])  # fmt: skip
+    for case, g in zip(cases, got, strict=True):
+        m = np.array(case["matrix"])
+        world = np.array([from_b(m[:3, :3] @ to_b(v) + m[:3, 3]) for v in verts])
+        bounds = np.stack([world.min(0), world.max(0)])
+        np.testing.assert_allclose(g["bounds"], bounds, rtol=1e-5, atol=1e-5)
+        lights = tuple(Light(li["kind"], li["vector"], li["intensity"]) for li in case["lights"])
+        ctx = Ctx(None, bounds, lights, case["time"], (32, 32))
+        shape = RULES["shape_bounds"](ctx)
+        lit = RULES["lights"](ctx)
+        frames = RULES["tone_frames"](ctx, frames=look["tone"]["frames"])
+        inp = g["inputs"]
+        np.testing.assert_allclose(inp["Shape Center"], to_b(shape["u_shape_center"]), rtol=1e-5,
+                                   atol=1e-5)  # fmt: skip
+        a = shape["u_shape_inv_axes2"]
+        np.testing.assert_allclose(inp["Shape Inv Axes2"], [a[0], a[2], a[1]], rtol=1e-4)
+        for i, li in enumerate(lit["u_lights"]):
+            np.testing.assert_allclose(inp[f"Light {i}"], to_b(li), rtol=1e-6, atol=1e-6)
+            assert inp[f"Light {i} W"] == li[3]
+            assert inp[f"Light {i} Weight"] == pytest.approx(lit["u_light_weights"][i])
+        np.testing.assert_allclose([inp["Frame A"], inp["Frame B"], inp["Frame Mix"]],
+                                   frames["u_tone_frames"], rtol=1e-6, atol=1e-6)  # fmt: skip

@@ -383,6 +383,8 @@ folder = sys.argv[sys.argv.index("--") + 1]
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.import_scene.gltf(filepath=folder + "/model.glb")
 imported = [o.name for o in bpy.context.selected_objects]
+bpy.ops.object.camera_add(location=(0, -8, 1))
+bpy.context.scene.camera = bpy.context.active_object
 bpy.ops.mesh.primitive_cube_add()  # selected now, the model not: only the cube gets it
 cube = bpy.context.active_object
 bpy.data.objects[imported[0]].select_set(False)
@@ -399,7 +401,10 @@ print("RESULT" + json.dumps({
     "materials": sorted(m.name for m in bpy.data.materials),
     "group_outputs": [s.name for s in group.interface.items_tree if s.in_out == "OUTPUT"],
     "surface_from": out.inputs["Surface"].links[0].from_node.name == node.name,
-    "z_min": node.inputs["z_min"].default_value,
+    "bounds": [list(node.inputs["Bounds Min"].default_value),
+               list(node.inputs["Bounds Max"].default_value)],
+    "drivers": [d.data_path for d in cube.active_material.node_tree.animation_data.drivers],
+    "near": node.inputs["Near"].default_value,
 }))
 """
 
@@ -417,5 +422,180 @@ def test_script_gives_the_selected_objects_the_look(tmp_path):
     assert result["materials"].count("tonekit (tonekit X-Toon)") == 1
     assert result["group_outputs"] == ["Shader", "Color", "Alpha", "x", "D"]
     assert result["surface_from"]
-    look = json.loads((out / "look.json").read_text())
-    assert result["z_min"] == pytest.approx(look["uniforms"]["u_z_min"]["value"], rel=1e-6)
+    # The automatic depth range reads the selected cube's bounds (Blender's default cube:
+    # 2 units wide at the origin), not the exported model's; its near plane is driven.
+    np.testing.assert_allclose(result["bounds"], [[-1, -1, -1], [1, 1, 1]], atol=1e-6)
+    assert any(path.endswith("default_value") and "inputs" in path for path in result["drivers"])
+    assert result["near"] == pytest.approx(0.1)  # the camera's clip start, Blender's default
+
+
+def _moved_camera(scene, factor: float, *, turn_deg: float = 0.0):
+    """The scene's camera ``factor`` times farther from its target (the model's centre),
+    turned by ``turn_deg`` about the up axis, with tonekit's automatic clip planes."""
+    from tonekit.presets._lights import rotation
+    from tonekit.scene import frame_camera
+
+    cam = scene.camera
+    offset = rotation(cam.up, turn_deg) @ (np.asarray(cam.eye) - np.asarray(cam.target))
+    eye = np.asarray(cam.target) + factor * offset
+    return frame_camera(scene.bounds, scene.size, eye=tuple(eye), target=cam.target,
+                        up=cam.up, fov=cam.fov)  # fmt: skip
+
+
+_MAKE_BLEND = """
+import json, runpy, sys
+import bpy
+
+folder, blend, camera = sys.argv[sys.argv.index("--") + 1 :]
+x = runpy.run_path(folder + "/tonekit_xtoon.py", run_name="tonekit_xtoon")
+x["import_model"](folder + "/model.glb")   # an empty scene holding the model, selected
+x["set_camera"](json.loads(camera))
+bpy.ops.wm.save_as_mainfile(filepath=blend)
+"""
+
+
+@pytest.mark.blender
+@pytest.mark.gl
+@pytest.mark.slow
+def test_open_blend_with_its_camera_farther_matches_tonekit_there(tmp_path):
+    """The script run with --open on a .blend whose camera sits 1.8 times farther than the
+    export's: the depth range follows that camera (the group's node formulas), so Cycles
+    draws what tonekit renders there."""
+    import dataclasses
+
+    from tonekit import io
+
+    scene = scene_for("depth_lod", size=SIZE)
+    out = export_scene(scene, tmp_path / "look", target="blender")
+    moved = _moved_camera(scene, 1.8)
+    cam = {"eye": list(moved.eye), "target": list(moved.target), "up": list(moved.up),
+           "fov": moved.fov, "near": moved.near, "far": moved.far}  # fmt: skip
+    camera = {"size": list(SIZE), "camera": cam}
+    maker = tmp_path / "make_blend.py"
+    maker.write_text(_MAKE_BLEND)
+    blend = tmp_path / "moved.blend"
+    _run_blender(maker, str(out), str(blend), json.dumps(camera))
+    png = tmp_path / "blender.png"
+    _run_blender(out / SCRIPT, "--open", str(blend), "--render", str(png), "--samples",
+                 str(SAMPLES))  # fmt: skip
+    ref, coverage = reference(dataclasses.replace(scene, camera=moved))
+    image = io.read_image(png)
+    stats = difference(image, ref, _interior(coverage))
+    side_by_side(ARTIFACTS / "blender-open-moved.png", ref, image,
+                 np.clip(np.abs(seen(image) - seen(ref)) * 8.0, 0.0, 1.0))  # fmt: skip
+    # The control: tonekit there with the export's depth range frozen (what the script
+    # gave before the plan) is another image.
+    p = scene.settings.look.replace(
+        params={
+            "z_min": json.loads((out / "look.json").read_text())["params"]["z_min"],
+            "z_max": json.loads((out / "look.json").read_text())["params"]["z_max"],
+        }
+    )
+    frozen_scene = dataclasses.replace(
+        scene, camera=moved, settings=dataclasses.replace(scene.settings, look=p)
+    )
+    frozen = difference(image, reference(frozen_scene)[0], _interior(coverage))
+    record(ARTIFACTS / "blender.json", "open_moved_1.8x", {**stats, "frozen_mean": frozen["mean"]})
+    assert stats["mean"] <= MEAN_MAX, stats
+    assert frozen["mean"] > 2 * stats["mean"], (frozen, stats)
+
+
+_AOV_SWEEP = """
+import json, runpy, sys
+import bpy
+
+args = sys.argv[sys.argv.index("--") + 1 :]
+for folder in args:
+    x = runpy.run_path(folder + "/tonekit_xtoon.py", run_name="tonekit_xtoon")
+    x["main"](["tonekit_xtoon.py", "--import", folder + "/model.glb", "--camera",
+               folder + "/moved.json"])
+    layer = bpy.context.view_layer
+    for name in ("tk_x", "tk_D"):
+        aov = layer.aovs.add()
+        aov.name, aov.type = name, "VALUE"
+    for mat in bpy.data.materials:
+        tree = mat.node_tree
+        group = next((n for n in tree.nodes if n.bl_idname == "ShaderNodeGroup"), None)
+        if group is None:
+            continue
+        for name, out in (("tk_x", "x"), ("tk_D", "D")):
+            node = tree.nodes.new("ShaderNodeOutputAOV")
+            node.aov_name = name
+            tree.links.new(group.outputs[out], node.inputs["Value"])
+    x["set_render"]("cycles", 4, "gaussian", 0.01)  # samples at the pixel centres
+    im = bpy.context.scene.render.image_settings
+    im.media_type = "MULTI_LAYER_IMAGE"
+    im.file_format, im.color_depth = "OPEN_EXR_MULTILAYER", "32"
+    bpy.context.scene.render.filepath = folder + "/aov.exr"
+    bpy.ops.render.render(write_still=True)
+"""
+
+
+@pytest.mark.blender
+@pytest.mark.gl
+@pytest.mark.slow
+def test_blender_x_and_D_of_every_source_are_tonekits_aovs(tmp_path):
+    """Every x and every D source of the source tables: the group's x and D outputs, as
+    Cycles AOVs at pixel centres, against tonekit's x and D AOVs, seen by a camera other
+    than the export's (so the rules the nodes compute follow it)."""
+    from tonekit.renderer import Renderer
+    from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, X_SOURCE_TABLE
+
+    from tonekit.io.layers import read_layers
+    from tonekit.presets import load_preset
+    from tonekit.scene import load_scene, render_scene
+
+    size = (64, 64)
+    cases = {f"x-{s.name}": {"look.x_source": s.name} for s in X_SOURCE_TABLE}
+    cases |= {f"D-{s.name}": {"look.detail_source": s.name} for s in DETAIL_SOURCE_TABLE}
+    # the other branches of the rules the nodes compute: some parameters fixed
+    fixed = {
+        "depth": ({"z_min": 3.0}, {"z_max": 9.0}, {"z_min": 3.0, "r": 2.5}),
+        "focus": ({"focus": 5.0}, {"z_min": 0.4}, {"focus": 5.0, "z_min": 0.3}),
+    }
+    for source, variants in fixed.items():
+        for params in variants:  # (Blender 5 reads braces in a render path: plain names)
+            name = f"D-{source}-" + "-".join(f"{k}{v:g}" for k, v in params.items())
+            cases[name] = {"look.detail_source": source, "look.params": params}
+    scenes = {}
+    for name, changes in cases.items():
+        # opaque: Cycles adds up the AOVs of every transparent layer a ray passes
+        chosen = load_preset("angle_fade").override(
+            {**TWO_POINT_LIGHTS, **changes, "look.alpha": "opaque"}
+        )
+        scene = load_scene(chosen, model="builtin:spot", size=size)
+        folder = export_scene(scene, tmp_path / name, target="blender")
+        moved = _moved_camera(scene, 1.35, turn_deg=25.0)
+        cam = {
+            "eye": list(moved.eye),
+            "target": list(moved.target),
+            "up": list(moved.up),
+            "fov": moved.fov,
+        }  # no near / far: the script fits them by tonekit's rule
+        data = {"size": list(size), "camera": cam, "lights": json.loads(
+            (folder / "scene.json").read_text())["lights"], "time": scene.time}  # fmt: skip
+        (folder / "moved.json").write_text(json.dumps(data))
+        scenes[name] = (folder, scene, moved)
+    sweep = tmp_path / "aov_sweep.py"
+    sweep.write_text(_AOV_SWEEP)
+    _run_blender(sweep, *(str(f) for f, _, _ in scenes.values()))
+    worst = {}
+    import dataclasses
+
+    with Renderer(size=size) as r:
+        for name, (folder, scene, moved) in scenes.items():
+            f = render_scene(r, dataclasses.replace(scene, camera=moved), aovs=True)
+            channels, _ = read_layers(folder / "aov.exr")
+            mask = _interior(f.aovs["coverage"] > 0.5)
+            err = {}
+            for aov in ("x", "D"):
+                key = next(k for k in channels if k.split(".")[-2:-1] == [f"tk_{aov}"]
+                           or k.endswith(f"tk_{aov}.X") or k.endswith(f"tk_{aov}.V"))  # fmt: skip
+                got = channels[key]
+                diff = np.abs(got - f.aovs[aov])[mask]
+                err[aov] = (float(diff.mean()), float(np.percentile(diff, 99)))
+            worst[name] = err
+    record(ARTIFACTS / "blender.json", "x_D_aovs", worst)
+    for name, err in worst.items():
+        for aov, (mean, p99) in err.items():
+            assert mean <= 5e-4 and p99 <= 5e-3, (name, aov, mean, p99)
