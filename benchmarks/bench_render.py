@@ -117,9 +117,13 @@ def main(argv=None) -> None:
             prog = r.ctx.program(vertex_shader=LAMBERT_VS, fragment_shader=LAMBERT_FS)
         floor_vaos = {}
 
+        from tonekit.renderer.plan import render_plan
+
+        floor_plan = render_plan(base, aovs=False)  # the colour target X-Toon draws into
+
         def plain_lambert():
             with r.ctx:
-                fbo = r._msaa_targets(4)["color"]  # the colour target X-Toon draws into
+                fbo = r._framebuffer(floor_plan, ("color",), "depth")
                 fbo.use()
                 fbo.clear(1.0, 1.0, 1.0, 1.0, depth=1.0)
                 r.ctx.enable_only(moderngl.DEPTH_TEST)
@@ -141,7 +145,7 @@ def main(argv=None) -> None:
                         )
                         floor_vaos[id(m)] = vao
                     vao.render()
-                r.ctx.copy_framebuffer(r._resolve_color, fbo)
+                r._sampled_texture(floor_plan, "color", set())  # the resolve
                 r.ctx.finish()
 
         runs = {
