@@ -640,7 +640,8 @@ class Renderer:
             self._upload_smooth(meshes, gmeshes, params["smooth_iterations"])
         plan = render_plan(look, _tone_shape(gtone), aovs=aovs)
         ctx = FrameContext(camera, bounds, tuple(lights), time, self.size)
-        self._run(plan, ctx, {"tone": gtone.tex}, meshes=list(zip(meshes, gmeshes, strict=True)))
+        pairs = list(zip(meshes, gmeshes, strict=True))
+        self._run(plan, ctx, {"tone": gtone.tex}, meshes={"model": pairs})
         return {
             "params": params,
             "time": time,
@@ -656,11 +657,15 @@ class Renderer:
                 g.set_smooth_normals(iterations, smoothed_normals(mesh, iterations=iterations))
 
     # ---- the plan executor ---------------------------------------------------------------
-    def _run(self, plan: Plan, ctx: FrameContext, inputs: dict, *, meshes=()) -> None:
+    def _run(
+        self, plan: Plan, ctx: FrameContext, inputs: dict, *, meshes=None, objects=None
+    ) -> None:
         """Run ``plan`` for the frame ``ctx``: ``inputs`` maps its input resources to GL
-        textures, ``meshes`` holds (Mesh, GpuMesh) pairs of the ``model`` geometry."""
+        textures, ``meshes`` each draw geometry (an object name) to its (Mesh, GpuMesh)
+        pairs, ``objects`` an object name to its bounds (for rule calls on that object)."""
+        meshes = meshes or {}
         try:
-            results = evaluate_rules(plan, ctx)
+            results = evaluate_rules(plan, ctx, objects)
         except RuleError as exc:
             raise LookError(exc.where, exc.reason) from None
         resolved: set[str] = set()
@@ -737,7 +742,7 @@ class Renderer:
             self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
             return
         per_mesh = {k: v.what for k, v in d.uniforms.items() if isinstance(v, PerMesh)}
-        for mesh, g in meshes:
+        for mesh, g in meshes[d.geometry]:
             for name, what in per_mesh.items():
                 values[name] = _per_mesh_value(mesh, what)
             if base_unit is not None:
