@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tonekit.schema import REQUIRED, Key, SchemaError, check_table, unknown
+from tonekit.schema import REQUIRED, Key, SchemaError, check_table, shape_key, unknown, vector_key
 
 
 class SceneError(SchemaError):
@@ -58,7 +58,7 @@ _SCENE = {
     "beauty": Key(
         "str", "", "the passes file's own beauty pass to show first, e.g. 'Combined' (linear)"
     ),
-    "texture_shape": Key("shape", None, "[height, width] of the tone texture"),
+    "texture_shape": shape_key(None, "[height, width] of the tone texture"),
     "seed": Key("int", None, "texture seed (default: the preset's)", low=0),
     "signature": Key("str", REQUIRED, "signature function in gallery.signatures"),
     "overrides": Key("free", {}, "preset overrides for every render (dotted keys)"),
@@ -72,21 +72,22 @@ _SCENE = {
         choices=("preset", "surface"),
     ),
     "depth_percentiles": Key(
-        "pair",
+        "floats",
         (1.0, 99.0),
         "with depth_range = surface: the percentiles of the visible depth that become "
         "z_min and z_max",
+        items=("low", "high"),
         low=0.0,
         high=100.0,
     ),
 }
 
 _CAMERA = {
-    "direction": Key("vec3", (0.3, 0.2, 1.0), "framing direction from the model centre"),
+    "direction": vector_key((0.3, 0.2, 1.0), "framing direction from the model centre"),
     "fov": Key("float", 40.0, "vertical field of view (degrees)", low=1.0, high=170.0),
     "margin": Key("float", 1.1, "framing margin around the bounding sphere", low=0.1, high=20.0),
     "distance": Key("float", 1.0, "multiplies the framing distance", low=0.05, high=100.0),
-    "up": Key("vec3", (0.0, 1.0, 0.0), "up vector"),
+    "up": vector_key((0.0, 1.0, 0.0), "up vector"),
 }
 
 _RENDER = {

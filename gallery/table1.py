@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from tonekit.presets import load_preset
-from tonekit.schema import REQUIRED, Key, check_table
+from tonekit.schema import REQUIRED, Key, check_table, vector_key
 
 from .render import ModelCache, scene_camera
 from .scene import SCENE_DIR, SceneError
@@ -45,11 +45,11 @@ _SCHEMA = {
         "table",
         {},
         keys={
-            "direction": Key("vec3", (0.3, 0.2, 1.0)),
+            "direction": vector_key((0.3, 0.2, 1.0)),
             "fov": Key("float", 40.0, low=1.0, high=170.0),
             "margin": Key("float", 1.1, low=0.1, high=20.0),
             "distance": Key("float", 1.0, low=0.05, high=100.0),
-            "up": Key("vec3", (0.0, 1.0, 0.0)),
+            "up": vector_key((0.0, 1.0, 0.0)),
         },
     ),
     "methods": Key("tables", REQUIRED, keys=_METHOD),

@@ -15,17 +15,42 @@ and :func:`make_art_maps` for their drawn mip chain with detail rows; see
 """
 
 from . import compose, effects, gradients, hatching, noise, stipple, xtoon  # noqa: F401  (registers)
-from ._registry import Generator, Param, TamSpec, all_generators, generate, get, names, tam_names
+from ._registry import (
+    Generator,
+    Param,
+    TamSpec,
+    all_generators,
+    defaults_from,
+    generate,
+    generators_json,
+    get,
+    names,
+    tam_names,
+)
 from ._validate import ParameterError
-from .tam import make_art_maps, make_tam, tam_darkness
+from .tam import (
+    TAM_ARGS,
+    TAM_DETAIL,
+    TAM_DETAIL_ROWS,
+    TAM_LEVELS,
+    make_art_maps,
+    make_tam,
+    tam_darkness,
+)
 
 __all__ = [
+    "TAM_ARGS",
+    "TAM_DETAIL",
+    "TAM_DETAIL_ROWS",
+    "TAM_LEVELS",
     "Generator",
     "Param",
     "ParameterError",
     "TamSpec",
     "all_generators",
+    "defaults_from",
     "generate",
+    "generators_json",
     "get",
     "make_art_maps",
     "make_tam",

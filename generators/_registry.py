@@ -1,14 +1,16 @@
 """The generator registry: typed, ranged, documented parameters.
 
 Every generator registers itself with :func:`register`. The registry is the
-single source for validation, for ``tonekit texture list`` and for the
-per-generator ``--help``, so a parameter is described exactly once.
+single source for validation, for ``tonekit texture list`` (and its JSON,
+:func:`generators_json`) and for the per-generator ``--help``, so a parameter is
+described exactly once: its :class:`~tonekit.core.params.Param` holds its kind, range,
+doc and default, and the function's signature takes the default from it
+(:func:`defaults_from`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import inspect
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -16,117 +18,91 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import (
-    ParameterError,
-    as_rng,
-    check_choice,
-    check_color,
-    check_frames,
-    check_number,
-    check_shape,
-)
+from tonekit.core import params as _params
+from tonekit.core.params import Param, unknown
 
-KINDS = ("float", "int", "bool", "choice", "color", "color4", "floats")
+from ._tam import TAM_ARGS
+from ._validate import ParameterError, as_rng, check_frames, check_shape
+
+__all__ = [
+    "Generator",
+    "Param",
+    "TamSpec",
+    "all_generators",
+    "animated_names",
+    "check_values",
+    "defaults_from",
+    "generate",
+    "generators_json",
+    "get",
+    "names",
+    "register",
+    "register_tam",
+    "tam_names",
+]
+
+#: Keyword arguments of a generator function that are not parameters of its schema.
+_CALL_ARGS = ("shape", "rng", "frames", "progress")
 
 
-@dataclass(frozen=True)
-class Param:
-    """One generator parameter.
+def defaults_from(params: Sequence[Param], *, what: str = "", exempt: Sequence[str] = ()):
+    """Decorator: the function's keyword defaults are those of ``params`` (written once).
 
-    ``kind`` is one of :data:`KINDS`. ``low``/``high`` bound numbers (and
-    every item of ``floats``); ``choices`` lists the values of a ``choice``.
+    Every keyword-only argument of the function that ``params`` names must be written
+    *without* a default (``def hatching(shape, *, width, length, rng=None)``): the default
+    comes from the :class:`Param` and is installed as the function's ``__kwdefaults__``, so
+    ``help()``, :func:`inspect.signature` and IDEs show it and a direct call uses it. A
+    default restated in the signature is refused when the module is imported, so a second
+    copy cannot drift. ``exempt``: keyword-only arguments that are no parameters
+    (``levels`` of a TAM builder).
     """
+    table = {p.name: p for p in params}
 
-    name: str
-    kind: str
-    default: Any
-    doc: str
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] | None = None
+    def deco(func):
+        owner = what or f"{func.__module__}.{func.__qualname__}"
+        sig = inspect.signature(func)
+        for arg in sig.parameters.values():
+            if arg.kind is not inspect.Parameter.KEYWORD_ONLY or arg.name in exempt:
+                continue
+            has_default = arg.default is not inspect.Parameter.empty
+            if arg.name in table and has_default:
+                raise ValueError(
+                    f"{owner}: the default of {arg.name!r} is written in the signature; it "
+                    f"is the Param table's ({table[arg.name].default!r}): write {arg.name!r} "
+                    "without one"
+                )
+        func.__kwdefaults__ = {
+            **(func.__kwdefaults__ or {}),
+            **{n: p.default for n, p in table.items() if n in sig.parameters},
+        }
+        return func
 
-    def __post_init__(self):
-        if self.kind not in KINDS:
-            raise ValueError(f"Param {self.name!r}: unknown kind {self.kind!r}")
-        if self.kind == "choice" and not self.choices:
-            raise ValueError(f"Param {self.name!r}: a choice needs choices")
+    return deco
 
-    def validate(self, value):
-        """Return ``value`` checked and normalised, or raise ParameterError."""
-        n, k = self.name, self.kind
-        if k in ("float", "int"):
-            return check_number(value, n, low=self.low, high=self.high, integer=k == "int")
-        if k == "bool":
-            if isinstance(value, bool | np.bool_):
-                return bool(value)
-            raise ParameterError(f"{n}: expected true or false, got {value!r}")
-        if k == "choice":
-            return check_choice(value, n, self.choices)
-        if k in ("color", "color4"):
-            return check_color(value, n, alpha=k == "color4")
-        # floats
-        if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
-            raise ParameterError(f"{n}: expected a list of numbers, got {value!r}")
-        if len(value) == 0:
-            raise ParameterError(f"{n}: expected at least one number, got {value!r}")
-        return tuple(
-            check_number(v, f"{n}[{i}]", low=self.low, high=self.high) for i, v in enumerate(value)
+
+def _check_signature(func, params: Sequence[Param], what: str, *, call_args) -> None:
+    """The function's keywords (besides ``call_args``) are exactly the declared params."""
+    sig = inspect.signature(func)
+    kw = {p for p in sig.parameters if p not in call_args}
+    declared = {p.name for p in params}
+    if kw != declared:
+        raise ValueError(
+            f"{what}: signature keywords {sorted(kw)} do not match declared params "
+            f"{sorted(declared)}"
         )
 
-    def parse(self, text: str):
-        """Parse a command-line string (``--set name=text``) and validate it."""
-        k, t = self.kind, text.strip()
-        try:
-            if k == "float":
-                value = float(t)
-            elif k == "int":
-                value = int(t)
-            elif k == "bool":
-                low = t.lower()
-                if low in ("1", "true", "yes", "on"):
-                    value = True
-                elif low in ("0", "false", "no", "off"):
-                    value = False
-                else:
-                    raise ValueError
-            elif k == "floats":
-                value = [float(p) for p in t.split(",") if p.strip()]
-            else:  # choice and colours are parsed by their validators
-                value = t
-        except ValueError:
-            expected = {
-                "float": "a number",
-                "int": "an integer",
-                "bool": "true or false",
-                "floats": "comma-separated numbers",
-            }[k]
-            raise ParameterError(f"{self.name}: expected {expected}, got {text!r}") from None
-        return self.validate(value)
 
-    def describe_range(self) -> str:
-        if self.kind == "choice":
-            return "|".join(self.choices)
-        if self.kind in ("color", "color4"):
-            return "#rrggbb" + ("[aa]" if self.kind == "color4" else "") + " or r,g,b"
-        if self.low is None and self.high is None:
-            return ""
-        lo = "-inf" if self.low is None else f"{self.low:g}"
-        hi = "inf" if self.high is None else f"{self.high:g}"
-        return f"[{lo}, {hi}]"
+def check_values(params: Sequence[Param], values: dict[str, Any]) -> dict[str, Any]:
+    """``values`` (some of ``params``) validated, for a function called directly."""
+    return _params.check_table(params, values, what="parameter", error=ParameterError, fill=False)
 
-    def to_json(self) -> dict:
-        default = self.default
-        if isinstance(default, tuple):
-            default = list(default)
-        return {
-            "name": self.name,
-            "kind": self.kind,
-            "default": default,
-            "low": self.low,
-            "high": self.high,
-            "choices": list(self.choices) if self.choices else None,
-            "doc": self.doc,
-        }
+
+def _find(params, name: str, what: str, owner: str) -> Param:
+    return _params.find(params, name, what=what, owner=owner, error=ParameterError)
+
+
+def _validate(params, values: dict[str, Any], what: str, owner: str) -> dict[str, Any]:
+    return _params.check_table(params, values, what=what, owner=owner, error=ParameterError)
 
 
 @dataclass(frozen=True)
@@ -136,32 +112,32 @@ class TamSpec:
     ``build(shape, *, levels, rng, **params)`` places the marks once and
     returns an art-map plan (see :mod:`generators.tam`); ``params`` is the
     TAM's own schema (the level count ``levels`` and the detail arguments
-    are not in it: :func:`generators.make_tam` takes them directly).
+    are not in it: :func:`generators.make_tam` takes them directly, their
+    descriptors are :data:`generators.tam.TAM_ARGS`).
     """
 
     build: Callable
     params: tuple[Param, ...]
     summary: str
+    generator: str = ""
 
     def param(self, name: str, *, owner: str = "") -> Param:
-        for p in self.params:
-            if p.name == name:
-                return p
-        names = [p.name for p in self.params]
-        raise ParameterError(unknown_message("TAM parameter", name, names, owner=owner or None))
+        return _find(self.params, name, "TAM parameter", f"for {owner or self.generator!r}")
 
     def defaults(self) -> dict[str, Any]:
-        return {p.name: p.default for p in self.params}
+        return _params.defaults(self.params)
 
     def validate(self, params: dict[str, Any], *, owner: str = "") -> dict[str, Any]:
         """Merge ``params`` over the defaults, validating every given value."""
-        out = self.defaults()
-        for key, value in params.items():
-            out[key] = self.param(key, owner=owner).validate(value)
-        return out
+        return _validate(self.params, params, "TAM parameter", f"for {owner or self.generator!r}")
 
     def to_json(self) -> dict:
-        return {"summary": self.summary, "params": [p.to_json() for p in self.params]}
+        return {
+            "summary": self.summary,
+            "params": [p.to_json() for p in self.params],
+            # levels, detail_rows, detail: what make_tam / make_art_maps take besides params
+            "args": [p.to_json() for p in TAM_ARGS],
+        }
 
 
 @dataclass(frozen=True)
@@ -182,21 +158,14 @@ class Generator:
     _by_name: dict = field(default_factory=dict, compare=False, repr=False)
 
     def param(self, name: str) -> Param:
-        for p in self.params:
-            if p.name == name:
-                return p
-        names = [p.name for p in self.params]
-        raise ParameterError(unknown_message("parameter", name, names, owner=self.name))
+        return _find(self.params, name, "parameter", f"for generator {self.name!r}")
 
     def defaults(self) -> dict[str, Any]:
-        return {p.name: p.default for p in self.params}
+        return _params.defaults(self.params)
 
     def validate(self, params: dict[str, Any]) -> dict[str, Any]:
         """Merge ``params`` over the defaults, validating every given value."""
-        out = self.defaults()
-        for key, value in params.items():
-            out[key] = self.param(key).validate(value)
-        return out
+        return _validate(self.params, params, "parameter", f"for generator {self.name!r}")
 
     def __call__(
         self, shape, *, rng=None, frames: int | None = None, progress=None, **params
@@ -249,24 +218,17 @@ def register(
     The function must have the signature ``func(shape, *, <params>, rng=None)``
     (plus ``frames=None`` for an animated generator, and optionally
     ``progress=None``, a ``progress(done, total)`` callback for long work); the
-    parameter names in ``params`` must match its other keyword arguments exactly.
+    parameter names in ``params`` must match its other keyword arguments exactly, and
+    are written without defaults: the defaults are the params' (:func:`defaults_from`).
     """
 
     def deco(func):
-        sig = inspect.signature(func)
-        kw = {p for p in sig.parameters if p not in ("shape", "rng", "frames", "progress")}
-        declared = {p.name for p in params}
-        if kw != declared:
-            raise ValueError(
-                f"generator {name!r}: signature keywords {sorted(kw)} "
-                f"do not match declared params {sorted(declared)}"
-            )
-        for p in params:
-            default = sig.parameters[p.name].default
-            if default is not inspect.Parameter.empty and default != p.default:
-                raise ValueError(f"generator {name!r}: default of {p.name!r} differs")
+        what = f"generator {name!r}"
+        _check_signature(func, params, what, call_args=_CALL_ARGS)
+        defaults_from(params, what=what)(func)
         if name in _REGISTRY:
             raise ValueError(f"generator {name!r} registered twice")
+        sig = inspect.signature(func)
         _REGISTRY[name] = Generator(
             name=name,
             func=func,
@@ -287,27 +249,18 @@ def register_tam(name: str, *, params: Sequence[Param], summary: str):
 
     The builder has the signature ``build(shape, *, levels, <params>, rng=None)``
     and returns an art-map plan (:mod:`generators.tam`); the names in
-    ``params`` must match its other keyword arguments exactly, as for
-    :func:`register`. Register the generator itself first.
+    ``params`` must match its other keyword arguments exactly and are written without
+    defaults, as for :func:`register`. Register the generator itself first.
     """
 
     def deco(build):
         gen = get(name)
-        sig = inspect.signature(build)
-        kw = {p for p in sig.parameters if p not in ("shape", "levels", "rng")}
-        declared = {p.name for p in params}
-        if kw != declared:
-            raise ValueError(
-                f"TAM of {name!r}: signature keywords {sorted(kw)} "
-                f"do not match declared params {sorted(declared)}"
-            )
-        for p in params:
-            default = sig.parameters[p.name].default
-            if default is not inspect.Parameter.empty and default != p.default:
-                raise ValueError(f"TAM of {name!r}: default of {p.name!r} differs")
+        what = f"TAM of {name!r}"
+        _check_signature(build, params, what, call_args=("shape", "levels", "rng"))
+        defaults_from(params, what=what, exempt=("levels",))(build)
         if gen.tam is not None:
             raise ValueError(f"generator {name!r} has a TAM registered twice")
-        spec = TamSpec(build=build, params=tuple(params), summary=summary)
+        spec = TamSpec(build=build, params=tuple(params), summary=summary, generator=name)
         _REGISTRY[name] = dataclasses.replace(gen, tam=spec)
         return build
 
@@ -319,22 +272,12 @@ def tam_names() -> list[str]:
     return sorted(n for n, g in _REGISTRY.items() if g.tam is not None)
 
 
-def unknown_message(what: str, name: str, valid: Sequence[str], *, owner: str | None = None) -> str:
-    """'unknown X 'foo'; did you mean 'bar'? valid: ...' — used for every name lookup."""
-    where = f" for {owner!r}" if owner else ""
-    msg = f"unknown {what} {name!r}{where}"
-    close = difflib.get_close_matches(name, list(valid), n=1, cutoff=0.5)
-    if close:
-        msg += f"; did you mean {close[0]!r}?"
-    return msg + f" (valid: {', '.join(sorted(valid))})"
-
-
 def get(name: str) -> Generator:
     """Look a generator up by name; an unknown name suggests the closest."""
     try:
         return _REGISTRY[name]
-    except KeyError:
-        raise ParameterError(unknown_message("generator", name, list(_REGISTRY))) from None
+    except (KeyError, TypeError):
+        raise ParameterError(unknown("generator", name, names())) from None
 
 
 def names() -> list[str]:
@@ -347,6 +290,19 @@ def animated_names() -> list[str]:
 
 def all_generators() -> list[Generator]:
     return [_REGISTRY[n] for n in names()]
+
+
+def generators_json() -> list[dict]:
+    """Every generator and its parameter schema as JSON: what ``tonekit texture list
+    --json`` prints and ``tonekit studio`` serves at ``GET /api/generators``.
+
+    Examples
+    --------
+    >>> from tonekit import generators
+    >>> [g["name"] for g in generators_json()] == generators.names()
+    True
+    """
+    return [g.to_json() for g in all_generators()]
 
 
 def generate(name: str, shape, *, rng=None, frames: int | None = None, **params) -> np.ndarray:

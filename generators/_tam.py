@@ -16,17 +16,39 @@ from __future__ import annotations
 
 import numpy as np
 
+from tonekit.core.params import Param
+
 from ._strokes import shade_coverage
-from ._validate import check_number, check_shape
+from ._validate import ParameterError, check_shape
 
 #: A drawn mip level is at least this many texels on its shorter side.
 MIN_MIP_SIZE = 16
 #: Smallest TAM side, in texels.
 MIN_SIDE = 8
-#: Level-count bounds (``levels`` of make_tam / make_art_maps).
-LEVELS_RANGE = (2, 64)
-#: Most detail rows make_art_maps will draw.
-MAX_DETAIL_ROWS = 64
+
+# The arguments of a TAM besides its generator's parameters, for make_tam, make_art_maps,
+# a preset's ``texture.tam_levels`` / ``texture.detail_rows``, the CLI and the studio: each
+# limit is written here once. A renderer uploads ``levels * detail_rows`` layers into one
+# texture array: 32 x 16 = 512 layers fits every OpenGL 4.5 implementation (at least 2048;
+# llvmpipe has 2048) and desktop WebGL2, where 64 x 64 = 4096 did not.
+#: The tone levels L of a TAM.
+TAM_LEVELS = Param(
+    "levels", "int", 6, "tone levels L of the tonal art map, lightest first", low=2, high=32
+)
+#: The detail rows V of the art maps.
+TAM_DETAIL_ROWS = Param(
+    "detail_rows",
+    "int",
+    1,
+    "detail rows V of the art maps: row v is drawn at D = 1 - v / (V - 1)",
+    low=1,
+    high=16,
+)
+#: The detail value one TAM is drawn at.
+TAM_DETAIL = Param(
+    "detail", "float", 1.0, "detail value D the TAM is drawn at (1: full detail)", low=0.0, high=1.0
+)
+TAM_ARGS = (TAM_LEVELS, TAM_DETAIL_ROWS, TAM_DETAIL)
 
 
 def check_tam_shape(shape) -> tuple[int, int]:
@@ -34,15 +56,15 @@ def check_tam_shape(shape) -> tuple[int, int]:
 
 
 def check_levels(levels) -> int:
-    return check_number(levels, "levels", low=LEVELS_RANGE[0], high=LEVELS_RANGE[1], integer=True)
+    return TAM_LEVELS.check(levels, error=ParameterError)
 
 
 def check_detail(detail) -> float:
-    return check_number(detail, "detail", low=0.0, high=1.0)
+    return TAM_DETAIL.check(detail, error=ParameterError)
 
 
 def check_detail_rows(rows) -> int:
-    return check_number(rows, "detail_rows", low=1, high=MAX_DETAIL_ROWS, integer=True)
+    return TAM_DETAIL_ROWS.check(rows, error=ParameterError)
 
 
 def level_targets(levels: int, darkness: float) -> np.ndarray:

@@ -11,13 +11,19 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from tonekit.core.params import ParamError
+
 #: Largest texture a generator will make, in pixels per frame. Tone textures
 #: are small (a few hundred pixels a side); this only stops typos like 40960.
 MAX_PIXELS = 64 * 1024 * 1024
 
 
-class ParameterError(ValueError):
-    """A generator parameter is out of its documented type or range."""
+class ParameterError(ParamError):
+    """A generator parameter is out of its documented type or range.
+
+    A :class:`tonekit.core.params.ParamError`: ``name`` is the parameter (when known) and
+    ``reason`` what is wrong with its value.
+    """
 
 
 def as_rng(rng) -> np.random.Generator:

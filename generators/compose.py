@@ -23,20 +23,63 @@ import numpy as np
 # must be static). Add a new generator module here to make it composable.
 from . import effects, gradients, hatching, noise, stipple, xtoon  # noqa: F401
 from ._ramp import PALETTE_NAMES, PALETTES, mix, palette_ramp, smoothstep
-from ._registry import Param, get, names, register
+from ._registry import Param, check_values, defaults_from, get, names, register
 from ._texture import detail_axis
-from ._validate import (
-    ParameterError,
-    as_rng,
-    check_choice,
-    check_color,
-    check_number,
-    check_texture,
-)
+from ._validate import ParameterError, as_rng, check_choice, check_texture
 from .color import linear_to_srgb, luminance, srgb_to_linear
 
 #: Generators a composition can take as input (everything but the compositions).
 SOURCES: tuple[str, ...] = tuple(n for n in names() if get(n).category != "compose")
+
+
+def _source_param(name: str, default: str, doc: str) -> Param:
+    return Param(name, "choice", default, doc, choices=SOURCES)
+
+
+# The parameters of the array functions, which their generators share: each written once.
+_BLEND = [
+    Param("curve", "choice", "linear", "transition shape", choices=("linear", "smooth")),
+    Param("center", "float", 0.5, "D at the middle of the transition", low=0, high=1),
+    Param("width", "float", 1.0, "transition width in D; 0 = hard switch", low=0, high=1),
+    Param("space", "choice", "linear", "blend space", choices=("linear", "srgb")),
+]
+_ALPHA_RAMP = [
+    Param("top", "float", 1.0, "ramp value at full detail (row 0)", low=0, high=1),
+    Param("bottom", "float", 0.0, "ramp value at the coarsest row", low=0, high=1),
+    Param("gamma", "float", 1.0, "ramp follows D ** gamma", low=0.05, high=20),
+    Param(
+        "mode",
+        "choice",
+        "multiply",
+        "multiply the base alpha or replace it",
+        choices=("multiply", "replace"),
+    ),
+]
+_COLORIZE = [
+    Param("dark", "color", (0.05, 0.02, 0.15), "colour for black (palette 'custom')"),
+    Param("light", "color", (1.0, 0.85, 0.55), "colour for white (palette 'custom')"),
+    Param("gamma", "float", 1.0, "luminance is raised to this power first", low=0.05, high=20),
+]
+#: The palette of the ``colorize`` generator ("custom": its dark and light colours).
+_PALETTE = Param(
+    "palette",
+    "choice",
+    "custom",
+    "named palette instead of dark/light",
+    choices=("custom", *PALETTE_NAMES),
+)
+_QUANTIZE = [
+    # Up to 16-bit: the finest steps an output file of tonekit holds.
+    Param("levels", "int", 4, "number of levels", low=2, high=65536),
+    Param(
+        "mode",
+        "choice",
+        "value",
+        "value: posterise brightness, keep hue; channels: each channel on its own",
+        choices=("value", "channels"),
+    ),
+    Param("alpha", "bool", False, "posterise alpha too"),
+]
 
 
 def _detail_column(tex: np.ndarray) -> np.ndarray:
@@ -44,16 +87,16 @@ def _detail_column(tex: np.ndarray) -> np.ndarray:
     return detail_axis(tex.shape[-3])[:, None]
 
 
-def detail_weight(d, *, curve: str = "linear", center: float = 0.5, width: float = 1.0):
+@defaults_from(_BLEND)
+def detail_weight(d, *, curve: str, center: float, width: float):
     """Weight of the top texture at detail ``d``: 0 below the transition, 1 above.
 
     The transition is centred on ``center`` and ``width`` wide (``width == 0``:
     a hard step at ``center``); ``curve`` is ``"linear"`` or ``"smooth"``
     (Hermite). The defaults give ``w = D``.
     """
-    check_choice(curve, "curve", ("linear", "smooth"))
-    center = check_number(center, "center", low=0, high=1)
-    width = check_number(width, "width", low=0, high=1)
+    v = check_values(_BLEND, dict(curve=curve, center=center, width=width))
+    curve, center, width = v["curve"], v["center"], v["width"]
     d = np.asarray(d, dtype=np.float32)
     lo, hi = center - 0.5 * width, center + 0.5 * width
     if width == 0:
@@ -63,9 +106,8 @@ def detail_weight(d, *, curve: str = "linear", center: float = 0.5, width: float
     return np.clip((d - lo) / (hi - lo), 0.0, 1.0).astype(np.float32)
 
 
-def blend_along_detail(
-    a, b, *, curve: str = "linear", center: float = 0.5, width: float = 1.0, space: str = "linear"
-) -> np.ndarray:
+@defaults_from(_BLEND)
+def blend_along_detail(a, b, *, curve: str, center: float, width: float, space: str) -> np.ndarray:
     """Cross-fade texture ``a`` (full detail, top) into ``b`` (coarse, bottom) along D.
 
     With ``w`` = :func:`detail_weight` of each row, alpha is
@@ -90,7 +132,7 @@ def blend_along_detail(
     b = check_texture(b, "b")
     if a.shape != b.shape:
         raise ParameterError(f"b: expected the shape of a, {a.shape}, got {b.shape}")
-    check_choice(space, "space", ("linear", "srgb"))
+    space = check_values(_BLEND, {"space": space})["space"]
     w = detail_weight(_detail_column(a), curve=curve, center=center, width=width)[..., None]
     enc = srgb_to_linear if space == "linear" else (lambda c: c)
     dec = linear_to_srgb if space == "linear" else (lambda c: c)
@@ -103,9 +145,8 @@ def blend_along_detail(
     return np.clip(out, 0.0, 1.0).astype(np.float32)
 
 
-def apply_alpha_ramp(
-    tex, *, top: float = 1.0, bottom: float = 0.0, gamma: float = 1.0, mode: str = "multiply"
-) -> np.ndarray:
+@defaults_from(_ALPHA_RAMP)
+def apply_alpha_ramp(tex, *, top: float, bottom: float, gamma: float, mode: str) -> np.ndarray:
     """Put an alpha ramp along the detail axis over ``tex``.
 
     The ramp is ``r(D) = bottom + (top - bottom) * D ** gamma`` (``top`` at row 0,
@@ -119,18 +160,17 @@ def apply_alpha_ramp(
     [0.5, 0.25, 0.0]
     """
     tex = check_texture(tex)
-    top = check_number(top, "top", low=0, high=1)
-    bottom = check_number(bottom, "bottom", low=0, high=1)
-    gamma = check_number(gamma, "gamma", low=0.05, high=20)
-    check_choice(mode, "mode", ("multiply", "replace"))
+    v = check_values(_ALPHA_RAMP, dict(top=top, bottom=bottom, gamma=gamma, mode=mode))
+    top, bottom, gamma, mode = v["top"], v["bottom"], v["gamma"], v["mode"]
     ramp = bottom + (top - bottom) * _detail_column(tex) ** gamma
     out = tex.copy()
     out[..., 3] = ramp if mode == "replace" else tex[..., 3] * ramp
     return np.clip(out, 0.0, 1.0).astype(np.float32)
 
 
+@defaults_from(_COLORIZE[2:])  # gamma; plain black to white, unlike the generator's colours
 def colorize(
-    tex, *, dark=(0.0, 0.0, 0.0), light=(1.0, 1.0, 1.0), palette=None, gamma: float = 1.0
+    tex, *, dark=(0.0, 0.0, 0.0), light=(1.0, 1.0, 1.0), palette=None, gamma: float
 ) -> np.ndarray:
     """Map the luminance of ``tex`` through two colours or a named palette.
 
@@ -146,9 +186,8 @@ def colorize(
     [0.5, 0.0, 0.5, 0.5]
     """
     tex = check_texture(tex)
-    dark = check_color(dark, "dark")
-    light = check_color(light, "light")
-    gamma = check_number(gamma, "gamma", low=0.05, high=20)
+    v = check_values(_COLORIZE, dict(dark=dark, light=light, gamma=gamma))
+    dark, light, gamma = v["dark"], v["light"], v["gamma"]
     t = np.clip(linear_to_srgb(luminance(tex[..., :3])), 0.0, 1.0) ** gamma
     if palette is None:
         rgb = mix(dark, light, t)
@@ -158,7 +197,8 @@ def colorize(
     return np.clip(out, 0.0, 1.0).astype(np.float32)
 
 
-def quantize(tex, *, levels: int = 4, mode: str = "value", alpha: bool = False) -> np.ndarray:
+@defaults_from(_QUANTIZE)
+def quantize(tex, *, levels: int, mode: str, alpha: bool) -> np.ndarray:
     """Posterise ``tex`` to ``levels`` evenly spaced values.
 
     ``q(c) = round(c * (levels - 1)) / (levels - 1)``. ``mode="value"`` applies
@@ -177,8 +217,8 @@ def quantize(tex, *, levels: int = 4, mode: str = "value", alpha: bool = False) 
     [0.083, 0.333, 0.5, 0.9]
     """
     tex = check_texture(tex)
-    levels = check_number(levels, "levels", low=2, high=65536, integer=True)
-    check_choice(mode, "mode", ("value", "channels"))
+    v = check_values(_QUANTIZE, dict(levels=levels, mode=mode, alpha=alpha))
+    levels, mode, alpha = v["levels"], v["mode"], v["alpha"]
     n = levels - 1
 
     def q(c):
@@ -204,19 +244,12 @@ def _sources(rng, *gens: str, shape) -> list[np.ndarray]:
     return [get(g)(shape, rng=child) for g, child in zip(gens, children, strict=True)]
 
 
-def _source_param(name: str, default: str, doc: str) -> Param:
-    return Param(name, "choice", default, doc, choices=SOURCES)
-
-
 @register(
     "blend_detail",
     params=[
         _source_param("top", "cel", "generator shown at full detail (D = 1), its defaults"),
         _source_param("bottom", "hologram", "generator shown at the coarsest detail (D = 0)"),
-        Param("curve", "choice", "linear", "transition shape", choices=("linear", "smooth")),
-        Param("center", "float", 0.5, "D at the middle of the transition", low=0, high=1),
-        Param("width", "float", 1.0, "transition width in D; 0 = hard switch", low=0, high=1),
-        Param("space", "choice", "linear", "blend space", choices=("linear", "srgb")),
+        *_BLEND,
     ],
     summary="cross-fade two generators along the detail axis (top at D = 1, bottom at D = 0)",
     category="compose",
@@ -225,12 +258,12 @@ def _source_param(name: str, default: str, doc: str) -> Param:
 def blend_detail(
     shape,
     *,
-    top="cel",
-    bottom="hologram",
-    curve="linear",
-    center=0.5,
-    width=1.0,
-    space="linear",
+    top,
+    bottom,
+    curve,
+    center,
+    width,
+    space,
     rng=None,
 ):
     """Blend the default output of two generators along D, see :func:`blend_along_detail`.
@@ -248,22 +281,13 @@ def blend_detail(
     "alpha_ramp",
     params=[
         _source_param("base", "cel", "generator whose output gets the alpha ramp"),
-        Param("top", "float", 1.0, "ramp value at full detail (row 0)", low=0, high=1),
-        Param("bottom", "float", 0.0, "ramp value at the coarsest row", low=0, high=1),
-        Param("gamma", "float", 1.0, "ramp follows D ** gamma", low=0.05, high=20),
-        Param(
-            "mode",
-            "choice",
-            "multiply",
-            "multiply the base alpha or replace it",
-            choices=("multiply", "replace"),
-        ),
+        *_ALPHA_RAMP,
     ],
     summary="a generator's texture with an alpha ramp along the detail axis",
     category="compose",
     figure="10",
 )
-def alpha_ramp(shape, *, base="cel", top=1.0, bottom=0.0, gamma=1.0, mode="multiply", rng=None):
+def alpha_ramp(shape, *, base, top, bottom, gamma, mode, rng=None):
     """Apply :func:`apply_alpha_ramp` to the default output of ``base``.
 
     Examples
@@ -279,16 +303,9 @@ def alpha_ramp(shape, *, base="cel", top=1.0, bottom=0.0, gamma=1.0, mode="multi
     "colorize",
     params=[
         _source_param("base", "xtoon_lod", "generator whose luminance is recoloured"),
-        Param("dark", "color", (0.05, 0.02, 0.15), "colour for black (palette 'custom')"),
-        Param("light", "color", (1.0, 0.85, 0.55), "colour for white (palette 'custom')"),
-        Param(
-            "palette",
-            "choice",
-            "custom",
-            "named palette instead of dark/light",
-            choices=("custom", *PALETTE_NAMES),
-        ),
-        Param("gamma", "float", 1.0, "luminance is raised to this power first", low=0.05, high=20),
+        *_COLORIZE[:2],
+        _PALETTE,
+        _COLORIZE[2],
     ],
     summary="recolour a generator's texture: its luminance through two colours or a palette",
     category="compose",
@@ -297,11 +314,11 @@ def alpha_ramp(shape, *, base="cel", top=1.0, bottom=0.0, gamma=1.0, mode="multi
 def colorize_generator(
     shape,
     *,
-    base="xtoon_lod",
-    dark=(0.05, 0.02, 0.15),
-    light=(1.0, 0.85, 0.55),
-    palette="custom",
-    gamma=1.0,
+    base,
+    dark,
+    light,
+    palette,
+    gamma,
     rng=None,
 ):
     """Registered as ``colorize``: :func:`colorize` applied to the output of ``base``.
@@ -320,21 +337,13 @@ def colorize_generator(
     "quantize",
     params=[
         _source_param("base", "noise", "generator whose output is posterised"),
-        Param("levels", "int", 4, "number of levels", low=2, high=256),
-        Param(
-            "mode",
-            "choice",
-            "value",
-            "value: posterise brightness, keep hue; channels: each channel on its own",
-            choices=("value", "channels"),
-        ),
-        Param("alpha", "bool", False, "posterise alpha too"),
+        *_QUANTIZE,
     ],
     summary="posterise a generator's texture to N levels (cel bands from any ramp)",
     category="compose",
     figure="1",
 )
-def quantize_generator(shape, *, base="noise", levels=4, mode="value", alpha=False, rng=None):
+def quantize_generator(shape, *, base, levels, mode, alpha, rng=None):
     """Registered as ``quantize``: :func:`quantize` applied to the output of ``base``.
 
     Examples

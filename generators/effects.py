@@ -66,13 +66,13 @@ def _hologram_frame(x, d, grain, fine, phase, *, tint, noise, falloff, scanlines
 def hologram(
     shape,
     *,
-    tint=(0.25, 0.85, 1.0),
-    noise=1.0,
-    falloff=1.5,
-    scale=48.0,
-    scanlines=16,
-    scan_strength=0.35,
-    opacity=0.8,
+    tint,
+    noise,
+    falloff,
+    scale,
+    scanlines,
+    scan_strength,
+    opacity,
     rng=None,
     frames=None,
 ):
@@ -128,11 +128,11 @@ def hologram(
 def self_shadow(
     shape,
     *,
-    threshold=0.35,
-    softness=0.0,
-    soften=0.2,
-    shadow=(0.28, 0.25, 0.4),
-    light=_LIGHT,
+    threshold,
+    softness,
+    soften,
+    shadow,
+    light,
     rng=None,
 ):
     """Self-shadowing tone texture (X^2-Toon Figs. 14/15).
@@ -168,7 +168,7 @@ def self_shadow(
     category="effect",
     figure="13",
 )
-def inverse_lighting(shape, *, levels=3, softness=0.0, shadow=_SHADOW, light=_LIGHT, rng=None):
+def inverse_lighting(shape, *, levels, softness, shadow, light, rng=None):
     """Inverse-lighting texture (X^2-Toon Fig. 13).
 
     A cel (or smooth) ramp read backwards: unlit parts (x = 0) get ``light``,
@@ -224,14 +224,14 @@ def _dissolve_frame(ranks, base_rgb, covered, edge_width, edge_color):
 def dissolve(
     shape,
     *,
-    amount=0.5,
-    scale=4.0,
-    octaves=2,
-    detail_bias=0.25,
-    edge_width=0.03,
-    edge_color=(1.0, 0.55, 0.1),
-    shadow=_SHADOW,
-    light=_LIGHT,
+    amount,
+    scale,
+    octaves,
+    detail_bias,
+    edge_width,
+    edge_color,
+    shadow,
+    light,
     rng=None,
     frames=None,
 ):
@@ -304,17 +304,17 @@ def _sheen_frame(
 def metallic_sheen(
     shape,
     *,
-    base=(0.55, 0.58, 0.64),
-    dark=(0.06, 0.07, 0.09),
-    sheen=(1.0, 1.0, 1.0),
-    bands=2,
-    position=0.85,
-    width=0.08,
-    spacing=0.25,
-    decay=0.6,
-    softness=0.006,
-    soften=0.05,
-    sweep=0.1,
+    base,
+    dark,
+    sheen,
+    bands,
+    position,
+    width,
+    spacing,
+    decay,
+    softness,
+    soften,
+    sweep,
     rng=None,
     frames=None,
 ):

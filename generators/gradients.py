@@ -31,8 +31,8 @@ def _axis_parameter(shape, axis: str) -> np.ndarray:
 @register(
     "gradient",
     params=[
-        Param("start", "color4", (0.0, 0.0, 0.0, 1.0), "colour and alpha at t = 0"),
-        Param("end", "color4", (1.0, 1.0, 1.0, 1.0), "colour and alpha at t = 1"),
+        Param("start", "color", (0.0, 0.0, 0.0, 1.0), "colour and alpha at t = 0", alpha=True),
+        Param("end", "color", (1.0, 1.0, 1.0, 1.0), "colour and alpha at t = 1", alpha=True),
         Param(
             "palette",
             "choice",
@@ -65,13 +65,13 @@ def _axis_parameter(shape, axis: str) -> np.ndarray:
 def gradient(
     shape,
     *,
-    start=(0.0, 0.0, 0.0, 1.0),
-    end=(1.0, 1.0, 1.0, 1.0),
-    palette="custom",
-    axis="x",
-    gamma=1.0,
-    space="srgb",
-    reverse=False,
+    start,
+    end,
+    palette,
+    axis,
+    gamma,
+    space,
+    reverse,
     rng=None,
 ):
     """Colour and alpha ramp.
@@ -142,13 +142,13 @@ def gradient(
 def transparent_gradient(
     shape,
     *,
-    shadow=(0.1, 0.1, 0.12),
-    light=(0.95, 0.95, 0.95),
-    levels=0,
-    softness=0.0,
-    alpha_top=1.0,
-    alpha_bottom=0.0,
-    gamma=1.0,
+    shadow,
+    light,
+    levels,
+    softness,
+    alpha_top,
+    alpha_bottom,
+    gamma,
     rng=None,
 ):
     """The transparent tone-detail texture of X^2-Toon Fig. 10.
@@ -202,7 +202,7 @@ def transparent_gradient(
     category="gradient",
     figure="1",
 )
-def cel(shape, *, levels=3, softness=0.0, shadow=_SHADOW, light=_LIGHT, rng=None):
+def cel(shape, *, levels, softness, shadow, light, rng=None):
     """Classic toon (cel) ramp, the same in every row.
 
     The tone axis is cut into ``levels`` equal bands; band ``k`` has colour

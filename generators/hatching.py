@@ -51,7 +51,7 @@ from scipy.ndimage import gaussian_filter
 from . import _tam
 from . import tam as _public_tam
 from ._ink import DETAIL_MODES, INK, PAPER, ink_params  # noqa: F401  (DETAIL_MODES: public)
-from ._registry import Param, register, register_tam
+from ._registry import Param, check_values, defaults_from, register, register_tam
 from ._strokes import sample_periodic, segments_log_transmission, shade_coverage
 from ._texture import detail_axis
 from ._validate import ParameterError, as_rng, check_shape
@@ -142,7 +142,7 @@ _LAYOUT = (
 
 def _checked(values: dict) -> dict:
     """Validate keyword values with the registry's own Param definitions."""
-    return {k: _BY_NAME[k].validate(v) for k, v in values.items()}
+    return check_values(PARAMS, values)
 
 
 def _strip_width(w: int, levels: int) -> int:
@@ -260,19 +260,20 @@ def _level_stack(logt: np.ndarray) -> np.ndarray:
     return np.cumsum(logt[::-1], axis=0)[::-1]
 
 
+@defaults_from(PARAMS)
 def hatching_levels(
     shape,
     *,
-    width=1.5,
-    length=32.0,
-    angle=45.0,
-    angle_jitter=6.0,
-    cross_angle=90.0,
-    cross_threshold=0.5,
-    levels=8,
-    darkness=0.85,
-    taper=0.6,
-    wrap=True,
+    width,
+    length,
+    angle,
+    angle_jitter,
+    cross_angle,
+    cross_threshold,
+    levels,
+    darkness,
+    taper,
+    wrap,
     rng=None,
 ) -> np.ndarray:
     """The raw tonal art map: one ink-coverage image per tone level.
@@ -301,19 +302,20 @@ def hatching_levels(
     return (1.0 - np.exp(_level_stack(logt))).astype(np.float32)
 
 
+@defaults_from(PARAMS)
 def hatching_strokes(
     shape,
     *,
-    width=1.5,
-    length=32.0,
-    angle=45.0,
-    angle_jitter=6.0,
-    cross_angle=90.0,
-    cross_threshold=0.5,
-    levels=8,
-    darkness=0.85,
-    taper=0.6,
-    wrap=True,
+    width,
+    length,
+    angle,
+    angle_jitter,
+    cross_angle,
+    cross_threshold,
+    levels,
+    darkness,
+    taper,
+    wrap,
     rng=None,
 ) -> dict[str, np.ndarray]:
     """The strokes of the tonal art map, as arrays (for vector export or timing).
@@ -406,21 +408,21 @@ def _monotone_guard(cov: np.ndarray) -> np.ndarray:
 def hatching(
     shape,
     *,
-    width=1.5,
-    length=32.0,
-    angle=45.0,
-    angle_jitter=6.0,
-    cross_angle=90.0,
-    cross_threshold=0.5,
-    levels=8,
-    darkness=0.85,
-    taper=0.6,
-    ink=INK,
-    paper=PAPER,
-    paper_alpha=1.0,
-    detail_mode="transparent",
-    detail_gamma=1.0,
-    wrap=True,
+    width,
+    length,
+    angle,
+    angle_jitter,
+    cross_angle,
+    cross_threshold,
+    levels,
+    darkness,
+    taper,
+    ink,
+    paper,
+    paper_alpha,
+    detail_mode,
+    detail_gamma,
+    wrap,
     rng=None,
 ) -> np.ndarray:
     """Hatching tone-detail texture: a nested tonal art map along x.
@@ -691,19 +693,19 @@ def _hatching_tam_plan(
     shape,
     *,
     levels,
-    width=1.5,
-    length=32.0,
-    angle=45.0,
-    angle_jitter=6.0,
-    cross_angle=90.0,
-    cross_threshold=0.5,
-    darkness=0.85,
-    taper=0.6,
-    ink=INK,
-    paper=PAPER,
-    paper_alpha=1.0,
-    detail_mode="transparent",
-    detail_gamma=1.0,
+    width,
+    length,
+    angle,
+    angle_jitter,
+    cross_angle,
+    cross_threshold,
+    darkness,
+    taper,
+    ink,
+    paper,
+    paper_alpha,
+    detail_mode,
+    detail_gamma,
     rng=None,
 ) -> HatchingPlan:
     """Place the strokes of a hatching TAM (the registry's builder; see :func:`hatching_tam`)."""
@@ -711,24 +713,25 @@ def _hatching_tam_plan(
     return _place_tam(_tam.check_tam_shape(shape), _tam.check_levels(levels), p, as_rng(rng))
 
 
+@defaults_from((_tam.TAM_LEVELS, *TAM_PARAMS, _tam.TAM_DETAIL))
 def hatching_tam(
     shape,
     *,
-    levels=6,
-    width=1.5,
-    length=32.0,
-    angle=45.0,
-    angle_jitter=6.0,
-    cross_angle=90.0,
-    cross_threshold=0.5,
-    darkness=0.85,
-    taper=0.6,
-    ink=INK,
-    paper=PAPER,
-    paper_alpha=1.0,
-    detail_mode="transparent",
-    detail_gamma=1.0,
-    detail=1.0,
+    levels,
+    width,
+    length,
+    angle,
+    angle_jitter,
+    cross_angle,
+    cross_threshold,
+    darkness,
+    taper,
+    ink,
+    paper,
+    paper_alpha,
+    detail_mode,
+    detail_gamma,
+    detail,
     rng=None,
 ) -> np.ndarray:
     """Hatching tonal art map (Praun et al. 2001): ``levels`` nested, tileable stroke images.
@@ -748,7 +751,7 @@ def hatching_tam(
         ``(H, W)`` of each level, at least 8 a side. Even sides that halve
         down to 16 give the art map its mip levels.
     levels : int
-        Number of tone levels ``L`` (2 to 64), lightest first.
+        Number of tone levels ``L`` (:data:`generators.tam.TAM_LEVELS`), lightest first.
     width, length : float
         Stroke width and length in texels (length +-25 % per stroke, and at
         most the tile's shorter side).

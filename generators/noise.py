@@ -27,13 +27,15 @@ Worley's layer is ``2 * F1 / F1_max - 1`` (F1_max = 1.097 cells), so
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ._noise_lattice import SQRT3_2, _Octave
 from ._noise_tone import equalise, fit_tone, luminance_lut
-from ._registry import Param, register
+from ._registry import Param, check_values, defaults_from, register
 from ._texture import assemble, tone_detail_grid
-from ._validate import ParameterError, as_rng, check_choice, check_frames, check_number, check_shape
+from ._validate import ParameterError, as_rng, check_frames, check_shape
 
 KINDS = ("value", "gradient", "simplex", "worley", "white")
 
@@ -46,27 +48,48 @@ MAX_SCALE = 4096.0
 MAX_OCTAVES = 12
 
 
-def _check_bool(value, name):
-    if not isinstance(value, bool | np.bool_):
-        raise ParameterError(f"{name}: expected True or False, got {value!r}")
-    return bool(value)
+#: The noise field's parameters (:func:`noise_field`, :func:`noise_frames`); the texture's
+#: (:func:`noise`) are these with the ranges a tone texture uses, and more octaves.
+_FIELD_PARAMS = [
+    Param("kind", "choice", "gradient", "noise kind", choices=KINDS),
+    Param(
+        "scale",
+        "float",
+        8.0,
+        "lattice cells across the width (rounded when wrap)",
+        low=0.0,
+        low_open=True,
+        high=MAX_SCALE,
+    ),
+    Param("octaves", "int", 1, "fBm octaves", low=1, high=MAX_OCTAVES),
+    Param(
+        "lacunarity",
+        "float",
+        2.0,
+        "frequency ratio between octaves",
+        low=1.0,
+        low_open=True,
+        high=8.0,
+    ),
+    Param(
+        "gain", "float", 0.5, "amplitude ratio between octaves", low=0.0, low_open=True, high=1.0
+    ),
+    Param("ridged", "bool", False, "ridged multifractal instead of plain fBm"),
+    Param("wrap", "bool", True, "noise field tiles along x and y"),
+]
+_FIELD = {p.name: p for p in _FIELD_PARAMS}
 
 
 def _check_common(shape, kind, scale, octaves, lacunarity, gain, ridged, wrap):
+    v = check_values(_FIELD_PARAMS, {k: x for k, x in locals().items() if k in _FIELD})
     shape = check_shape(shape)
-    kind = check_choice(kind, "kind", KINDS)
-    scale = check_number(scale, "scale", low=0.0, high=MAX_SCALE, low_inclusive=False)
-    octaves = check_number(octaves, "octaves", low=1, high=MAX_OCTAVES, integer=True)
-    lacunarity = check_number(lacunarity, "lacunarity", low=1.0, high=8.0, low_inclusive=False)
-    gain = check_number(gain, "gain", low=0.0, high=1.0, low_inclusive=False)
-    ridged = _check_bool(ridged, "ridged")
-    wrap = _check_bool(wrap, "wrap")
+    kind, scale, octaves, lacunarity = v["kind"], v["scale"], v["octaves"], v["lacunarity"]
     if scale * lacunarity ** (octaves - 1) > MAX_SCALE:
         raise ParameterError(
             f"octaves: scale {scale:g} * lacunarity {lacunarity:g}^{octaves - 1} exceeds "
             f"{MAX_SCALE:g} cells; use fewer octaves or a smaller scale"
         )
-    return shape, kind, scale, octaves, lacunarity, gain, ridged, wrap
+    return shape, kind, scale, octaves, lacunarity, v["gain"], v["ridged"], v["wrap"]
 
 
 def _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng):
@@ -132,16 +155,17 @@ def _gains(n, gain):
     return [gain**k for k in range(n)]
 
 
+@defaults_from(_FIELD_PARAMS)
 def noise_field(
     shape,
     *,
-    kind="gradient",
-    scale=8.0,
-    octaves=1,
-    lacunarity=2.0,
-    gain=0.5,
-    ridged=False,
-    wrap=True,
+    kind,
+    scale,
+    octaves,
+    lacunarity,
+    gain,
+    ridged,
+    wrap,
     rng=None,
 ) -> np.ndarray:
     """A 2D noise field, float32 in [0, 1].
@@ -196,17 +220,18 @@ def noise_field(
     return _combine([o.layer(0.0) for o in octs], _gains(len(octs), gain), ridged)
 
 
+@defaults_from(_FIELD_PARAMS)
 def noise_frames(
     shape,
     frames,
     *,
-    kind="gradient",
-    scale=8.0,
-    octaves=1,
-    lacunarity=2.0,
-    gain=0.5,
-    ridged=False,
-    wrap=True,
+    kind,
+    scale,
+    octaves,
+    lacunarity,
+    gain,
+    ridged,
+    wrap,
     rng=None,
 ) -> np.ndarray:
     """A seamlessly looping noise animation, ``(F, H, W)`` float32 in [0, 1].
@@ -248,13 +273,13 @@ def noise_frames(
 DETAIL_MODES = ("fade", "octaves", "none")
 
 _TEXTURE_PARAMS = [
-    Param("kind", "choice", "gradient", "noise kind", choices=KINDS),
-    Param("scale", "float", 8.0, "lattice cells across the width (rounded when wrap)", 0.5, 1024),
-    Param("octaves", "int", 4, "fBm octaves", low=1, high=MAX_OCTAVES),
-    Param("lacunarity", "float", 2.0, "frequency ratio between octaves", low=1.1, high=8),
-    Param("gain", "float", 0.5, "amplitude ratio between octaves", low=0.05, high=1),
-    Param("ridged", "bool", False, "ridged multifractal instead of plain fBm"),
-    Param("wrap", "bool", True, "noise field tiles along x and y"),
+    _FIELD["kind"],
+    replace(_FIELD["scale"], low=0.5, low_open=False, high=1024.0),
+    replace(_FIELD["octaves"], default=4),
+    replace(_FIELD["lacunarity"], low=1.1, low_open=False),
+    replace(_FIELD["gain"], low=0.05, low_open=False),
+    _FIELD["ridged"],
+    _FIELD["wrap"],
     Param("contrast", "float", 1.0, "0 = plain tone ramp, 1 = full noise threshold", 0, 1),
     Param(
         "softness", "float", 0.3, "width of the soft threshold; 0 = hard two-tone", low=0, high=1
@@ -303,19 +328,19 @@ def _octave_weights(n, gain, detail, d_rows):
 def noise(
     shape,
     *,
-    kind="gradient",
-    scale=8.0,
-    octaves=4,
-    lacunarity=2.0,
-    gain=0.5,
-    ridged=False,
-    wrap=True,
-    contrast=1.0,
-    softness=0.3,
-    tone_match=0.5,
-    detail="fade",
-    dark=(0.0, 0.0, 0.0),
-    light=(1.0, 1.0, 1.0),
+    kind,
+    scale,
+    octaves,
+    lacunarity,
+    gain,
+    ridged,
+    wrap,
+    contrast,
+    softness,
+    tone_match,
+    detail,
+    dark,
+    light,
     rng=None,
     frames=None,
     progress=None,
@@ -392,23 +417,9 @@ def noise(
     >>> tex.shape, float(tex[:, 0, :3].max()), float(tex[:, -1, :3].min())
     ((32, 64, 4), 0.0, 1.0)
     """
-    values = dict(
-        kind=kind,
-        scale=scale,
-        octaves=octaves,
-        lacunarity=lacunarity,
-        gain=gain,
-        ridged=ridged,
-        wrap=wrap,
-        contrast=contrast,
-        softness=softness,
-        tone_match=tone_match,
-        detail=detail,
-        dark=dark,
-        light=light,
-    )
     # Validate here too so direct calls get the same messages as generate().
-    v = {p.name: p.validate(values[p.name]) for p in _TEXTURE_PARAMS}
+    names = {p.name for p in _TEXTURE_PARAMS}
+    v = check_values(_TEXTURE_PARAMS, {k: x for k, x in locals().items() if k in names})
     shape = check_shape(shape)
     if frames is not None:
         frames = check_frames(frames)

@@ -47,7 +47,7 @@ from ._bluenoise import (
     relax_sites,
 )
 from ._ink import DETAIL_MODES, INK, PAPER, ink_params  # noqa: F401  (DETAIL_MODES: public)
-from ._registry import Param, register, register_tam
+from ._registry import Param, check_values, defaults_from, register, register_tam
 from ._strokes import discs_log_transmission, shade_coverage
 from ._texture import detail_axis
 from ._validate import ParameterError, as_rng, check_number, check_shape
@@ -83,9 +83,8 @@ PARAMS = [
 _BY_NAME = {p.name: p for p in PARAMS}
 
 
-def blue_noise_points(
-    shape, *, n, rng=None, weights=None, relax_iterations=0, wrap=True
-) -> np.ndarray:
+@defaults_from(PARAMS)
+def blue_noise_points(shape, *, n, rng=None, weights=None, relax_iterations, wrap) -> np.ndarray:
     """Blue-noise points over an ``(H, W)`` pixel domain, in progressive order.
 
     Parameters
@@ -177,13 +176,14 @@ def dot_count(shape, darkness: float, dot_radius: float) -> int:
     return round(darkness * h * w / (math.pi * dot_radius**2))
 
 
+@defaults_from(PARAMS)
 def stipple_points(
     shape,
     *,
-    darkness=0.6,
-    dot_radius=1.25,
-    relax_iterations=0,
-    wrap=True,
+    darkness,
+    dot_radius,
+    relax_iterations,
+    wrap,
     rng=None,
     progress=None,
 ) -> np.ndarray:
@@ -198,10 +198,14 @@ def stipple_points(
     True
     """
     h, w = check_shape(shape)
-    darkness = _BY_NAME["darkness"].validate(darkness)
-    dot_radius = _BY_NAME["dot_radius"].validate(dot_radius)
-    relax_iterations = _BY_NAME["relax_iterations"].validate(relax_iterations)
-    wrap = _BY_NAME["wrap"].validate(wrap)
+    p = check_values(
+        PARAMS,
+        dict(
+            darkness=darkness, dot_radius=dot_radius, relax_iterations=relax_iterations, wrap=wrap
+        ),
+    )
+    darkness, dot_radius, wrap = p["darkness"], p["dot_radius"], p["wrap"]
+    relax_iterations = p["relax_iterations"]
     wraps = (False, wrap)
     n_full = dot_count((h, w), darkness, dot_radius)
     pts = progressive_points((w, h), n_full, as_rng(rng), wrap=wraps)
@@ -240,15 +244,15 @@ def _column(x: np.ndarray, w: int) -> np.ndarray:
 def stipple(
     shape,
     *,
-    darkness=0.6,
-    dot_radius=1.25,
-    ink=INK,
-    paper=PAPER,
-    paper_alpha=1.0,
-    relax_iterations=0,
-    detail_mode="transparent",
-    detail_gamma=1.0,
-    wrap=True,
+    darkness,
+    dot_radius,
+    ink,
+    paper,
+    paper_alpha,
+    relax_iterations,
+    detail_mode,
+    detail_gamma,
+    wrap,
     rng=None,
     progress=None,
 ) -> np.ndarray:
@@ -296,7 +300,7 @@ def stipple(
     True
     """
     h, w = check_shape(shape)
-    p = {k: _BY_NAME[k].validate(v) for k, v in locals().items() if k in _BY_NAME}
+    p = check_values(PARAMS, {k: v for k, v in locals().items() if k in _BY_NAME})
     pts = stipple_points(
         (h, w),
         darkness=p["darkness"],
@@ -529,14 +533,14 @@ def _stipple_tam_plan(
     shape,
     *,
     levels,
-    darkness=0.7,
-    dot_radius=1.25,
-    relax_iterations=0,
-    ink=INK,
-    paper=PAPER,
-    paper_alpha=1.0,
-    detail_mode="transparent",
-    detail_gamma=1.0,
+    darkness,
+    dot_radius,
+    relax_iterations,
+    ink,
+    paper,
+    paper_alpha,
+    detail_mode,
+    detail_gamma,
     rng=None,
 ) -> StipplePlan:
     """Place the dots of a stipple TAM (the registry's builder; see :func:`stipple_tam`)."""
@@ -546,19 +550,20 @@ def _stipple_tam_plan(
     )
 
 
+@defaults_from((_tam.TAM_LEVELS, *TAM_PARAMS, _tam.TAM_DETAIL))
 def stipple_tam(
     shape,
     *,
-    levels=6,
-    darkness=0.7,
-    dot_radius=1.25,
-    relax_iterations=0,
-    ink=INK,
-    paper=PAPER,
-    paper_alpha=1.0,
-    detail_mode="transparent",
-    detail_gamma=1.0,
-    detail=1.0,
+    levels,
+    darkness,
+    dot_radius,
+    relax_iterations,
+    ink,
+    paper,
+    paper_alpha,
+    detail_mode,
+    detail_gamma,
+    detail,
     rng=None,
 ) -> np.ndarray:
     """Stipple tonal art map: ``levels`` nested, tileable blue-noise dot images.
@@ -581,7 +586,7 @@ def stipple_tam(
         down to 16 give the art map its mip levels
         (:func:`generators.make_art_maps`).
     levels : int
-        Number of tone levels ``L`` (2 to 64), lightest first.
+        Number of tone levels ``L`` (:data:`generators.tam.TAM_LEVELS`), lightest first.
     darkness : float
         Ink coverage of the darkest level (at most 0.9).
     dot_radius : float

@@ -13,11 +13,11 @@ Two functions make them, for any generator in :func:`tam_names`
 (``hatching``: nested strokes, cross-hatched in the dark levels;
 ``stipple``: nested blue-noise dots):
 
-``make_tam(name, shape, *, levels=6, detail=1.0, rng=None, **params)``
+``make_tam(name, shape, *, levels, detail, rng=None, **params)``
     The TAM, ``(L, H, W, 4)``, at detail ``detail`` (1 = full detail).
     This is what ``tonekit texture NAME --tam L`` writes, one subimage a level.
 
-``make_art_maps(name, shape, *, levels=6, detail_rows=1, rng=None, **params)``
+``make_art_maps(name, shape, *, levels, detail_rows, rng=None, **params)``
     Everything a renderer uploads: a list with one array per **drawn mip
     level** ``m`` (finest first), each ``(V, L, H >> m, W >> m, 4)`` with
     ``V = detail_rows``. Mip ``m`` is *drawn, not filtered* (Praun's art
@@ -59,11 +59,21 @@ from __future__ import annotations
 import numpy as np
 
 from . import _tam
-from ._registry import Generator, get, tam_names
+from ._registry import Generator, defaults_from, get, tam_names
+from ._tam import TAM_ARGS, TAM_DETAIL, TAM_DETAIL_ROWS, TAM_LEVELS
 from ._validate import MAX_PIXELS, ParameterError, as_rng
 from .color import luminance
 
-__all__ = ["make_art_maps", "make_tam", "tam_darkness", "tam_names"]
+__all__ = [
+    "TAM_ARGS",
+    "TAM_DETAIL",
+    "TAM_DETAIL_ROWS",
+    "TAM_LEVELS",
+    "make_art_maps",
+    "make_tam",
+    "tam_darkness",
+    "tam_names",
+]
 
 
 def _spec(name: str) -> Generator:
@@ -90,7 +100,8 @@ def _plan(name: str, shape, levels, rng, params: dict, rows: int = 1):
     return plan, values
 
 
-def make_tam(name: str, shape, *, levels=6, detail=1.0, rng=None, **params) -> np.ndarray:
+@defaults_from((TAM_LEVELS, TAM_DETAIL))
+def make_tam(name: str, shape, *, levels, detail, rng=None, **params) -> np.ndarray:
     """A tonal art map by generator name: ``(levels, H, W, 4)`` float32, lightest level first.
 
     Parameters
@@ -100,7 +111,7 @@ def make_tam(name: str, shape, *, levels=6, detail=1.0, rng=None, **params) -> n
     shape : (int, int)
         ``(H, W)`` of every level, at least 8 a side.
     levels : int
-        Number of tone levels ``L``, 2 to 64.
+        Number of tone levels ``L`` (:data:`TAM_LEVELS` holds the range).
     detail : float
         Detail value D in [0, 1] the TAM is drawn at (1: full detail).
     rng : None, int or numpy.random.Generator
@@ -130,9 +141,8 @@ def make_tam(name: str, shape, *, levels=6, detail=1.0, rng=None, **params) -> n
     return _tam.render(plan, 0, detail, values)
 
 
-def make_art_maps(
-    name: str, shape, *, levels=6, detail_rows=1, rng=None, **params
-) -> list[np.ndarray]:
+@defaults_from((TAM_LEVELS, TAM_DETAIL_ROWS))
+def make_art_maps(name: str, shape, *, levels, detail_rows, rng=None, **params) -> list[np.ndarray]:
     """A TAM's drawn mip chain with its detail rows: a list of ``(V, L, H >> m, W >> m, 4)``.
 
     See the module docstring for the layout and the sampling contract. The
@@ -143,8 +153,8 @@ def make_art_maps(
     name, shape, levels, rng, **params
         As for :func:`make_tam`.
     detail_rows : int
-        ``V``, the number of detail rows (1 to 64): row ``v`` is drawn at
-        ``D = 1 - v / (V - 1)``; 1 gives full detail only.
+        ``V``, the number of detail rows (:data:`TAM_DETAIL_ROWS` holds the range):
+        row ``v`` is drawn at ``D = 1 - v / (V - 1)``; 1 gives full detail only.
 
     Returns
     -------

@@ -22,9 +22,9 @@ import numpy as np
 
 from ._ramp import desaturate as _desaturate
 from ._ramp import mix, smoothstep, tone_ramp
-from ._registry import Param, register
+from ._registry import Param, check_values, defaults_from, register
 from ._texture import assemble, detail_axis, tone_axis, tone_detail_grid
-from ._validate import ParameterError, check_choice, check_number
+from ._validate import ParameterError, check_number
 from .color import linear_to_srgb, srgb_to_linear
 
 _SHADOW = (0.2, 0.2, 0.25)
@@ -63,7 +63,21 @@ def _blur_rows(ramp: np.ndarray, sigmas: np.ndarray) -> np.ndarray:
     return rows.astype(np.float32)
 
 
-def lod_from_ramp(ramp, height: int, *, mode: str = "bands", falloff: float = 1.0, levels=None):
+#: How :func:`lod_from_ramp` (and so ``xtoon_lod``) simplifies the rows, and how fast.
+_LOD_PARAMS = [
+    Param(
+        "mode",
+        "choice",
+        "bands",
+        "how rows are simplified toward D = 0: fewer bands, blur, or flattened contrast",
+        choices=_LOD_MODES,
+    ),
+    Param("falloff", "float", 1.0, "detail weight is D ** falloff", low=0.05, high=20),
+]
+
+
+@defaults_from(_LOD_PARAMS)
+def lod_from_ramp(ramp, height: int, *, mode: str, falloff: float, levels=None):
     """Build an X-Toon LOD texture from any 1D ramp.
 
     Row 0 (D = 1) is ``ramp`` unchanged; each row below is a simplified copy
@@ -102,8 +116,8 @@ def lod_from_ramp(ramp, height: int, *, mode: str = "bands", falloff: float = 1.
     """
     ramp = _ramp_array(ramp)
     height = int(check_number(height, "height", low=1, integer=True))
-    check_choice(mode, "mode", _LOD_MODES)
-    falloff = check_number(falloff, "falloff", low=0.05, high=20)
+    v = check_values(_LOD_PARAMS, dict(mode=mode, falloff=falloff))
+    mode, falloff = v["mode"], v["falloff"]
     w_cols = ramp.shape[0]
     if levels is None:
         levels = min(len(np.unique(ramp, axis=0)), w_cols)
@@ -161,14 +175,7 @@ def lod_from_ramp(ramp, height: int, *, mode: str = "bands", falloff: float = 1.
         Param("softness", "float", 0.0, "cel band edge width, fraction of a band", low=0, high=1),
         Param("shadow", "color", _SHADOW, "colour at x = 0"),
         Param("light", "color", _LIGHT, "colour at x = 1"),
-        Param(
-            "mode",
-            "choice",
-            "bands",
-            "how rows are simplified toward D = 0: fewer bands, blur, or flattened contrast",
-            choices=_LOD_MODES,
-        ),
-        Param("falloff", "float", 1.0, "detail weight is D ** falloff", low=0.05, high=20),
+        *_LOD_PARAMS,
     ],
     summary="X-Toon level of abstraction: full ramp at D = 1, simplified to the mean tone at D = 0",
     category="xtoon",
@@ -177,13 +184,13 @@ def lod_from_ramp(ramp, height: int, *, mode: str = "bands", falloff: float = 1.
 def xtoon_lod(
     shape,
     *,
-    ramp="cel",
-    levels=6,
-    softness=0.0,
-    shadow=_SHADOW,
-    light=_LIGHT,
-    mode="bands",
-    falloff=1.0,
+    ramp,
+    levels,
+    softness,
+    shadow,
+    light,
+    mode,
+    falloff,
     rng=None,
 ):
     """X-Toon LOD texture (use with the ``depth`` attribute map).
@@ -223,13 +230,13 @@ def xtoon_lod(
 def xtoon_aerial(
     shape,
     *,
-    shadow=(0.45, 0.12, 0.06),
-    light=(1.0, 0.78, 0.38),
-    background=(0.80, 0.84, 0.90),
-    levels=0,
-    desaturate=1.0,
-    strength=1.0,
-    falloff=1.0,
+    shadow,
+    light,
+    background,
+    levels,
+    desaturate,
+    strength,
+    falloff,
     rng=None,
 ):
     """X-Toon aerial perspective texture (use with the ``depth`` attribute map).
@@ -281,13 +288,13 @@ def xtoon_aerial(
 def xtoon_backlight(
     shape,
     *,
-    shadow=(0.15, 0.15, 0.22),
-    light=(0.75, 0.75, 0.8),
-    rim=(1.0, 0.95, 0.75),
-    levels=2,
-    width=0.3,
-    softness=0.1,
-    side="all",
+    shadow,
+    light,
+    rim,
+    levels,
+    width,
+    softness,
+    side,
     rng=None,
 ):
     """X-Toon back-lighting texture.
@@ -340,13 +347,13 @@ def xtoon_backlight(
 def xtoon_highlight(
     shape,
     *,
-    material="plastic",
-    base=(0.80, 0.12, 0.10),
-    shadow=(0.20, 0.03, 0.04),
-    highlight=(1.0, 1.0, 1.0),
-    threshold=0.8,
-    softness=0.02,
-    bands=3,
+    material,
+    base,
+    shadow,
+    highlight,
+    threshold,
+    softness,
+    bands,
     rng=None,
 ):
     """X-Toon highlight texture (use with the ``highlight`` attribute map).
@@ -406,12 +413,12 @@ def xtoon_highlight(
 def xtoon_ghost(
     shape,
     *,
-    shadow=(0.25, 0.45, 0.75),
-    light=(0.85, 0.95, 1.0),
-    mode="xray",
-    alpha_min=0.0,
-    alpha_max=1.0,
-    gamma=1.0,
+    shadow,
+    light,
+    mode,
+    alpha_min,
+    alpha_max,
+    gamma,
     rng=None,
 ):
     """Opacity from the near-silhouette value.

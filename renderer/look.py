@@ -19,10 +19,13 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from ._validate import LookError, check_bool, check_choice, check_color, check_number, unknown
+from tonekit.core.params import TABLE_KINDS, Param, check_table, data_form
+
+from ._validate import LookError, unknown
 from .sources import (
     DETAIL_SOURCE,
     DETAIL_SOURCE_TABLE,
@@ -39,70 +42,28 @@ SAMPLE_COUNTS = (1, 2, 4, 8, 16)
 
 
 @dataclass(frozen=True)
-class Field:
-    """One field of the Look (or of its Outline).
+class Field(Param):
+    """One field of the Look (or of its Outline): tonekit's parameter descriptor
+    (:class:`tonekit.core.params.Param`: kind, default, range or choices, doc; its check,
+    description and JSON form) plus what the field drives.
 
-    kind: ``choice`` (one of ``choices``; ``None`` is written ``"none"`` in data),
-    ``bool``, ``number`` (``low``/``high``; default ``None`` = automatic, see ``auto``),
-    ``color`` (``sizes`` components in [0, 1]), ``params`` (the detail source's and the
-    shape's :class:`~renderer.sources.Param`), ``outline`` (an :class:`Outline`, from
-    :data:`OUTLINE_FIELDS`). ``option`` is the CLI flag; ``define``/``uniform`` what the
-    field drives in the GLSL (``drives`` says it in words when it is more than one).
+    kinds: ``choice`` (``None`` among the choices is written ``"none"`` in data),
+    ``bool``, ``float`` (a default ``None`` is automatic, see ``auto``), ``color`` (RGB;
+    with ``alpha``, RGBA), ``free`` (``params``: the detail source's and the shape's
+    parameters, checked by the Look against :mod:`renderer.sources`), ``table``
+    (``outline``: an :class:`Outline`, from :data:`OUTLINE_FIELDS`). ``option`` is the CLI
+    flag; ``define``/``uniform`` what the field drives in the GLSL (``drives`` says it in
+    words when it is more than one).
     """
 
-    name: str
-    kind: str
-    default: object
-    doc: str
-    choices: tuple = ()
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    sizes: tuple[int, ...] = (3,)
-    auto: str = ""
     option: str = ""
     define: str = ""
     uniform: str = ""
     drives: str = ""
 
-    def check(self, value, *, where: str | None = None):
+    def check(self, value, *, where: str | None = None, error=LookError):
         """The validated, normalised value (tuples for colours); :class:`LookError` else."""
-        where = where or self.name
-        if self.kind == "choice":
-            return check_choice(value, self.choices, where=where)
-        if self.kind == "bool":
-            return check_bool(value, where=where)
-        if self.kind == "number":
-            if value is None and self.default is None:
-                return None
-            return check_number(
-                value, where=where, low=self.low, high=self.high, low_open=self.low_open
-            )
-        if self.kind == "color":
-            c = check_color(value, where=where, sizes=self.sizes)
-            return c + (1.0,) * (max(self.sizes) - len(c))  # RGB -> RGBA with alpha 1
-        raise AssertionError(self.kind)  # params and outline are checked by Look itself
-
-    @property
-    def choice_names(self) -> tuple[str, ...]:
-        """``choices`` as users write them (``None`` -> ``"none"``, numbers as text)."""
-        return tuple("none" if c is None else str(c) for c in self.choices)
-
-    def describe(self) -> str:
-        """One line for help texts: the doc, the choices or range, the default."""
-        if self.kind == "choice":
-            what = "one of " + ", ".join(self.choice_names)
-        elif self.kind == "number":
-            lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low:g}"
-            hi = "" if self.high is None else f"<= {self.high:g}"
-            what = " and ".join(s for s in (lo, hi) if s) or "a number"
-        elif self.kind == "color":
-            what = " or ".join(f"{n} values" for n in self.sizes) + " in [0, 1]"
-        else:
-            what = ""
-        dflt = self.default
-        dflt = f"automatic: {self.auto}" if dflt is None and self.auto else _data(dflt)
-        return f"{self.doc} ({what + '; ' if what else ''}default {dflt})"
+        return Param.check(self, value, where=where, error=error)
 
     @property
     def drives_text(self) -> str:
@@ -117,7 +78,7 @@ def _names(table: tuple[Source, ...]) -> tuple[str, ...]:
 OUTLINE_FIELDS: tuple[Field, ...] = (
     Field(
         "width",
-        "number",
+        "float",
         1.0,
         "line width in pixels",
         low=0.0,
@@ -131,13 +92,12 @@ OUTLINE_FIELDS: tuple[Field, ...] = (
         "color",
         (0.0, 0.0, 0.0),
         "line colour (sRGB)",
-        sizes=(3,),
         option="--outline-color",
         uniform="u_outline_color",
     ),
     Field(
         "depth_threshold",
-        "number",
+        "float",
         0.05,
         "relative depth jump |dz| / z that makes an edge",
         low=0.0,
@@ -147,7 +107,7 @@ OUTLINE_FIELDS: tuple[Field, ...] = (
     ),
     Field(
         "normal_threshold",
-        "number",
+        "float",
         40.0,
         "angle in degrees between neighbouring normals that makes a crease",
         low=0.0,
@@ -157,6 +117,8 @@ OUTLINE_FIELDS: tuple[Field, ...] = (
         uniform="u_normal_cos",
     ),
 )
+
+OUTLINE_FIELD = {f.name: f for f in OUTLINE_FIELDS}
 
 #: Every field of the Look, in order.
 LOOK_FIELDS: tuple[Field, ...] = (
@@ -180,7 +142,7 @@ LOOK_FIELDS: tuple[Field, ...] = (
     ),
     Field(
         "params",
-        "params",
+        "free",
         {},
         "parameters of the detail source (and of shape 'smooth')",
         option="--param",
@@ -197,7 +159,7 @@ LOOK_FIELDS: tuple[Field, ...] = (
     ),
     Field(
         "shape_amount",
-        "number",
+        "float",
         None,
         "shape abstraction amount s",
         low=0.0,
@@ -251,7 +213,7 @@ LOOK_FIELDS: tuple[Field, ...] = (
     ),
     Field(
         "pattern_scale",
-        "number",
+        "float",
         None,
         "mark size: art-map texels per uv unit, per object unit, or per pixel (screen)",
         low=0.0,
@@ -263,9 +225,10 @@ LOOK_FIELDS: tuple[Field, ...] = (
     ),
     Field(
         "outline",
-        "outline",
+        "table",
         None,
         "silhouette and crease lines (absent = none)",
+        keys=OUTLINE_FIELD,
         option="--outline",
         drives="USE_OUTLINE",
     ),
@@ -274,7 +237,7 @@ LOOK_FIELDS: tuple[Field, ...] = (
         "color",
         (1.0, 1.0, 1.0, 1.0),
         "background RGBA, sRGB, straight alpha (alpha 0 = transparent)",
-        sizes=(3, 4),
+        alpha=True,
         option="--background",
         drives="the clear colour",
     ),
@@ -294,16 +257,11 @@ FIELD = {f.name: f for f in LOOK_FIELDS}
 X_SOURCES = FIELD["x_source"].choices
 DETAIL_SOURCES = FIELD["detail_source"].choices
 SHAPES = FIELD["shape"].choices
-OUTLINE_FIELD = {f.name: f for f in OUTLINE_FIELDS}
 
 
 def _data(value):
     """A field value in data form (TOML/JSON): tuples as lists, None as "none"."""
-    if value is None:
-        return "none"
-    if isinstance(value, tuple):
-        return [_data(v) for v in value]
-    return value
+    return "none" if value is None else data_form(value)
 
 
 def _docstring(title: str, fields: tuple[Field, ...], tail: str = "") -> str:
@@ -313,23 +271,37 @@ def _docstring(title: str, fields: tuple[Field, ...], tail: str = "") -> str:
     return "\n".join(lines) + tail
 
 
+def _dataclass(name: str, fields: tuple[Field, ...], annotations: Mapping, namespace: dict):
+    """A frozen, keyword-only dataclass whose fields, types and defaults are the table's:
+    ``inspect.signature`` (and so ``help()`` and editors) shows each field's type."""
+    spec = []
+    for f in fields:
+        default = (
+            dataclasses.field(default_factory=dict)
+            if f.kind == "free"
+            else dataclasses.field(default=f.default)
+        )
+        spec.append((f.name, annotations.get(f.name, f.annotation), default))
+    return dataclasses.make_dataclass(
+        name, spec, frozen=True, kw_only=True, namespace={"__module__": __name__, **namespace}
+    )
+
+
 # ------------------------------------------------------------------------- Outline
 def _outline_post_init(self) -> None:
     for f in OUTLINE_FIELDS:
         object.__setattr__(self, f.name, f.check(getattr(self, f.name), where=f"outline.{f.name}"))
 
 
-Outline = dataclasses.make_dataclass(
+Outline = _dataclass(
     "Outline",
-    [(f.name, object, dataclasses.field(default=f.default)) for f in OUTLINE_FIELDS],
-    frozen=True,
-    kw_only=True,
-    namespace={
+    OUTLINE_FIELDS,
+    {},
+    {
         "__post_init__": _outline_post_init,
         "__doc__": _docstring(
             "Silhouette + crease lines drawn from AOV discontinuities.", OUTLINE_FIELDS
         ),
-        "__module__": __name__,
     },
 )
 
@@ -354,43 +326,90 @@ def _outline_from(value, where: str = "outline"):
 def _look_post_init(self) -> None:
     s = object.__setattr__
     for f in LOOK_FIELDS:
-        if f.kind not in ("params", "outline"):
+        if f.kind not in TABLE_KINDS:
             s(self, f.name, f.check(getattr(self, f.name)))
     s(self, "outline", _outline_from(self.outline))
+    for rule in FIELD_RULES:
+        rule.check(self)
     if self.shape_amount is None:
         s(self, "shape_amount", 1.0 if self.shape else 0.0)
-    elif self.shape is None and self.shape_amount != 0.0:
-        raise LookError(
-            "shape_amount", f"{self.shape_amount:g} needs a shape (sphere, ellipsoid, smooth)"
-        )
-    if self.shape_detail and self.shape is None:
-        raise LookError("shape_detail", "needs a shape (sphere, ellipsoid, smooth)")
-    if self.pattern_scale is not None and self.pattern_space == "tone":
-        raise LookError(
-            "pattern_scale",
-            "sets the mark size of a pattern space (uv, object, screen), not of the tone "
-            "space's (x, D) lookup",
-        )
     s(self, "params", _check_params(self))
+
+
+@dataclass(frozen=True)
+class FieldRule:
+    """A Look field that means something only with another field's value: ``field`` may
+    differ from its ``idle`` values only while ``needs`` is one of ``values``. The Look
+    checks the rules (:class:`LookError` with ``reason``) and the studio's form reads them
+    from ``GET /api/look/fields`` to hide the field (a hidden field takes its default)."""
+
+    field: str
+    needs: str
+    values: tuple
+    idle: tuple
+    reason: str
+
+    def applies(self, look) -> bool:
+        return getattr(look, self.needs) in self.values
+
+    def check(self, look) -> None:
+        value = getattr(look, self.field)
+        if not self.applies(look) and value not in self.idle:
+            shown = "" if isinstance(value, bool) else f"{_data(value)} "
+            raise LookError(self.field, shown + self.reason)
+
+    def to_json(self) -> dict:
+        return {
+            "field": self.field,
+            "needs": self.needs,
+            "values": [_data(v) for v in self.values],
+            "idle": [data_form(v) for v in self.idle],
+            "reason": self.reason,
+        }
+
+
+_WITH_SHAPE = tuple(v for v in SHAPES if v is not None)
+_PATTERNS = tuple(v for v in PATTERN_SPACES if v != "tone")
+#: The cross-field rules of the Look, as data (see :class:`FieldRule`).
+FIELD_RULES: tuple[FieldRule, ...] = (
+    FieldRule(
+        "shape_amount",
+        "shape",
+        _WITH_SHAPE,
+        (None, 0.0),
+        f"needs a shape ({', '.join(_WITH_SHAPE)})",
+    ),
+    FieldRule(
+        "shape_detail", "shape", _WITH_SHAPE, (False,), f"needs a shape ({', '.join(_WITH_SHAPE)})"
+    ),
+    FieldRule(
+        "pattern_scale",
+        "pattern_space",
+        _PATTERNS,
+        (None,),
+        f"sets the mark size of a pattern space ({', '.join(_PATTERNS)}), not of the tone "
+        "space's (x, D) lookup",
+    ),
+)
 
 
 def _check_params(look) -> dict[str, object]:
     if not isinstance(look.params, Mapping):
         raise LookError("params", f"expected a mapping, got {type(look.params).__name__}")
     sources = look.sources
-    accepted = {p.name: p for src in sources for p in src.params}
-    out: dict[str, object] = {}
-    for key, value in look.params.items():
-        if key not in accepted:
-            owner = f"for detail_source {look.detail_source!r}" + (
-                f" with shape {look.shape!r}" if look.shape else ""
-            )
-            raise LookError(f"params.{key}", unknown("parameter", key, accepted, owner=owner))
-        if value == "auto":
-            value = None  # the data form of "automatic"
-        checked = accepted[key].check(value, where=f"params.{key}")
-        if checked is not None:
-            out[key] = checked
+    owner = f"for detail_source {look.detail_source!r}" + (
+        f" with shape {look.shape!r}" if look.shape else ""
+    )
+    checked = check_table(
+        {p.name: p for src in sources for p in src.params},
+        look.params,
+        prefix="params.",
+        what="parameter",
+        owner=owner,
+        error=LookError,
+        fill=False,
+    )
+    out = {k: v for k, v in checked.items() if v is not None}  # None: automatic
     for src in sources:
         if src.check is not None:
             src.check(out)
@@ -422,11 +441,11 @@ def _to_data(self) -> dict:
     out: dict = {}
     for f in LOOK_FIELDS:
         value = getattr(self, f.name)
-        if f.kind == "params":
+        if f.kind == "free":
             out[f.name] = dict(value)
-        elif f.kind == "number" and value is None:
+        elif f.kind == "float" and value is None:
             continue  # automatic: TOML has no null
-        elif f.kind == "outline":
+        elif f.kind == "table":
             if value is not None:
                 out[f.name] = {g.name: _data(getattr(value, g.name)) for g in OUTLINE_FIELDS}
         else:
@@ -439,35 +458,21 @@ def _from_data(cls, data: Mapping, **changes):
     ``"none"`` is no shape, ``"auto"`` an automatic parameter; ``changes`` win."""
     if not isinstance(data, Mapping):
         raise LookError("look", f"expected a table, got {data!r}")
-    kwargs = {}
-    for key, value in data.items():
+    for key in data:
         if key not in FIELD:
             raise LookError(key, unknown("key", key, FIELD))
-        f = FIELD[key]
-        if f.kind == "choice" and None in f.choices and value == "none":
-            value = None
-        elif f.kind == "number" and f.default is None and value == "auto":
-            value = None
-        elif f.kind == "color" and isinstance(value, list):
-            value = tuple(value)
-        kwargs[key] = value
-    kwargs.update(changes)
-    return cls(**kwargs)
+    return cls(**{**data, **changes})  # the fields read the data form ("none", "auto", lists)
 
 
-Look = dataclasses.make_dataclass(
+Look = _dataclass(
     "Look",
-    [
-        (f.name, object, dataclasses.field(default_factory=dict))
-        if f.kind == "params"
-        else (f.name, object, dataclasses.field(default=f.default))
-        for f in LOOK_FIELDS
-    ],
-    frozen=True,
-    kw_only=True,
-    namespace={
+    LOOK_FIELDS,
+    {
+        "params": Mapping[str, float | int | str],
+        "outline": Outline | Mapping[str, Any] | bool | None,
+    },
+    {
         "__post_init__": _look_post_init,
-        "__module__": __name__,
         "__doc__": _docstring(
             "Everything about how a model is shaded: tone and detail sources, their\n"
             "parameters, shape abstraction, blending, transparency, outline, background.",

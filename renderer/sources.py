@@ -1,10 +1,11 @@
 """The tone sources (x), detail sources (D) and shape abstractions, one table entry each.
 
 Each entry says everything the rest of tonekit needs to know about one source:
-its name and one-line doc, its parameters (:class:`Param`: kind, default, range,
-doc), the GLSL define that selects its code in ``shaders/xtoon.glsl``
-(``X_SOURCE_<NAME>``, ``D_SOURCE_<NAME>``, ``SHAPE_<NAME>``), the uniforms that
-code reads, how the uniform values follow from the parameters, the automatic
+its name and one-line doc, its parameters (tonekit's one descriptor,
+:class:`tonekit.core.params.Param`: kind, default, range, doc; ``default=None`` means
+automatic and ``auto`` says from what), the GLSL define that selects its code in
+``shaders/xtoon.glsl`` (``X_SOURCE_<NAME>``, ``D_SOURCE_<NAME>``, ``SHAPE_<NAME>``), the
+uniforms that code reads, how the uniform values follow from the parameters, the automatic
 defaults, the cross-parameter rules, and which surface attributes it reads
 (for passes that do not come from a mesh). The Look table (:mod:`renderer.look`),
 the program's uniform check, the preset schema, the CLI's ``--param`` help and the
@@ -22,53 +23,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import LookError, check_choice, check_number
+from tonekit.core.params import Param
+
+from ._validate import LookError
 
 #: Uniforms of the light-direction vector Dir = normalize(S - n P) (X^2-Toon Eq. 2).
 LIGHT_DIRECTION_UNIFORMS = frozenset({"u_ld_sum", "u_ld_count"})
-
-
-@dataclass(frozen=True)
-class Param:
-    """One parameter of a source.
-
-    ``default=None`` means automatic (``auto`` says from what); ``kind`` is
-    ``"number"``, ``"int"`` or ``"choice"``.
-    """
-
-    name: str
-    kind: str
-    default: object
-    doc: str
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    choices: tuple[str, ...] = ()
-    auto: str = ""
-
-    def check(self, value, *, where: str):
-        """The validated value (float, int or str); raises :class:`LookError` at ``where``."""
-        if value is None and self.default is None:
-            return None  # automatic
-        if self.kind == "choice":
-            return check_choice(value, self.choices, where=where)
-        v = check_number(value, where=where, low=self.low, high=self.high, low_open=self.low_open)
-        if self.kind == "int":
-            if v != int(v):
-                raise LookError(where, f"expected an integer, got {value!r}")
-            return int(v)
-        return v
-
-    def describe(self) -> str:
-        """``r (number > 1; default: automatic from the model's depth range)``."""
-        if self.kind == "choice":
-            rng = " | ".join(self.choices)
-        else:
-            lo = "" if self.low is None else f"{'>' if self.low_open else '>='} {self.low:g}"
-            hi = "" if self.high is None else f"<= {self.high:g}"
-            rng = f"{self.kind} {' and '.join(s for s in (lo, hi) if s)}".strip()
-        dflt = f"automatic ({self.auto})" if self.default is None else repr(self.default)
-        return f"{self.name} ({rng}; default {dflt}): {self.doc}"
 
 
 def _no_uniforms(params: Mapping) -> dict:
@@ -186,7 +146,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
         dict(
             name="constant",
             doc="the same detail everywhere: D = c",
-            params=(Param("c", "number", 1.0, "the detail value", low=0.0, high=1.0),),
+            params=(Param("c", "float", 1.0, "the detail value", low=0.0, high=1.0),),
             uniforms=frozenset({"u_c"}),
             values=lambda p: {"u_c": p["c"]},
             reads=frozenset(),
@@ -197,7 +157,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
             params=(
                 Param(
                     "z_min",
-                    "number",
+                    "float",
                     None,
                     "view depth of full detail",
                     low=0.0,
@@ -206,7 +166,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
                 ),
                 Param(
                     "z_max",
-                    "number",
+                    "float",
                     None,
                     "view depth of the coarsest detail",
                     low=0.0,
@@ -215,7 +175,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
                 ),
                 Param(
                     "r",
-                    "number",
+                    "float",
                     None,
                     "z_max / z_min",
                     low=1.0,
@@ -235,7 +195,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
             params=(
                 Param(
                     "focus",
-                    "number",
+                    "float",
                     None,
                     "focus distance z_c",
                     low=0.0,
@@ -244,14 +204,14 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
                 ),
                 Param(
                     "z_min",
-                    "number",
+                    "float",
                     None,
                     "half width of the in-focus range",
                     low=0.0,
                     low_open=True,
                     auto="focus / 20",
                 ),
-                Param("r", "number", 4.0, "blur ratio", low=1.0, low_open=True),
+                Param("r", "float", 4.0, "blur ratio", low=1.0, low_open=True),
             ),
             uniforms=frozenset({"u_focus", "u_eye"}),
             values=_focus_uniforms,
@@ -262,7 +222,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
         dict(
             name="orientation",
             doc="X-Toon near-silhouette: D = |n . v|^r",
-            params=(Param("r", "number", 1.0, _EXPONENT, low=0.0, low_open=True),),
+            params=(Param("r", "float", 1.0, _EXPONENT, low=0.0, low_open=True),),
             uniforms=frozenset({"u_exponent", "u_eye"}),
             values=lambda p: {"u_exponent": p["r"]},
             reads=frozenset({"normal", "position", "eye"}),
@@ -271,7 +231,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
             name="highlight",
             doc="X-Toon specular highlight: D = |v . reflect(-l, n)|^s (or Blinn)",
             params=(
-                Param("s", "number", 16.0, "shininess", low=0.0, low_open=True),
+                Param("s", "float", 16.0, "shininess", low=0.0, low_open=True),
                 Param(
                     "highlight_model",
                     "choice",
@@ -296,7 +256,7 @@ DETAIL_SOURCE_TABLE: tuple[Source, ...] = tuple(
         dict(
             name="light_direction",
             doc="X^2-Toon: D = max(n . Dir, 0)^r with Eq. 2's light direction",
-            params=(Param("r", "number", 1.0, _EXPONENT, low=0.0, low_open=True),),
+            params=(Param("r", "float", 1.0, _EXPONENT, low=0.0, low_open=True),),
             uniforms=frozenset({"u_exponent"}) | LIGHT_DIRECTION_UNIFORMS,
             values=lambda p: {"u_exponent": p["r"]},
             reads=frozenset({"normal", "lights"}),

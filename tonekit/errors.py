@@ -30,8 +30,8 @@ def user_error_types() -> tuple[type[BaseException], ...]:
 
     Lazy so that importing :mod:`tonekit.errors` does not import GL code.
     """
-    from tonekit.generators import ParameterError
+    from tonekit.core.params import ParamError  # generators' ParameterError, LookError...
     from tonekit.renderer.errors import RendererError
     from tonekit.renderer.mesh import MeshError
 
-    return (TonekitError, ParameterError, MeshError, RendererError)
+    return (TonekitError, ParamError, MeshError, RendererError)

@@ -346,7 +346,7 @@ def test_bad_shape_and_frames():
         (dict(light=(2, 0, 0)), "light"),
         (dict(kind="cells"), "kind"),
         (dict(octaves=0), "octaves"),
-        (dict(bogus=1), "unknown parameter 'bogus'"),
+        (dict(bogus=1), "bogus: unknown parameter 'bogus'"),
     ],
 )
 def test_texture_bad_params(kw, name):

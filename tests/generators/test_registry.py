@@ -1,11 +1,14 @@
 """The generator registry: schema, validation, lookup and suggestions."""
 
+import inspect
+
 import numpy as np
 import pytest
 from tonekit.generators import ParameterError
-from tonekit.generators._registry import Param, register
+from tonekit.generators._registry import Param, defaults_from, register
 
 from tonekit import generators
+from tonekit.core.params import ParamError
 
 
 def test_every_generator_follows_the_texture_contract():
@@ -66,31 +69,123 @@ def test_bad_rng(rng):
 def test_param_validation_and_parsing():
     p = Param("width", "float", 1.0, "stroke width", low=0.0, high=4.0)
     assert p.parse("2.5") == 2.5
-    with pytest.raises(ParameterError, match=r"width: expected a value in \[0, 4\], got 9.0"):
+    with pytest.raises(ParamError, match=r"width: expected a value in \[0, 4\], got 9.0"):
         p.parse("9")
-    with pytest.raises(ParameterError, match="width: expected a number, got 'wide'"):
+    with pytest.raises(ParamError, match="width: expected a number, got 'wide'"):
         p.parse("wide")
     b = Param("wrap", "bool", True, "tile")
     assert b.parse("off") is False and b.parse("Yes") is True
     c = Param("mode", "choice", "a", "mode", choices=("a", "b"))
-    with pytest.raises(ParameterError, match="mode: expected one of 'a', 'b', got 'c'"):
+    with pytest.raises(ParamError, match=r"mode: unknown value 'c' \(valid: a, b\)"):
         c.parse("c")
     col = Param("ink", "color", (0, 0, 0), "ink")
     assert col.parse("#ff0000") == (1.0, 0.0, 0.0)
     assert col.parse("0,0.5,1") == (0.0, 0.5, 1.0)
-    with pytest.raises(ParameterError, match="ink"):
+    with pytest.raises(ParamError, match="ink"):
         col.parse("#ff00")
     fl = Param("stops", "floats", (0.0, 1.0), "stops", low=0, high=1)
     assert fl.parse("0, 0.25,1") == (0.0, 0.25, 1.0)
-    with pytest.raises(ParameterError, match=r"stops\[1\]"):
+    with pytest.raises(ParamError, match=r"stops\[1\]"):
         fl.parse("0,2")
+
+
+def test_a_generator_refuses_values_with_its_own_error_naming_the_parameter():
+    gen = generators.get("hatching")
+    with pytest.raises(ParameterError) as info:
+        gen((8, 16), width=100.0)
+    assert (info.value.name, info.value.reason) == (
+        "width",
+        "expected a value in [0.25, 32], got 100.0",
+    )
+    with pytest.raises(ParameterError, match="did you mean 'width'") as info:
+        gen.param("widht")
+    assert info.value.name == "widht"
 
 
 def test_register_checks_signature_against_schema():
     with pytest.raises(ValueError, match="do not match"):
 
         @register("broken_for_test", params=[Param("a", "int", 1, "a")], summary="s", category="c")
-        def broken(shape, *, b=1, rng=None):
+        def broken(shape, *, b, rng=None):
             return np.zeros((*shape, 4), np.float32)
 
     assert "broken_for_test" not in generators.names()
+
+
+def test_a_default_written_in_a_signature_is_refused():
+    # The Param table holds a generator's defaults; a second copy in the signature is a bug
+    # waiting (the two drift), so registration refuses it.
+    with pytest.raises(ValueError, match="default of 'a' is written in the signature"):
+
+        @register("copied_for_test", params=[Param("a", "int", 1, "a")], summary="s", category="c")
+        def copied(shape, *, a=1, rng=None):
+            return np.zeros((*shape, 4), np.float32)
+
+    assert "copied_for_test" not in generators.names()
+    with pytest.raises(ValueError, match="default of 'a' is written in the signature"):
+
+        @defaults_from([Param("a", "int", 1, "a")])
+        def helper(shape, *, a=2):
+            return a
+
+
+def test_signatures_show_the_table_defaults():
+    import inspect
+
+    for gen in generators.all_generators():
+        sig = inspect.signature(gen.func)
+        for p in gen.params:
+            assert sig.parameters[p.name].default == p.default, (gen.name, p.name)
+        if gen.tam is not None:
+            sig = inspect.signature(gen.tam.build)
+            for p in gen.tam.params:
+                assert sig.parameters[p.name].default == p.default, (gen.name, p.name)
+
+
+def _declared_params(module) -> dict:
+    """Every Param a generators module declares: its generators' (and TAMs'), and those
+    at module level (alone or in a list)."""
+    found = []
+    for gen in generators.all_generators():
+        if gen.func.__module__ == module.__name__:
+            found += [*gen.params, *(gen.tam.params if gen.tam else ())]
+    for value in vars(module).values():
+        found += [p for p in (value if isinstance(value, list | tuple) else [value])]
+    out = {}
+    for p in found:
+        if isinstance(p, Param):
+            out.setdefault(p.name, []).append(p.default)
+    return out
+
+
+def test_no_generator_function_restates_a_parameter_default():
+    # A keyword default written in a generators module for a name one of that module's
+    # Param tables declares, with the same value, is a second copy of the default (hatching's
+    # were written four times). Functions take them from the table: @defaults_from.
+    import ast
+    import importlib
+    import pkgutil
+
+    import tonekit.generators as package
+
+    copies = []
+    for info in pkgutil.iter_modules(package.__path__):
+        module = importlib.import_module(f"{package.__name__}.{info.name}")
+        declared = _declared_params(module)
+        tree = ast.parse(inspect.getsource(module))
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.FunctionDef):
+                continue
+            args = node.args
+            pairs = list(zip(args.kwonlyargs, args.kw_defaults, strict=True))
+            positional = args.args[len(args.args) - len(args.defaults) :]
+            pairs += list(zip(positional, args.defaults, strict=True))
+            for arg, default in pairs:
+                if default is None or arg.arg not in declared:
+                    continue
+                value = eval(
+                    compile(ast.Expression(default), module.__name__, "eval"), vars(module)
+                )
+                if value in declared[arg.arg]:
+                    copies.append(f"{module.__name__}.{node.name}: {arg.arg}={value!r}")
+    assert not copies, "defaults written again (use @defaults_from):\n" + "\n".join(copies)

@@ -292,8 +292,12 @@ def test_parameter_errors_name_the_parameter_and_value():
         make_tam("noise", (32, 32))
     with pytest.raises(ParameterError, match="did you mean 'hatching'"):
         make_tam("hatchin", (32, 32))
-    with pytest.raises(ParameterError, match="levels: 64 detail row.*over the limit"):
-        make_art_maps("hatching", (1024, 1024), levels=64, detail_rows=64)
+    with pytest.raises(ParameterError, match="levels: 16 detail row.*over the limit"):
+        make_art_maps("hatching", (1024, 1024), levels=32, detail_rows=16)
+    with pytest.raises(ParameterError, match=r"levels: expected a value in \[2, 32\], got 33"):
+        make_tam("hatching", (32, 32), levels=33)
+    with pytest.raises(ParameterError, match=r"detail_rows: expected a value in \[1, 16\], got 17"):
+        make_art_maps("stipple", (32, 32), detail_rows=17)
     with pytest.raises(ParameterError, match="tam: expected an"):
         tam_darkness(np.zeros((4, 4, 3)))
 

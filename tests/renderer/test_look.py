@@ -48,7 +48,7 @@ from tonekit.renderer.sources import BY_DEFINE, DETAIL_SOURCE_TABLE, X_SOURCE_TA
         (dict(alpha="sorted"), "alpha", "valid: opaque, naive, front, layered"),
         (dict(samples=3), "samples", "expected one of 1, 2, 4, 8, 16, got 3"),
         (dict(samples=True), "samples", "got True"),
-        (dict(background=(1, 1)), "background", "3 numbers or 4 numbers"),
+        (dict(background=(1, 1)), "background", r"\[r, g, b\] or \[r, g, b, a\] in \[0, 1\]"),
         (dict(blend="yes"), "blend", "true or false"),
         (dict(outline={"widht": 2}), "outline.widht", "did you mean 'width'"),
         (dict(outline={"width": 0}), "outline.width", r"in \(0, 16\]"),

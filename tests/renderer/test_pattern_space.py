@@ -116,7 +116,7 @@ def test_tone_space_and_pattern_spaces_refuse_the_other_texture(renderer, tam):
         renderer.render(quad(), tone, camera=CAM, look=Look(pattern_space="object"))
     with pytest.raises(RendererError, match="a tonal art map is sampled in a pattern space"):
         renderer.render(quad(), tam, camera=CAM)
-    with pytest.raises(LookError, match="pattern_scale: sets the mark size of a pattern space"):
+    with pytest.raises(LookError, match="pattern_scale: 2.0 sets the mark size of a pattern space"):
         Look(pattern_scale=2.0)
     with pytest.raises(RendererError, match="at least 2 tone levels"):
         TonalArtMap(np.ones((1, 8, 8, 4), np.float32))

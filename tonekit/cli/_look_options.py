@@ -62,15 +62,15 @@ def _option(f: Field, dest: str):
         return click.option(
             f.option, dest, type=click.Choice(f.choice_names), default=None, help=help_
         )
-    if f.kind in ("bool", "outline"):
+    if f.kind in ("bool", "table"):  # table: the outline, on or off
         flag = f.option[2:]
         return click.option(f"{f.option}/--no-{flag}", dest, default=None, help=help_)
-    if f.kind == "number":
+    if f.kind == "float":
         return click.option(f.option, dest, type=float, default=None, help=help_)
     if f.kind == "color":
-        meta = "R,G,B" + ("[,A]" if 4 in f.sizes else "")
+        meta = "R,G,B" + ("[,A]" if f.alpha else "")
         return click.option(f.option, dest, default=None, metavar=meta, help=help_)
-    if f.kind == "params":
+    if f.kind == "free":  # the detail source's parameters
         return click.option(f.option, dest, multiple=True, metavar="KEY=VALUE", help=_params_help())
     raise AssertionError(f.kind)
 
@@ -92,7 +92,7 @@ def _value(f: Field, raw):
             return "none"
         return next(c for c in f.choices if str(c) == raw)
     if f.kind == "color":
-        return list(parse_color(raw, option=f.option, sizes=f.sizes))
+        return list(parse_color(raw, option=f.option, sizes=(3, 4) if f.alpha else (3,)))
     return raw
 
 
@@ -137,12 +137,12 @@ def look_changes(opts: dict, *, preset_outline, preset_look=None) -> tuple[dict,
     origin: dict = {}
     for f in LOOK_FIELDS:
         raw = opts.pop(_dest(f), None)
-        if f.kind == "params":
+        if f.kind == "free":
             for text in raw or ():
                 key, value = split_assignment(text, f.option)
                 changes[f"look.params.{key}"] = _param_value(value)
                 origin[f"look.params.{key}"] = f.option
-        elif f.kind == "outline":
+        elif f.kind == "table":
             outline_flag = raw
         elif raw is not None:
             changes[f"look.{f.name}"] = _value(f, raw)

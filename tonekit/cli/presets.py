@@ -56,7 +56,7 @@ def list_command(as_json):
 @click.option("--json", "as_json", is_flag=True, help="Print the resolved values as JSON.")
 def show_command(name, resolved, as_json):
     """Show preset NAME (a shipped name or a .toml file): its TOML text or resolved values."""
-    from tonekit.presets import load_preset
+    from tonekit.presets import load_preset, resolved_toml
 
     preset = load_preset(name)
     if as_json:
@@ -66,35 +66,3 @@ def show_command(name, resolved, as_json):
     else:
         click.echo(f"# {preset.path}")
         click.echo(preset.source.rstrip("\n"))
-
-
-#: Keys of ``Preset.to_dict()`` that are tables of their own in a preset file.
-_TABLES = ("texture", "look", "lights", "animation")
-#: Keys of ``Preset.to_dict()`` that say where the preset came from, not what it is.
-_ORIGIN = ("name", "path")
-
-
-def _drop_none(value):
-    """TOML has no null: leave out keys whose value is None (they take their default)."""
-    if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list | tuple):
-        return [_drop_none(v) for v in value if v is not None]
-    return value
-
-
-def resolved_toml(preset) -> str:
-    """The preset's resolved values as preset-file TOML (loads back to the same values).
-
-    ``[preset]`` holds the metadata, then ``[texture]``, ``[look]``, ``[[lights]]`` and
-    ``[animation]`` with every default filled in. A relative ``texture.file`` is written
-    as the absolute path it resolved to, so the text works from any folder.
-    """
-    import tomli_w
-
-    d = preset.to_dict()
-    doc = {"preset": {k: v for k, v in d.items() if k not in _TABLES + _ORIGIN}}
-    doc.update({k: d[k] for k in _TABLES})
-    where = d["path"] or d["name"]
-    header = f"# {where}: resolved (every default filled in)\n"
-    return header + tomli_w.dumps(_drop_none(doc), multiline_strings=True)

@@ -116,10 +116,10 @@ def texture_changes(opts: dict, preset, *, tam: bool = False) -> tuple[dict, dic
         changes["texture.file"] = str(path.resolve())
     if generator is not None:
         if generator not in generators.names():
-            from tonekit.generators._registry import unknown_message
+            from tonekit.core.params import unknown
 
             raise click.BadParameter(
-                unknown_message("generator", generator, generators.names()),
+                unknown("generator", generator, generators.names()),
                 param_hint="--generator",
             )
         changes.update({"texture.file": {}, "texture.params": {}, "texture.frames": {}})

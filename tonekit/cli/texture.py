@@ -21,7 +21,8 @@ from rich.console import Console
 from rich.table import Table
 
 from tonekit import budget, generators, io
-from tonekit.generators._registry import unknown_message
+from tonekit.core.params import unknown
+from tonekit.generators._registry import generators_json
 from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress
@@ -336,25 +337,13 @@ class _TextureGroup(OneLineGroup):
         name = args[0] if args else None
         if name and not name.startswith("-") and self.get_command(ctx, name) is None:
             valid = list(_RESERVED) + generators.names()
-            raise click.UsageError(unknown_message("generator or command", name, valid), ctx)
+            raise click.UsageError(unknown("generator or command", name, valid), ctx)
         return super().resolve_command(ctx, args)
 
 
 @click.group(cls=_TextureGroup)
 def texture():
     """Make tone-detail textures: `tonekit texture list`, `tonekit texture NAME -o OUT`."""
-
-
-def generators_json() -> list[dict]:
-    """Every generator and its parameter schema, as ``tonekit texture list --json`` prints it
-    (and ``tonekit studio`` serves it at ``GET /api/generators``): one list, one source.
-
-    Examples
-    --------
-    >>> [g["name"] for g in generators_json()] == generators.names()
-    True
-    """
-    return [g.to_json() for g in generators.all_generators()]
 
 
 @texture.command("list")

@@ -26,7 +26,7 @@ class ExportError(TonekitError):
 
 def shader_field(f) -> bool:
     """Whether the exported shader carries field ``f`` by itself (a define or a uniform)."""
-    return bool(f.define or f.uniform or "<NAME>" in f.drives or f.kind == "params")
+    return bool(f.define or f.uniform or "<NAME>" in f.drives or f.name == "params")
 
 
 @dataclass(frozen=True)
@@ -87,7 +87,7 @@ def check_look(look, target_name: str) -> None:
                 f"{_show(value)} cannot be exported to {target.name} (it reproduces "
                 f"{', '.join(map(_show, values))})",
             )
-        if value != FIELD[f.name].default and not (f.kind == "params" and not value):
+        if value != FIELD[f.name].default and not (f.name == "params" and not value):
             raise ExportError(
                 key,
                 f"{_show(value)} cannot be exported to {target.name}: the target does not "

@@ -14,13 +14,16 @@ by key; errors are :class:`PresetError` naming the key by its table path
 
 from ._errors import PresetError
 from .preset import DATA_DIR, Preset, RenderSettings, load_preset, preset_names, preset_path
+from .resolved import drop_none, resolved_toml
 
 __all__ = [
     "DATA_DIR",
     "Preset",
     "PresetError",
     "RenderSettings",
+    "drop_none",
     "load_preset",
     "preset_names",
     "preset_path",
+    "resolved_toml",
 ]

@@ -7,8 +7,9 @@ range the renderer does not have.
 
 from __future__ import annotations
 
+from tonekit.generators.tam import TAM_DETAIL_ROWS, TAM_LEVELS
 from tonekit.renderer.renderer import DEFAULT_KEY_LIGHT
-from tonekit.schema import REQUIRED, Key
+from tonekit.schema import REQUIRED, Key, shape_key, vector_key
 
 _PRESET = {
     "summary": Key("str", REQUIRED, "one line: what the effect looks like"),
@@ -39,19 +40,14 @@ _TEXTURE = {
     "detail_at": Key(
         "choice", "top", "where the file keeps full detail", choices=("top", "bottom")
     ),
-    "shape": Key("shape", (64, 256), "[height, width] of a generated texture"),
+    "shape": shape_key((64, 256), "[height, width] of a generated texture"),
     "seed": Key("int", 0, "random seed of the generator", low=0),
     "frames": Key("int", 0, "frames of an animated generator; 0 = static", low=0, high=1024),
-    "tam_levels": Key(
-        "int", 6, "tone levels of the tonal art map (a look with a pattern space)", low=2, high=32
+    # The TAM's own descriptors (generators.tam): their ranges are written there, once.
+    "tam_levels": Key.like(
+        TAM_LEVELS, doc="tone levels of the tonal art map (a look with a pattern space)"
     ),
-    "detail_rows": Key(
-        "int",
-        4,
-        "detail rows of the tonal art map: row v is drawn at D = 1 - v / (rows - 1)",
-        low=1,
-        high=16,
-    ),
+    "detail_rows": Key.like(TAM_DETAIL_ROWS, default=4),
     "params": Key("free", {}, "generator parameters, validated by the generator registry"),
 }
 
@@ -63,8 +59,8 @@ LIGHT_SPACES = ("world", "camera", "model", "view")
 
 _LIGHT = {
     "kind": Key("choice", "directional", "light type", choices=("directional", "point")),
-    "direction": Key("vec3", None, "directional: direction toward the light"),
-    "position": Key("vec3", None, "point: position of the light"),
+    "direction": vector_key(None, "directional: direction toward the light"),
+    "position": vector_key(None, "point: position of the light"),
     "space": Key(
         "choice",
         "world",
@@ -79,7 +75,7 @@ _LIGHT = {
 
 _LIGHT_ANIMATION = {
     "which": Key("choice", "key", "lights that move", choices=("key", "all")),
-    "axis": Key("vec3", (0.0, 1.0, 0.0), "rotation axis (in the lights' space)"),
+    "axis": vector_key((0.0, 1.0, 0.0), "rotation axis (in the lights' space)"),
     "degrees": Key("float", 360.0, "rotation over the whole animation", low=-3600.0, high=3600.0),
     "start": Key("float", 0.0, "rotation at frame 0 in degrees", low=-360.0, high=360.0),
 }
@@ -90,10 +86,11 @@ _ANIMATION = {
         "float", 12.0, "frames per second of the output", low=0.0, low_open=True, high=240.0
     ),
     "time": Key(
-        "pair",
+        "floats",
         None,
         "tone-texture time [first, end): frame k samples "
         "first + (end - first) * k / frames; default [0, texture frames]",
+        items=("first", "end"),
         low=0.0,
     ),
     "lights": Key(

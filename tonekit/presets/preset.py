@@ -378,22 +378,11 @@ def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False)
             key="texture.generator",
         )
     schema = gen.tam if tam else gen
-    valid = [p.name for p in schema.params]
-    for key in t["params"]:
-        if key not in valid:
-            msg = unknown("parameter", key, valid, owner=f"for generator {name!r}")
-            raise PresetError(
-                f"{where}: texture.params.{key}: {msg}", key=f"texture.params.{key}", reason=msg
-            )
     try:
         t["params"] = schema.validate(t["params"])
-    except ParameterError as exc:
-        name_ = str(exc).split(":")[0]
-        raise PresetError(
-            f"{where}: texture.params.{exc}",
-            key=f"texture.params.{name_}",
-            reason=str(exc)[len(name_) + 1 :].strip(),
-        ) from None
+    except ParameterError as exc:  # names the parameter: an unknown one, or a bad value
+        key = "texture.params" + (f".{exc.name}" if exc.name else "")
+        raise PresetError(f"{where}: {key}: {exc.reason}", key=key, reason=exc.reason) from None
     if t["frames"] > 0 and not gen.animated:
         raise PresetError(
             f"{where}: texture.frames: generator {name!r} is not animated "

@@ -193,7 +193,7 @@ def _routes(studio: Studio) -> list:
         )
 
     async def generators_list(request: Request):
-        from tonekit.cli.texture import generators_json
+        from tonekit.generators import generators_json
 
         return JSONResponse(generators_json())
 

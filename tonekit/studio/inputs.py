@@ -126,11 +126,9 @@ def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError
 def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     """``params`` checked one by one against the generator's schema (its TAM's with ``tam``).
 
-    Each value goes through the registry's own :meth:`generators.Param.validate`; an
+    Each value goes through the registry's own :class:`~tonekit.core.params.Param`; an
     unknown name or a bad value is a 422 naming that parameter and echoing the value.
     """
-    from tonekit.generators import ParameterError
-
     if params is None:
         params = {}
     if not isinstance(params, dict):
@@ -139,27 +137,24 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     out = {}
     for key, value in params.items():
         p = _param(schema, key, value)
-        try:
-            out[key] = p.validate(value)
-        except ParameterError as exc:
-            msg = str(exc)
-            raise bad(key, msg if msg.startswith(f"{key}") else f"{key}: {msg}", value) from None
-        except (TypeError, ValueError):  # a value of the wrong type deep in a validator
-            expected = p.describe_range() or p.kind
-            raise bad(
-                key, f"{key}: expected a {p.kind} ({expected}), got {value!r}", value
-            ) from None
+        out[key] = p.check(value, where=key, error=_refusal(value))
     return out
 
 
+def _refusal(value):
+    """``error(name, reason)`` for a parameter check: the 422 that echoes ``value``."""
+    return lambda name, reason: bad(name, f"{name}: {reason}", value)
+
+
 def _param(schema, key, value):
-    """The registry's :class:`generators.Param` ``key`` of ``schema`` (422 when unknown)."""
+    """The registry's :class:`~tonekit.core.params.Param` ``key`` of ``schema`` (422 when
+    unknown, with the closest name)."""
     from tonekit.generators import ParameterError
 
     try:
         return schema.param(key)
     except ParameterError as exc:
-        raise bad(key, f"{key}: {exc}", value) from None
+        raise bad(key, str(exc), value) from None
 
 
 @dataclass(frozen=True)

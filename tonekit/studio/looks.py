@@ -39,60 +39,24 @@ DEFAULT_RENDER_SIZE = (512, 512)
 
 
 # ------------------------------------------------------------------ the Look table
-def _data(value):
-    """A default in data form (as :meth:`renderer.Look.to_data` writes it): tuples as
-    lists; None stays None (JSON null: automatic, or no shape)."""
-    if isinstance(value, tuple):
-        return [_data(v) for v in value]
-    return value
-
-
 def _field_json(f) -> dict:
-    return {
-        "name": f.name,
-        "kind": f.kind,
-        "default": _data(f.default),
-        "doc": f.doc,
-        "describe": f.describe(),
-        "choices": [_data(c) for c in f.choices] if f.choices else None,
-        "choice_names": list(f.choice_names) if f.choices else None,
-        "low": f.low,
-        "high": f.high,
-        "low_open": f.low_open,
-        "sizes": list(f.sizes) if f.kind == "color" else None,
-        "auto": f.auto or None,
-        "option": f.option,
-    }
-
-
-def _param_json(p) -> dict:
-    return {
-        "name": p.name,
-        "kind": p.kind,
-        "default": p.default,
-        "doc": p.doc,
-        "low": p.low,
-        "high": p.high,
-        "low_open": p.low_open,
-        "choices": list(p.choices) or None,
-        "auto": p.auto or None,
-    }
+    """A Look field as JSON: the descriptor's JSON form and the CLI option that sets it."""
+    return {**f.to_json(), "option": f.option}
 
 
 def look_fields_json() -> dict:
     """The Look table for the page's controls: every field (:data:`renderer.look.LOOK_FIELDS`),
     the outline's, and each source's doc and parameters (:mod:`renderer.sources`)."""
-    from tonekit.renderer.look import LOOK_FIELDS, OUTLINE_FIELDS
+    from tonekit.renderer.look import FIELD_RULES, LOOK_FIELDS, OUTLINE_FIELDS
     from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE, X_SOURCE_TABLE
 
     def table(sources):
-        return {
-            s.name: {"doc": s.doc, "params": [_param_json(p) for p in s.params]} for s in sources
-        }
+        return {s.name: {"doc": s.doc, "params": [p.to_json() for p in s.params]} for s in sources}
 
     return {
         "fields": [_field_json(f) for f in LOOK_FIELDS],
         "outline": [_field_json(f) for f in OUTLINE_FIELDS],
+        "rules": [rule.to_json() for rule in FIELD_RULES],
         "sources": {
             "x_source": table(X_SOURCE_TABLE),
             "detail_source": table(DETAIL_SOURCE_TABLE),

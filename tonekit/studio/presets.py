@@ -3,7 +3,7 @@
 A name is looked up in the workspace first (``presets/NAME.toml``), then among the shipped
 presets; ``shipped:NAME`` and ``workspace:NAME`` choose. Saving writes the preset the state
 makes (a base preset with the state's overrides, validated by the preset schema) as resolved
-TOML (:func:`tonekit.cli.presets.resolved_toml`, the text of ``tonekit presets show
+TOML (:func:`tonekit.presets.resolved_toml`, the text of ``tonekit presets show
 --resolved``), so that ``tonekit render --preset presets/NAME.toml`` renders what the studio
 showed. Paths into the workspace (the model, a texture file) are written relative to the
 preset file, so the workspace can move.
@@ -124,7 +124,7 @@ def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str
     """The TOML of ``preset`` saved at ``target``: resolved, workspace paths made relative."""
     import tomli_w
 
-    from tonekit.cli.presets import resolved_toml
+    from tonekit.presets import resolved_toml
 
     data = tomllib.loads(resolved_toml(preset))
     folder = target.parent

@@ -179,7 +179,7 @@ def test_render_help_lists_every_look_field_from_the_table():
     assert res.exit_code == 0
     for f in (*LOOK_FIELDS, *OUTLINE_FIELDS):
         assert f.option in res.output, f.option
-        if f.kind in ("bool", "outline"):
+        if f.kind in ("bool", "table"):
             assert f"--no-{f.option[2:]}" in res.output
     assert "light_direction_normal" in res.output and "highlight_model" in res.output
 

@@ -343,7 +343,7 @@ def test_tam_detail_at_bottom_round_trips(run, tmp_path):
             ["hatching", "--tam", "1", "-o", "tam.tif"],
             "--tam: a TAM needs at least 2 levels, got 1",
         ),
-        (["hatching", "--tam", "100", "-o", "tam.tif"], "--tam: expected a value in [2, 64]"),
+        (["hatching", "--tam", "100", "-o", "tam.tif"], "--tam: expected a value in [2, 32]"),
         (["hatching", "--tam", "x", "-o", "tam.tif"], "'--tam'"),
         (["hatching", "--tam", "3", "--set", "levels=3", "-o", "t.tif"], "set with --tam L"),
         (["hatching", "--tam", "3", "--set", "widht=2", "-o", "t.tif"], "did you mean 'width'"),

@@ -239,8 +239,8 @@ function paramField(p, prefix, values, onEdit) {
     sel.value = value;
     sel.addEventListener("change", () => set(sel.value));
     control = el("div", { class: "control" }, sel);
-  } else if (p.kind === "color" || p.kind === "color4") {
-    control = colorControl({ value, alpha: p.kind === "color4", onChange: set });
+  } else if (p.kind === "color") {
+    control = colorControl({ value, alpha: p.alpha, onChange: set });
   } else {
     const t = el("input", { type: "text", value: Array.isArray(value) ? value.join(", ") : String(value) });
     t.addEventListener("change", () => set(t.value.split(",").filter((s) => s.trim()).map(Number)));
@@ -397,7 +397,7 @@ function lookField(f) {
   const look = S.state.look;
   const name = `look.${f.name}`;
   const row = el("div", { class: "field", title: f.describe });
-  row.append(el("span", { class: "name", text: f.name }), el("span", { class: "range", text: f.kind === "number" ? rangeText(f) : "" }));
+  row.append(el("span", { class: "name", text: f.name }), el("span", { class: "range", text: f.kind === "float" ? rangeText(f) : "" }));
   let control;
   if (f.kind === "choice") {
     const sel = el("select");
@@ -414,17 +414,17 @@ function lookField(f) {
     cb.checked = !!(look[f.name] ?? f.default);
     cb.addEventListener("change", () => lookSet(f.name, cb.checked));
     control = el("div", { class: "control" }, cb);
-  } else if (f.kind === "number") {
+  } else if (f.kind === "float") {
     control = autoNumber({
       value: look[f.name],
       param: f,
       onChange: (v) => (v === null ? lookDelete(f.name) : lookSet(f.name, v)),
     });
   } else if (f.kind === "color") {
-    control = colorControl({ value: look[f.name] ?? f.default, alpha: f.sizes.includes(4), onChange: (v) => lookSet(f.name, v) });
-  } else if (f.kind === "outline") {
+    control = colorControl({ value: look[f.name] ?? f.default, alpha: f.alpha, onChange: (v) => lookSet(f.name, v) });
+  } else if (f.kind === "table") {
     return outlineFields(f, row);
-  } else if (f.kind === "params") {
+  } else if (f.kind === "free") {
     return sourceParams(f, row);
   }
   row.append(control, el("div", { class: "help", text: f.doc }));
