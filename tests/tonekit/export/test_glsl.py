@@ -235,14 +235,13 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
 
         for p in plan["passes"]:
             st = p["state"]
-            fbo = ctx.framebuffer(
-                [gl[t] for t in p["targets"]], gl[p["depth"]] if p["depth"] else None
-            )
+            depth = gl[p["depth"]] if p["depth"] else None
+            fbo = ctx.framebuffer([gl[t] for t in p["targets"]], depth)
             fbo.use()
             if st["clear_color"] is not None or st["clear_depth"] is not None:
                 fbo.clear(*(st["clear_color"] or (0, 0, 0, 0)), depth=st["clear_depth"] or 1.0)
-            if not st["color_write"]:  # (a depth pre-pass draws into one colour target)
-                fbo.color_mask = (False,) * 4
+            if not st["color_write"]:  # no colour writes: the depth buffer alone
+                fbo = ctx.framebuffer(depth_attachment=depth)
             fbo.depth_mask = st["depth_write"]
             fbo.use()  # moderngl applies a framebuffer's masks when it is bound
             ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
