@@ -29,7 +29,7 @@ def is_animated(texture) -> bool:
 
 
 def tone_shape(texture) -> ToneShape:
-    """What :func:`renderer.uniforms.frame_uniforms` needs of the texture."""
+    """What the render plan (:func:`renderer.plan.render_plan`) needs of the texture."""
     if is_art_map(texture):
         return ToneShape(tam=(texture.levels, texture.rows), tam_size=texture.size)
     return ToneShape(frames=texture.shape[0] if is_animated(texture) else 1)
