@@ -76,6 +76,9 @@ def bench_readback(size: int, repeats: int, model, tone) -> dict[str, float]:
             "render, AOVs": lambda: r.render(model, tone, look=look, aovs=True),
             "render, no AOVs": lambda: r.render(model, tone, look=look, aovs=False),
             "render, AOVs, old read-back": old,
+            # the GL work alone (glFinish, no read-back): the AOV pass's own cost
+            "draw, AOVs": lambda: r.draw(model, tone, look=look, aovs=True, finish=True),
+            "draw, no AOVs": lambda: r.draw(model, tone, look=look, aovs=False, finish=True),
         }
         for fn in runs.values():
             fn()
@@ -148,8 +151,12 @@ def main(argv=None) -> None:
         print(f"== read-back {size}x{size}")
         for name, t in med.items():
             print(f"  {name:32s} {1e3 * t:8.1f} ms")
+        aov_pass = med["draw, AOVs"] - med["draw, no AOVs"]
+        readback = with_ - med["draw, AOVs"]
         print(f"  AOVs / no AOVs: {with_ / without:.2f} (target <= 1.4)")
         print(f"  old read-back / no AOVs: {old / without:.2f}; new / old: {with_ / old:.2f}")
+        print(f"  of the AOVs' extra: the AOV pass's GL work {1e3 * aov_pass:.1f} ms, "
+              f"the read-back of the colour and 3 AOV targets {1e3 * readback:.1f} ms")  # fmt: skip
     size = args.sizes[0]
     print(f"== resolve {size}x{size} (colour render, no AOVs; resolve timed between glFinish)")
     print(f"  {'alpha':8s} {'samples':>7s} {'resolves':>8s} {'resolve ms':>10s} "
