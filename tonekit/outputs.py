@@ -37,14 +37,20 @@ from pathlib import Path
 
 from tonekit.errors import OutputError
 from tonekit.io._atomic import (
-    clean_stale_temps_once,
+    clean_leftovers,
     discard_temp,
     finish_temp,
     install_signal_cleanup,
     make_temp,
 )
 
-__all__ = ["OutputError", "Outputs", "image_formats", "install_signal_cleanup"]
+__all__ = [
+    "OutputError",
+    "Outputs",
+    "clean_leftovers",
+    "image_formats",
+    "install_signal_cleanup",
+]
 
 
 def image_formats() -> tuple[str, ...]:
@@ -178,7 +184,8 @@ class Outputs:
         tmp = self._staged.get(key)
         if tmp is None:
             target = self._targets[key][1]
-            clean_stale_temps_once(target.parent if str(target.parent) else ".")
+            # stale temps in the folder, and a killed run's temp of this very output at once
+            clean_leftovers(target, fresh=False)
             try:
                 tmp = make_temp(target)
             except OSError as exc:

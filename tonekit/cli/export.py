@@ -77,8 +77,11 @@ def export(model, export_target, output, preset, **opts):
       tonekit export --preset xtoon_lod --target glsl -o lod-glsl
       tonekit export --preset hologram --target threejs --bundle-three -o holo
     """
-    from tonekit.export import ExportError, export_scene
+    from tonekit.export import ExportError, check_export_dest, export_scene
 
+    check_export_dest(
+        output, inputs={"MODEL": model, "--preset": preset, "--texture": opts["texture"]}
+    )
     three_url, bundle, quiet = opts.pop("three_url"), opts.pop("bundle_three"), opts.pop("quiet")
     texture_given = opts["texture"] is not None
     chosen = render_preset(preset, opts)

@@ -189,6 +189,10 @@ def shade(passes_path, output, **opts):
         if frames_spec is not None:
             raise _bad("--frames", frames_spec, "PASSES is one file, not a frame pattern")
         frames = [None]
+    from tonekit.outputs import clean_leftovers
+
+    # A killed run's temps of these outputs (skipped or not) go at once: one listing a folder.
+    clean_leftovers([expand(p, f) if sequence else p for f in frames for p in (output, aov) if p])
     jobs = []
     for k, frame in enumerate(frames):
         out = expand(output, frame) if sequence else output

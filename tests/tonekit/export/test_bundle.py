@@ -184,9 +184,11 @@ def test_unhandled_field_is_refused(monkeypatch, blend_scene):
 
 def test_export_replaces_a_previous_export_but_not_other_folders(tmp_path, blend_scene):
     out = export_scene(blend_scene, tmp_path / "out", target="glsl")
-    (out / "stale.txt").write_text("from before")
+    (out / "notes.txt").write_text("the user's, from before")
+    (out / "README.md").write_text("edited")
     export_scene(blend_scene, out, target="glsl")
-    assert not (out / "stale.txt").exists()
+    assert (out / "notes.txt").read_text() == "the user's, from before"  # not tonekit's
+    assert (out / "README.md").read_text() != "edited"  # tonekit's own file: replaced
     other = tmp_path / "mine"
     other.mkdir()
     (other / "notes.txt").write_text("keep me")
