@@ -15,11 +15,11 @@ reports whether they were rejected.
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tonekit import tomlfile
 from tonekit.schema import REQUIRED, Key, SchemaError, check_table, unknown
 
 
@@ -249,10 +249,7 @@ def load_scene(name_or_path) -> Scene:
             raise SceneError(unknown("gallery figure", s, scene_names()))
         raise SceneError(f"scene file not found: {s!r}")
     where = str(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{where}: invalid TOML: {exc}") from None
+    data = tomlfile.load(path, what="scene file", error=SceneError)
     v = check_table(data, SCENE_SCHEMA, where, error=SceneError)
     sc, fig = v["scene"], v["figure"]
     if sc["signature"] not in signatures.SIGNATURES:

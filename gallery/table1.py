@@ -10,12 +10,12 @@ Only the GPU work is timed (``Renderer.draw`` then ``ctx.finish()``, no read-bac
 from __future__ import annotations
 
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from tonekit import tomlfile
 from tonekit.presets import load_preset
 from tonekit.schema import REQUIRED, Key, check_table
 
@@ -109,10 +109,7 @@ class Row:
 
 def load_table_spec(path: Path | None = None) -> dict:
     path = path or SCENE_DIR / "table1.toml"
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{path}: invalid TOML: {exc}") from None
+    data = tomlfile.load(path, what="table spec", error=SceneError)
     spec = check_table(data, _SCHEMA, str(path), error=SceneError)
     if not spec["methods"]:
         raise SceneError(f"{path}: methods: at least one method is needed")

@@ -19,11 +19,11 @@ Examples
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from tonekit import tomlfile
 from tonekit.schema import REQUIRED, Key, SchemaError, check_table, unknown
 
 MAPS_DIR = Path(__file__).parent / "maps"
@@ -162,10 +162,7 @@ def load_map(name_or_path) -> ChannelMap:
         if not path.is_file():
             raise PassesError("--passes: " + unknown("channel map", s, ["auto", *map_names()]))
         name = s
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise PassesError(f"{path}: cannot read channel map: {exc}") from None
+    data = tomlfile.load(path, what="channel map", error=PassesError)
     return _from_data(data, name=name, where=str(path))
 
 

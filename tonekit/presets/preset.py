@@ -1,6 +1,7 @@
 """Effect presets: TOML files that say how to make a texture and shade a model.
 
-A preset is data only. It is read with :mod:`tomllib` (nothing in it is ever
+A preset is data only. It is read with :mod:`tomllib` through tonekit's guarded loader
+(:mod:`tonekit.tomlfile`; nothing in it is ever
 executed), checked against :data:`~tonekit.presets._preset_schema.PRESET_SCHEMA`,
 its generator parameters against the generator registry and its ``[look]`` against
 the renderer's Look table. Each value is checked once, when the preset is built (or
@@ -11,7 +12,6 @@ problem is a :class:`PresetError` naming the file and the key by its table path.
 from __future__ import annotations
 
 import copy
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from tonekit import tomlfile
 from tonekit.schema import check_table, unknown
 
 from ._errors import PresetError
@@ -116,10 +117,7 @@ class Preset:
     def from_text(cls, text: str, *, name: str = "preset", path: Path | None = None) -> Preset:
         """Parse and validate TOML text (``path`` locates relative texture files)."""
         where = str(path) if path is not None else name
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise PresetError(f"{where}: invalid TOML: {exc}") from None
+        data = tomlfile.loads(text, where=where, error=PresetError)
         return cls._from_data(data, name=name, path=path, source=text)
 
     @classmethod

@@ -12,8 +12,9 @@ preset file, so the workspace can move.
 from __future__ import annotations
 
 import os
-import tomllib
 from pathlib import Path
+
+from tonekit import tomlfile
 
 from .errors import ApiError, bad, not_found
 from .workspace import Workspace
@@ -126,7 +127,7 @@ def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str
 
     from tonekit.cli.presets import resolved_toml
 
-    data = tomllib.loads(resolved_toml(preset))
+    data = tomlfile.loads(resolved_toml(preset), where=f"{base} (resolved)")
     folder = target.parent
     data["preset"]["model"] = _relative_to(data["preset"]["model"], folder, workspace)
     if "file" in data["texture"]:
