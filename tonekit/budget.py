@@ -38,6 +38,7 @@ __all__ = [
     "format_bytes",
     "max_memory",
     "parse_bytes",
+    "passes_bytes",
     "render_bytes",
     "texture_bytes",
 ]
@@ -179,6 +180,38 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
         raise BudgetError(str(exc)) from None
     kept = 0 if f == 1 else 2 * f * w * h * 16
     return base + kept
+
+
+#: Bytes per pixel shading holds besides the decoded channels and the render: the passes
+#: stacked, the world-space normal and position, the :class:`renderer.GBuffer`'s copies,
+#: the rebuilt positions and the filled depth (measured: a 4096 x 4096, 3-channel EXR
+#: shaded at a peak of 3.8 GB, 216 bytes a pixel with the render; this with
+#: :func:`render_bytes` is 30 % above it).
+SHADE_BYTES_PER_PIXEL = 64
+
+
+def passes_bytes(size, *, channels: int, aovs: bool = True) -> int:
+    """Bytes shading a passes file needs: ``size = (width, height)``, ``channels`` in all
+    its parts, from the file's header (:func:`tonekit.io.layers.layer_shapes`).
+
+    The larger of the decoding (the decoder's buffer of a part beside the per-channel
+    arrays made from it: twice the channels) and the shading (the channels, kept, with
+    :data:`SHADE_BYTES_PER_PIXEL` and the render of the frame, :func:`render_bytes` at
+    one sample). A file's size on disk says nothing: a 4096 x 4096 EXR of 32 zero
+    channels is 2 MB compressed and 2 GiB decoded (it peaked at 5.6 GB; this says 8 GiB).
+
+    Examples
+    --------
+    >>> round(passes_bytes((4096, 4096), channels=32) / 2**30, 1)  # GiB
+    8.0
+    """
+    if not isinstance(size, Sequence) or isinstance(size, str) or len(size) != 2:
+        raise BudgetError(f"size: expected (width, height), got {size!r}")
+    w, h = _positive_int(size[0], "size"), _positive_int(size[1], "size")
+    c = _positive_int(channels, "channels")
+    decoded = w * h * c * 4
+    shading = w * h * SHADE_BYTES_PER_PIXEL + render_bytes((w, h), samples=1, aovs=aovs)
+    return max(2 * decoded, decoded + shading)
 
 
 def format_bytes(n: float) -> str:

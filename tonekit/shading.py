@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tonekit.errors import TonekitError
+from tonekit.errors import BudgetError, TonekitError
 
 #: One renderer per image size in each process (an EGL context is costly to make).
 _RENDERERS: dict = {}
@@ -39,6 +39,7 @@ class ShadeJob:
     channels: tuple[str, ...] = ()
     space: str | None = None
     camera: dict = field(default_factory=dict)  # camera_json, eye, target, up, fov
+    max_memory: int | str | None = None  # the budget (--max-memory), else TONEKIT_MAX_MEMORY
 
 
 def _camera_for(job: ShadeJob, passes):
@@ -89,7 +90,13 @@ def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
     from tonekit.renderer import RendererError
 
     try:
-        passes = read_passes(job.passes, passes=job.map, channels=job.channels, space=job.space)
+        passes = read_passes(
+            job.passes,
+            passes=job.map,
+            channels=job.channels,
+            space=job.space,
+            max_memory=job.max_memory,
+        )
         camera = _camera_for(job, passes)
         gbuffer = to_gbuffer(passes, camera)
         points = gbuffer.world_positions(camera)
@@ -113,6 +120,8 @@ def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
             aovs=job.aov is not None,
             bounds=bounds,
         )
+    except BudgetError as exc:  # names the file already
+        raise ShadeError(str(exc)) from None
     except (TonekitError, RendererError) as exc:
         raise ShadeError(f"{job.passes}: {exc}") from None
     outputs = Outputs(inputs={"PASSES": job.passes})

@@ -84,6 +84,7 @@ def load_model(
     up_axis: str = "y",
     crease_angle: float | None = None,
     max_pixels: int = DEFAULT_MAX_PIXELS,
+    check_memory=None,
 ) -> list[Mesh]:
     """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
 
@@ -132,6 +133,10 @@ def load_model(
     max_pixels : int, default :data:`DEFAULT_MAX_PIXELS` (64 Mpx)
         Refuse (``ModelError``) a texture with more pixels, checked from its
         header before it is decoded. The same default as ``tonekit.io``'s limit.
+    check_memory : callable ``(nbytes, what)``, optional
+        Called before a model file is parsed with the bytes loading it reads (the file
+        and, for glTF, every buffer, from sizes and the JSON alone); raises to refuse
+        (``tonekit.scene`` passes ``tonekit.budget``'s memory budget).
 
     Returns
     -------
@@ -191,6 +196,7 @@ def load_model(
             smooth_normals=smooth_normals,
             crease_angle=crease_angle,
             max_pixels=max_pixels,
+            check_memory=check_memory,
         )
     else:
         raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")

@@ -374,15 +374,21 @@ def load_file(
     crease_angle: float | None = None,
     default_crease: float = DEFAULT_CREASE_ANGLE,
     max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+    check_memory=None,
 ) -> list[Mesh]:
     """Load a model file; see :func:`renderer.models.load_model` for the rules.
 
     ``file_normals=False`` ignores normals stored in the file and computes them.
     ``default_crease`` is the crease angle for meshes without (used) normals when
-    ``crease_angle`` is None.
+    ``crease_angle`` is None. ``check_memory(nbytes, what)``, when given, is called with
+    what loading reads into memory (:func:`._materials.model_bytes`: the file and its glTF
+    buffers, from sizes and the glTF's JSON) before anything is parsed, and raises to
+    refuse it (the caller's memory budget).
     """
     path = Path(path)
     ext = _check_path(path)
+    if check_memory is not None:
+        check_memory(_materials.model_bytes(path), f"model '{path}' (the file and its buffers)")
     obj_materials = {}
     if ext == ".obj":
         _check_obj_indices(path)

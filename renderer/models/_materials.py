@@ -181,20 +181,61 @@ def obj_materials(obj_path: Path) -> dict[str, tuple[MtlMaterial, Path | None, P
 
 
 def _gltf_json(path: Path) -> dict | None:
-    """The JSON part of a .gltf / .glb, or None if it cannot be read (trimesh reports that)."""
+    """The JSON part of a .gltf / .glb, or None if it cannot be read (trimesh reports that).
+
+    Of a .glb only the header and the JSON chunk are read, not its (possibly huge) BIN."""
     try:
-        data = path.read_bytes()
         if path.suffix.lower() == ".glb":
-            if len(data) < 20 or data[:4] != b"glTF":
-                return None
-            length, kind = struct.unpack_from("<I4s", data, 12)
-            if kind != b"JSON":
-                return None
-            data = data[20 : 20 + length]
+            with open(path, "rb") as f:
+                head = f.read(20)
+                if len(head) < 20 or head[:4] != b"glTF":
+                    return None
+                length, kind = struct.unpack_from("<I4s", head, 12)
+                if kind != b"JSON":
+                    return None
+                data = f.read(min(length, max(path.stat().st_size - 20, 0)))
+        else:
+            data = path.read_bytes()
         doc = json.loads(data.decode("utf-8"))
     except (OSError, ValueError, struct.error):
         return None
     return doc if isinstance(doc, dict) else None
+
+
+def _file_size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:
+        return 0
+
+
+def model_bytes(path: Path) -> int:
+    """Bytes loading the model file ``path`` reads into memory, from its size and, for a
+    glTF, its JSON (nothing is decoded): the file itself (trimesh reads it whole: a
+    .glb's BIN chunk with it) and every glTF buffer at the larger of its declared
+    ``byteLength`` and the size of the file it names (a data URI: its declared length)
+    beyond what the file itself holds. A lower bound for text formats (OBJ, PLY), whose
+    parsed arrays come on top.
+    """
+    total = _file_size(path)
+    if path.suffix.lower() not in (".gltf", ".glb"):
+        return total
+    doc = _gltf_json(path) or {}
+    buffers = doc.get("buffers") if isinstance(doc.get("buffers"), list) else []
+    glb = path.suffix.lower() == ".glb"
+    for i, b in enumerate(buffers):
+        if not isinstance(b, dict):
+            continue
+        declared = b.get("byteLength")
+        declared = int(declared) if isinstance(declared, int | float) and declared > 0 else 0
+        uri = b.get("uri")
+        if uri is None and glb and i == 0:
+            total += max(0, declared - total)  # the BIN chunk: in the file, unless it lies
+        elif isinstance(uri, str) and not uri.startswith("data:"):
+            total += max(declared, _file_size(path.parent / unquote(uri)))
+        else:
+            total += declared
+    return total
 
 
 def warn_missing_gltf_images(path: Path) -> None:

@@ -24,6 +24,27 @@ from .images import DEFAULT_MAX_PIXELS, _open, _read_current, _text, each_subima
 _LAYOUT_ATTRIBUTES = ("oiio:", "openexr:", "compression", "name", "PixelAspectRatio")
 
 
+def layer_shapes(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> list[tuple[int, int, int]]:
+    """``(width, height, channels)`` of every part of ``path``, from the headers only (no
+    pixel is decoded): what :func:`read_layers` would allocate, for a budget check first.
+    """
+    path, inp = _open(path, max_pixels=max_pixels)
+    try:
+        return [
+            (spec.width, spec.height, spec.nchannels)
+            for _, spec in each_subimage(
+                inp,
+                path,
+                max_pixels=max_pixels,
+                describe=lambda i, sp, _: f"part {i} of {sp.width}x{sp.height}",
+                unit="part",
+                cumulative=False,
+            )
+        ]
+    finally:
+        inp.close()
+
+
 def read_layers(path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> tuple[dict, dict]:
     """``({channel: (H, W) float32}, {attribute: value})`` of every part of ``path``.
 

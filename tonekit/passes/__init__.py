@@ -81,7 +81,14 @@ class Passes:
         return f"{self.bound.describe()}; {self.space} space; {cam}"
 
 
-def read_passes(path, *, passes: str = "auto", channels=(), space: str | None = None) -> Passes:
+def read_passes(
+    path,
+    *,
+    passes: str = "auto",
+    channels=(),
+    space: str | None = None,
+    max_memory: int | str | None = None,
+) -> Passes:
     """Read the passes of ``path`` through a channel map.
 
     Parameters
@@ -91,9 +98,22 @@ def read_passes(path, *, passes: str = "auto", channels=(), space: str | None = 
     channels : ``--channel PASS=CH,...`` assignments: a custom map (replaces ``passes``).
     space : ``"world"`` or ``"camera"`` for the normal and position passes; default: the
         map's convention.
+    max_memory : the memory budget (:func:`tonekit.budget.max_memory`'s rule when None):
+        what shading the file needs is estimated from its header
+        (:func:`tonekit.budget.passes_bytes`) and refused with a
+        :class:`~tonekit.errors.BudgetError` before a pixel is decoded.
     """
-    from tonekit import io
+    from tonekit import budget, io
+    from tonekit.io.layers import layer_shapes
 
+    shapes = layer_shapes(path)
+    w, h = shapes[0][:2]
+    n = sum(c for _, _, c in shapes)
+    budget.check_memory(
+        budget.passes_bytes((w, h), channels=n),
+        what=f"passes '{path}' ({w}x{h}, {n} channels)",
+        limit=max_memory,
+    )
     data, attributes = io.read_layers(path)
     names = list(data)
     if channels:
