@@ -12,7 +12,10 @@ the same as a local run's.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
+import traceback
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -158,6 +161,10 @@ def local_cluster(workers: int):
         threads_per_worker=1,
         processes=True,
         dashboard_address=None,
+        # no dashboard, and the scheduler's HTTP server on a free port: a busy 8787 is not
+        # worth a warning on every run
+        scheduler_kwargs={"dashboard_address": ":0"},
+        silence_logs=logging.CRITICAL,  # a failed frame is our one line, not Dask's log
         env={"LP_NUM_THREADS": share, "OPENIMAGEIO_THREADS": share},
     )
 
@@ -186,19 +193,119 @@ def run_jobs(
         raise ShadeError(
             "--workers/--scheduler need dask.distributed: pip install 'tonekit[cluster]'"
         ) from None
-    cluster = local_cluster(workers) if scheduler is None else None
+    finished: set[int] = set()
     try:
-        with Client(scheduler or cluster) as client:
-            shared_tone, shared_preset = client.scatter([tone, preset], broadcast=True)
-            futures = [
-                client.submit(shade_frame, job, shared_preset, shared_tone, pure=False)
-                for job in jobs
-            ]
-            with progress(total=len(jobs), desc="shade", quiet=quiet) as bar:
-                for future in as_completed(futures):
-                    future.result()  # a failed frame raises here, with its file's name
-                    bar.update(1)
-    finally:
-        if cluster is not None:
-            cluster.close()
+        with _quiet_dask():
+            cluster = local_cluster(workers) if scheduler is None else None
+            try:
+                with Client(scheduler or cluster) as client:
+                    shared_tone, shared_preset = client.scatter([tone, preset], broadcast=True)
+                    futures = {
+                        client.submit(_shade_task, job, shared_preset, shared_tone, pure=False): i
+                        for i, job in enumerate(jobs)
+                    }
+                    with progress(total=len(jobs), desc="shade", quiet=quiet) as bar:
+                        for future in as_completed(futures):
+                            outcome = future.result()
+                            if isinstance(outcome, FrameFailure):
+                                client.cancel(list(futures))
+                                outcome.reraise()
+                            finished.add(futures[future])
+                            bar.update(1)
+            finally:
+                if cluster is not None:
+                    cluster.close()
+    except _cluster_errors() as exc:
+        left = [job.passes for i, job in enumerate(jobs) if i not in finished]
+        raise ShadeError(
+            f"{_frames(left)} not shaded: the Dask workers failed "
+            f"({'RuntimeError' if isinstance(exc, _NannyFailed) else type(exc).__name__}: "
+            f"{_first_line(exc)})"
+        ) from None
     return len(jobs)
+
+
+@dataclass(frozen=True)
+class FrameFailure:
+    """A frame that failed on a Dask worker, sent back as data (not as an exception, which
+    Dask would log on the worker and might not unpickle): the user error's message, or a
+    bug's traceback."""
+
+    passes: str
+    message: str
+    traceback: str | None = None  # None: a user error (one line)
+
+    def reraise(self):
+        if self.traceback is None:
+            raise ShadeError(self.message)
+        raise RuntimeError(f"shading {self.passes} failed on a Dask worker:\n{self.traceback}")
+
+
+def _shade_task(job: ShadeJob, preset, tone):
+    """:func:`shade_frame` on a worker: its output path, or a :class:`FrameFailure`."""
+    from tonekit.errors import user_error_types
+
+    try:
+        return shade_frame(job, preset, tone)
+    except user_error_types() as exc:
+        return FrameFailure(job.passes, str(exc))
+    except Exception:  # a bug: its traceback goes back to the client, which raises it
+        return FrameFailure(job.passes, "", traceback.format_exc())
+
+
+def _cluster_errors() -> tuple[type[BaseException], ...]:
+    """What Dask raises when its workers or its connections die (not a frame's error: those
+    come back as :class:`FrameFailure`): a task whose workers kept dying, a future the
+    scheduler cancelled or forgot, a closed comm, a nanny that could not start a worker."""
+    import asyncio
+    import concurrent.futures
+
+    from distributed import KilledWorker
+    from distributed.comm.core import CommClosedError
+
+    return (
+        KilledWorker,
+        CommClosedError,
+        asyncio.CancelledError,
+        concurrent.futures.CancelledError,
+        TimeoutError,
+        OSError,
+        _NannyFailed,
+    )
+
+
+class _NannyFailed(RuntimeError):
+    """A LocalCluster whose worker processes died while starting (see :func:`_quiet_dask`)."""
+
+
+@contextlib.contextmanager
+def _quiet_dask():
+    """Dask's loggers silenced in this process for the run (a worker restarted after a
+    crash is not the user's news; the failure, if any, is one line), and its "failed to
+    start" RuntimeError made recognisable."""
+    loggers = [logging.getLogger(name) for name in ("distributed", "tornado", "asyncio")]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    except RuntimeError as exc:
+        if "failed to start" in str(exc):
+            raise _NannyFailed(str(exc)) from exc
+        raise
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0][:200] if text else "no message"
+
+
+def _frames(paths: list[str]) -> str:
+    """``'p.0003.exr'``, or ``'4 frames (p.0003.exr, p.0004.exr, ... and 1 more)'``."""
+    if len(paths) == 1:
+        return f"frame {paths[0]}"
+    shown = ", ".join(paths[:3]) + (f", ... and {len(paths) - 3} more" if len(paths) > 3 else "")
+    return f"{len(paths)} frames ({shown})"
