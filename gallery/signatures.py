@@ -635,6 +635,7 @@ def passes_shading(renders, *, light, rim: int = 1):
     scene's own light (``light``: the world direction toward the sun, as the passes'
     camera file gives it), not read from tonekit's shader."""
     from tonekit.renderer import Light
+    from tonekit.renderer.gbuffer import MIXED_NORMAL_LENGTH
 
     sun = [Light.directional(tuple(light))]
     x_err, d_err, c_err = [], [], []
@@ -644,9 +645,13 @@ def passes_shading(renders, *, light, rim: int = 1):
             continue  # the other renderer's own beauty pass
         frame, look = r.frame, r.settings.look
         cov = gb.coverage_or_default()
-        inside = interior(cov >= 1.0, rim + 1)
         n = gb.normal.astype(np.float64)
-        n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+        length = np.linalg.norm(n, axis=-1)
+        # pixels whose filtered normal is one surface's (an average across an occlusion edge
+        # takes a neighbour's normal: renderer.gbuffer.MIXED_NORMAL_LENGTH)
+        one_surface = length / np.maximum(cov, 1e-6) >= MIXED_NORMAL_LENGTH
+        inside = interior(cov >= 1.0, rim + 1) & one_surface
+        n /= np.maximum(length[..., None], 1e-12)
         p = gb.world_positions(r.camera).astype(np.float64)
         depth = gb.depth[..., 0].astype(np.float64)
         x_ref = _pass_tone_x(look.x_source, n, p, sun)

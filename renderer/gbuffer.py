@@ -7,10 +7,16 @@ coverage. :meth:`renderer.Renderer.shade` shades it with the same GLSL functions
 D as the mesh pass (``shaders/xtoon.glsl``).
 
 Real passes are filtered over the pixel: on silhouette pixels the normal is shorter than 1
-and the position is mixed with the background's. The normal is renormalised; a position
-pass is un-mixed by the coverage (``P / coverage``, the background's position being 0);
-a depth pass cannot be un-mixed (the background holds 1e10), so partially covered pixels
-take the depth of their nearest fully covered neighbour.
+and the position is mixed with the background's. A position pass is un-mixed by the
+coverage (``P / coverage``, the background's position being 0); a depth pass cannot be
+un-mixed (the background holds 1e10), so partially covered pixels take the depth of their
+nearest fully covered neighbour. The normal is renormalised where it is one surface's; but
+where the filter averaged *different* normals (a crease of a cube, a silhouette against
+another face: the normal divided by the coverage is shorter than
+:data:`MIXED_NORMAL_LENGTH`) or left none (zero), renormalising gives a direction no
+surface has (1-px lit dashes along the creases), so such a pixel takes the normal of a
+nearby fully covered pixel instead, the one closest to its average
+(:meth:`GBuffer.shading_normals`).
 
 Which attributes a Look needs follows from the source tables (``Source.reads``):
 :func:`missing_passes` says what is absent, so that the error names it.
@@ -18,12 +24,20 @@ Which attributes a Look needs follows from the source tables (``Source.reads``):
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .camera import Camera
 from .errors import RendererError
+
+#: A normal divided by the coverage shorter than this is an average of different normals
+#: (a crease, or a face and another behind a silhouette): at an even split over a 90-degree
+#: crease it is 0.71; 0.95 is a 25-degree spread of one surface's normals inside a pixel.
+MIXED_NORMAL_LENGTH = 0.95
+#: How far (pixels) a mixed pixel looks for a fully covered one to take the normal of.
+_REACH = 2
 
 #: Pass name -> channels.
 PASS_CHANNELS = {"normal": 3, "position": 3, "depth": 1, "uv": 2, "diffuse": 4, "coverage": 1}
@@ -103,6 +117,30 @@ class GBuffer:
                 raise RendererError(
                     f"coverage pass must be in [0, 1], got [{c.min():g}, {c.max():g}]"
                 )
+        self._check_normals()
+
+    def _check_normals(self) -> None:
+        """Refuse passes with no usable normal (the image would be the background alone);
+        warn when a coverage pass says nothing is covered (an empty frame of a shot)."""
+        usable = np.linalg.norm(self.normal, axis=-1) > 1e-6
+        if self.coverage is not None:
+            covered = self.coverage[..., 0] > 1e-6
+            if not covered.any():
+                warnings.warn(
+                    "the passes cover nothing (coverage 0 everywhere): the image is the background",
+                    stacklevel=4,
+                )
+                return
+            if not (usable & covered).any():
+                raise RendererError(
+                    f"normal pass: no usable normal: it is zero on all {int(covered.sum())} "
+                    "covered pixels (was the normal pass rendered?)"
+                )
+        elif not usable.any():
+            raise RendererError(
+                "normal pass: no usable normal: it is zero everywhere (was the normal pass "
+                "rendered?)"
+            )
 
     @classmethod
     def from_aovs(cls, aovs, camera: Camera) -> GBuffer:
@@ -135,6 +173,19 @@ class GBuffer:
         if self.coverage is not None:
             return np.clip(self.coverage[..., 0], 0.0, 1.0)
         return (np.linalg.norm(self.normal, axis=-1) > 1e-6).astype(np.float32)
+
+    def shading_normals(self) -> np.ndarray:
+        """(H, W, 3) unit normals to shade with: each covered pixel's own normal when it is
+        one surface's, else (a zero normal, or an average of different normals: shorter
+        than :data:`MIXED_NORMAL_LENGTH` once divided by the coverage) the normal of the
+        fully covered pixel within 2 px that is closest to its average (the surface that
+        covers most of it; the nearest one for a zero normal); kept (renormalised) when
+        there is none. Zero where nothing is covered.
+        """
+        cache = self.__dict__.setdefault("_normals", [])
+        if not cache:
+            cache.append(_fill_mixed_normals(self.normal, self.coverage_or_default()))
+        return cache[0]
 
     def filled_depth(self) -> np.ndarray:
         """(H, W) planar depth with partially covered pixels taken from their nearest fully
@@ -187,6 +238,38 @@ def _fill_partial(depth: np.ndarray, cov: np.ndarray) -> np.ndarray:
         near = cv2.erode(near, kernel, borderType=cv2.BORDER_REPLICATE)
     filled = np.where(np.isfinite(near), near, depth)  # no full neighbour: keep the mix
     return np.where(partial, filled, out)
+
+
+def _fill_mixed_normals(normal: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    """See :meth:`GBuffer.shading_normals`."""
+    n = normal.astype(np.float64)
+    length = np.linalg.norm(n, axis=-1)
+    unit = np.where(length[..., None] > 1e-12, n / np.maximum(length, 1e-12)[..., None], 0.0)
+    covered = cov > 1e-6
+    consistency = np.where(covered, length / np.maximum(cov, 1e-6), 0.0)
+    clean = (cov >= 1.0 - 1e-4) & (consistency >= MIXED_NORMAL_LENGTH)
+    mixed = covered & (consistency < MIXED_NORMAL_LENGTH)
+    out = np.where(covered[..., None], unit, 0.0)
+    if not mixed.any() or not clean.any():
+        return out.astype(np.float32)
+    h, w = cov.shape
+    r = _REACH
+    pad_unit = np.pad(np.where(clean[..., None], unit, 0.0), ((r, r), (r, r), (0, 0)))
+    pad_clean = np.pad(clean, r)
+    best = np.full((h, w), -np.inf)
+    chosen = out.copy()
+    offsets = sorted(
+        ((dy, dx) for dy in range(-r, r + 1) for dx in range(-r, r + 1) if dy or dx),
+        key=lambda o: (o[0] ** 2 + o[1] ** 2, o),
+    )
+    for k, (dy, dx) in enumerate(offsets):  # nearest first: ties (a zero normal) go to them
+        cand = pad_unit[r + dy : r + dy + h, r + dx : r + dx + w]
+        ok = pad_clean[r + dy : r + dy + h, r + dx : r + dx + w] & mixed
+        score = np.einsum("ijk,ijk->ij", cand, unit) - 1e-9 * k
+        better = ok & (score > best)
+        best = np.where(better, score, best)
+        chosen = np.where(better[..., None], cand, chosen)
+    return chosen.astype(np.float32)
 
 
 def camera_rays(camera: Camera, size: tuple[int, int]) -> np.ndarray:

@@ -546,7 +546,7 @@ class Renderer:
         defines = {**look_defines(look, animated=_animated(tone))}
         if look.alpha == "front":
             defines["USE_ALPHA"] = None
-        planes = {"u_gb_normal": gbuffer.normal, "u_gb_coverage": cov}
+        planes = {"u_gb_normal": gbuffer.shading_normals(), "u_gb_coverage": cov}
         if gbuffer.depth is not None:  # the shader rebuilds P = eye + depth * ray
             defines["GB_DEPTH"] = None
             planes["u_gb_depth"] = gbuffer.filled_depth()

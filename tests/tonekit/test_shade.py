@@ -36,6 +36,16 @@ def interior(coverage, px=1):
     return cv2.erode((coverage > 0.5).astype(np.uint8), k).astype(bool)
 
 
+def one_surface(channels):
+    """Pixels whose filtered normal is one surface's (not an average across an occlusion
+    edge inside the silhouette: those take a neighbour's normal, test_shade_normals.py)."""
+    from tonekit.renderer.gbuffer import MIXED_NORMAL_LENGTH
+
+    n = np.stack([channels[V + f"Normal.{c}"] for c in "XYZ"], -1)
+    cov = np.maximum(channels[V + "Combined.A"], 1e-6)
+    return np.linalg.norm(n, axis=-1) / cov >= MIXED_NORMAL_LENGTH
+
+
 @pytest.fixture(scope="module")
 def blender():
     channels, attributes = io.read_layers(PASSES)
@@ -77,7 +87,8 @@ def test_x_is_lambert_of_the_normal_pass(tmp_path, blender):
     n = np.stack([channels[V + f"Normal.{c}"] for c in "XYZ"], -1).astype(np.float64)
     n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
     ref = np.clip(n @ sun, 0.0, 1.0)
-    inside = interior(channels[V + "Combined.A"])
+    inside = interior(channels[V + "Combined.A"]) & one_surface(channels)
+    assert inside.sum() > 0.99 * interior(channels[V + "Combined.A"]).sum()
     np.testing.assert_allclose(aov["x"][inside], ref[inside], atol=1e-5)
 
 
@@ -88,7 +99,7 @@ def test_view_space_lights_turn_with_the_camera(tmp_path, blender):
     toward_eye = (eye - target) / np.linalg.norm(eye - target)  # view +z: toward the viewer
     n = np.stack([channels[V + f"Normal.{c}"] for c in "XYZ"], -1).astype(np.float64)
     n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
-    inside = interior(channels[V + "Combined.A"])
+    inside = interior(channels[V + "Combined.A"]) & one_surface(channels)
     np.testing.assert_allclose(aov["x"][inside], np.clip(n @ toward_eye, 0, 1)[inside], atol=1e-5)
 
 
