@@ -17,6 +17,7 @@ import logging
 import os
 import traceback
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -46,7 +47,7 @@ class ShadeJob:
 
 
 def _camera_for(job: ShadeJob, passes):
-    from tonekit.passes import camera_from_json
+    from tonekit.passes import camera_from_json, sidecar_camera
     from tonekit.renderer import Camera, RendererError
 
     c = job.camera
@@ -69,9 +70,19 @@ def _camera_for(job: ShadeJob, passes):
             raise ShadeError(f"--eye/--target/--up/--fov: {exc}") from None
     if passes.camera is not None:
         return passes.camera
+    beside = sidecar_camera(job.passes)
+    if beside is not None:  # e.g. tonekit_passes.py's, one per frame of a Blender shot
+        camera, size = camera_from_json(beside)
+        if size != passes.size:
+            raise ShadeError(
+                f"{beside}: the camera is for {size[0]}x{size[1]}, the passes are "
+                f"{passes.size[0]}x{passes.size[1]}"
+            )
+        return camera
     raise ShadeError(
-        "the passes hold no camera (no worldToCamera/worldToNDC attributes): give "
-        "--camera CAMERA.json or --eye/--target/--up/--fov"
+        "the passes hold no camera (no worldToCamera/worldToNDC attributes, no "
+        f"{Path(job.passes).stem}.camera.json beside them): give --camera CAMERA.json or "
+        "--eye/--target/--up/--fov"
     )
 
 

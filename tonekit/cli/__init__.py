@@ -28,6 +28,7 @@ _COMMANDS = {
     "analyze": ("tonekit.cli.analyze", "analyze"),
     "presets": ("tonekit.cli.presets", "presets"),
     "studio": ("tonekit.cli.studio", "studio"),
+    "blender-passes-script": ("tonekit.cli.blender_passes", "blender_passes_script"),
 }
 
 #: Entry-point group through which other packages add sub-commands (the gallery does).

@@ -17,11 +17,14 @@ from __future__ import annotations
 from pathlib import Path
 
 import tonekit
+from tonekit.passes import blender_script_text
 
 from .bundle import readme_text, write_common
 from .support import ExportError, Target, register
 
 SCRIPT = "tonekit_xtoon.py"
+#: The Blender-side script that renders the passes ``tonekit shade`` reads.
+PASSES_SCRIPT = "tonekit_passes.py"
 TEMPLATE = Path(__file__).with_name("templates") / (SCRIPT + ".in")
 
 #: Why a field (or some of its values) has no node formula; the README repeats these.
@@ -114,3 +117,4 @@ def write_blender(scene, dest) -> None:
     write_common(scene, dest, readme=readme)
     text = script_text().replace("@PRESET@", scene.preset.name)
     (dest / SCRIPT).write_text(text)
+    (dest / PASSES_SCRIPT).write_text(blender_script_text())  # Blender -> tonekit shade

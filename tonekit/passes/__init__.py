@@ -3,7 +3,9 @@
 :func:`read_passes` reads a file of render passes (tonekit's own AOV EXR, Blender's
 view-layer EXR, or anything a custom channel map describes) into a
 :class:`renderer.GBuffer` in world space, with the camera they were rendered with
-when the file says it (OpenEXR's ``worldToCamera`` / ``worldToNDC`` attributes).
+when the file says it (OpenEXR's ``worldToCamera`` / ``worldToNDC`` attributes), or
+when a camera JSON lies beside it (:func:`sidecar_camera`: ``shot.0007.exr`` ->
+``shot.0007.camera.json``, what the Blender-side script :data:`BLENDER_SCRIPT` writes).
 
 Examples
 --------
@@ -15,6 +17,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -34,7 +37,12 @@ from .maps import (
     map_names,
 )
 
+#: The Blender-side script that renders the passes tonekit reads, frame by frame, with the
+#: camera beside each frame (``tonekit blender-passes-script`` prints it).
+BLENDER_SCRIPT = Path(__file__).with_name("tonekit_passes.py")
+
 __all__ = [
+    "BLENDER_SCRIPT",
     "BoundMap",
     "ChannelMap",
     "Passes",
@@ -47,9 +55,29 @@ __all__ = [
     "detect_map",
     "load_map",
     "map_names",
+    "blender_script_text",
     "read_passes",
+    "sidecar_camera",
     "to_gbuffer",
 ]
+
+
+def blender_script_text() -> str:
+    """``tonekit_passes.py`` as shipped, its first line naming the tonekit that wrote it."""
+    import tonekit
+
+    return (
+        f"# tonekit_passes.py from tonekit {tonekit.__version__} "
+        "(`tonekit blender-passes-script`)\n" + BLENDER_SCRIPT.read_text(encoding="utf-8")
+    )
+
+
+def sidecar_camera(path) -> Path | None:
+    """The camera JSON beside a passes file (``shot.0007.exr`` -> ``shot.0007.camera.json``),
+    or None when there is none."""
+    p = Path(path)
+    candidate = p.with_name(p.name[: -len(p.suffix)] + ".camera.json") if p.suffix else None
+    return candidate if candidate is not None and candidate.is_file() else None
 
 
 @dataclass(frozen=True)

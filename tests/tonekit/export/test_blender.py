@@ -35,7 +35,7 @@ from export_helpers import (  # noqa: E402
 )
 
 from tonekit.export import MANIFEST, ExportError, export_look, export_scene  # noqa: E402
-from tonekit.export.blender import SCRIPT, TEMPLATE  # noqa: E402
+from tonekit.export.blender import PASSES_SCRIPT, SCRIPT, TEMPLATE  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[3]
 ARTIFACTS = ROOT / "out" / "test-artifacts" / "export"
@@ -77,7 +77,7 @@ def test_files_written(tmp_path):
     out = _export(tmp_path, preset="classic_toon")
     names = {p.name for p in out.iterdir()}
     assert names == {"look.json", "scene.json", "tone.png", "model.glb", "README.md", SCRIPT,
-                     MANIFEST}  # fmt: skip
+                     PASSES_SCRIPT, MANIFEST}  # fmt: skip
     text = (out / SCRIPT).read_text()
     compile(text, SCRIPT, "exec")  # valid Python for Blender's interpreter
     assert "@" + "TONEKIT_VERSION@" not in text and "@" + "PRESET@" not in text
