@@ -324,8 +324,9 @@ def _figure_html(r: FigureResult) -> str:
         )
     parts = [
         f'<div class="fig" id="{_e(s.id)}">',
-        f'<h2>{_e(s.id)}: {_e(s.title)}<span class="badge {badge}">'
-        f"{'PASS' if r.passed else 'FAIL'}</span>{ctl}</h2>",
+        f'<h2><a class="anchor" href="#{_e(s.id)}" title="link to this figure">{_e(s.id)}</a>: '
+        f'{_e(s.title)}<span class="badge {badge}">'
+        f"{'PASS' if r.passed else 'FAIL'}</span>{ctl}{_BACK}</h2>",
         f'<div class="ref">{_e(s.paper)} &middot; preset <code>{_e(s.preset)}</code> '
         f"&middot; {_e(s.model or 'preset model')} &middot; {r.seconds:.2f} s</div>",
         '<div class="row">',
@@ -352,6 +353,29 @@ def _figure_html(r: FigureResult) -> str:
     parts.extend(_control_html(s.id, c) for c in r.controls)
     parts.append("</div>")
     return "\n".join(parts)
+
+
+#: The link from every section back to the table of contents.
+_BACK = '<a class="back" href="#contents" title="back to the contents">contents &uarr;</a>'
+#: The heading of the Table 1 section, also its entry in the contents.
+TABLE1_TITLE = "Table 1: frames per second of each method vs base X-Toon"
+
+
+def _toc_html(results: list[FigureResult]) -> str:
+    """The table of contents: one link per figure (its anchor), in page order, then Table 1."""
+    items = []
+    for r in results:
+        s, badge = r.scene, "pass" if r.passed else "fail"
+        items.append(
+            f'<li><a href="#{_e(s.id)}"><span class="fid">{_e(s.id)}</span> {_e(s.title)}'
+            f'<span class="badge {badge}">{"PASS" if r.passed else "FAIL"}</span></a></li>'
+        )
+    items.append(f'<li><a href="#table1">{_e(TABLE1_TITLE)}</a></li>')
+    return (
+        '<nav class="toc" id="contents" aria-label="contents"><h2>Contents</h2>\n<ol>\n'
+        + "\n".join(items)
+        + "\n</ol></nav>"
+    )
 
 
 def _table1_html(table1) -> str:
@@ -406,6 +430,9 @@ def write_index(path: Path, results: list[FigureResult], meta: dict, table1) -> 
     text = Template(TEMPLATE.read_text(encoding="utf-8")).substitute(
         meta=info,
         summary=summary,
+        toc=_toc_html(results),
+        table1_title=_e(TABLE1_TITLE),
+        back=_BACK,
         figures="\n".join(_figure_html(r) for r in results),
         table1=_table1_html(table1),
     )
