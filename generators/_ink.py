@@ -7,12 +7,16 @@ from ._registry import Param
 #: What falling detail does to the marks: nothing, thinner marks, ink fading to paper,
 #: marks flattening into plain tone, or the texture turning transparent (Figs. 16-17).
 DETAIL_MODES = ("none", "thin", "fade", "flatten", "transparent")
+#: Stippling adds ``drop``: fewer dots (the last-ranked go first), each still ink, so the
+#: tone fades to paper by density, as a stippler's far parts do.
+STIPPLE_DETAIL_MODES = (*DETAIL_MODES, "drop")
 INK = (0.06, 0.06, 0.08)
 PAPER = (1.0, 1.0, 1.0)
 
 
-def ink_params(marks: str) -> list[Param]:
-    """The ink, paper and detail-axis parameters, worded for ``marks`` ('stroke', 'dot')."""
+def ink_params(marks: str, *, modes: tuple[str, ...] = DETAIL_MODES) -> list[Param]:
+    """The ink, paper and detail-axis parameters, worded for ``marks`` ('stroke', 'dot');
+    ``modes`` are the detail modes the generator draws."""
     return [
         Param("ink", "color", INK, f"{marks} colour (sRGB)"),
         Param("paper", "color", PAPER, "paper colour (sRGB)"),
@@ -29,7 +33,7 @@ def ink_params(marks: str) -> list[Param]:
             "choice",
             "transparent",
             f"what falling detail does to the {marks}s",
-            choices=DETAIL_MODES,
+            choices=modes,
         ),
         Param(
             "detail_gamma",

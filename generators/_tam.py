@@ -85,12 +85,16 @@ def render(plan, mip: int, detail: float, p: dict) -> np.ndarray:
     ``detail_gamma``; the strength is ``s = detail ** detail_gamma``:
     ``thin`` draws the marks at ``s`` times their size, ``fade`` scales the
     ink by ``s``, ``flatten`` blends each level into its own mean coverage
-    (a flat tone at D = 0), ``transparent`` multiplies alpha by ``s``.
+    (a flat tone at D = 0), ``transparent`` multiplies alpha by ``s``,
+    ``drop`` keeps the first-ranked ``s`` of each level's marks (plans whose
+    ``coverage`` takes ``keep``: stipple).
     """
     mode = p["detail_mode"]
     s = 1.0 if mode == "none" else float(detail) ** p["detail_gamma"]
     if mode == "thin":
         cov = plan.coverage(mip, scale=s)
+    elif mode == "drop":
+        cov = plan.coverage(mip, keep=s)
     else:
         cov = plan.coverage(mip)
     if mode == "fade":

@@ -18,7 +18,9 @@ Along the detail axis (row 0 = D = 1, small crisp dots) ``detail_mode``
 picks what abstraction does, with strength ``s = D ** detail_gamma``:
 ``thin`` shrinks dots (radius times s), ``fade`` scales ink by s,
 ``flatten`` blends dots into their columns' mean tone, ``transparent``
-multiplies alpha by s (Fig. 16: far parts transparent), ``none`` nothing.
+multiplies alpha by s (Fig. 16: far parts transparent), ``drop`` keeps the
+first-ranked fraction s of the dots (each one still ink: the tone fades to
+paper by density, and the dots left are blue noise), ``none`` nothing.
 With ``wrap=True`` dots wrap around the top and bottom edges, so the texture
 tiles along y; the tone axis is never wrapped (x = 0 and x = 1 differ).
 
@@ -46,7 +48,13 @@ from ._bluenoise import (
     radial_power_spectrum,
     relax_sites,
 )
-from ._ink import DETAIL_MODES, INK, PAPER, ink_params  # noqa: F401  (DETAIL_MODES: public)
+from ._ink import (  # noqa: F401  (DETAIL_MODES: public)
+    DETAIL_MODES,
+    INK,
+    PAPER,
+    STIPPLE_DETAIL_MODES,
+    ink_params,
+)
 from ._registry import Param, register, register_tam
 from ._strokes import discs_log_transmission, shade_coverage
 from ._texture import detail_axis
@@ -77,7 +85,7 @@ PARAMS = [
     ),
     Param("dot_radius", "float", 1.25, "dot radius in pixels at full detail", low=0.3, high=32.0),
     Param("relax_iterations", "int", 0, "weighted Lloyd (Secord 2002) iterations", low=0, high=200),
-    *ink_params("dot"),
+    *ink_params("dot", modes=STIPPLE_DETAIL_MODES),
     Param("wrap", "bool", True, "dots wrap across the top/bottom edges (tiles along y)"),
 ]
 _BY_NAME = {p.name: p for p in PARAMS}
@@ -270,7 +278,7 @@ def stipple(
         Alpha of bare paper; alpha is ``paper_alpha + (1 - paper_alpha) * ink``.
     relax_iterations : int
         Weighted Lloyd iterations (Secord 2002) on the dot positions.
-    detail_mode : {'none', 'thin', 'fade', 'flatten', 'transparent'}
+    detail_mode : {'none', 'thin', 'fade', 'flatten', 'transparent', 'drop'}
         What falling detail D does (module docstring); strength ``D ** detail_gamma``.
     detail_gamma : float
         Shapes the detail falloff.
@@ -310,6 +318,9 @@ def stipple(
     mode = p["detail_mode"]
     wraps = (False, p["wrap"])
     row_scale = s if mode == "thin" else None
+    if mode == "drop":  # a dot of rank i (of n) stays where i / n < s at its own row
+        rows = np.clip(np.floor(pts[:, 1]).astype(np.int64), 0, h - 1)
+        pts = pts[np.arange(len(pts)) < s[rows] * len(pts)]
     logt = discs_log_transmission(
         (h, w), pts[:, 0], pts[:, 1], p["dot_radius"], row_scale=row_scale, wrap=wraps
     )
@@ -346,7 +357,7 @@ TAM_PARAMS = [
         low=0,
         high=200,
     ),
-    *ink_params("dot"),
+    *ink_params("dot", modes=STIPPLE_DETAIL_MODES),
 ]
 _TAM_BY_NAME = {p.name: p for p in TAM_PARAMS}
 #: Bounds on the rounds of "add dots, relax them" per TAM level.
@@ -373,13 +384,15 @@ class StipplePlan:
         self.levels = counts.shape[1]
         self.radius = radius
 
-    def coverage(self, mip: int, scale: float = 1.0) -> np.ndarray:
-        """``(L, h, w)`` ink coverage of every level at ``mip``; radii times ``scale``."""
+    def coverage(self, mip: int, scale: float = 1.0, keep: float = 1.0) -> np.ndarray:
+        """``(L, h, w)`` ink coverage of every level at ``mip``; radii times ``scale``;
+        each level keeps the first-ranked ``keep`` of its dots (the ``drop`` detail mode:
+        still nested, since every level's dots are a rank prefix of the next one's)."""
         h, w = self.shapes[mip]
         f = float(2**mip)
         logt = np.zeros((self.levels, h, w))
         r = self.radius * scale
-        c = self.counts[mip]
+        c = np.round(self.counts[mip] * float(keep)).astype(np.int64)
         if r > 0.0:
             for lvl in range(1, self.levels):
                 q = self.points[c[lvl - 1] : c[lvl]] / f
@@ -593,11 +606,13 @@ def stipple_tam(
         sRGB colours of dots and paper (mixed in linear light).
     paper_alpha : float
         Alpha of bare paper; alpha is ``paper_alpha + (1 - paper_alpha) * ink``.
-    detail_mode : {'none', 'thin', 'fade', 'flatten', 'transparent'}
+    detail_mode : {'none', 'thin', 'fade', 'flatten', 'transparent', 'drop'}
         What falling detail does to the dots, with strength
         ``s = detail ** detail_gamma``: ``thin`` shrinks their radius by
         ``s``, ``fade`` scales the ink by ``s``, ``flatten`` blends each level
-        into its flat mean tone, ``transparent`` multiplies alpha by ``s``.
+        into its flat mean tone, ``transparent`` multiplies alpha by ``s``,
+        ``drop`` keeps the first-ranked ``s`` of each level's dots (ink dots,
+        fewer: the tone fades to paper by density).
     detail_gamma : float
         Shapes the detail falloff.
     detail : float

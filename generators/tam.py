@@ -28,7 +28,7 @@ Two functions make them, for any generator in :func:`tam_names`
     at mip ``m``. Detail row ``v`` is the TAM at ``D_v = 1 - v / (V - 1)``
     (row 0 full detail, the last row D = 0, as the rows of a tone texture;
     ``V = 1`` is full detail only), drawn by the generator's ``detail_mode``
-    (``thin``, ``fade``, ``flatten``, ``transparent`` or ``none``) and
+    (``thin``, ``fade``, ``flatten``, ``transparent``, ``none``, and for stipple ``drop``) and
     ``detail_gamma``. ``make_art_maps(...)[0][v]`` equals
     ``make_tam(..., detail=D_v)`` bit for bit.
 

@@ -92,6 +92,12 @@ vec4 pattern_tap(vec2 c, float x, float D) {
     return a;
 }
 
+// Triplanar weights are |n|^TRIPLANAR_SHARPNESS, normalised. Where two projections blend,
+// each one's marks are drawn at part of their ink: two sets of grey dots where one set of
+// ink dots should be. 16 keeps the blend to a narrow band around the 45-degree lines (with
+// 4, most of a curved surface was such a blend, and stipple read as grey specks).
+#define TRIPLANAR_SHARPNESS 16.0
+
 // Straight-alpha linear RGBA of the art map for a surface point: its pattern coordinate
 // from the mesh's uv (PATTERN_UV), triplanar object-space position (PATTERN_OBJECT: no UVs
 // needed, marks stick to the surface), or the pixel (PATTERN_SCREEN: marks of fixed size).
@@ -99,7 +105,7 @@ vec4 sample_pattern(float x, float D, vec3 P, vec3 n, vec2 uv) {
 #if defined(PATTERN_UV)
     vec4 c = pattern_tap(uv * u_pattern_scale, x, D);
 #elif defined(PATTERN_OBJECT)
-    vec3 w = pow(abs(n), vec3(4.0));
+    vec3 w = pow(abs(n), vec3(TRIPLANAR_SHARPNESS));
     w /= max(w.x + w.y + w.z, 1e-6);
     vec4 c = w.x * pattern_tap(P.zy * u_pattern_scale, x, D)
            + w.y * pattern_tap(P.xz * u_pattern_scale, x, D)

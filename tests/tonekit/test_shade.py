@@ -266,8 +266,20 @@ def test_what_is_missing_is_said(tmp_path, args, needle):
 
 
 def test_no_camera_is_a_clear_error(tmp_path):
-    res = run("shade", PASSES, "-o", tmp_path / "x.png")
+    import shutil
+
+    alone = tmp_path / "spot_passes.exr"  # without the camera file that lies beside it here
+    shutil.copy(PASSES, alone)
+    res = run("shade", alone, "-o", tmp_path / "x.png")
     assert res.exit_code != 0 and "give --camera CAMERA.json" in res.output
+    assert "spot_passes.camera.json beside them" in res.output
+
+
+def test_the_camera_file_beside_the_passes_is_used(tmp_path):
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    assert run("shade", PASSES, "-o", a).exit_code == 0  # spot_passes.camera.json beside it
+    assert run("shade", PASSES, "-o", b, "--camera", CAMERA).exit_code == 0
+    assert a.read_bytes() == b.read_bytes()
 
 
 def test_custom_map_from_toml_and_channels(tmp_path, blender):
