@@ -435,6 +435,7 @@ class Param:
             "doc": self.doc,
             "describe": self.describe(),
             "expected": self.expected(),
+            "range": self.describe_range(),
             "low": self.low,
             "high": self.high,
             "low_open": self.low_open,

@@ -13,11 +13,14 @@ by key; errors are :class:`PresetError` naming the key by its table path
 """
 
 from ._errors import PresetError
+from ._preset_schema import LIGHT_KEYS, PRESET_SCHEMA
 from .preset import DATA_DIR, Preset, RenderSettings, load_preset, preset_names, preset_path
 from .resolved import drop_none, resolved_toml
 
 __all__ = [
     "DATA_DIR",
+    "LIGHT_KEYS",
+    "PRESET_SCHEMA",
     "Preset",
     "PresetError",
     "RenderSettings",

@@ -57,7 +57,8 @@ LOOK_DOC = "how the model is shaded: the fields of renderer.look.LOOK_FIELDS"
 
 LIGHT_SPACES = ("world", "camera", "model", "view")
 
-_LIGHT = {
+#: The keys of one ``[[lights]]`` table.
+LIGHT_KEYS = {
     "kind": Key("choice", "directional", "light type", choices=("directional", "point")),
     "direction": vector_key(None, "directional: direction toward the light"),
     "position": vector_key(None, "point: position of the light"),
@@ -103,7 +104,7 @@ PRESET_SCHEMA = {
     "preset": Key("table", REQUIRED, "name, summary, paper figure", keys=_PRESET),
     "texture": Key("table", REQUIRED, "tone-detail texture recipe", keys=_TEXTURE),
     "look": Key("free", {}, LOOK_DOC),
-    "lights": Key("tables", None, "lights, key light first", keys=_LIGHT),
+    "lights": Key("tables", None, "lights, key light first", keys=LIGHT_KEYS),
     "animation": Key("table", {}, "frames, time range, light motion", keys=_ANIMATION),
 }
 

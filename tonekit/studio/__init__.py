@@ -13,7 +13,9 @@ parts, one job each:
 - :mod:`.textures`: texture previews, downloads and their QA;
 - :mod:`.looks`: the Look table as JSON, tonekit's render of a view, and exports;
 - :mod:`.presets`: shipped and workspace presets, read and saved;
-- :mod:`.app`: the routes, the body cap and the static page (``static/``).
+- :mod:`.routes`: one handler a route of the HTTP API, and the static page (``static/``),
+  whose controls are built from the descriptors and rules the API serves;
+- :mod:`.app`: the guards (host, origin, body cap), what the routes share, the error answers.
 
 Nothing here imports starlette at package import, so ``tonekit studio`` can say which extra
 to install when it is missing.

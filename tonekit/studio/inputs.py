@@ -137,12 +137,13 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     out = {}
     for key, value in params.items():
         p = _param(schema, key, value)
-        out[key] = p.check(value, where=key, error=_refusal(value))
+        out[key] = p.check(value, where=key, error=refusal(value))
     return out
 
 
-def _refusal(value):
-    """``error(name, reason)`` for a parameter check: the 422 that echoes ``value``."""
+def refusal(value):
+    """``error(name, reason)`` for a parameter check (:meth:`Param.check`): the 422 naming
+    the parameter and echoing ``value``."""
     return lambda name, reason: bad(name, f"{name}: {reason}", value)
 
 
@@ -201,8 +202,7 @@ def texture_request(body: dict, *, extra=()) -> TextureRequest:
                 f"one: {', '.join(generators.tam_names())})",
                 levels,
             )
-        if not _is_int(levels) or not 2 <= levels <= 32:
-            raise bad("tam_levels", f"tam_levels: expected an integer in [2, 32], got {levels!r}")
+        levels = generators.TAM_LEVELS.check(levels, where="tam_levels", error=refusal(levels))
     params = generator_params(gen, body.get("params"), tam=levels is not None)
     wh = size(body.get("size"), default=DEFAULT_TEXTURE_SIZE, max_pixels=MAX_TEXTURE_PIXELS)
     return TextureRequest(gen, params, wh, seed(body.get("seed")), levels)

@@ -46,7 +46,10 @@ def _field_json(f) -> dict:
 
 def look_fields_json() -> dict:
     """The Look table for the page's controls: every field (:data:`renderer.look.LOOK_FIELDS`),
-    the outline's, and each source's doc and parameters (:mod:`renderer.sources`)."""
+    the outline's, each source's doc and parameters (:mod:`renderer.sources`), the
+    cross-field rules (:data:`renderer.look.FIELD_RULES`) and the keys of a preset's light
+    table (``[[lights]]``), each in the descriptor's JSON form."""
+    from tonekit.presets import LIGHT_KEYS
     from tonekit.renderer.look import FIELD_RULES, LOOK_FIELDS, OUTLINE_FIELDS
     from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE, X_SOURCE_TABLE
 
@@ -57,6 +60,7 @@ def look_fields_json() -> dict:
         "fields": [_field_json(f) for f in LOOK_FIELDS],
         "outline": [_field_json(f) for f in OUTLINE_FIELDS],
         "rules": [rule.to_json() for rule in FIELD_RULES],
+        "lights": [{**key.to_json(), "name": name} for name, key in LIGHT_KEYS.items()],
         "sources": {
             "x_source": table(X_SOURCE_TABLE),
             "detail_source": table(DETAIL_SOURCE_TABLE),

@@ -15,6 +15,8 @@ import os
 import tomllib
 from pathlib import Path
 
+from tonekit.presets import drop_none
+
 from .errors import ApiError, bad, not_found
 from .workspace import Workspace
 
@@ -65,14 +67,6 @@ def find(workspace: Workspace, name, *, param: str = "preset"):
     raise not_found(param, f"{param}: " + unknown("preset", bare, valid), name)
 
 
-def _drop_none(value):
-    if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list):
-        return [_drop_none(v) for v in value]
-    return value
-
-
 def state(preset, *, workspace: Workspace, source: str) -> dict:
     """The studio's state of a preset: what the page edits and sends back.
 
@@ -98,7 +92,7 @@ def state(preset, *, workspace: Workspace, source: str) -> dict:
     model = d["model"]
     if not model.startswith("builtin:"):
         model = workspace.relative(Path(model)) or model
-    return _drop_none(
+    return drop_none(
         {
             "preset": f"{source}:{preset.name}",
             "name": preset.name,

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import zipfile
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 from PIL import Image
+from tonekit.renderer.look import FIELD as LOOK_FIELD
 
 from tonekit import generators
 from tonekit.cli import cli
+from tonekit.presets import LIGHT_KEYS
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -258,6 +261,57 @@ def test_look_fields_are_the_look_table(client):
     assert {p["name"] for p in depth} >= {"z_min", "r"}
     alpha = next(f for f in data["fields"] if f["name"] == "alpha")
     assert alpha["choices"] == ["opaque", "naive", "front", "layered"] and alpha["doc"]
+    for f in data["fields"]:  # the descriptor's own JSON form, and the option that sets it
+        assert f == {**LOOK_FIELD[f["name"]].to_json(), "option": LOOK_FIELD[f["name"]].option}
+    assert [
+        k["name"] for k in next(f for f in data["fields"] if f["name"] == "outline")["keys"]
+    ] == [f.name for f in OUTLINE_FIELDS]
+    assert {k["name"] for k in data["lights"]} == set(LIGHT_KEYS)
+    space = next(k for k in data["lights"] if k["name"] == "space")
+    assert space["choices"] == list(LIGHT_KEYS["space"].choices)
+
+
+def test_look_rules_are_the_looks_own(client):
+    """The page hides a field by the rules the Look itself checks (GET /api/look/fields)."""
+    from tonekit.renderer import Look, LookError
+    from tonekit.renderer.look import FIELD_RULES
+
+    rules = client.get("/api/look/fields").json()["rules"]
+    assert rules == [r.to_json() for r in FIELD_RULES]
+    assert {r["field"] for r in rules} == {"shape_amount", "shape_detail", "pattern_scale"}
+    for rule in FIELD_RULES:  # each rule holds for its values and is refused without them
+        set_value = {"shape_amount": 0.5, "shape_detail": True, "pattern_scale": 2.0}[rule.field]
+        Look(**{rule.needs: rule.values[0], rule.field: set_value})
+        other = next(c for c in LOOK_FIELD[rule.needs].choices if c not in rule.values)
+        with pytest.raises(LookError, match=rule.field):
+            Look(**{rule.needs: other, rule.field: set_value})
+
+
+def test_the_page_restates_no_look_rule_and_no_limit():
+    # The page builds its controls from the API's descriptors and rules; a field name of a
+    # rule, or a limit the server holds (TAM levels 2-32, 2048 px texture sides), written
+    # into the page again would be a second copy that drifts.
+    from tonekit.renderer.look import FIELD_RULES
+
+    from tonekit.studio.routes import STATIC
+
+    page = (STATIC / "studio.js").read_text() + (STATIC / "index.html").read_text()
+    for rule in FIELD_RULES:
+        assert rule.field not in page, rule.field
+    for limit in (generators.TAM_LEVELS.high, 2048):
+        assert not re.search(rf"\b{limit}\b", page), limit
+
+
+def test_tam_limits_are_the_generators(client):
+    body = {"generator": "hatching", "size": [32, 32]}
+    top = generators.TAM_LEVELS.high
+    assert client.post("/api/texture", json={**body, "tam_levels": top}).status_code == 200
+    r = client.post("/api/texture", json={**body, "tam_levels": top + 1})
+    assert r.status_code == 422 and r.json()["param"] == "tam_levels"
+    assert f"expected a value in [2, {top}], got {top + 1}" in r.json()["error"]
+    tam = next(g for g in client.get("/api/generators").json() if g["name"] == "hatching")["tam"]
+    assert [a["name"] for a in tam["args"]] == ["levels", "detail_rows", "detail"]
+    assert tam["args"][0]["high"] == top
 
 
 def test_models_lists_builtins_and_workspace_files(client, workspace):

@@ -55,7 +55,7 @@ def test_author_see_on_a_model_and_save(chromium, live, workspace):
     page.goto(live + "/")
 
     # the texture preview and the 3D view of the default preset
-    page.wait_for_function("() => document.querySelector('#texture-img').naturalWidth > 0")
+    page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
     page.wait_for_function(READY, timeout=60_000)
     page.wait_for_timeout(300)
     before_src = page.get_attribute("#texture-img", "src")
@@ -119,6 +119,40 @@ def test_author_see_on_a_model_and_save(chromium, live, workspace):
 
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "studio.png"))
+
+    # The Look's cross-field rules come from the server (GET /api/look/fields "rules"): the
+    # shape amount is a field only with a shape, and leaves the state with it.
+    def look_row(name):
+        return page.locator(f"#look .field[data-param={name}]")
+
+    def state_look():
+        return page.evaluate("() => window.tonekitStudio.state.look")
+
+    assert look_row("shape_amount").count() == 0
+    look_row("shape").locator("select").select_option("sphere")
+    page.wait_for_selector("#look .field[data-param=shape_amount]")
+    assert look_row("shape_detail").count() == 1
+    look_row("shape").locator("select").select_option("none")
+    page.wait_for_function("() => !document.querySelector('#look [data-param=shape_amount]')")
+    assert "shape_amount" not in state_look() and "shape_detail" not in state_look()
+    # A pattern space samples a tonal art map: its mark size shows, and the art map's
+    # levels and detail rows get their widgets (and ranges) from the generator registry.
+    from tonekit.generators import TAM_DETAIL_ROWS, TAM_LEVELS
+
+    page.select_option("#generator", "hatching")
+    assert look_row("pattern_scale").count() == 0 and page.locator("#tam-row").is_hidden()
+    look_row("pattern_space").locator("select").select_option("object")
+    page.wait_for_selector("#look .field[data-param=pattern_scale]")
+    levels = page.locator("#tam-row .field[data-param=levels] input[type=number]")
+    rows = page.locator("#tam-row .field[data-param=detail_rows] input[type=number]")
+    assert levels.get_attribute("max") == str(TAM_LEVELS.high)
+    assert levels.get_attribute("min") == str(TAM_LEVELS.low)
+    assert rows.get_attribute("max") == str(TAM_DETAIL_ROWS.high)
+    assert page.locator('[data-download="tam_tiff"]').text_content() == (
+        f"TAM TIFF ({TAM_LEVELS.default} levels)"
+    )
+    page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
+    page.wait_for_function(READY, timeout=60_000)
 
     # another preset on another model: the view frames that model afresh (the camera of
     # the view before is not carried over to a model of another size)

@@ -71,10 +71,15 @@ def test_a_stale_request_on_a_channel_is_409(live):
 
     async def burst():
         async with httpx.AsyncClient(base_url=live, timeout=60) as c:
-            bodies = [{"generator": "stipple", "size": [256, 128], "seed": s} for s in range(6)]
-            return await asyncio.gather(
-                *(c.post("/api/texture", json=b, headers=headers) for b in bodies)
-            )
+
+            async def send(seed):
+                # 50 ms apart: they arrive in the order sent (the newest is the last sent),
+                # well within the first one's work (about a second), so the others wait.
+                await asyncio.sleep(0.05 * seed)
+                body = {"generator": "stipple", "size": [512, 256], "seed": seed}
+                return await c.post("/api/texture", json=body, headers=headers)
+
+            return await asyncio.gather(*(send(s) for s in range(6)))
 
     codes = [r.status_code for r in asyncio.run(burst())]
     assert codes[-1] == 200

@@ -54,10 +54,17 @@ class Latest {
   request() {
     if (this.delay) {
       clearTimeout(this.timer);
-      this.timer = setTimeout(() => this.kick(), this.delay);
+      this.timer = setTimeout(() => {
+        this.timer = null;
+        this.kick();
+      }, this.delay);
     } else {
       this.kick();
     }
+  }
+  // Work asked for and not done yet (waiting for its delay, running, or to run again).
+  get pending() {
+    return this.busy || this.dirty || this.timer !== null;
   }
   kick() {
     if (this.busy) {
@@ -203,59 +210,102 @@ function colorControl({ value, alpha, onChange }) {
   return box;
 }
 
+// ------------------------------------------------------ one widget per kind
+// Every control of the page is built from a parameter descriptor as the server sends it
+// (tonekit.core.params.Param.to_json: kind, default, low/high/low_open, choices/choice_names,
+// alpha, items, auto, range, doc). WIDGETS has one builder per kind; `onChange(v)` gets the
+// value in data form (null: automatic, "none": no choice).
+const shownRange = (p) => (["int", "float", "floats", "ints"].includes(p.kind) ? p.range : "");
+const choiceName = (v) => (v === null || v === undefined ? "none" : String(v));
+
+function numberWidget(p, value, onChange) {
+  const auto = p.default === null; // automatic unless a value is given
+  const isAuto = value === undefined || value === null || value === "auto";
+  const start = isAuto ? (p.default ?? (p.low ?? 0) + (p.high !== null ? (p.high - (p.low ?? 0)) / 2 : 1)) : value;
+  const nc = numberControl({ value: start, low: p.low, high: p.high, integer: p.kind === "int", lowOpen: p.low_open, onChange });
+  if (!auto) return nc.box;
+  const cb = el("input", { type: "checkbox" });
+  cb.checked = isAuto;
+  const sync = () => {
+    nc.num.disabled = cb.checked;
+    if (nc.slider) nc.slider.disabled = cb.checked;
+  };
+  cb.addEventListener("change", () => {
+    sync();
+    onChange(cb.checked ? null : Number(nc.num.value));
+  });
+  sync();
+  nc.box.append(el("label", { class: "auto", title: p.auto || "automatic" }, cb, "auto"));
+  return nc.box;
+}
+
+function listWidget(p, value, onChange) {
+  const t = el("input", { type: "text", value: (value ?? p.default ?? []).join(", "), title: p.expected });
+  t.addEventListener("change", () => onChange(t.value.split(",").filter((s) => s.trim()).map(Number)));
+  return el("div", { class: "control" }, t);
+}
+
+const WIDGETS = {
+  bool: (p, value, onChange) => {
+    const cb = el("input", { type: "checkbox" });
+    cb.checked = !!(value ?? p.default);
+    cb.addEventListener("change", () => onChange(cb.checked));
+    return el("div", { class: "control" }, cb, el("span", { class: "muted", text: "on" }));
+  },
+  int: numberWidget,
+  float: numberWidget,
+  choice: (p, value, onChange) => {
+    const sel = el("select");
+    p.choice_names.forEach((n) => sel.append(el("option", { value: n, text: n })));
+    sel.value = choiceName(value === undefined ? p.default : value);
+    sel.addEventListener("change", () => {
+      const v = p.choices[sel.selectedIndex];
+      onChange(v === null ? "none" : v);
+    });
+    return el("div", { class: "control" }, sel);
+  },
+  color: (p, value, onChange) => colorControl({ value: value ?? p.default, alpha: p.alpha, onChange }),
+  floats: listWidget,
+  ints: listWidget,
+  str: (p, value, onChange) => {
+    const t = el("input", { type: "text", value: value ?? p.default ?? "" });
+    t.addEventListener("change", () => onChange(t.value));
+    return el("div", { class: "control" }, t);
+  },
+};
+
+function widget(p, value, onChange) {
+  const make = WIDGETS[p.kind];
+  if (!make) throw new Error(`${p.name}: no widget for kind ${p.kind}`);
+  return make(p, value, onChange);
+}
+
+// A form row of one parameter: name, range, the kind's widget, the doc. `names` are the
+// request fields the server names in its refusals (texture.params.levels, look.alpha).
+function paramRow(p, { names, value, onChange, onReset = null, sub = false, label = p.name }) {
+  const row = el("div", { class: sub ? "field sub" : "field", "data-param": p.name, title: p.describe });
+  const range = el("span", { class: "range", text: `${shownRange(p)} ` });
+  if (onReset) {
+    const reset = el("button", { class: "reset", title: `reset to the default ${JSON.stringify(p.default)}`, text: "↺" });
+    reset.addEventListener("click", onReset);
+    range.append(reset);
+  }
+  const set = (v) => {
+    row.querySelector(".error")?.remove();
+    onChange(v);
+  };
+  row.append(el("span", { class: "name", text: label }), range, widget(p, value, set), el("div", { class: "help", text: p.doc }));
+  for (const n of names) S.fieldRows.set(n, row);
+  return row;
+}
+
 // ---------------------------------------------------------- the texture form
 const gen = () => S.byName[S.state.texture.generator];
 const tamMode = () => S.state.look.pattern_space && S.state.look.pattern_space !== "tone" && gen()?.tam;
 const schema = () => (tamMode() ? gen().tam.params : gen().params);
-
-function rangeText(p) {
-  if (p.kind === "choice") return "";
-  if (p.low === null && p.high === null) return "";
-  return `[${p.low ?? "-∞"}, ${p.high ?? "∞"}]`;
-}
-
-function paramField(p, prefix, values, onEdit) {
-  const name = `${prefix}${p.name}`;
-  const value = values[p.name] ?? p.default;
-  const row = el("div", { class: "field", "data-param": p.name, title: p.doc });
-  const reset = el("button", { class: "reset", title: `reset to the default ${JSON.stringify(p.default)}`, text: "↺" });
-  row.append(el("span", { class: "name", text: p.name }), el("span", { class: "range", text: `${rangeText(p)} ` }, reset));
-  const set = (v) => {
-    values[p.name] = v;
-    row.querySelector(".error")?.remove();
-    onEdit();
-  };
-  let control;
-  if (p.kind === "float" || p.kind === "int") {
-    control = numberControl({ value, low: p.low, high: p.high, integer: p.kind === "int", onChange: set }).box;
-  } else if (p.kind === "bool") {
-    const cb = el("input", { type: "checkbox" });
-    cb.checked = !!value;
-    cb.addEventListener("change", () => set(cb.checked));
-    control = el("div", { class: "control" }, cb, el("span", { class: "muted", text: "on" }));
-  } else if (p.kind === "choice") {
-    const sel = el("select");
-    for (const c of p.choices) sel.append(el("option", { value: c, text: c }));
-    sel.value = value;
-    sel.addEventListener("change", () => set(sel.value));
-    control = el("div", { class: "control" }, sel);
-  } else if (p.kind === "color") {
-    control = colorControl({ value, alpha: p.alpha, onChange: set });
-  } else {
-    const t = el("input", { type: "text", value: Array.isArray(value) ? value.join(", ") : String(value) });
-    t.addEventListener("change", () => set(t.value.split(",").filter((s) => s.trim()).map(Number)));
-    control = el("div", { class: "control" }, t);
-  }
-  reset.addEventListener("click", () => {
-    delete values[p.name];
-    onEdit();
-    renderTextureForm();
-  });
-  row.append(control, el("div", { class: "help", text: p.doc }));
-  S.fieldRows.set(name, row);
-  S.fieldRows.set(p.name, row);
-  return row;
-}
+// The TAM's own arguments (levels, detail_rows), the same for every generator with a TAM:
+// their descriptors, from the registry.
+const tamArg = (name) => S.generators.find((g) => g.tam).tam.args.find((a) => a.name === name);
 
 function renderTextureForm() {
   const t = S.state.texture;
@@ -272,9 +322,7 @@ function renderTextureForm() {
   $("#seed").value = t.seed ?? 0;
   $("#width").value = t.size[0];
   $("#height").value = t.size[1];
-  $("#tam-row").hidden = !tamMode();
-  $("#tam-levels").value = t.tam_levels ?? 6;
-  $("#detail-rows").value = t.detail_rows ?? 4;
+  renderTamRow();
   $("#params-title").textContent = tamMode() ? "TAM parameters" : "Parameters";
   const tam = $('[data-download="tam_tiff"]');
   tam.disabled = !g.tam;
@@ -284,11 +332,45 @@ function renderTextureForm() {
     const with_ = S.generators.filter((x) => x.tam).map((x) => x.name).join(", ");
     box.append(el("p", { class: "warning", text: `pattern space ${space} samples a tonal art map: pick a generator that makes one (${with_})` }));
   }
-  for (const p of schema()) box.append(paramField(p, "texture.params.", t.params, textureEdited));
+  for (const p of schema()) {
+    const row = paramRow(p, {
+      names: [`texture.params.${p.name}`, p.name],
+      value: t.params[p.name],
+      onChange: (v) => {
+        t.params[p.name] = v;
+        textureEdited();
+      },
+      onReset: () => {
+        delete t.params[p.name];
+        textureEdited();
+        renderTextureForm();
+      },
+    });
+    box.append(row);
+  }
   S.fieldRows.set("size", $("#width").parentElement);
   S.fieldRows.set("texture.size", $("#width").parentElement);
   S.fieldRows.set("seed", $("#seed").parentElement);
-  S.fieldRows.set("tam_levels", $("#tam-levels").parentElement);
+}
+
+// The art map's levels and detail rows (a look in a pattern space samples a TAM).
+function renderTamRow() {
+  const t = S.state.texture;
+  const row = $("#tam-row");
+  row.hidden = !tamMode();
+  row.replaceChildren();
+  if (!tamMode()) return;
+  const arg = (name, key, redraw) =>
+    paramRow(tamArg(name), {
+      names: [key, `texture.${key}`],
+      label: key,
+      value: t[key] ?? tamArg(name).default,
+      onChange: (v) => {
+        t[key] = v;
+        redraw();
+      },
+    });
+  row.append(arg("levels", "tam_levels", textureEdited), arg("detail_rows", "detail_rows", () => viewJob.request()));
 }
 
 function textureEdited() {
@@ -306,7 +388,7 @@ function keepParams(params, accepted) {
 function textureBody() {
   const t = S.state.texture;
   const body = { generator: t.generator, params: t.params, size: t.size, seed: t.seed ?? 0 };
-  if (tamMode()) body.tam_levels = t.tam_levels ?? 6;
+  if (tamMode()) body.tam_levels = t.tam_levels ?? tamArg("levels").default;
   return body;
 }
 
@@ -393,105 +475,69 @@ const reportJob = new Latest(async () => {
 });
 
 // ---------------------------------------------------------------- the Look
-function lookField(f) {
+// The Look table's fields (GET /api/look/fields), each with the widget of its kind; the two
+// table fields are forms of their own: `table` (the outline: on/off and its keys) and `free`
+// (the detail source's and the shape's parameters, from the source tables). The cross-field
+// rules come from the server too (`rules`): a field is shown while its rule holds, and a
+// hidden field is left out of the state, so it takes its default.
+const lookField = (name) => S.look.fields.find((f) => f.name === name);
+
+function ruleHolds(rule) {
   const look = S.state.look;
-  const name = `look.${f.name}`;
-  const row = el("div", { class: "field", title: f.describe });
-  row.append(el("span", { class: "name", text: f.name }), el("span", { class: "range", text: f.kind === "float" ? rangeText(f) : "" }));
-  let control;
-  if (f.kind === "choice") {
-    const sel = el("select");
-    f.choice_names.forEach((n) => sel.append(el("option", { value: n, text: n })));
-    const cur = look[f.name] ?? f.default;
-    sel.value = cur === null ? "none" : String(cur);
-    sel.addEventListener("change", () => {
-      const v = f.choices[sel.selectedIndex];
-      lookChoiceChanged(f.name, v === null ? "none" : v);
-    });
-    control = el("div", { class: "control" }, sel);
-  } else if (f.kind === "bool") {
-    const cb = el("input", { type: "checkbox" });
-    cb.checked = !!(look[f.name] ?? f.default);
-    cb.addEventListener("change", () => lookSet(f.name, cb.checked));
-    control = el("div", { class: "control" }, cb);
-  } else if (f.kind === "float") {
-    control = autoNumber({
-      value: look[f.name],
-      param: f,
-      onChange: (v) => (v === null ? lookDelete(f.name) : lookSet(f.name, v)),
-    });
-  } else if (f.kind === "color") {
-    control = colorControl({ value: look[f.name] ?? f.default, alpha: f.alpha, onChange: (v) => lookSet(f.name, v) });
-  } else if (f.kind === "table") {
-    return outlineFields(f, row);
-  } else if (f.kind === "free") {
-    return sourceParams(f, row);
-  }
-  row.append(control, el("div", { class: "help", text: f.doc }));
-  S.fieldRows.set(name, row);
-  return row;
+  const v = rule.needs in look ? look[rule.needs] : lookField(rule.needs).default;
+  return rule.values.includes(choiceName(v));
+}
+const shown = (name) => S.look.rules.every((r) => r.field !== name || ruleHolds(r));
+
+// A field whose rule no longer holds takes its default: it leaves the state.
+function dropHidden() {
+  for (const r of S.look.rules) if (!ruleHolds(r)) delete S.state.look[r.field];
 }
 
-// A number that may be automatic (default null): an "auto" box, and the value when it is off.
-function autoNumber({ value, param, onChange }) {
-  const auto = param.default === null;
-  const isAuto = value === undefined || value === null || value === "auto";
-  const start = isAuto ? (param.low ?? 0) + (param.high !== null && param.high !== undefined ? (param.high - (param.low ?? 0)) / 2 : 1) : value;
-  const nc = numberControl({
-    value: start,
-    low: param.low,
-    high: param.high,
-    integer: param.kind === "int",
-    lowOpen: param.low_open,
-    onChange: (v) => onChange(v),
+function lookRow(f) {
+  const look = S.state.look;
+  if (f.kind === "table") return tableFields(f);
+  if (f.kind === "free") return sourceParams(f);
+  return paramRow(f, {
+    names: [`look.${f.name}`],
+    value: look[f.name],
+    onChange: (v) => {
+      if (f.kind === "choice") return lookChoiceChanged(f.name, v);
+      if (v === null) delete look[f.name];
+      else look[f.name] = v;
+      lookEdited();
+    },
   });
-  if (!auto) {
-    if (isAuto) nc.num.value = param.default;
-    return nc.box;
-  }
-  const cb = el("input", { type: "checkbox" });
-  cb.checked = isAuto;
-  const sync = () => {
-    nc.num.disabled = cb.checked;
-    if (nc.slider) nc.slider.disabled = cb.checked;
-  };
-  cb.addEventListener("change", () => {
-    sync();
-    onChange(cb.checked ? null : Number(nc.num.value));
-  });
-  sync();
-  nc.box.append(el("label", { class: "auto", title: param.auto || "automatic" }, cb, "auto"));
-  return nc.box;
 }
 
-function outlineFields(f, row) {
+// A table field (the outline): present or not, and a row per key when present.
+function tableFields(f) {
   const look = S.state.look;
   const cb = el("input", { type: "checkbox" });
-  cb.checked = !!look.outline;
+  cb.checked = !!look[f.name];
   cb.addEventListener("change", () => {
-    if (cb.checked) look.outline = Object.fromEntries(S.look.outline.map((o) => [o.name, o.default]));
-    else delete look.outline;
+    if (cb.checked) look[f.name] = Object.fromEntries(f.keys.map((k) => [k.name, k.default]));
+    else delete look[f.name];
     lookEdited(true);
   });
-  row.append(el("div", { class: "control" }, cb, el("span", { class: "muted", text: "draw lines" })), el("div", { class: "help", text: f.doc }));
-  S.fieldRows.set("look.outline", row);
+  const row = el("div", { class: "field", title: f.describe });
+  row.append(el("span", { class: "name", text: f.name }), el("span", { class: "range" }));
+  row.append(el("div", { class: "control" }, cb, el("span", { class: "muted", text: "on" })), el("div", { class: "help", text: f.doc }));
+  S.fieldRows.set(`look.${f.name}`, row);
   const box = el("div", {}, row);
-  if (look.outline) {
-    for (const o of S.look.outline) {
-      const sub = el("div", { class: "field sub", title: o.describe });
-      sub.append(el("span", { class: "name", text: o.name }), el("span", { class: "range", text: rangeText(o) }));
-      const set = (v) => {
-        look.outline[o.name] = v;
-        lookEdited();
-      };
-      const ctl =
-        o.kind === "color"
-          ? colorControl({ value: look.outline[o.name] ?? o.default, alpha: false, onChange: set })
-          : autoNumber({ value: look.outline[o.name] ?? o.default, param: o, onChange: set });
-      sub.append(ctl);
-      S.fieldRows.set(`look.outline.${o.name}`, sub);
-      box.append(sub);
-    }
+  if (!look[f.name]) return box;
+  for (const k of f.keys) {
+    box.append(
+      paramRow(k, {
+        names: [`look.${f.name}.${k.name}`],
+        sub: true,
+        value: look[f.name][k.name],
+        onChange: (v) => {
+          look[f.name][k.name] = v;
+          lookEdited();
+        },
+      }),
+    );
   }
   return box;
 }
@@ -504,56 +550,35 @@ function acceptedSourceParams() {
   return out;
 }
 
-function sourceParams(f, row) {
+// The free field (params): the parameters of the look's detail source and shape.
+function sourceParams(f) {
   const look = S.state.look;
   look.params = look.params || {};
   const params = acceptedSourceParams();
   const doc = S.look.sources.detail_source[look.detail_source]?.doc ?? "";
+  const row = el("div", { class: "field", title: f.describe }, el("span", { class: "name", text: f.name }));
   row.append(el("div", { class: "help", text: `detail source ${look.detail_source}: ${doc}` }));
-  S.fieldRows.set("look.params", row);
-  const box = el("div", {}, row);
   if (!params.length) row.append(el("div", { class: "help", text: "(no parameters)" }));
+  S.fieldRows.set(`look.${f.name}`, row);
+  const box = el("div", {}, row);
   for (const p of params) {
-    const sub = el("div", { class: "field sub", title: p.doc });
-    sub.append(el("span", { class: "name", text: p.name }), el("span", { class: "range", text: p.kind === "choice" ? "" : rangeText(p) }));
-    let ctl;
-    if (p.kind === "choice") {
-      const sel = el("select");
-      p.choices.forEach((c) => sel.append(el("option", { value: c, text: c })));
-      sel.value = look.params[p.name] ?? p.default;
-      sel.addEventListener("change", () => {
-        look.params[p.name] = sel.value;
-        lookEdited();
-      });
-      ctl = el("div", { class: "control" }, sel);
-    } else {
-      ctl = autoNumber({
+    box.append(
+      paramRow(p, {
+        names: [`look.params.${p.name}`],
+        sub: true,
         value: look.params[p.name],
-        param: p,
         onChange: (v) => {
           if (v === null) delete look.params[p.name];
           else look.params[p.name] = v;
           lookEdited();
         },
-      });
-    }
-    sub.append(ctl, el("div", { class: "help", text: p.doc }));
-    S.fieldRows.set(`look.params.${p.name}`, sub);
-    box.append(sub);
+      }),
+    );
   }
   return box;
 }
 
-function lookSet(name, v) {
-  S.state.look[name] = v;
-  lookEdited();
-}
-function lookDelete(name) {
-  delete S.state.look[name];
-  lookEdited();
-}
-
-// Choices that change which other fields mean something: the form is built again.
+// A choice changes which other fields mean something: the form is built again.
 function lookChoiceChanged(name, v) {
   const look = S.state.look;
   const wasTam = !!tamMode();
@@ -561,15 +586,7 @@ function lookChoiceChanged(name, v) {
   if (name === "detail_source" || name === "shape") {
     look.params = keepParams(look.params || {}, acceptedSourceParams());
   }
-  if (name === "shape") {
-    const on = v !== "none";
-    if (on && !look.shape_amount) look.shape_amount = 1.0;
-    if (!on) {
-      look.shape_amount = 0.0;
-      look.shape_detail = false;
-    }
-  }
-  if (name === "pattern_space" && v === "tone") delete look.pattern_scale;
+  dropHidden();
   if (!!tamMode() !== wasTam || name === "pattern_space") {
     const t = S.state.texture;
     t.params = keepParams(t.params, schema());
@@ -588,37 +605,29 @@ function renderLookForm() {
   const box = $("#look");
   box.replaceChildren();
   for (const [k] of S.fieldRows) if (k.startsWith("look.")) S.fieldRows.delete(k);
-  const look = S.state.look;
-  for (const f of S.look.fields) {
-    if (f.name === "pattern_scale" && (look.pattern_space ?? "tone") === "tone") continue;
-    if ((f.name === "shape_amount" || f.name === "shape_detail") && (look.shape ?? "none") === "none") continue;
-    box.append(lookField(f));
-  }
+  for (const f of S.look.fields) if (shown(f.name)) box.append(lookRow(f));
 }
 
 // ------------------------------------------------------------------- lights
+// A light table's keys (kind, space, intensity...) are the preset schema's, from the server.
+const lightKey = (name) => S.look.lights.find((k) => k.name === name);
+
 function renderLights() {
   const box = $("#lights");
   box.replaceChildren();
   S.state.lights.forEach((li, i) => {
     const key = li.kind === "point" ? "position" : "direction";
-    const kind = el("select");
-    ["directional", "point"].forEach((k) => kind.append(el("option", { value: k, text: k })));
-    kind.value = li.kind;
-    kind.addEventListener("change", () => {
+    const kind = widget(lightKey("kind"), li.kind, (v) => {
       const vec = li[key];
       delete li.direction;
       delete li.position;
-      li.kind = kind.value;
-      li[kind.value === "point" ? "position" : "direction"] = vec;
+      li.kind = v;
+      li[v === "point" ? "position" : "direction"] = vec;
       renderLights();
       viewJob.request();
     });
-    const space = el("select");
-    ["world", "camera", "model", "view"].forEach((k) => space.append(el("option", { value: k, text: k })));
-    space.value = li.space ?? "world";
-    space.addEventListener("change", () => {
-      li.space = space.value;
+    const space = widget(lightKey("space"), li.space, (v) => {
+      li.space = v;
       viewJob.request();
     });
     const vec = el("div", { class: "vec" });
@@ -630,7 +639,8 @@ function renderLights() {
       });
       vec.append(n);
     });
-    const inten = el("input", { type: "number", step: "any", min: 0, value: li.intensity ?? 1 });
+    const intensity = lightKey("intensity");
+    const inten = el("input", { type: "number", step: "any", min: intensity.low, max: intensity.high, value: li.intensity ?? intensity.default });
     inten.addEventListener("change", () => {
       li.intensity = Number(inten.value);
       viewJob.request();
@@ -658,7 +668,7 @@ function lookBody() {
   const t = st.texture;
   if (!t.file) {
     body.texture = { generator: t.generator, params: t.params, seed: t.seed ?? 0, size: t.size };
-    if (tamMode()) Object.assign(body.texture, { tam_levels: t.tam_levels ?? 6, detail_rows: t.detail_rows ?? 4 });
+    if (tamMode()) Object.assign(body.texture, { tam_levels: t.tam_levels ?? tamArg("levels").default, detail_rows: t.detail_rows ?? tamArg("detail_rows").default });
   }
   return body;
 }
@@ -835,6 +845,7 @@ function applyState(st) {
   const t = st.texture;
   if (!t.file) t.params = t.params || {};
   S.state = { preset: st.preset, model: st.model, texture: t, look: st.look, lights: st.lights || [], camera: null };
+  dropHidden(); // a field its rule hides takes its default (the server sends it resolved)
   view.reframe = true;
   if (!S.models.all.includes(st.model)) $("#model").append(el("option", { value: st.model, text: st.model }));
   $("#model").value = st.model;
@@ -875,7 +886,7 @@ async function download(kind) {
     if (kind === "tam_tiff") {
       if (!gen().tam) return status(`${gen().name} makes no tonal art map`, "error");
       if (!tamMode()) body.params = keepParams(body.params, gen().tam.params);
-      body.tam_levels = body.tam_levels ?? 6;
+      body.tam_levels = body.tam_levels ?? tamArg("levels").default;
     }
     r = await post("/api/texture/download", body);
   } else {
@@ -907,20 +918,13 @@ function wire() {
     S.state.texture.seed = Math.max(0, Math.round(Number(e.target.value) || 0));
     textureEdited();
   });
+  // The server caps a texture's pixels (413 names the size): the page only keeps sides >= 1.
   for (const [id, i] of [["#width", 0], ["#height", 1]]) {
     $(id).addEventListener("change", (e) => {
-      S.state.texture.size[i] = clamp(Math.round(Number(e.target.value) || 1), 1, 2048);
+      S.state.texture.size[i] = Math.max(1, Math.round(Number(e.target.value) || 1));
       textureEdited();
     });
   }
-  $("#tam-levels").addEventListener("change", (e) => {
-    S.state.texture.tam_levels = clamp(Math.round(Number(e.target.value) || 6), 2, 32);
-    textureEdited();
-  });
-  $("#detail-rows").addEventListener("change", (e) => {
-    S.state.texture.detail_rows = clamp(Math.round(Number(e.target.value) || 4), 1, 16);
-    viewJob.request();
-  });
   $("#preset-select").addEventListener("change", (e) => openPreset(e.target.value));
   $("#model").addEventListener("change", (e) => {
     S.state.model = e.target.value;
@@ -958,6 +962,8 @@ async function main() {
   S.generators = gens;
   S.byName = Object.fromEntries(gens.map((g) => [g.name, g]));
   S.look = look;
+  const tiff = $('[data-download="tam_tiff"]');
+  tiff.textContent = `TAM TIFF (${tamArg("levels").default} levels)`;
   S.models = { ...models, all: [...models.builtin, ...models.workspace] };
   $("#workspace").textContent = `workspace ${info.workspace}`;
   $("#workspace").title = `tonekit ${info.version}; presets are saved to ${info.workspace}/presets`;
@@ -989,4 +995,7 @@ async function main() {
   await openPreset(wanted.includes(":") ? wanted : `shipped:${wanted}`);
 }
 
+// The page's state and whether work is still on its way, for the browser tests.
+S.settled = () => ![textureJob, reportJob, viewJob].some((job) => job.pending);
+window.tonekitStudio = S;
 main().catch((e) => status(`studio failed to start: ${e}`, "error"));
