@@ -44,6 +44,7 @@ keep their width in texels at every mip); see :mod:`generators.tam`.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from scipy.ndimage import gaussian_filter
@@ -110,13 +111,9 @@ PARAMS = [
         low=0.0,
         high=1.0,
     ),
-    Param(
-        "levels",
-        "int",
-        8,
-        "number of tone levels (strips); the last is blank paper",
-        low=2,
-        high=64,
+    # The tone levels of the art map laid out along x: the TAM's level count and its range.
+    replace(
+        _tam.TAM_LEVELS, default=8, doc="number of tone levels (strips); the last is blank paper"
     ),
     Param(
         "darkness", "float", 0.85, "ink coverage of the darkest level (x = 0)", low=0.0, high=0.98

@@ -247,6 +247,6 @@ def test_stroke_list_matches_the_levels():
         st["theta"][sel],
         st["length"][sel],
         st["width"][sel],
-        taper=0.6,
+        taper=get("hatching").param("taper").default,  # hatching_levels draws with the default
     )
     assert_allclose(1 - np.exp(logt), tam[k], atol=1e-5)

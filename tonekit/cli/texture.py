@@ -68,6 +68,11 @@ def parse_tam_sets(gen, assignments, option: str = "--set") -> dict:
     return params
 
 
+def _option_error(option: str, reason: str) -> click.ClickException:
+    """A descriptor's refusal of an option's value, as the one-line CLI error."""
+    return click.ClickException(f"{option}: {reason}")
+
+
 def _check_tam_options(name: str, tam, detail_rows, frames, output) -> None:
     """One-line usage errors for ``--tam`` / ``--detail-rows`` before any work."""
     if tam is None:
@@ -79,8 +84,7 @@ def _check_tam_options(name: str, tam, detail_rows, frames, output) -> None:
             f"--tam: generator {name!r} makes no TAM; generators with a TAM: "
             f"{', '.join(generators.tam_names())}"
         )
-    if tam < 2:
-        raise click.ClickException(f"--tam: a TAM needs at least 2 levels, got {tam}")
+    generators.TAM_LEVELS.check(tam, where="--tam", error=_option_error)
     if frames is not None:
         raise click.ClickException("--frames: a TAM is not animated; drop --frames or --tam")
     if Path(output).suffix.lower() not in io.TAM_EXTENSIONS:
@@ -179,7 +183,8 @@ def _generator_command(name: str) -> click.Command:
         type=int,
         default=None,
         metavar="L",
-        help="Write the generator's tonal art map of L levels (at least 2) instead, one "
+        help="Write the generator's tonal art map of L levels "
+        f"({generators.TAM_LEVELS.expected()}) instead, one "
         f"subimage a level, lightest first ({' '.join(tam_extensions())}); generators with "
         f"a TAM: {', '.join(generators.tam_names())}.",
     )
@@ -189,8 +194,9 @@ def _generator_command(name: str) -> click.Command:
         type=int,
         default=None,
         metavar="V",
-        help="With --tam: write the drawn mip chain (art maps) with V detail rows, "
-        "row v at D = 1 - v/(V-1), one subimage per (mip, row, level).",
+        help="With --tam: write the drawn mip chain (art maps) with V detail rows "
+        f"({generators.TAM_DETAIL_ROWS.expected()}), row v at D = 1 - v/(V-1), one subimage "
+        "per (mip, row, level).",
     )
     @click.option(
         "--bit-depth",
@@ -284,10 +290,7 @@ def _write_tam(gen, size, seed, sets, levels, detail_rows, bit_depth, detail_at,
         need = budget.texture_bytes((h, w), levels=levels)
         what = f"TAM {gen.name} {budget.describe((h, w), levels=levels)}"
     else:
-        if detail_rows < 1:
-            raise click.ClickException(
-                f"--detail-rows: expected an integer >= 1, got {detail_rows}"
-            )
+        generators.TAM_DETAIL_ROWS.check(detail_rows, where="--detail-rows", error=_option_error)
         base = budget.texture_bytes((h, w), frames=detail_rows, levels=levels)
         need = base + base // 3  # the mip chain adds at most a third
         what = (

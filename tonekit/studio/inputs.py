@@ -16,6 +16,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from tonekit.renderer.sources import MAX_LIGHTS  # a request sends at most as many lights
 from tonekit.schema import unknown
 
 from .errors import NO_VALUE, ApiError, bad, not_found, too_large
@@ -28,8 +29,6 @@ MAX_RENDER_PIXELS = 2048 * 2048
 MAX_SEED = 2**32 - 1
 #: Texture size when a request gives none: the CLI's default (``--size 256x128``).
 DEFAULT_TEXTURE_SIZE = (256, 128)
-#: Most lights a request may send (the renderer's own limit is checked after).
-MAX_LIGHTS = 16
 #: Keys of a look request (see :func:`look_request`).
 LOOK_KEYS = ("preset", "texture", "look", "lights", "model")
 #: Keys of the ``texture`` table of a look request -> the preset key each sets.

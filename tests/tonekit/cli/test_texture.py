@@ -341,7 +341,7 @@ def test_tam_detail_at_bottom_round_trips(run, tmp_path):
         ),
         (
             ["hatching", "--tam", "1", "-o", "tam.tif"],
-            "--tam: a TAM needs at least 2 levels, got 1",
+            "--tam: expected a value in [2, 32], got 1",
         ),
         (["hatching", "--tam", "100", "-o", "tam.tif"], "--tam: expected a value in [2, 32]"),
         (["hatching", "--tam", "x", "-o", "tam.tif"], "'--tam'"),
