@@ -140,3 +140,30 @@ def test_help_text_lists_each_fields_range_and_default():
     assert "one of opaque, naive, front, layered; default opaque" in FIELD["alpha"].describe()
     assert "automatic: 1 with a shape, else 0" in FIELD["shape_amount"].describe()
     assert "x_source" in Look.__doc__ and "samples" in Look.__doc__
+
+
+def test_the_signature_shows_each_fields_type_from_the_table():
+    import inspect
+    import typing
+
+    from tonekit.renderer.look import OUTLINE_FIELDS
+
+    for cls, fields in ((Look, LOOK_FIELDS), (Outline, OUTLINE_FIELDS)):
+        sig = inspect.signature(cls)
+        assert list(sig.parameters) == [f.name for f in fields]
+        for f in fields:
+            param = sig.parameters[f.name]
+            assert param.kind is inspect.Parameter.KEYWORD_ONLY
+            assert param.annotation is not object, f.name
+            if f.kind not in ("free", "table"):  # the table's own type for the value fields
+                assert param.annotation == f.annotation, f.name
+    sig = inspect.signature(Look)
+    assert typing.get_args(sig.parameters["alpha"].annotation) == (
+        "opaque",
+        "naive",
+        "front",
+        "layered",
+    )
+    assert sig.parameters["shape_amount"].annotation == float | None
+    assert sig.parameters["blend"].annotation is bool
+    assert "x_source: Literal['lambert'" in str(sig)
