@@ -116,8 +116,10 @@ def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError
     field; the value is echoed from ``sent`` when the request had it.
     """
     text = str(exc)
-    m = _PARAM_PREFIX.match(text)
-    name = m.group(1) if m else None
+    name = getattr(exc, "name", None)  # a ParamError knows it; a message names it first
+    if name is None:
+        m = _PARAM_PREFIX.match(text)
+        name = m.group(1) if m else None
     value = sent.get(name, NO_VALUE) if name else NO_VALUE
     return bad(f"{prefix}{name}" if name else None, text, value)
 

@@ -71,8 +71,7 @@ def look_fields_json() -> dict:
 
 def models_json(workspace: Workspace) -> dict:
     """The models a request may name: the built-ins and the model files of the workspace."""
-    from tonekit.renderer.models import builtin_names
-    from tonekit.renderer.models._loader import SUPPORTED_EXTENSIONS
+    from tonekit.renderer.models import SUPPORTED_EXTENSIONS, builtin_names
 
     return {
         "builtin": [f"builtin:{n}" for n in builtin_names()],
@@ -96,8 +95,7 @@ class LookRequest:
 def model_spec(value, *, workspace: Workspace) -> str:
     """``builtin:NAME`` (404 unknown) or a model file in the workspace (403 outside, 404
     missing, 422 not a model format) -> what :func:`renderer.load_model` takes."""
-    from tonekit.renderer.models import builtin_names
-    from tonekit.renderer.models._loader import SUPPORTED_EXTENSIONS
+    from tonekit.renderer.models import SUPPORTED_EXTENSIONS, builtin_names
     from tonekit.schema import unknown
 
     if not isinstance(value, str):
@@ -146,10 +144,12 @@ def look_request(body: dict, *, workspace: Workspace, extra=()) -> LookRequest:
 def _user_error(exc: Exception, *, sent: dict) -> ApiError:
     """422 for a user error raised while building a scene, naming its field when known."""
     from tonekit.errors import BudgetError
+    from tonekit.export import ExportError
     from tonekit.generators import ParameterError
     from tonekit.presets import PresetError
     from tonekit.renderer import LookError
     from tonekit.renderer.mesh import MeshError
+    from tonekit.scene import CameraOptionError
 
     if isinstance(exc, BudgetError):
         return too_large("size", str(exc))
@@ -162,10 +162,10 @@ def _user_error(exc: Exception, *, sent: dict) -> ApiError:
         return parameter_error(exc, sent={}, prefix="texture.params.")
     if isinstance(exc, MeshError):
         return bad("model", f"model: {exc}")
-    if type(exc).__name__ == "CameraOptionError":
+    if isinstance(exc, CameraOptionError):
         return bad("camera", str(exc).replace("--eye/--target/--up/--fov/--near/--far", "camera"))
-    if type(exc).__name__ == "ExportError":
-        return bad(getattr(exc, "key", None), str(exc))
+    if isinstance(exc, ExportError):
+        return bad(exc.key, str(exc))
     return bad(None, str(exc))
 
 
