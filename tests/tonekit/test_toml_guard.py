@@ -159,12 +159,22 @@ def test_every_shipped_toml_file_loads_through_the_guard():
 
 
 def test_no_reader_parses_toml_around_the_guard():
-    """One loader: no module but :mod:`tonekit.tomlfile` calls tomllib itself."""
+    """One loader: no module but :mod:`tonekit.tomlfile` calls tomllib itself (in its code;
+    a docstring's example may show the TOML text loading back)."""
+    import ast
+
     offenders = []
     for folder in ("tonekit", "generators", "renderer", "gallery"):
         for path in (REPO / folder).rglob("*.py"):
             if path.name == "tomlfile.py":
                 continue
-            if re.search(r"\btomllib\.loads?\(", path.read_text()):
-                offenders.append(str(path.relative_to(REPO)))
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if (
+                    isinstance(node, ast.Call)
+                    and isinstance(node.func, ast.Attribute)
+                    and node.func.attr in ("load", "loads")
+                    and isinstance(node.func.value, ast.Name)
+                    and node.func.value.id == "tomllib"
+                ):
+                    offenders.append(f"{path.relative_to(REPO)}:{node.lineno}")
     assert offenders == []

@@ -3,7 +3,7 @@
 A name is looked up in the workspace first (``presets/NAME.toml``), then among the shipped
 presets; ``shipped:NAME`` and ``workspace:NAME`` choose. Saving writes the preset the state
 makes (a base preset with the state's overrides, validated by the preset schema) as resolved
-TOML (:func:`tonekit.cli.presets.resolved_toml`, the text of ``tonekit presets show
+TOML (:func:`tonekit.presets.resolved_toml`, the text of ``tonekit presets show
 --resolved``), so that ``tonekit render --preset presets/NAME.toml`` renders what the studio
 showed. Paths into the workspace (the model, a texture file) are written relative to the
 preset file, so the workspace can move.
@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 
 from tonekit import tomlfile
+from tonekit.presets import drop_none
 
 from .errors import ApiError, bad, not_found
 from .workspace import Workspace
@@ -66,14 +67,6 @@ def find(workspace: Workspace, name, *, param: str = "preset"):
     raise not_found(param, f"{param}: " + unknown("preset", bare, valid), name)
 
 
-def _drop_none(value):
-    if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list):
-        return [_drop_none(v) for v in value]
-    return value
-
-
 def state(preset, *, workspace: Workspace, source: str) -> dict:
     """The studio's state of a preset: what the page edits and sends back.
 
@@ -99,7 +92,7 @@ def state(preset, *, workspace: Workspace, source: str) -> dict:
     model = d["model"]
     if not model.startswith("builtin:"):
         model = workspace.relative(Path(model)) or model
-    return _drop_none(
+    return drop_none(
         {
             "preset": f"{source}:{preset.name}",
             "name": preset.name,
@@ -125,7 +118,7 @@ def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str
     """The TOML of ``preset`` saved at ``target``: resolved, workspace paths made relative."""
     import tomli_w
 
-    from tonekit.cli.presets import resolved_toml
+    from tonekit.presets import resolved_toml
 
     data = tomlfile.loads(resolved_toml(preset), where=f"{base} (resolved)")
     folder = target.parent
