@@ -533,7 +533,7 @@ class Renderer:
             raise RendererError(f"bounds must be (2, 3) finite world min/max, got {bounds!r}")
         params = resolve_params(look, camera=camera, bounds=bounds)
         gtone = self._gpu_tone(tone)
-        planes = {"gbuffer.normal": gbuffer.normal, "gbuffer.coverage": cov}
+        planes = {"gbuffer.normal": gbuffer.shading_normals(), "gbuffer.coverage": cov}
         if gbuffer.depth is not None:
             planes["gbuffer.depth"] = gbuffer.filled_depth()
         elif gbuffer.position is not None:

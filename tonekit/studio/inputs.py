@@ -16,6 +16,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from tonekit.renderer.sources import MAX_LIGHTS  # a request sends at most as many lights
 from tonekit.schema import unknown
 
 from .errors import NO_VALUE, ApiError, bad, not_found, too_large
@@ -28,8 +29,6 @@ MAX_RENDER_PIXELS = 2048 * 2048
 MAX_SEED = 2**32 - 1
 #: Texture size when a request gives none: the CLI's default (``--size 256x128``).
 DEFAULT_TEXTURE_SIZE = (256, 128)
-#: Most lights a request may send (the renderer's own limit is checked after).
-MAX_LIGHTS = 16
 #: Keys of a look request (see :func:`look_request`).
 LOOK_KEYS = ("preset", "texture", "look", "lights", "model")
 #: Keys of the ``texture`` table of a look request -> the preset key each sets.
@@ -117,8 +116,10 @@ def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError
     field; the value is echoed from ``sent`` when the request had it.
     """
     text = str(exc)
-    m = _PARAM_PREFIX.match(text)
-    name = m.group(1) if m else None
+    name = getattr(exc, "name", None)  # a ParamError knows it; a message names it first
+    if name is None:
+        m = _PARAM_PREFIX.match(text)
+        name = m.group(1) if m else None
     value = sent.get(name, NO_VALUE) if name else NO_VALUE
     return bad(f"{prefix}{name}" if name else None, text, value)
 
@@ -137,12 +138,13 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     out = {}
     for key, value in params.items():
         p = _param(schema, key, value)
-        out[key] = p.check(value, where=key, error=_refusal(value))
+        out[key] = p.check(value, where=key, error=refusal(value))
     return out
 
 
-def _refusal(value):
-    """``error(name, reason)`` for a parameter check: the 422 that echoes ``value``."""
+def refusal(value):
+    """``error(name, reason)`` for a parameter check (:meth:`Param.check`): the 422 naming
+    the parameter and echoing ``value``."""
     return lambda name, reason: bad(name, f"{name}: {reason}", value)
 
 
@@ -201,8 +203,7 @@ def texture_request(body: dict, *, extra=()) -> TextureRequest:
                 f"one: {', '.join(generators.tam_names())})",
                 levels,
             )
-        if not _is_int(levels) or not 2 <= levels <= 32:
-            raise bad("tam_levels", f"tam_levels: expected an integer in [2, 32], got {levels!r}")
+        levels = generators.TAM_LEVELS.check(levels, where="tam_levels", error=refusal(levels))
     params = generator_params(gen, body.get("params"), tam=levels is not None)
     wh = size(body.get("size"), default=DEFAULT_TEXTURE_SIZE, max_pixels=MAX_TEXTURE_PIXELS)
     return TextureRequest(gen, params, wh, seed(body.get("seed")), levels)
