@@ -7,12 +7,14 @@ Imports only moderngl, trimesh and NumPy; never tonekit or generators.
 """
 
 from .camera import Camera, Light
+from .drawable import Drawable
 from .errors import RendererError, ShaderError
 from .frame import Frame
 from .gbuffer import GBuffer
 from .look import ALPHA_MODES, DETAIL_SOURCES, LOOK_FIELDS, X_SOURCES, Look, LookError, Outline
 from .mesh import Mesh, MeshError, model_bounds
 from .models import builtin_names, load_model, smoothed_normals
+from .plan import FrameSettings
 from .renderer import Renderer
 from .tam import TonalArtMap
 
@@ -23,7 +25,9 @@ __all__ = [
     "X_SOURCES",
     "LookError",
     "Camera",
+    "Drawable",
     "Frame",
+    "FrameSettings",
     "GBuffer",
     "Light",
     "Look",

@@ -182,20 +182,33 @@ class Camera:
         )
 
 
+#: Largest percentage-closer filter step of a shadow, in shadow-map texels.
+MAX_SHADOW_SOFTNESS = 8.0
+
+
 @dataclass(frozen=True)
 class Light:
     """A light. ``kind`` is ``"directional"`` (``vector`` = direction FROM the surface TOWARD
     the light) or ``"point"`` (``vector`` = position). The first light of a list is the key light.
 
+    ``shadows``: the light casts shadows (a shadow map of the plan's shadow pass: an
+    orthographic one fitted to the scene's bounds for a directional light, six cube faces for
+    a point light); ``shadow_softness``: the percentage-closer filter's step in shadow-map
+    texels (a 3 x 3 grid of bilinear depth comparisons; 0 = one comparison, the hardest edge).
+
     Examples
     --------
     >>> Light.directional((0, 1, 1)).vector[1] > 0.7
+    True
+    >>> Light.point((0, 3, 0), shadows=True).shadows
     True
     """
 
     kind: str
     vector: tuple[float, float, float]
     intensity: float = 1.0
+    shadows: bool = False
+    shadow_softness: float = 1.0
 
     def __post_init__(self):
         if self.kind not in ("directional", "point"):
@@ -212,14 +225,29 @@ class Light:
             "intensity",
             check_number(self.intensity, where="light intensity", error=RendererError, low=0.0),
         )
+        if not isinstance(self.shadows, bool):
+            raise RendererError(f"light shadows must be true or false, got {self.shadows!r}")
+        object.__setattr__(
+            self,
+            "shadow_softness",
+            check_number(
+                self.shadow_softness,
+                where="light shadow_softness",
+                error=RendererError,
+                low=0.0,
+                high=MAX_SHADOW_SOFTNESS,
+            ),
+        )
 
     @classmethod
-    def directional(cls, direction, intensity: float = 1.0) -> Light:
-        return cls("directional", direction, intensity)
+    def directional(cls, direction, intensity: float = 1.0, **shadow) -> Light:
+        """A directional light (``shadow``: ``shadows``, ``shadow_softness``)."""
+        return cls("directional", direction, intensity, **shadow)
 
     @classmethod
-    def point(cls, position, intensity: float = 1.0) -> Light:
-        return cls("point", position, intensity)
+    def point(cls, position, intensity: float = 1.0, **shadow) -> Light:
+        """A point light (``shadow``: ``shadows``, ``shadow_softness``)."""
+        return cls("point", position, intensity, **shadow)
 
     def to_vec4(self) -> tuple[float, float, float, float]:
         """xyz + w: w = 0 direction, w = 1 position, so ``l = normalize(xyz - w * P)``."""

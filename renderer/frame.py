@@ -26,8 +26,11 @@ class Frame:
         blending: ``alpha`` (H, W) (tone.a, times model.a when blending, whatever the alpha
         mode), ``x`` and ``D`` (H, W) (the texture coordinates used), ``depth`` (H, W)
         (distance along the view axis, 0 where uncovered), ``normal`` (H, W, 3) (view-space
-        shading normal), ``coverage`` (H, W) (1 where a surface is, else 0), ``uv`` (H, W, 2).
-        Uncovered pixels hold 0 in every AOV. Empty when rendered with ``aovs=False``.
+        shading normal), ``coverage`` (H, W) (1 where a surface is, else 0), ``uv`` (H, W, 2);
+        a scene's frame (and one with cast shadows) also ``object`` (H, W) (the object's
+        index, -1 where none) and ``shadow`` (H, W) (the key light's visibility, 1 lit to 0
+        blocked). Uncovered pixels hold 0 in every AOV but ``object``. Empty when rendered
+        with ``aovs=False``.
     info : what produced it: ``params`` (every look parameter with automatic values
         resolved), ``time``, ``camera``, ``lights``, ``look``.
     """
@@ -44,7 +47,8 @@ class Frame:
     def aov_channels(self) -> dict[str, np.ndarray]:
         """Every AOV as named (H, W) float32 channels for one multi-channel EXR.
 
-        Names: ``x, D, depth, alpha, coverage, normal.X, normal.Y, normal.Z, uv.U, uv.V``.
+        Names: ``x, D, depth, alpha, coverage, normal.X, normal.Y, normal.Z, uv.U, uv.V``,
+        and a scene's ``object, shadow``.
 
         Examples
         --------
@@ -54,7 +58,7 @@ class Frame:
         ['uv.U', 'uv.V', 'x']
         """
         out: dict[str, np.ndarray] = {}
-        for name in ("x", "D", "depth", "alpha", "coverage", "normal", "uv"):
+        for name in ("x", "D", "depth", "alpha", "coverage", "normal", "uv", "object", "shadow"):
             if name not in self.aovs:
                 continue
             arr = self.aovs[name]

@@ -30,6 +30,8 @@ class Mesh:
     texture : (H, W, 4) float32 sRGB straight-alpha base-colour image (row 0 = top), or None.
     base_color : RGBA sRGB material colour, multiplied with texture / vertex colour.
     name : for messages.
+    material : the model file's material name ("" when it has none): a scene may give a
+        material its own look.
     """
 
     positions: np.ndarray
@@ -40,6 +42,7 @@ class Mesh:
     texture: np.ndarray | None = None
     base_color: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     name: str = "mesh"
+    material: str = ""
 
     def __post_init__(self):
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float32)

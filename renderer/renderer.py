@@ -22,6 +22,7 @@ import moderngl
 import numpy as np
 
 from .camera import Camera, Light
+from .drawable import Drawable, batches
 from .errors import RendererError
 from .frame import Frame
 from .gbuffer import GBuffer
@@ -43,14 +44,18 @@ from .plan import (
     STANDARD_TARGETS,
     Draw,
     FrameContext,
+    FrameSettings,
     Pass,
     PerMesh,
     Plan,
+    PlanPart,
     Target,
     color_pass_defines,
     evaluate_rules,
     render_plan,
+    scene_plan,
     shade_plan,
+    shadow_slots,
     uniform_values,
     xtoon_uniforms,
 )
@@ -103,10 +108,12 @@ def _tone_shape(gtone) -> ToneShape:
     return ToneShape(frames=gtone.frames)
 
 
-def _per_mesh_value(mesh: Mesh, what: str):
+def _per_mesh_value(mesh: Mesh, what: str, obj: int):
     if what == "base_color":  # the material colour, linear rgb and alpha
         bc = np.asarray(mesh.base_color, dtype=np.float64)
         return (*srgb_to_linear(bc[:3]), bc[3])
+    if what == "object_index":
+        return float(obj)
     return np.eye(4) if what == "model_matrix" else np.eye(3)  # world-space vertices
 
 
@@ -247,14 +254,19 @@ class Renderer:
         obj = self._targets.get(key)
         if obj is not None:
             return obj
-        ctx, size = self.ctx, self.size
+        ctx, size = self.ctx, tuple(target.size or self.size)
         if target.samples > ctx.max_samples:
             raise RendererError(
                 f"samples={target.samples} exceeds this GPU's maximum of {ctx.max_samples}"
             )
         ms = 0 if target.samples == 1 else target.samples
         try:
-            if target.kind == "depth":
+            if target.kind == "shadow":  # sampled with depth comparison (sampler2DShadow)
+                obj = self._own("texture", ctx.depth_texture(size))
+                obj.compare_func = "<="
+                obj.filter = (moderngl.LINEAR, moderngl.LINEAR)  # bilinear comparisons
+                obj.repeat_x = obj.repeat_y = False
+            elif target.kind == "depth":
                 obj = self._own("renderbuffer", ctx.depth_renderbuffer(size, samples=ms))
             elif ms:
                 obj = self._own(
@@ -606,14 +618,72 @@ class Renderer:
         look = Look() if look is None else look
         if not isinstance(look, Look):
             raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
-        tone = self._tone_for(look, tone_texture)
-        if look.pattern_space == "uv" and any(m.uvs is None for m in meshes):
-            names = ", ".join(m.name for m in meshes if m.uvs is None)
-            raise RendererError(
-                f"pattern_space 'uv' needs texture coordinates; {names} has none "
-                "(pattern_space 'object' needs no UVs)"
-            )
-        bounds = model_bounds(meshes).astype(np.float64)
+        return self._draw_frame(
+            [Drawable(tuple(meshes), tone_texture, look)],
+            camera=camera,
+            lights=lights,
+            time=time,
+            aovs=aovs,
+            frame=None,
+        )
+
+    @_in_context
+    def render_scene(
+        self,
+        drawables: Sequence[Drawable],
+        *,
+        camera: Camera | None = None,
+        lights: Sequence[Light] | None = None,
+        time: float = 0.0,
+        aovs: bool = True,
+        frame: FrameSettings | None = None,
+    ) -> Frame:
+        """Render several objects, each with its own look and tone texture, in one frame.
+
+        ``drawables`` (:class:`renderer.drawable.Drawable`, world-space meshes) are drawn in
+        one depth buffer: each with its own programs, tone texture or art map and shape
+        abstraction; the frame's rules (depth and focus ranges, OIT depth, object-space
+        pattern scale) read the scene's bounds, so one look means the same on every object.
+        Drawables with an equal look and the same tone texture are one batch
+        (:func:`renderer.drawable.batches`). ``frame`` (:class:`renderer.plan.FrameSettings`):
+        background, MSAA samples, outline (between objects too), shadow map size; the
+        drawables' looks' own are not used. Lights with ``shadows`` cast them (at most four):
+        each light's term of x is multiplied by its visibility (see the x sources in
+        :mod:`renderer.sources`), D is unchanged. ``camera``: default, every object framed.
+
+        The frame's AOVs add ``object`` (the drawable's ``object`` index, -1 where none) and
+        ``shadow`` (the key light's visibility at the nearest surface: 1 lit, 0 blocked;
+        0 where none) to :meth:`render`'s.
+        """
+        if isinstance(drawables, Drawable) or not isinstance(drawables, Sequence):
+            raise RendererError("drawables must be a list of renderer.Drawable")
+        if not drawables or not all(isinstance(d, Drawable) for d in drawables):
+            raise RendererError("drawables must be a non-empty list of renderer.Drawable")
+        names = [d.name for d in drawables]
+        if len(set(names)) != len(names):
+            dup = sorted({n for n in names if names.count(n) > 1})
+            raise RendererError(f"drawable names must be unique, got {', '.join(dup)} twice")
+        frame = FrameSettings() if frame is None else frame
+        if not isinstance(frame, FrameSettings):
+            raise RendererError(f"frame must be a FrameSettings, got {type(frame).__name__}")
+        state = self._draw_frame(
+            list(drawables), camera=camera, lights=lights, time=time, aovs=aovs, frame=frame
+        )
+        return self._read_frame(state, aovs=aovs)
+
+    def _draw_frame(self, drawables, *, camera, lights, time, aovs, frame) -> dict:
+        """Draw ``drawables``; ``frame`` None: one object, the look's frame (:meth:`render`)."""
+        single = frame is None
+        tones = [self._tone_for(d.look, d.tone) for d in drawables]
+        for d in drawables:
+            if d.look.pattern_space == "uv" and any(m.uvs is None for m in d.meshes):
+                names = ", ".join(m.name for m in d.meshes if m.uvs is None)
+                raise RendererError(
+                    f"pattern_space 'uv' needs texture coordinates; {names} has none "
+                    "(pattern_space 'object' needs no UVs)"
+                )
+        every = [m for d in drawables for m in d.meshes]
+        bounds = model_bounds(every).astype(np.float64)
         w, h = self.size
         if camera is None:
             camera = Camera.frame(bounds, aspect=w / h)
@@ -622,34 +692,85 @@ class Renderer:
         lights = default_lights(camera) if lights is None else list(lights)
         if not lights or not all(isinstance(li, Light) for li in lights):
             raise RendererError("lights must be a non-empty list of renderer.Light")
-        if "u_light_count" in look.sources[0].uniforms and len(lights) > MAX_LIGHTS:
-            raise RendererError(
-                f"x_source={look.x_source!r} loops over at most {MAX_LIGHTS} lights, got "
-                f"{len(lights)} (light_direction sources take any number)"
-            )
+        for d in drawables:
+            if "u_light_count" in d.look.sources[0].uniforms and len(lights) > MAX_LIGHTS:
+                raise RendererError(
+                    f"x_source={d.look.x_source!r} loops over at most {MAX_LIGHTS} lights, got "
+                    f"{len(lights)} (light_direction sources take any number)"
+                )
         try:
             time = float(time)
         except (TypeError, ValueError):
             raise RendererError(f"time must be a number, got {time!r}") from None
         if not math.isfinite(time):
             raise RendererError(f"time must be finite, got {time!r}")
-        params = resolve_params(look, camera=camera, bounds=bounds)
-        gtone = self._gpu_tone(tone)
-        gmeshes = [self._gpu_mesh(m) for m in meshes]
-        if look.shape == "smooth":
-            self._upload_smooth(meshes, gmeshes, params["smooth_iterations"])
-        plan = render_plan(look, _tone_shape(gtone), aovs=aovs)
+        if single:
+            frame_settings = FrameSettings.of_look(drawables[0].look)
+        else:
+            frame_settings = frame
+        try:
+            slots = shadow_slots(lights, frame_settings.shadow_map_size)
+        except LookError as exc:
+            raise RendererError(str(exc)) from None
+        groups = [[drawables[0]]] if single else batches(drawables)
+        # Every mesh and tone texture of the frame stays uploaded while it is drawn.
+        self._meshes.capacity = max(self._meshes.capacity, len(every))
+        self._tones.capacity = max(self._tones.capacity, len(groups))
+        tone_of = {id(d): t for d, t in zip(drawables, tones, strict=True)}
+        parts, inputs, geometry, objects, params = [], {}, {}, {}, {}
+        casters = []
+        for group in groups:
+            first = group[0]
+            look = first.look
+            gtone = self._gpu_tone(tone_of[id(first)])
+            name = first.name
+            tone_input = "tone" if single else f"tone.{name}"
+            inputs[tone_input] = gtone.tex
+            items = []
+            for d in group:
+                gmeshes = [self._gpu_mesh(m) for m in d.meshes]
+                if look.shape == "smooth":
+                    iterations = resolve_params(look, camera=camera, bounds=bounds)[
+                        "smooth_iterations"
+                    ]
+                    self._upload_smooth(list(d.meshes), gmeshes, iterations)
+                pairs = list(zip(d.meshes, gmeshes, [d.object] * len(gmeshes), strict=True))
+                items += pairs
+                if d.casts_shadows:
+                    casters += pairs
+            geometry[name] = items
+            objects[name] = model_bounds([m for d in group for m in d.meshes]).astype(np.float64)
+            params[name] = resolve_params(look, camera=camera, bounds=bounds)
+            parts.append(
+                PlanPart(name, look, _tone_shape(gtone), receives_shadows=first.receives_shadows)
+            )
+        geometry["casters"] = casters
+        if single:
+            look = drawables[0].look
+            plan = render_plan(
+                look,
+                parts[0].tone,
+                aovs=aovs,
+                shadows=slots,
+                shadow_map_size=frame_settings.shadow_map_size,
+            )
+            geometry = {"model": geometry["model"], "casters": casters}
+            objects = None
+        else:
+            plan = scene_plan(parts, frame_settings, aovs=aovs, shadows=slots)
         ctx = FrameContext(camera, bounds, tuple(lights), time, self.size)
-        pairs = list(zip(meshes, gmeshes, strict=True))
-        self._run(plan, ctx, {"tone": gtone.tex}, meshes={"model": pairs})
-        return {
-            "params": params,
+        self._run(plan, ctx, inputs, meshes=geometry, objects=objects)
+        info = {
+            "params": params[parts[0].name] if single else params,
             "time": time,
             "camera": camera,
             "lights": lights,
-            "look": look,
+            "look": drawables[0].look if single else frame_settings,
             "plan": plan,
         }
+        if not single:
+            info["batches"] = [[d.name for d in g] for g in groups]
+        return info
 
     def _upload_smooth(self, meshes, gmeshes, iterations: int) -> None:
         for mesh, g in zip(meshes, gmeshes, strict=True):
@@ -661,9 +782,13 @@ class Renderer:
         self, plan: Plan, ctx: FrameContext, inputs: dict, *, meshes=None, objects=None
     ) -> None:
         """Run ``plan`` for the frame ``ctx``: ``inputs`` maps its input resources to GL
-        textures, ``meshes`` each draw geometry (an object name) to its (Mesh, GpuMesh)
-        pairs, ``objects`` an object name to its bounds (for rule calls on that object)."""
-        meshes = meshes or {}
+        textures, ``meshes`` each draw geometry (an object name) to its (Mesh, GpuMesh) or
+        (Mesh, GpuMesh, object index) items, ``objects`` an object name to its bounds (for
+        rule calls on that object)."""
+        meshes = {
+            k: [item if len(item) == 3 else (*item, 0) for item in items]
+            for k, items in (meshes or {}).items()
+        }
         try:
             results = evaluate_rules(plan, ctx, objects)
         except RuleError as exc:
@@ -696,11 +821,25 @@ class Renderer:
         st, ctx = p.state, self.ctx
         fbo = self._framebuffer(plan, p.targets, p.depth)
         fbo.use()
-        if st.clear_color is not None or st.clear_depth is not None:
+        if st.clear_color is not None and st.clear_depth is None and p.depth is not None:
+            # Colour only: the depth buffer holds the earlier passes' surfaces.
+            colors = self._framebuffer(plan, p.targets, None)
+            colors.use()
+            colors.clear(*st.clear_color)
+            fbo.use()
+        elif st.clear_color is not None or st.clear_depth is not None:
             if p.depth is not None:
                 fbo.depth_mask = True
             depth = 1.0 if st.clear_depth is None else st.clear_depth
             fbo.clear(*(st.clear_color or (0.0, 0.0, 0.0, 0.0)), depth=depth)
+        if st.clear_color is not None:
+            own = [t for t in p.targets if plan.targets[t].clear is not None]
+            for t in own:  # a target with its own clear value (the object AOV's -1)
+                single = self._framebuffer(plan, (t,), None)
+                single.use()
+                single.clear(*plan.targets[t].clear)
+            if own:
+                fbo.use()
         if not st.color_write:
             # Into the same depth buffer with no colour attachment (moderngl's color_mask
             # did not take effect on llvmpipe).
@@ -722,6 +861,10 @@ class Renderer:
             ctx.blend_func = tuple(_FACTORS[f] for f in st.blend)
         if st.cull is not None:
             ctx.cull_face = st.cull
+        if st.viewport is not None:
+            fbo.viewport = st.viewport
+        elif fbo.viewport != (0, 0, *fbo.size):
+            fbo.viewport = (0, 0, *fbo.size)
         return fbo
 
     def _run_draw(self, plan, d: Draw, results, inputs, resolved, meshes, *, flip: bool) -> None:
@@ -742,9 +885,9 @@ class Renderer:
             self._fullscreen_vao(prog).render(moderngl.TRIANGLES, vertices=3)
             return
         per_mesh = {k: v.what for k, v in d.uniforms.items() if isinstance(v, PerMesh)}
-        for mesh, g in meshes[d.geometry]:
+        for mesh, g, obj in meshes[d.geometry]:
             for name, what in per_mesh.items():
-                values[name] = _per_mesh_value(mesh, what)
+                values[name] = _per_mesh_value(mesh, what, obj)
             if base_unit is not None:
                 (g.texture.tex if g.texture is not None else self._white).use(location=base_unit)
             prog.set(values)

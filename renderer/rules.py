@@ -231,6 +231,155 @@ def tone_frames_rule(ctx, *, frames: int) -> dict[str, tuple]:
     return {"u_tone_frames": (f0 % frames, (f0 + 1) % frames, ctx.time - f0)}
 
 
+# ------------------------------------------------------------------------ shadow maps
+#: Views of a shadow-casting light: a directional light's one orthographic map, a point
+#: light's six cube faces (+x, -x, +y, -y, +z, -z from the light), tiled 3 x 2 in one map.
+SHADOW_VIEWS = {"directional": 1, "point": 6}
+#: The cube faces' look-at axis and up vector, in the order of :data:`SHADOW_VIEWS`.
+CUBE_FACES = (
+    ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+    ((-1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+    ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+    ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
+    ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+    ((0.0, 0.0, -1.0), (0.0, 1.0, 0.0)),
+)
+#: Normal offset of the receiving point, in shadow-map texels (times sin of the angle to the
+#: light). The filter's comparisons are made against the receiver's tangent plane (see
+#: ``shaders/shadows.glsl``), which is what keeps a flat receiver free of acne at every angle;
+#: this small offset covers curved, faceted receivers (the map holds the flat triangles, the
+#: shading the interpolated normal) and stays under a texel, so the shadow stays attached.
+SHADOW_OFFSET_TEXELS = 0.75
+#: Depth comparison bias: a quarter of a texel's worth of depth (quantisation alone).
+SHADOW_DEPTH_BIAS_TEXELS = 0.25
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.linalg.norm(v)
+
+
+def look_at(eye, forward, up) -> np.ndarray:
+    """(4, 4) world -> view matrix of an eye looking along ``forward`` (down -z)."""
+    f = _unit(forward)
+    s = _unit(np.cross(f, up))
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ np.asarray(eye, dtype=np.float64)
+    return m
+
+
+def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
+    """(4, 4) OpenGL orthographic projection (view depth near..far -> NDC z -1..1)."""
+    m = np.eye(4)
+    m[0, 0], m[0, 3] = 2.0 / (right - left), -(right + left) / (right - left)
+    m[1, 1], m[1, 3] = 2.0 / (top - bottom), -(top + bottom) / (top - bottom)
+    m[2, 2], m[2, 3] = -2.0 / (far - near), -(far + near) / (far - near)
+    return m
+
+
+def perspective(tan_half: float, near: float, far: float) -> np.ndarray:
+    """(4, 4) OpenGL perspective projection, square, tan(fov / 2) = ``tan_half``."""
+    m = np.zeros((4, 4))
+    m[0, 0] = m[1, 1] = 1.0 / tan_half
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def _filter_reach(softness: float) -> float:
+    """Texels the percentage-closer filter compares beyond the point: its step and the
+    bilinear footprint."""
+    return float(softness) + 1.0
+
+
+def directional_shadow(light, bounds, *, size: int):
+    """A directional light's shadow view: an orthographic box fitted to ``bounds`` as seen
+    from the light (its 8 corners in the light's axes, widened so that the filter never reads
+    outside the map), and the slot's (texel size, normal offset, depth bias, filter step)."""
+    f = -np.asarray(light.vector, dtype=np.float64)  # from the light toward the scene
+    up = (0.0, 1.0, 0.0) if abs(f[1]) < 0.99 else (1.0, 0.0, 0.0)
+    centre = np.asarray(bounds, dtype=np.float64).mean(axis=0)
+    view = look_at(centre, f, up)
+    corners = bounds_corners(bounds) - centre
+    x, y, depth = corners @ view[0, :3], corners @ view[1, :3], corners @ f
+    extent = max(float(np.ptp(x)), float(np.ptp(y)), bounds_radius(bounds) * 1e-3, 1e-9)
+    # widen by the filter's reach + 2 texels on each side: ext' = ext / (1 - 2 k / size)
+    k = _filter_reach(light.shadow_softness) + 2.0
+    half = 0.5 * extent / (1.0 - 2.0 * k / size)
+    cx, cy = (x.max() + x.min()) / 2, (y.max() + y.min()) / 2
+    pad = 0.01 * max(float(np.ptp(depth)), extent) + 1e-6
+    near, far = float(depth.min()) - pad, float(depth.max()) + pad
+    proj = orthographic(cx - half, cx + half, cy - half, cy + half, near, far)
+    texel = 2.0 * half / size
+    bias = SHADOW_DEPTH_BIAS_TEXELS * texel / (far - near)  # window depth is linear here
+    params = (texel, SHADOW_OFFSET_TEXELS, bias, float(light.shadow_softness))
+    return [proj @ view], params
+
+
+def cube_guard(softness: float) -> int:
+    """Texels each cube face's tile reaches past its 90 degrees, so that the filter's
+    comparisons near a face's edge read that face's own depths."""
+    return int(math.ceil(_filter_reach(softness))) + 1
+
+
+def point_shadow(light, bounds, *, size: int):
+    """A point light's six cube-face views (perspective, 90 degrees plus a guard band of
+    :func:`cube_guard` texels, near and far planes holding ``bounds``), each rendered into a
+    tile of ``size`` texels of the map, and the slot's (texel size per unit of distance along
+    the face's axis, normal offset, depth bias, filter step)."""
+    pos = np.asarray(light.vector, dtype=np.float64)
+    b = np.asarray(bounds, dtype=np.float64)
+    radius = max(bounds_radius(b), 1e-9)
+    nearest = float(np.linalg.norm(pos - np.clip(pos, b[0], b[1])))  # 0 inside the box
+    farthest = float(np.linalg.norm(bounds_corners(b) - pos, axis=1).max())
+    near = max(0.5 * nearest, 1e-2 * radius)
+    far = max(farthest * 1.01, near * 1.01 + 1e-6)
+    g = cube_guard(light.shadow_softness)
+    tan_half = size / (size - 2.0 * g)
+    proj = perspective(tan_half, near, far)
+    views = [proj @ look_at(pos, axis, up) for axis, up in CUBE_FACES]
+    texel = 2.0 * tan_half / size  # world size of a texel at unit distance along the axis
+    mid = max(float(np.linalg.norm(b.mean(axis=0) - pos)), near)
+    # window depth per unit of distance at the scene's middle distance: f n / ((f - n) d^2)
+    slope = far * near / ((far - near) * mid * mid)
+    bias = SHADOW_DEPTH_BIAS_TEXELS * texel * mid * slope
+    params = (texel, SHADOW_OFFSET_TEXELS, bias, float(light.shadow_softness))
+    return views, params
+
+
+def shadows_rule(ctx, *, slots) -> dict[str, np.ndarray]:
+    """Shadow maps: every shadow-casting light's views and filter settings, from the lights
+    and the scene's bounds.
+
+    ``slots``: ``(light index, map size)`` per shadow-casting light (the light's
+    ``shadow_softness`` is its filter step). Sets ``u_shadow_matrices`` (every slot's views
+    in order: world -> the map's clip space), ``u_shadow_params`` (per slot: texel size,
+    normal offset in texels, depth bias, filter step), ``u_shadow_lights`` (per slot: the
+    light as ``u_key_light``) and ``u_shadow_intensity`` (per slot: its intensity).
+    """
+    lights = list(ctx.lights)
+    matrices, params, vecs, weights = [], [], [], []
+    for index, size in slots:
+        light = lights[int(index)]
+        if light.kind == "directional":
+            views, prm = directional_shadow(light, ctx.bounds, size=int(size))
+        else:
+            views, prm = point_shadow(light, ctx.bounds, size=int(size))
+        matrices += views
+        params.append(prm)
+        vecs.append(light_vec4(light))
+        weights.append(float(light.intensity))
+    return {
+        "u_shadow_matrices": np.array(matrices),
+        "u_shadow_params": np.array(params),
+        "u_shadow_lights": np.array(vecs),
+        "u_shadow_intensity": np.array(weights),
+    }
+
+
 def clip_planes(eye, target, bounds) -> tuple[float, float]:
     """tonekit's automatic clip planes for a camera at ``eye`` looking at ``target``: the
     whole of ``bounds`` between them, with room (``tonekit render --eye`` without
@@ -292,6 +441,12 @@ _LIGHT_UNIFORMS = (
     "u_ld_sum",
     "u_ld_count",
 )
+_SHADOW_UNIFORMS = (
+    "u_shadow_matrices",
+    "u_shadow_params",
+    "u_shadow_lights",
+    "u_shadow_intensity",
+)
 #: Every rule, by name.
 RULES: dict[str, Rule] = {
     r.name: r
@@ -311,5 +466,8 @@ RULES: dict[str, Rule] = {
         _rule("pattern_scale", pattern_scale_rule, {"camera", "bounds", "size"},
               ("u_pattern_scale",), ("space", "scale", "tam_size")),
         _rule("tone_frames", tone_frames_rule, {"time"}, ("u_tone_frames",), ("frames",)),
+        # Not yet run by look.js or the Blender script: the scene exports turn it on.
+        _rule("shadows", shadows_rule, {"lights", "bounds"}, _SHADOW_UNIFORMS, ("slots",),
+              exported=False),
     )
 }  # fmt: skip

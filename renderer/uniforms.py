@@ -78,6 +78,36 @@ UNIFORMS: dict[str, Uniform] = {
     "u_shape_inv_axes2": Uniform("vec3", "1 / a_i^2 for the bounds' half extents", "model"),
     "u_view": Uniform("mat4", "view matrix (AOV pass: view-space normals)", "camera"),
     "u_oit_depth": Uniform("vec2", "layered alpha: (z_near, 1 / (z_far - z_near))", "camera"),
+    "u_object": Uniform(
+        "float", "AOV pass of a scene: the object's index (the AOV object)", "material"
+    ),
+    "u_shadow_matrices": Uniform(
+        "mat4[XT_SHADOW_VIEW_COUNT]",
+        "every shadow view, slot by slot: world -> shadow-map clip space (a directional "
+        "light's orthographic box, a point light's six cube faces)",
+        "lights",
+    ),
+    "u_shadow_params": Uniform(
+        "vec4[XT_SHADOWS]",
+        "per shadow slot: texel size (world; a point light's per unit of distance), normal "
+        "offset (texels), depth bias (window depth), filter step (texels)",
+        "lights",
+    ),
+    "u_shadow_lights": Uniform(
+        "vec4[XT_SHADOWS]", "per shadow slot: its light, as u_key_light", "lights"
+    ),
+    "u_shadow_intensity": Uniform(
+        "float[XT_SHADOWS]", "per shadow slot: its light's intensity", "lights"
+    ),
+    **{
+        f"u_shadow_map{k}": Uniform(
+            "sampler",
+            f"shadow slot {k}: its depth map (compared, sampler2DShadow; a point light's six "
+            "faces tiled 3 x 2)",
+            "unit",
+        )
+        for k in range(4)
+    },
 }
 
 
@@ -103,6 +133,13 @@ OUTPUT_UNIFORMS: dict[str, Uniform] = {
     "u_aov_a": Uniform("sampler", "AOV pass target 0: (x, D, alpha, coverage)", "unit"),
     "u_aov_b": Uniform(
         "sampler", "AOV pass target 1: (view-space normal, depth along the view axis)", "unit"
+    ),
+    "u_aov_d": Uniform("sampler", "AOV pass target 3 of a scene: (object, shadow)", "unit"),
+    "u_under": Uniform(
+        "sampler",
+        "layered alpha over other objects: the colour of the opaque, front and naive passes, "
+        "premultiplied linear",
+        "unit",
     ),
     "u_outline_radius": Uniform("int", "outline: neighbours searched, ceil(width) pixels", "look"),
     "u_outline_r2": Uniform("float", "outline: width^2 (+ 1e-3), the search disk", "look"),

@@ -1,4 +1,4 @@
-"""Shading render passes frame by frame: in this process, local workers, or a Dask cluster.
+"""Frames as tasks: in this process, local workers, or a Dask cluster (:func:`run_tasks`).
 
 A frame of ``tonekit shade`` is one :class:`ShadeJob`: read its passes, find its
 camera, shade them with the preset's look (:meth:`renderer.Renderer.shade`) and write
@@ -7,7 +7,8 @@ independent, so :func:`run_jobs` runs them in order here, or as tasks on
 ``dask.distributed`` workers (``--workers N`` starts a ``LocalCluster`` of N processes;
 ``--scheduler ADDRESS`` uses a running one): each worker process keeps one EGL
 context (one :class:`renderer.Renderer` per image size), and the bytes written are
-the same as a local run's.
+the same as a local run's. :func:`run_tasks` is the runner itself, which ``tonekit render``'s
+shots of a scene use too (:mod:`tonekit.scenes.shot`).
 """
 
 from __future__ import annotations
@@ -187,81 +188,131 @@ def run_jobs(
 
     The tone texture is made once, here, and sent to the workers.
     """
-    from tonekit.progress import progress
-
     if not jobs:
         return 0
     tone = preset.make_texture()
+    run_tasks(
+        _shade_task,
+        jobs,
+        {"preset": preset, "tone": tone},
+        name_of=lambda job: job.passes,
+        workers=workers,
+        scheduler=scheduler,
+        quiet=quiet,
+        desc="shade",
+        error=ShadeError,
+        verb="shaded",
+    )
+    return len(jobs)
+
+
+def run_tasks(
+    task,
+    jobs,
+    shared: dict,
+    *,
+    name_of,
+    workers: int = 1,
+    scheduler: str | None = None,
+    quiet: bool = False,
+    desc: str = "frames",
+    error: type[Exception] = TonekitError,
+    verb: str = "done",
+) -> list:
+    """``task(job, **shared)`` for every job, returning the results in job order: in this
+    process, in order, with ``workers=1`` and no ``scheduler``; else as tasks of a
+    ``dask.distributed`` cluster (``workers`` local processes, or the running one at
+    ``scheduler``), ``shared`` scattered once to every worker. ``tonekit shade``'s frames
+    and ``tonekit render``'s shots both run here.
+
+    A progress bar counts the finished jobs (``desc``). A job's user error
+    (:func:`tonekit.errors.user_error_types`) stops the run as ``error`` with its one line,
+    naming the job (``name_of(job)``); a bug raises its traceback; workers that die end it
+    as ``error``, naming the jobs not ``verb``.
+    """
+    from tonekit.progress import progress
+
+    jobs = list(jobs)
+    if not jobs:
+        return []
     if workers == 1 and scheduler is None:
-        with progress(total=len(jobs), desc="shade", quiet=quiet or len(jobs) == 1) as bar:
+        out = []
+        with progress(total=len(jobs), desc=desc, quiet=quiet or len(jobs) == 1) as bar:
             for job in jobs:
-                shade_frame(job, preset, tone)
+                out.append(task(job, **shared))
                 bar.update(1)
-        return len(jobs)
+        return out
     try:
         from dask.distributed import Client, as_completed
     except ImportError:
-        raise ShadeError(
+        raise error(
             "--workers/--scheduler need dask.distributed: pip install 'tonekit[cluster]'"
         ) from None
-    finished: set[int] = set()
+    results: dict[int, object] = {}
     try:
         with _quiet_dask():
             cluster = local_cluster(workers) if scheduler is None else None
             try:
                 with Client(scheduler or cluster) as client:
-                    shared_tone, shared_preset = client.scatter([tone, preset], broadcast=True)
+                    names = list(shared)
+                    scattered = client.scatter([shared[k] for k in names], broadcast=True)
+                    remote = dict(zip(names, scattered, strict=True))
                     futures = {
-                        client.submit(_shade_task, job, shared_preset, shared_tone, pure=False): i
+                        client.submit(_run_task, task, job, name_of(job), remote, pure=False): i
                         for i, job in enumerate(jobs)
                     }
-                    with progress(total=len(jobs), desc="shade", quiet=quiet) as bar:
+                    with progress(total=len(jobs), desc=desc, quiet=quiet) as bar:
                         for future in as_completed(futures):
                             outcome = future.result()
                             if isinstance(outcome, FrameFailure):
                                 client.cancel(list(futures))
-                                outcome.reraise()
-                            finished.add(futures[future])
+                                outcome.reraise(error)
+                            results[futures[future]] = outcome
                             bar.update(1)
             finally:
                 if cluster is not None:
                     cluster.close()
     except _cluster_errors() as exc:
-        left = [job.passes for i, job in enumerate(jobs) if i not in finished]
-        raise ShadeError(
-            f"{_frames(left)} not shaded: the Dask workers failed "
+        left = [name_of(job) for i, job in enumerate(jobs) if i not in results]
+        raise error(
+            f"{_frames(left)} not {verb}: the Dask workers failed "
             f"({'RuntimeError' if isinstance(exc, _NannyFailed) else type(exc).__name__}: "
             f"{_first_line(exc)})"
         ) from None
-    return len(jobs)
+    return [results[i] for i in range(len(jobs))]
 
 
 @dataclass(frozen=True)
 class FrameFailure:
-    """A frame that failed on a Dask worker, sent back as data (not as an exception, which
+    """A job that failed on a Dask worker, sent back as data (not as an exception, which
     Dask would log on the worker and might not unpickle): the user error's message, or a
     bug's traceback."""
 
-    passes: str
+    name: str
     message: str
     traceback: str | None = None  # None: a user error (one line)
 
-    def reraise(self):
+    def reraise(self, error: type[Exception] = TonekitError):
         if self.traceback is None:
-            raise ShadeError(self.message)
-        raise RuntimeError(f"shading {self.passes} failed on a Dask worker:\n{self.traceback}")
+            raise error(self.message)
+        raise RuntimeError(f"{self.name} failed on a Dask worker:\n{self.traceback}")
 
 
-def _shade_task(job: ShadeJob, preset, tone):
-    """:func:`shade_frame` on a worker: its output path, or a :class:`FrameFailure`."""
+def _run_task(task, job, name: str, shared: dict):
+    """``task(job, **shared)`` on a worker: its result, or a :class:`FrameFailure`."""
     from tonekit.errors import user_error_types
 
     try:
-        return shade_frame(job, preset, tone)
+        return task(job, **shared)
     except user_error_types() as exc:
-        return FrameFailure(job.passes, str(exc))
+        return FrameFailure(name, str(exc))
     except Exception:  # a bug: its traceback goes back to the client, which raises it
-        return FrameFailure(job.passes, "", traceback.format_exc())
+        return FrameFailure(name, "", traceback.format_exc())
+
+
+def _shade_task(job: ShadeJob, *, preset, tone):
+    """:func:`shade_frame` as a task."""
+    return shade_frame(job, preset, tone)
 
 
 def _cluster_errors() -> tuple[type[BaseException], ...]:

@@ -72,6 +72,7 @@ def _to_y_up(meshes: list[Mesh]) -> list[Mesh]:
             texture=m.texture,
             base_color=m.base_color,
             name=m.name,
+            material=m.material,
         )
         for m in meshes
     ]

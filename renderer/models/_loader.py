@@ -324,7 +324,14 @@ def _geometry_to_mesh(
         texture=visual.texture,
         base_color=tuple(float(c) for c in visual.base_color),
         name=label,
+        material=_material_name(vis),
     )
+
+
+def _material_name(vis) -> str:
+    """The name of a visual's material (OBJ ``usemtl``, glTF ``materials[].name``), or ""."""
+    name = getattr(getattr(vis, "material", None), "name", None)
+    return name if isinstance(name, str) else ""
 
 
 _OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t][^\n#]*?(?<=[ \t/])[-+]?0+(?=[/ \t\r#]|$)", re.M)

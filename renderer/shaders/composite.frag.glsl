@@ -5,7 +5,11 @@
 uniform sampler2D u_color;        // premultiplied linear colour, or the OIT accumulation
 #ifdef COMPOSITE_OIT
 uniform sampler2D u_oit_weight;   // r: sum of w a
+#ifdef COMPOSITE_OIT_UNDER
+uniform sampler2D u_under;        // what the layers lie over: the other passes' colour
+#else
 uniform vec4 u_background;        // premultiplied linear
+#endif
 #endif
 #ifdef USE_OUTLINE
 uniform sampler2D u_aov_a;        // .a = coverage
@@ -15,6 +19,9 @@ uniform float u_outline_r2;
 uniform vec3 u_outline_color;     // linear
 uniform float u_depth_threshold;  // relative depth jump
 uniform float u_normal_cos;       // cos of the crease angle
+#ifdef OUTLINE_OBJECTS
+uniform sampler2D u_aov_d;        // .r = object index (a scene: edges between objects too)
+#endif
 
 // A covered pixel is on a line when a neighbour within the width is background
 // (silhouette), lies farther by more than the threshold (depth edge; the line goes on the
@@ -32,6 +39,10 @@ float outline_edge(ivec2 p) {
             vec4 bq = texelFetch(u_aov_b, q, 0);
             if (bq.w - b.w > u_depth_threshold * b.w) return 1.0;
             if (dot(b.xyz, bq.xyz) < u_normal_cos) return 1.0;
+#ifdef OUTLINE_OBJECTS
+            // another object: the line goes on the nearer side (both sides at equal depth)
+            if (texelFetch(u_aov_d, q, 0).r != texelFetch(u_aov_d, p, 0).r && bq.w >= b.w) return 1.0;
+#endif
         }
     }
     return 0.0;
@@ -53,7 +64,11 @@ void main() {
     float reveal = c.a;
     float wsum = texelFetch(u_oit_weight, p, 0).r;
     vec3 avg = wsum > 0.0 ? c.rgb / wsum : vec3(0.0);
+#ifdef COMPOSITE_OIT_UNDER
+    c = vec4(avg * (1.0 - reveal), 1.0 - reveal) + texelFetch(u_under, p, 0) * reveal;
+#else
     c = vec4(avg * (1.0 - reveal), 1.0 - reveal) + u_background * reveal;
+#endif
 #endif
 #ifdef USE_OUTLINE
     c = mix(c, vec4(u_outline_color, 1.0), outline_edge(p));

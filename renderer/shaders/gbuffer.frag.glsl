@@ -26,6 +26,9 @@ uniform sampler2D u_gb_uv;        // xy: texture coordinates
 #ifdef USE_BLEND
 uniform sampler2D u_gb_diffuse;   // linear straight-alpha diffuse colour
 #endif
+#ifdef GB_SHADOW
+uniform sampler2D u_gb_shadow;    // r: the key light's visibility (1 lit, 0 blocked)
+#endif
 uniform mat4 u_view;
 uniform vec4 u_background;        // premultiplied linear
 
@@ -72,6 +75,9 @@ void main() {
     vec3 n = normalize(nn);  // filtered silhouettes: shorter than 1
     float x, D;
     vec3 n_shade;
+#ifdef GB_SHADOW
+    xt_gb_key_visibility = clamp(texelFetch(u_gb_shadow, p, 0).r, 0.0, 1.0);
+#endif
     xtoon_eval(P, n, n, x, D, n_shade);
 #ifdef GB_UV
     vec4 tone = tone_at(x, D, P, n, texelFetch(u_gb_uv, p, 0).xy);

@@ -38,6 +38,10 @@ uniform mat4 u_view;
 layout(location = 0) out vec4 o_aov_a;  // x, D, alpha, coverage
 layout(location = 1) out vec4 o_aov_b;  // view-space shading normal, depth along the view axis
 layout(location = 2) out vec4 o_aov_c;  // u, v
+#ifdef AOV_SCENE
+uniform float u_object;
+layout(location = 3) out vec4 o_aov_d;  // object index, key light's visibility
+#endif
 #elif defined(PASS_OIT)
 uniform vec2 u_oit_depth;               // (z_near of the model, 1 / (z_far - z_near))
 layout(location = 0) out vec4 o_accum;  // rgb: sum of w a c; alpha: revealage (blend multiplies)
@@ -74,6 +78,13 @@ void main() {
     o_aov_a = vec4(x, D, a, 1.0);
     o_aov_b = vec4(mat3(u_view) * n_shade, view_depth(v_position));
     o_aov_c = vec4(v_uv, 0.0, 1.0);
+#ifdef AOV_SCENE
+#ifdef XT_VISIBILITY
+    o_aov_d = vec4(u_object, light_visibility(0, v_position, normalize(v_normal)), 0.0, 1.0);
+#else
+    o_aov_d = vec4(u_object, 1.0, 0.0, 1.0);
+#endif
+#endif
 #elif defined(PASS_OIT)
     // Weighted blended OIT (McGuire & Bavoil 2013) with a gentle depth weight on the model's
     // normalised depth zn: the nearest surface weighs 11x the farthest. (Their steep weights,

@@ -3,6 +3,7 @@
 #include "common.glsl"
 #include "camera.glsl"
 #include "lights.glsl"
+#include "shadows.glsl"
 
 // ---- detail D (attribute maps) -----------------------------------------------------------
 #if defined(D_SOURCE_CONSTANT)
@@ -75,22 +76,52 @@ vec3 xtoon_shape_normal(vec3 P, vec3 n, vec3 n_smooth, float s) {
 }
 
 // ---- tone x ------------------------------------------------------------------------------
-float xtoon_tone(vec3 P, vec3 n) {
+// With cast shadows (XT_VISIBILITY, shadows.glsl) each light's term is multiplied by its
+// visibility v: the Look table's x sources say what each does with it (renderer/sources.py).
+// n is the shading normal, n_geo the geometric one (the shadow lookup's normal offset).
+float xtoon_tone(vec3 P, vec3 n, vec3 n_geo) {
 #if defined(X_SOURCE_LAMBERT)
+#ifdef XT_VISIBILITY
+    return max(dot(n, key_light_dir(P)), 0.0) * light_visibility(0, P, n_geo);
+#else
     return max(dot(n, key_light_dir(P)), 0.0);
+#endif
 #elif defined(X_SOURCE_LAMBERT_SUM)
     float x = 0.0;  // one ramp lookup for the summed light
     for (int i = 0; i < u_light_count; ++i) {
         vec3 l = normalize(u_lights[i].xyz - u_lights[i].w * P);
+#ifdef XT_VISIBILITY
+        x += u_light_weights[i] * max(dot(n, l), 0.0) * light_visibility(i, P, n_geo);
+#else
         x += u_light_weights[i] * max(dot(n, l), 0.0);
+#endif
     }
     return x;
 #elif defined(X_SOURCE_HALF_LAMBERT)
+#ifdef XT_VISIBILITY
+    // The light's term max(n.l, 0) is blocked; the wrap below the terminator is not.
+    float nl = dot(n, key_light_dir(P));
+    return 0.5 * (max(nl, 0.0) * light_visibility(0, P, n_geo) + min(nl, 0.0)) + 0.5;
+#else
     return 0.5 * dot(n, key_light_dir(P)) + 0.5;
+#endif
 #elif defined(X_SOURCE_LIGHT_DIRECTION_KEY)
+#ifdef XT_VISIBILITY
+    return max(dot(light_direction(P), key_light_dir(P)), 0.0) * light_visibility(0, P, n_geo);
+#else
     return max(dot(light_direction(P), key_light_dir(P)), 0.0);  // Eq. 2, literal reading
+#endif
 #elif defined(X_SOURCE_LIGHT_DIRECTION_NORMAL)
+#if defined(XT_VISIBILITY) && defined(XT_SHADOWS)
+    // Eq. 2 with each shadowed light's term scaled by its visibility, over the unshadowed
+    // sum's length: x = max(n . l, 0) v for one light, Eq. 2 where nothing is blocked.
+    float len = length(u_ld_sum - u_ld_count * P);
+    return len > 1e-30 ? max(dot(n, shadowed_light_sum(P, n_geo) / len), 0.0) : 0.0;
+#elif defined(XT_VISIBILITY)
+    return max(dot(n, light_direction(P)), 0.0) * light_visibility(0, P, n_geo);
+#else
     return max(dot(n, light_direction(P)), 0.0);
+#endif
 #else
 #error "no X_SOURCE_* defined"
 #endif
@@ -110,5 +141,5 @@ void xtoon_eval(vec3 P, vec3 n_geo, vec3 n_smooth, out float x, out float D, out
 #else
     n_shade = n;
 #endif
-    x = clamp(xtoon_tone(P, n_shade), 0.0, 1.0);
+    x = clamp(xtoon_tone(P, n_shade, n), 0.0, 1.0);
 }

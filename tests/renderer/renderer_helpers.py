@@ -110,3 +110,66 @@ def linear_to_srgb(c):
 
 def solid_tone(rgba, shape=(4, 4)):
     return np.broadcast_to(np.asarray(rgba, np.float32), (*shape, 4)).copy()
+
+
+def ground(y=0.0, *, half=2.0, n=8, centre=(0.0, 0.0), name="ground"):
+    """Square [-half, half]^2 in the plane y = const (x, z), facing +y, n x n cells."""
+    t = np.linspace(-half, half, n + 1)
+    x, z = np.meshgrid(t + centre[0], t + centre[1])
+    pos = np.stack([x, np.full_like(x, y), z], -1).reshape(-1, 3)
+    idx = []
+    for i in range(n):
+        for j in range(n):
+            a = i * (n + 1) + j
+            idx += [[a, a + n + 2, a + 1], [a, a + n + 1, a + n + 2]]  # counter-clockwise from +y
+    nrm = np.tile([0.0, 1.0, 0.0], (len(pos), 1))
+    uv = (pos[:, [0, 2]] - pos[:, [0, 2]].min(0)) / (2 * half)
+    return Mesh(positions=pos, normals=nrm, indices=np.array(idx), uvs=uv, name=name)
+
+
+def box(lo, hi, *, name="box"):
+    """An axis-aligned box with flat faces (4 vertices a face, outward normals)."""
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    pos, nrm, idx = [], [], []
+    for axis in range(3):
+        for side, value in ((-1.0, lo[axis]), (1.0, hi[axis])):
+            u, v = (axis + 1) % 3, (axis + 2) % 3
+            corners = []
+            for a, b in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                p = np.empty(3)
+                p[axis] = value
+                p[u] = (lo[u], hi[u])[a]
+                p[v] = (lo[v], hi[v])[b]
+                corners.append(p)
+            n = np.zeros(3)
+            n[axis] = side
+            base = len(pos)
+            pos += corners
+            nrm += [n] * 4
+            quad_idx = [[0, 1, 2], [0, 2, 3]] if side > 0 else [[0, 2, 1], [0, 3, 2]]
+            idx += [[base + i for i in tri] for tri in quad_idx]
+    return Mesh(positions=np.array(pos), normals=np.array(nrm), indices=np.array(idx), name=name)
+
+
+def tilted_plane(angle_deg, *, half=1.5, n=8, name="plane"):
+    """A square plane through the origin whose normal is (0, 1, 0) turned by ``angle_deg``
+    about the z axis (toward -x), n x n cells."""
+    g = ground(0.0, half=half, n=n, name=name)
+    a = np.radians(angle_deg)
+    rot = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
+    return Mesh(positions=g.positions @ rot.T, normals=g.normals @ rot.T, indices=g.indices,
+                uvs=g.uvs, name=name)  # fmt: skip
+
+
+def top_down_camera(centre=(0.0, 0.0), height=4.0, fov=40.0):
+    """A camera straight above (x, z) = ``centre`` looking down, image up = -z."""
+    return Camera(eye=(centre[0], height, centre[1]), target=(centre[0], 0.0, centre[1]),
+                  up=(0.0, 0.0, -1.0), fov=fov, near=0.1, far=20.0)  # fmt: skip
+
+
+def ray_ground(camera: Camera, size, *, y=0.0):
+    """Hit points of the pixel rays with the plane y = const."""
+    d = camera.ray_directions(size)
+    eye = np.asarray(camera.eye)
+    t = (y - eye[1]) / d[..., 1]
+    return eye + t[..., None] * d

@@ -355,11 +355,25 @@ def render_preset(preset, opts: dict, *, frames=None):
     help="Memory budget, e.g. 8G (default: TONEKIT_MAX_MEMORY, else 8 GiB).",
 )
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="A scene's shot: render its frames in N local worker processes (tonekit[cluster]).",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="A scene's shot: render its frames on this dask.distributed scheduler.",
+)
 def render(model, preset, output, **opts):
-    """Render MODEL (a file or builtin:NAME) with a tone texture.
+    """Render MODEL (a file or builtin:NAME) with a tone texture, or a scene (SCENE.toml).
 
     The options override a preset: --preset NAME, else 'default' (a cel ramp, x = N.L,
-    full detail). Options not given keep the preset's values.
+    full detail). Options not given keep the preset's values. A SCENE.toml file draws its
+    objects, each with its own preset and look (see tonekit.scenes); --frames N renders its
+    shot, here or on Dask workers (--workers, --scheduler).
 
     \b
     Examples:
@@ -367,7 +381,15 @@ def render(model, preset, output, **opts):
       tonekit render builtin:bunny -o bunny.png --preset hatching --no-blend
       tonekit render builtin:sphere -o holo.gif --generator hologram --frames 24
       tonekit render --preset hologram -o holo.png --alpha naive
+      tonekit render scene.toml -o 'shot/f.####.png' --frames 240 --workers 4
     """
+    if model is not None and model.lower().endswith(".toml"):
+        from .render_scene import render_scene_file
+
+        return render_scene_file(model, preset=preset, output=output, opts=opts)
+    for flag in ("workers", "scheduler"):
+        if opts.pop(flag) is not None:
+            raise click.UsageError(f"--{flag}: renders a scene's shot (SCENE.toml)")
     import numpy as np
 
     from tonekit import budget

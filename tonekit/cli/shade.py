@@ -16,25 +16,12 @@ from pathlib import Path
 
 import click
 
+from tonekit.frames import PATTERN as _PATTERN
+from tonekit.frames import expand, is_pattern
+
 from ._common import OneLineCommand
 from ._options import PASSES_MAP_OPTION, VECTOR3
 from .render import _bad, parse_light, preset_options, render_preset
-
-_PATTERN = re.compile(r"#+|%0?(\d*)d")
-
-
-def expand(pattern: str, frame: int) -> str:
-    """``shot/p.####.exr`` or ``shot/p.%04d.exr`` at ``frame`` -> ``shot/p.0012.exr``."""
-
-    def sub(m):
-        width = len(m.group(0)) if m.group(0).startswith("#") else int(m.group(1) or 0)
-        return f"{frame:0{width}d}"
-
-    return _PATTERN.sub(sub, pattern, count=1)
-
-
-def is_pattern(path: str) -> bool:
-    return _PATTERN.search(path) is not None
 
 
 def parse_frames(text: str) -> list[int]:
