@@ -38,9 +38,9 @@ from .loaded import LoadedObject, LoadedScene, ObjectPart, load_scene
 from .paths import resolve_path
 from .scenefile import (
     MaterialLook,
-    RenderSettings,
     SceneFile,
     SceneObject,
+    SceneRender,
     euler_xyz,
     load_scene_file,
 )
@@ -55,7 +55,7 @@ __all__ = [
     "MaterialLook",
     "ObjectPart",
     "OutsideRootError",
-    "RenderSettings",
+    "SceneRender",
     "SceneError",
     "SceneFile",
     "SceneObject",

@@ -113,7 +113,7 @@ class SceneObject:
 
 
 @dataclass(frozen=True)
-class RenderSettings:
+class SceneRender:
     """The ``[render]`` table: ``size`` (width, height), ``background`` (sRGB straight
     RGBA), ``samples``, ``time`` (tone-texture time of frame 0), ``outline`` (a table of the
     Look's outline fields, or None), ``shadow_map_size``."""
@@ -164,7 +164,7 @@ class SceneFile:
     objects : tuple of :class:`SceneObject`.
     light_specs : the validated ``[[lights]]`` (a preset's light keys, plus ``shadows`` and
         ``shadow_softness``); the default key light when the file has none.
-    render : :class:`RenderSettings`.
+    render : :class:`SceneRender`.
     animation : the validated ``[animation]`` (a preset's: frames, fps, time, lights).
     raw : the parsed data (what :meth:`from_data` was given), read-only.
 
@@ -189,7 +189,7 @@ class SceneFile:
     camera: Mapping[str, Any] | None
     objects: tuple[SceneObject, ...]
     light_specs: tuple[Mapping[str, Any], ...]
-    render: RenderSettings
+    render: SceneRender
     animation: Mapping[str, Any]
     raw: Mapping[str, Any] = field(repr=False, compare=False)
     base: Path = field(repr=False, default=Path("."))
@@ -242,7 +242,7 @@ class SceneFile:
                 )
         lights = _lights(ctx, v["lights"])
         r = v["render"]
-        render = RenderSettings(
+        render = SceneRender(
             size=(int(r["size"][0]), int(r["size"][1])),
             background=tuple(r["background"]),
             samples=r["samples"],
