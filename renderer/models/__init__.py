@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from ..mesh import Mesh
-from ._builtins import PREFIX, builtin_names, builtin_view, load_builtin
+from ._builtins import PREFIX, builtin_name, builtin_names, builtin_view, load_builtin
+from ._cache import cache_info, cache_key_path, cached, clear_cache
 from ._errors import ModelError, ModelWarning
 from ._loader import SUPPORTED_EXTENSIONS, load_file
 from ._materials import DEFAULT_MAX_PIXELS
@@ -27,6 +28,8 @@ __all__ = [
     "ModelWarning",
     "builtin_names",
     "builtin_view",
+    "cache_info",
+    "clear_cache",
     "load_model",
     "smoothed_normals",
 ]
@@ -171,7 +174,14 @@ def load_model(
 
     Notes
     -----
-    Polygons (quads, n-gons) are triangulated by trimesh. File paths and
+    Models are loaded once per process and file version: a second call with the
+    same spec and options returns the kept model, unless the file, or a file it
+    reads (MTL, texture, glTF buffer), changed size or modification time since (see
+    :func:`cache_info`, :func:`clear_cache`). The arrays of every returned mesh are
+    read-only (they may be shared with other callers); each call returns new Mesh
+    objects, so reassigning a field of one changes nothing else. Copy an array to
+    edit it. A load that warned is not kept. Polygons (quads, n-gons) are
+    triangulated by trimesh. File paths and
     texture names may contain spaces; textures are looked up relative to the
     MTL file, then the model file, then by base name.
 
@@ -183,18 +193,33 @@ def load_model(
     (2, 1.0)
     """
     crease_angle = _check_options(up_axis, crease_angle, smooth_normals, max_pixels)
+    options = (smooth_normals, up_axis, crease_angle, max_pixels)
     if isinstance(spec, str) and spec.startswith(PREFIX):
-        meshes = load_builtin(spec, smooth_normals=smooth_normals, crease_angle=crease_angle)
-    elif isinstance(spec, str | os.PathLike):
+        name = builtin_name(spec)
+
+        def load(_dependencies):
+            meshes = load_builtin(
+                name, smooth_normals=smooth_normals, crease_angle=crease_angle,
+                max_pixels=max_pixels,
+            )  # fmt: skip
+            return _to_y_up(meshes) if up_axis == "z" else meshes
+
+        return cached((PREFIX + name, *options), load, None)
+    if not isinstance(spec, str | os.PathLike):
+        raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
+    path = Path(spec)
+
+    def load(dependencies):
         meshes = load_file(
-            Path(spec),
+            path,
             smooth_normals=smooth_normals,
             crease_angle=crease_angle,
             max_pixels=max_pixels,
+            dependencies=dependencies,
         )
-    else:
-        raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
-    return _to_y_up(meshes) if up_axis == "z" else meshes
+        return _to_y_up(meshes) if up_axis == "z" else meshes
+
+    return cached((cache_key_path(path), *options), load, path)
 
 
 def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:

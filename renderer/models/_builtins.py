@@ -1,8 +1,11 @@
 """Built-in models, addressed as ``builtin:NAME``.
 
-Procedural ones are generated here; the shipped files live in ``data/``
-beside this module (see ``data/PROVENANCE.md``) and load from the package,
-never from outside it.
+Procedural ones are generated here; the shipped models live in ``data/`` beside this
+module as binary ``.npz`` files (see ``data/PROVENANCE.md``) and load from the package,
+never from outside it. Each ``.npz`` holds the arrays that trimesh reads from the
+original file (in ``sources/``, not installed), bit for bit, so a shipped model loads
+without parsing text or importing trimesh; ``scripts/build_shipped_models.py`` writes
+them from the originals and a test checks that they still match.
 """
 
 from __future__ import annotations
@@ -10,21 +13,28 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from .._validate import closest
 from ..mesh import Mesh
-from . import _ant, _cad, _shapes
+from . import _ant, _cad, _materials, _shapes
 from ._errors import ModelError
-from ._loader import load_file
+from ._geometry import Geometry, build_mesh, check_arrays
 from ._normals import creased_normals, flat_split
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
+#: The original files of the shipped models (in the repository, not installed).
+SOURCES_DIR = Path(__file__).resolve().parent / "sources"
 PREFIX = "builtin:"
 
-_FILES = {
+#: Shipped model -> its original file under :data:`SOURCES_DIR` (what the ``.npz`` holds).
+SOURCES = {
     "spot": ("spot", "cow.obj"),
     "bunny": ("bunny.ply",),
     "suzanne": ("suzanne.ply",),
 }
+#: Arrays a shipped ``.npz`` may hold (besides ``texture``, a file name under data/).
+NPZ_ARRAYS = ("positions", "faces", "uvs", "colors", "face_colors", "normals", "base_color")
 # suzanne.ply stores Blender's flat (per-face) normals; at 500 faces that reads as
 # facets under a toon ramp, so the built-in computes smooth ones (flat on request).
 _IGNORE_FILE_NORMALS = {"suzanne"}
@@ -59,12 +69,36 @@ def builtin_view(spec: str) -> tuple[float, float, float] | None:
 
 def builtin_names() -> list[str]:
     """Names accepted after ``builtin:``, sorted."""
-    return sorted([*_PROCEDURAL, *_FILES])
+    return sorted([*_PROCEDURAL, *SOURCES])
 
 
 def builtin_path(name: str) -> Path:
-    """The shipped file of a file-based built-in (``spot``, ``bunny``, ``suzanne``)."""
-    return DATA_DIR.joinpath(*_FILES[name])
+    """The shipped ``.npz`` of a file-based built-in (``spot``, ``bunny``, ``suzanne``)."""
+    return DATA_DIR / f"{name}.npz"
+
+
+def source_path(name: str) -> Path:
+    """The original file of a shipped built-in (in the repository, not installed)."""
+    return SOURCES_DIR.joinpath(*SOURCES[name])
+
+
+def read_shipped(name: str, *, max_pixels: int = _materials.DEFAULT_MAX_PIXELS) -> Geometry:
+    """The :class:`Geometry` of a shipped built-in from its ``.npz`` (and texture file)."""
+    path = builtin_path(name)
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in NPZ_ARRAYS if k in data.files}
+        texture_name = str(data["texture"]) if "texture" in data.files else None
+    # Stored in the smallest dtype that holds them exactly; the loader's own dtypes here.
+    geometry = Geometry(
+        positions=arrays.pop("positions").astype(np.float64),
+        faces=arrays.pop("faces").astype(np.int64),
+        **{k: v.astype(np.float64) for k, v in arrays.items()},
+    )
+    if not check_arrays(geometry.positions, geometry.faces, label=f"builtin:{name}", path=path):
+        raise ModelError(f"'{path}': the shipped model builtin:{name} is empty")
+    if texture_name is not None:
+        geometry.texture = _materials.load_image(DATA_DIR / texture_name, path, max_pixels)
+    return geometry
 
 
 def _part_to_mesh(
@@ -78,25 +112,11 @@ def _part_to_mesh(
     return Mesh(positions=positions, normals=normals, indices=faces, uvs=uvs, name=name)
 
 
-def load_builtin(
-    spec: str, *, smooth_normals: bool = True, crease_angle: float | None = None
-) -> list[Mesh]:
-    """Load ``builtin:NAME``; unknown names raise :class:`ModelError` with a suggestion."""
+def builtin_name(spec: str) -> str:
+    """NAME of ``builtin:NAME`` (unknown names raise :class:`ModelError` with a suggestion)."""
     name = spec[len(PREFIX) :].strip() if spec.startswith(PREFIX) else spec
-    if name in _PROCEDURAL:
-        return [_part_to_mesh(_PROCEDURAL[name](), name, smooth_normals, crease_angle)]
-    if name in _FILES:
-        path = builtin_path(name)
-        meshes = load_file(
-            path,
-            smooth_normals=smooth_normals,
-            file_normals=name not in _IGNORE_FILE_NORMALS,
-            crease_angle=crease_angle,
-            default_crease=_FILE_DEFAULT_CREASE,
-        )
-        for m in meshes:
-            m.name = f"builtin:{name}" if len(meshes) == 1 else f"builtin:{name}:{m.name}"
-        return meshes
+    if name in _PROCEDURAL or name in SOURCES:
+        return name
     names = builtin_names()
     close = closest(name.lower(), names)
     hint = f" (did you mean 'builtin:{close}'?)" if close else ""
@@ -104,3 +124,25 @@ def load_builtin(
         f"unknown built-in model '{spec}'{hint}; built-in models: "
         + ", ".join(f"builtin:{n}" for n in names)
     )
+
+
+def load_builtin(
+    spec: str,
+    *,
+    smooth_normals: bool = True,
+    crease_angle: float | None = None,
+    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+) -> list[Mesh]:
+    """Load ``builtin:NAME``; unknown names raise :class:`ModelError` with a suggestion."""
+    name = builtin_name(spec)
+    if name in _PROCEDURAL:
+        return [_part_to_mesh(_PROCEDURAL[name](), name, smooth_normals, crease_angle)]
+    mesh = build_mesh(
+        read_shipped(name, max_pixels=max_pixels),
+        label=f"builtin:{name}",
+        smooth_normals=smooth_normals,
+        file_normals=name not in _IGNORE_FILE_NORMALS,
+        crease_angle=crease_angle,
+        default_crease=_FILE_DEFAULT_CREASE,
+    )
+    return [mesh]

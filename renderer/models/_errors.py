@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import warnings
+from collections.abc import Iterator
+from contextvars import ContextVar
+
 from ..mesh import MeshError
 
 
@@ -16,3 +21,27 @@ class ModelError(MeshError):
 
 class ModelWarning(UserWarning):
     """A model loaded, but something in it was ignored or replaced (e.g. a missing texture)."""
+
+
+#: Messages of the ModelWarnings of the load running in this thread (None: not collected).
+_collected: ContextVar[list[str] | None] = ContextVar("tonekit_model_warnings", default=None)
+
+
+def warn(message: str, *, stacklevel: int) -> None:
+    """Issue a :class:`ModelWarning` (``stacklevel`` as the caller would give it), noting it
+    for :func:`collect_warnings` (the model cache keeps no load that warned)."""
+    sink = _collected.get()
+    if sink is not None:
+        sink.append(message)
+    warnings.warn(message, ModelWarning, stacklevel=stacklevel + 1)
+
+
+@contextlib.contextmanager
+def collect_warnings() -> Iterator[list[str]]:
+    """The messages of the ModelWarnings issued in the block, in this thread (or task)."""
+    sink: list[str] = []
+    token = _collected.set(sink)
+    try:
+        yield sink
+    finally:
+        _collected.reset(token)

@@ -13,8 +13,9 @@ from __future__ import annotations
 import contextlib
 import logging
 import re
-import warnings
+from dataclasses import dataclass
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 import trimesh
@@ -24,8 +25,9 @@ from trimesh.visual.texture import TextureVisuals
 
 from ..mesh import Mesh
 from . import _materials
-from ._errors import ModelError, ModelWarning
-from ._normals import DEFAULT_CREASE_ANGLE, creased_normals, flat_split
+from ._errors import ModelError, warn
+from ._geometry import Geometry, build_mesh, check_arrays
+from ._normals import DEFAULT_CREASE_ANGLE
 
 #: File extensions :func:`load_file` reads (lower case, with the dot).
 SUPPORTED_EXTENSIONS = (".glb", ".gltf", ".obj", ".ply", ".stl")
@@ -96,7 +98,7 @@ def _trimesh_log(path: Path):
     finally:
         logger.removeHandler(handler)
         for message in handler.messages:
-            warnings.warn(f"{path}: trimesh: {message}", ModelWarning, stacklevel=5)
+            warn(f"{path}: trimesh: {message}", stacklevel=5)
 
 
 def _read_scene(path: Path, ext: str, max_pixels: int) -> trimesh.Scene:
@@ -183,10 +185,8 @@ def _texture_visual(
         with _materials.pil_limit(max_pixels):
             out.texture = _materials.image_to_float(image)
     if out.texture is not None and out.uvs is None:
-        warnings.warn(
-            f"{path}: '{label}' has a texture but no UV coordinates; texture ignored",
-            ModelWarning,
-            stacklevel=5,
+        warn(
+            f"{path}: '{label}' has a texture but no UV coordinates; texture ignored", stacklevel=5
         )
         out.texture = None
     extra = getattr(vis, "vertex_attributes", {}).get("color")
@@ -208,65 +208,22 @@ def _color_visual(vis: ColorVisuals, ext: str) -> _Visual:
 
 
 def _file_normals(geom) -> np.ndarray | None:
-    """Normals stored in the file, if trimesh read any (it caches them on load)."""
+    """Normals stored in the file, if trimesh read any (it caches them on load), as stored."""
     # trimesh keeps file normals in its cache; asking for .vertex_normals otherwise
     # computes area-weighted ones on the split mesh, which would show UV seams.
     if "vertex_normals" not in geom._cache:
         return None
-    n = np.asarray(geom.vertex_normals, dtype=np.float64)
-    if n.shape != geom.vertices.shape or not np.isfinite(n).all():
-        return None
-    length = np.linalg.norm(n, axis=1)
-    if (length < 1e-6).any():
-        return None
-    return n / length[:, None]
+    return np.asarray(geom.vertex_normals, dtype=np.float64)
 
 
-def _compact(faces: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Drop unreferenced vertices: (kept vertex indices, remapped faces)."""
-    used = np.zeros(n, dtype=bool)
-    used[faces.reshape(-1)] = True
-    keep = np.flatnonzero(used)
-    remap = np.full(n, -1, dtype=np.int64)
-    remap[keep] = np.arange(len(keep))
-    return keep, remap[faces]
-
-
-def _geometry_to_mesh(
-    geom: trimesh.Trimesh,
-    transform: np.ndarray,
-    *,
-    label: str,
-    path: Path,
-    ext: str,
-    obj_materials: dict,
-    smooth_normals: bool,
-    file_normals: bool,
-    crease_angle: float | None,
-    default_crease: float,
-    max_pixels: int,
-) -> Mesh | None:
+def read_geometry(
+    geom: trimesh.Trimesh, *, label: str, path: Path, ext: str, obj_materials: dict, max_pixels
+) -> Geometry | None:
+    """The arrays of one trimesh geometry as the file stores them (None when empty)."""
     positions = np.asarray(geom.vertices, dtype=np.float64)
     faces = np.asarray(geom.faces, dtype=np.int64).reshape(-1, 3)
-    if len(faces) == 0 or len(positions) == 0:
+    if not check_arrays(positions, faces, label=label, path=path):
         return None
-    if positions.ndim != 2 or positions.shape[1] != 3:
-        shape = "x".join(map(str, positions.shape))
-        raise ModelError(
-            f"'{path}': '{label}' has vertices that are not 3D points (array of {shape}): "
-            "a vertex line with fewer than 3 coordinates?"
-        )
-    if faces.min() < 0 or faces.max() >= len(positions):
-        raise ModelError(
-            f"'{path}': '{label}' has face indices outside its {len(positions)} vertices"
-        )
-    bad = ~np.isfinite(positions).all(axis=1)
-    if bad.any():
-        raise ModelError(
-            f"'{path}': {int(bad.sum())} of {len(positions)} vertices of '{label}' "
-            "have NaN or infinite coordinates"
-        )
-
     vis = geom.visual
     if isinstance(vis, TextureVisuals):
         visual = _texture_visual(geom, vis, ext, obj_materials, path, label, max_pixels)
@@ -274,56 +231,15 @@ def _geometry_to_mesh(
         visual = _color_visual(vis, ext)
     else:
         visual = _Visual()
-
-    # A crease angle asks for normals from the geometry: the file's own are replaced.
-    use_file = smooth_normals and file_normals and crease_angle is None
-    normals = _file_normals(geom) if use_file else None
-
-    # Scene-graph transform; normals by the inverse transpose; a mirroring
-    # transform flips the winding, so faces are reversed to stay front-facing.
-    linear = transform[:3, :3]
-    positions = positions @ linear.T + transform[:3, 3]
-    det = np.linalg.det(linear)
-    if abs(det) < 1e-12:
-        normals = None  # a degenerate (flattening) transform: recompute from the result
-    if normals is not None:
-        normals = normals @ np.linalg.inv(linear)
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    if det < 0:
-        faces = faces[:, ::-1]
-
-    keep, faces = _compact(faces, len(positions))
-    positions = positions[keep]
-    uvs = None if visual.uvs is None else visual.uvs[keep]
-    colors = None if visual.colors is None else visual.colors[keep]
-    normals = None if normals is None else normals[keep]
-
-    if visual.face_colors is not None and len(visual.face_colors) == len(faces):
-        # One colour per face: give each face its own corners, the colour on all three.
-        corners = faces.reshape(-1)
-        positions = positions[corners]
-        uvs = None if uvs is None else uvs[corners]
-        normals = None if normals is None else normals[corners]
-        colors = np.repeat(visual.face_colors, 3, axis=0)
-        faces = np.arange(len(corners), dtype=np.int64).reshape(-1, 3)
-
-    if not smooth_normals:
-        positions, normals, faces, (uvs, colors) = flat_split(positions, faces, uvs, colors)
-    elif normals is None:
-        angle = default_crease if crease_angle is None else crease_angle
-        positions, normals, faces, (uvs, colors) = creased_normals(
-            positions, faces, angle, uvs, colors
-        )
-
-    return Mesh(
+    return Geometry(
         positions=positions,
-        normals=normals,
-        indices=faces,
-        uvs=uvs,
-        colors=colors,
+        faces=faces,
+        uvs=visual.uvs,
+        colors=visual.colors,
+        face_colors=visual.face_colors,
+        normals=_file_normals(geom),
         texture=visual.texture,
-        base_color=tuple(float(c) for c in visual.base_color),
-        name=label,
+        base_color=np.asarray(visual.base_color, dtype=np.float64),
     )
 
 
@@ -366,21 +282,41 @@ def _check_textures(path: Path, ext: str, obj_materials: dict, max_pixels: int) 
         _materials.check_header(label, source, max_pixels, path)
 
 
-def load_file(
-    path: str | Path,
-    *,
-    smooth_normals: bool = True,
-    file_normals: bool = True,
-    crease_angle: float | None = None,
-    default_crease: float = DEFAULT_CREASE_ANGLE,
-    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
-) -> list[Mesh]:
-    """Load a model file; see :func:`renderer.models.load_model` for the rules.
+def _dependencies(path: Path, ext: str, obj_materials: dict) -> list[Path]:
+    """The other files a model file reads (MTL libraries, textures, glTF buffers): a change
+    to any of them is a new version of the model for :mod:`._cache`."""
+    found: list[Path] = []
+    if ext == ".obj":
+        for _, texture, mtl in obj_materials.values():
+            found += [mtl] + ([texture] if texture is not None else [])
+    elif ext in (".gltf", ".glb"):
+        doc = _materials._gltf_json(path) or {}
+        for key in ("buffers", "images"):
+            entries = doc.get(key) if isinstance(doc.get(key), list) else []
+            for entry in entries:
+                uri = entry.get("uri") if isinstance(entry, dict) else None
+                if isinstance(uri, str) and not uri.startswith("data:"):
+                    found.append(path.parent / unquote(uri))
+    elif ext == ".ply":
+        for name in _materials.ply_texture_names(path):
+            ref = _materials.resolve_reference(name, path.parent)
+            if ref is not None:
+                found.append(ref)
+    return list(dict.fromkeys(found))
 
-    ``file_normals=False`` ignores normals stored in the file and computes them.
-    ``default_crease`` is the crease angle for meshes without (used) normals when
-    ``crease_angle`` is None.
-    """
+
+@dataclass
+class FileGeometry:
+    """What :func:`read_file` found: ``(label, transform, geometry)`` per geometry node,
+    the kinds of node it skipped, and the other files it read (:func:`_dependencies`)."""
+
+    parts: list[tuple[str, np.ndarray, Geometry]]
+    skipped: list[str]
+    dependencies: list[Path]
+
+
+def read_file(path: Path, *, max_pixels: int = _materials.DEFAULT_MAX_PIXELS) -> FileGeometry:
+    """Read a model file through trimesh into the arrays it stores (no normal rules yet)."""
     path = Path(path)
     ext = _check_path(path)
     obj_materials = {}
@@ -393,7 +329,7 @@ def load_file(
     _check_textures(path, ext, obj_materials, max_pixels)
     scene = _read_scene(path, ext, max_pixels)
 
-    meshes: list[Mesh] = []
+    parts: list[tuple[str, np.ndarray, Geometry]] = []
     skipped: list[str] = []
     for node in scene.graph.nodes_geometry:
         transform, geom_name = scene.graph[node]
@@ -402,31 +338,57 @@ def load_file(
         if not isinstance(geom, trimesh.Trimesh):
             skipped.append(type(geom).__name__)
             continue
-        mesh = _geometry_to_mesh(
-            geom,
-            np.asarray(transform, dtype=np.float64),
+        geometry = read_geometry(
+            geom, label=label, path=path, ext=ext, obj_materials=obj_materials,
+            max_pixels=max_pixels,
+        )  # fmt: skip
+        if geometry is None:
+            skipped.append("empty mesh")
+            continue
+        parts.append((label, np.asarray(transform, dtype=np.float64), geometry))
+    return FileGeometry(parts, skipped, _dependencies(path, ext, obj_materials))
+
+
+def load_file(
+    path: str | Path,
+    *,
+    smooth_normals: bool = True,
+    file_normals: bool = True,
+    crease_angle: float | None = None,
+    default_crease: float = DEFAULT_CREASE_ANGLE,
+    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+    dependencies: list[Path] | None = None,
+) -> list[Mesh]:
+    """Load a model file; see :func:`renderer.models.load_model` for the rules.
+
+    ``file_normals=False`` ignores normals stored in the file and computes them.
+    ``default_crease`` is the crease angle for meshes without (used) normals when
+    ``crease_angle`` is None. ``dependencies``, a list, receives the other files read.
+    """
+    path = Path(path)
+    found = read_file(path, max_pixels=max_pixels)
+    if dependencies is not None:
+        dependencies.extend(found.dependencies)
+    meshes = [
+        build_mesh(
+            geometry,
+            transform,
             label=label,
-            path=path,
-            ext=ext,
-            obj_materials=obj_materials,
             smooth_normals=smooth_normals,
             file_normals=file_normals,
             crease_angle=crease_angle,
             default_crease=default_crease,
-            max_pixels=max_pixels,
         )
-        if mesh is None:
-            skipped.append("empty mesh")
-        else:
-            meshes.append(mesh)
+        for label, transform, geometry in found.parts
+    ]
+    skipped = found.skipped
     if not meshes:
         what = f" (found only: {', '.join(sorted(set(skipped)))})" if skipped else ""
         raise ModelError(f"'{path}' contains no triangles{what}")
     if skipped:
-        warnings.warn(
+        warn(
             f"{path}: skipped {len(skipped)} non-triangle geometries "
             f"({', '.join(sorted(set(skipped)))})",
-            ModelWarning,
             stacklevel=3,
         )
     return meshes

@@ -25,7 +25,7 @@ from urllib.parse import unquote
 import numpy as np
 from PIL import Image
 
-from ._errors import ModelError, ModelWarning
+from ._errors import ModelError, warn
 
 #: Most pixels (width x height) a model texture may have. Checked from the image
 #: header before anything is decoded: a 657 KB PNG declaring 20000 x 20000 pixels
@@ -155,10 +155,9 @@ def obj_materials(obj_path: Path) -> dict[str, tuple[MtlMaterial, Path | None, P
         path = resolve_reference(lib, folder)
         libs = [path] if path else [resolve_reference(n, folder) for n in lib.split()]
         if not path and not all(libs):
-            warnings.warn(
+            warn(
                 f"{obj_path}: material library '{folder / lib}' not found; "
                 "its materials are drawn untextured white",
-                ModelWarning,
                 stacklevel=4,
             )
             libs = [p for p in libs if p]
@@ -169,11 +168,10 @@ def obj_materials(obj_path: Path) -> dict[str, tuple[MtlMaterial, Path | None, P
                 if mat.map_kd:
                     texture = resolve_reference(mat.map_kd, mtl_path.parent, folder)
                     if texture is None:
-                        warnings.warn(
+                        warn(
                             f"{obj_path}: texture file '{mtl_path.parent / mat.map_kd}' "
                             f"(material '{name}' in {mtl_path.name}) not found; "
                             "drawing that material untextured (its Kd colour, white if unset)",
-                            ModelWarning,
                             stacklevel=4,
                         )
                 result[name] = (mat, texture, mtl_path)
@@ -208,10 +206,9 @@ def warn_missing_gltf_images(path: Path) -> None:
             continue
         target = path.parent / unquote(uri)
         if not target.is_file():
-            warnings.warn(
+            warn(
                 f"{path}: texture file '{target}' not found; "
                 "materials using it are drawn untextured (base colour factor only)",
-                ModelWarning,
                 stacklevel=4,
             )
 
@@ -319,10 +316,9 @@ def load_image(
             im.load()
             return image_to_float(im)
     except (OSError, ValueError) as exc:
-        warnings.warn(
+        warn(
             f"{model_path}: texture file '{path}' cannot be read ({exc}); "
             "drawing that material untextured",
-            ModelWarning,
             stacklevel=6,
         )
         return None
