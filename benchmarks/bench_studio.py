@@ -1,4 +1,4 @@
-"""Benchmark: a slider change in ``tonekit studio`` -> the new texture preview, end to end.
+"""Benchmark: ``tonekit studio`` answers, end to end: texture previews and a look render.
 
 For every generator at its defaults, a 256 x 128 texture: a real ``tonekit studio`` server
 (its own process, as a user runs it) on a free loopback port, and one keep-alive HTTP
@@ -11,7 +11,16 @@ transfer. The first requests of each generator are a warm-up and are not counted
 Prints one row per generator (p50, p95, max, the server's own time, PNG size) against the
 budget (p95 <= 150 ms). Exits 0; ``--strict`` exits 1 when a generator is over budget.
 
-Run: ``.venv/bin/python benchmarks/bench_studio.py [--changes 30] [--size 256x128]``
+Then the look render (issue 19): ``POST /api/look/render`` (``--render-preset`` hologram on
+builtin:bunny, 474 x 552) to the same server, interleaved with the same render in this
+process (a warm :class:`~renderer.Renderer`, the scene built once: the GL work and the
+readback of the colour, ``render_scene``), ``--render-repeats`` rounds, medians; target: the
+request at most 1.5 times the in-process render. Also printed, in the same rounds: the
+in-process render plus building the scene and encoding the PNG (what the server does
+besides HTTP), and the PNG encoding alone.
+
+Run: ``.venv/bin/python benchmarks/bench_studio.py [--changes 30] [--size 256x128]
+[--render-repeats 15] [--only previews,render]``
 """
 
 from __future__ import annotations
@@ -78,7 +87,15 @@ def main(argv=None) -> int:
     ap.add_argument("--changes", type=int, default=30, help="slider changes per generator")
     ap.add_argument("--size", default="256x128", help="texture WIDTHxHEIGHT")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a p95 is over budget")
+    ap.add_argument("--render-repeats", type=int, default=15)
+    ap.add_argument("--render-preset", default="hologram")
+    ap.add_argument("--render-model", default="builtin:bunny")
+    ap.add_argument("--render-size", default="474x552")
+    ap.add_argument("--only", default="previews,render", help="previews, render or both")
     args = ap.parse_args(argv)
+    only = {x.strip() for x in args.only.split(",") if x.strip()}
+    if not only <= {"previews", "render"}:
+        ap.error(f"--only: expected previews and/or render, got {args.only!r}")
     w, h = (int(v) for v in args.size.split("x"))
     import httpx
 
@@ -110,12 +127,23 @@ def main(argv=None) -> int:
                             err = server.stderr.read().decode() if server.stderr else ""
                             raise SystemExit(f"tonekit studio did not start: {err}") from None
                         time.sleep(0.1)
-                rows = [
-                    _bench(client, g, (w, h), args.changes) for g in generators.all_generators()
-                ]
+                rows = []
+                if "previews" in only:
+                    rows = [
+                        _bench(client, g, (w, h), args.changes) for g in generators.all_generators()
+                    ]
+                render = _bench_render(client, args, ws) if "render" in only else None
         finally:
             server.terminate()
             server.wait(timeout=30)
+    over = _print_previews(rows, args, (w, h)) if rows else 0
+    if render is not None:
+        _print_render(render, args)
+    return 1 if (over and args.strict) else 0
+
+
+def _print_previews(rows, args, size) -> int:
+    w, h = size
     cpu = os.cpu_count()
     print(
         f"tonekit studio: slider change -> texture preview, {w}x{h}, {args.changes} changes "
@@ -134,7 +162,85 @@ def main(argv=None) -> int:
         )
     print()
     print(f"{len(rows) - over} of {len(rows)} generators within budget")
-    return 1 if (over and args.strict) else 0
+    return over
+
+
+def _bench_render(client, args, workspace) -> dict:
+    """The look render request against the same render in this process, interleaved."""
+    from tonekit.renderer import Renderer
+
+    from tonekit.scene import render_scene
+    from tonekit.studio import looks
+    from tonekit.studio.textures import png_bytes
+    from tonekit.studio.workspace import Workspace
+
+    rw, rh = (int(v) for v in args.render_size.split("x"))
+    body = {"preset": args.render_preset, "model": args.render_model, "size": [rw, rh]}
+    headers = {"X-Tonekit-Channel": "render-bench"}
+    req = looks.look_request(body, workspace=Workspace(Path(workspace)), extra=("size", "camera"))
+    times = {"request": [], "server": [], "render": [], "scene+render+png": [], "png": []}
+    with Renderer(size=(rw, rh)) as renderer:
+        scene = looks.build_scene(req, size_wh=(rw, rh), camera={})
+        colour = render_scene(renderer, scene).color
+
+        def request():
+            r = client.post("/api/look/render", json=body, headers=headers)
+            data = r.content
+            if r.status_code != 200:
+                raise SystemExit(f"look render: {r.status_code} {r.text}")
+            times["server"].append(float(r.headers["X-Tonekit-Server-Ms"]) / 1e3)
+            return data
+
+        def whole():
+            s = looks.build_scene(req, size_wh=(rw, rh), camera={})
+            return looks.render_png(renderer, s)
+
+        steps = {
+            "request": request,
+            "render": lambda: render_scene(renderer, scene),
+            "scene+render+png": whole,
+            "png": lambda: png_bytes(colour),
+        }
+        for _ in range(3):  # warm-up: the server loads the model and compiles once
+            for fn in steps.values():
+                fn()
+        times["server"].clear()
+        order = list(steps.items())
+        for k in range(args.render_repeats):
+            for name, fn in order[k % len(order) :] + order[: k % len(order)]:
+                t0 = time.perf_counter()
+                fn()
+                times[name].append(time.perf_counter() - t0)
+    same = request() == png_bytes(colour)
+    return {"body": body, "same": same, **{k: statistics.median(v) for k, v in times.items()}}
+
+
+def _print_render(res, args) -> None:
+    body = res["body"]
+    ref = res["render"]
+    print()
+    print(
+        f"look render: POST /api/look/render {body['preset']} on {body['model']}, "
+        f"{body['size'][0]}x{body['size'][1]}, {args.render_repeats} interleaved rounds, medians"
+    )
+    print()
+    print("| step | ms | vs in-process render |")
+    print("|---|---:|---:|")
+    names = {
+        "request": "request (HTTP, end to end)",
+        "server": "  the server's own time",
+        "render": "in-process render (render_scene)",
+        "scene+render+png": "in-process scene + render + PNG",
+        "png": "PNG encoding alone",
+    }
+    for key, label in names.items():
+        print(f"| {label} | {res[key] * 1e3:.1f} | {res[key] / ref:.2f}x |")
+    print()
+    ok = res["request"] <= 1.5 * ref
+    print(
+        f"request / in-process render: {res['request'] / ref:.2f}x (target <= 1.5x: "
+        f"{'met' if ok else 'MISSED'}); the server's PNG is the in-process PNG: {res['same']}"
+    )
 
 
 def _bench(client, gen, size, changes) -> dict:

@@ -26,6 +26,7 @@ from .images import (
     write_image,
 )
 from .layers import read_layers
+from .png import encode_png, png_bytes
 from .tam import TAM_EXTENSIONS, load_art_maps, load_tam, write_art_maps, write_tam
 from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
@@ -39,11 +40,13 @@ __all__ = [
     "as_tone_texture",
     "atomic_path",
     "clean_stale_temps",
+    "encode_png",
     "install_signal_cleanup",
     "load_art_maps",
     "load_tone_sequence",
     "load_tam",
     "load_tone_texture",
+    "png_bytes",
     "read_channels",
     "read_frames",
     "read_image",

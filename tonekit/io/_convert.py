@@ -11,10 +11,30 @@ _INT_MAX = {8: 255.0, 16: 65535.0}
 
 
 def to_uint(image: np.ndarray, bits: int) -> np.ndarray:
-    """Round and clip float [0, 1] data to 8- or 16-bit integers (never a bare astype)."""
+    """Round and clip float [0, 1] data to 8- or 16-bit integers (never a bare astype).
+
+    ``rint(x * scale)`` computed in float64. float32 input is computed in float32, which
+    is the same except where the float32 product rounds onto a half-integer (its rint
+    may then go the other way): those few values are redone in float64.
+    """
     scale = _INT_MAX[bits]
     dtype = np.uint8 if bits == 8 else np.uint16
-    return np.clip(np.rint(np.asarray(image, dtype=np.float64) * scale), 0, scale).astype(dtype)
+    a = np.asarray(image)
+    if a.dtype != np.float32:
+        return np.clip(np.rint(np.asarray(a, dtype=np.float64) * scale), 0, scale).astype(dtype)
+    # A half-integer k + 0.5 (k < 2**16) is a float32, so rounding x * scale to float32
+    # never steps over one: it can only land on it. Elsewhere the rint agrees.
+    product = a * np.float32(scale)
+    out = np.rint(product)
+    with np.errstate(invalid="ignore"):  # inf - inf: not a tie
+        product -= out
+    np.abs(product, out=product)
+    ties = np.flatnonzero(product == 0.5)
+    if ties.size:
+        flat = out.reshape(-1)
+        flat[ties] = np.rint(a.reshape(-1)[ties].astype(np.float64) * scale)
+    np.clip(out, 0, scale, out=out)
+    return out.astype(dtype)
 
 
 def colour_channels(nchannels: int) -> int:

@@ -17,7 +17,6 @@ parameters is a warning.
 
 from __future__ import annotations
 
-import io as _pyio
 import math
 import re
 import tempfile
@@ -66,13 +65,9 @@ class _Cache:
 
 def png_bytes(image: np.ndarray) -> bytes:
     """8-bit RGBA PNG of an ``(H, W, 4)`` float image (fast compression: it is a preview)."""
-    from PIL import Image
+    from tonekit.io import png_bytes as encode
 
-    from tonekit.io import to_uint
-
-    buf = _pyio.BytesIO()
-    Image.fromarray(to_uint(image, 8), "RGBA").save(buf, "PNG", compress_level=1)
-    return buf.getvalue()
+    return encode(image)
 
 
 def tam_strip(levels: np.ndarray) -> np.ndarray:
