@@ -11,7 +11,9 @@
   (``--os-repeats``) inside the same interleaved loop.
 
 Every repeat runs all contenders in turn (interleaved), and the median of
-each is reported with its ratio to ``noise_field(kind="gradient")``.
+each is reported with its ratio to ``noise_field(kind="gradient")``; then the
+issue-19 target, tonekit's simplex fBm at most the time of FastNoiseLite's
+OpenSimplex2 fBm (same octaves, lacunarity, gain and size).
 
 Run: ``.venv/bin/python benchmarks/bench_noise.py [--size 1024] [--repeats 5]``
 """
@@ -87,7 +89,7 @@ def _opensimplex(size):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=1024)
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=9)
     ap.add_argument("--os-repeats", type=int, default=1, help="repeats for opensimplex (slow)")
     ap.add_argument("--no-opensimplex", action="store_true")
     args = ap.parse_args(argv)
@@ -123,6 +125,13 @@ def main(argv=None):
         med = statistics.median(ts)
         note = os_note if name.startswith("opensimplex") else ""
         print(f"{name:32s} {med * 1e3:10.1f} {len(ts):5d} {med / base:19.2f}x{note}")
+    ratio = statistics.median(times["tonekit simplex"]) / statistics.median(
+        times["fastnoiselite OpenSimplex2"]
+    )
+    print(
+        f"tonekit simplex / fastnoiselite OpenSimplex2: {ratio:.2f}x "
+        f"(target <= 1.00x: {'met' if ratio <= 1.0 else 'MISSED'}; both single-threaded)"
+    )
 
 
 if __name__ == "__main__":

@@ -95,6 +95,32 @@ class _Axis:
         self.pos = pos  # float64, for the non-separable simplex
 
 
+class SimplexBlocks:
+    """Row blocks for simplex evaluation and the scratch buffers they share.
+
+    Simplex noise is not separable: every pixel needs about 40 float32 operations and
+    three table gathers. Done on whole (H, W) arrays, each operation streams through
+    memory (and page-faults fresh temporaries); on blocks of :data:`PIXELS` pixels the
+    dozen temporaries stay in the CPU cache. Values do not depend on the block size.
+    """
+
+    #: Pixels of one block (a whole number of rows, at least one).
+    PIXELS = 1 << 16
+
+    def __init__(self, width: int):
+        self.rows = max(1, self.PIXELS // width)
+        self._float = [np.empty((self.rows, width), dtype=np.float32) for _ in range(7)]
+        self._float[-1][...] = 0  # the zeros of max(., 0)
+        self._index = np.empty((self.rows, width), dtype=np.intp)
+        self._grads = np.empty((self.rows, width), dtype=np.complex64)
+
+    def ranges(self, height: int):
+        return [(r0, min(height, r0 + self.rows)) for r0 in range(0, height, self.rows)]
+
+    def buffers(self, n_rows: int) -> list[np.ndarray]:
+        return [b[:n_rows] for b in (*self._float, self._index, self._grads)]
+
+
 class _Octave:
     """One octave of one noise kind, ready to evaluate at any loop phase.
 
@@ -147,18 +173,20 @@ class _Octave:
         # Skewed column coordinate u = x - v / 2, in float32: after the
         # offset it stays below ~5000, where float32 resolves 5e-4 cells, and
         # the triangle choice and the offsets come from the same rounded u.
-        u = x.astype(np.float32)[None, :] - (0.5 * v).astype(np.float32)[:, None]
-        i0f = np.floor(u)
-        fu = u - i0f
-        i0 = i0f.astype(np.intp)
-        fv32 = fv.astype(np.float32)[:, None]
+        # Only the per-column and per-row parts are kept; the (H, W) arrays are
+        # made block by block in _simplex (see there).
+        self.x32 = x.astype(np.float32)
+        self.half_v = (0.5 * v).astype(np.float32)[:, None]
+        self.fv32 = fv.astype(np.float32)[:, None]
+        self.half_fv = np.float32(0.5) * self.fv32
         # Offsets from corner (i0, j0) in real space; Y is per row only.
-        self.X = fu + np.float32(0.5) * fv32
-        self.Y = fv32 * np.float32(SQRT3_2)
-        upper = (fu + fv32) > np.float32(1)
-        self.upper = upper.astype(np.float32)
-        ilo, jlo = int(i0.min()), int(j0.min())
-        ni, nj = int(i0.max()) - ilo + 2, int(j0.max()) - jlo + 2
+        self.Y = self.fv32 * np.float32(SQRT3_2)
+        # float32 subtraction is monotone in each operand: the extreme u (hence the
+        # extreme cells) are those of the extreme x and v.
+        ilo = int(np.floor(self.x32.min() - self.half_v.max()))
+        ihi = int(np.floor(self.x32.max() - self.half_v.min()))
+        jlo = int(j0.min())
+        ni, nj = ihi - ilo + 2, int(j0.max()) - jlo + 2
         ci, cj = np.meshgrid(np.arange(ni) + ilo, np.arange(nj) + jlo)
         if period is not None:
             # Translating by the vertical period moves (i, j) to (i - M, j + 2M);
@@ -168,12 +196,9 @@ class _Octave:
             cj = cj - 2 * m * k
             ci = np.mod(ci + m * k, n_x)
         self._table_from_hash(hash2(ci, cj, self.seed))
-        i0 -= ilo
-        i0 += ((j0 - jlo) * ni).astype(np.intp)[:, None]
-        self.base = i0  # table index of corner (i0, j0)
         self.ntab = ni
-        # The third corner is (0, 0) or (1, 1): one index array for it.
-        self.third = i0 + upper * (ni + 1)
+        # Table index of corner (i0, j0) is i0 + row_base: the row's part, per row.
+        self.row_base = ((j0 - jlo) * ni - ilo).astype(np.intp)[:, None]
 
     # ------------------------------------------------------------------ eval
     def layer(self, t: float) -> np.ndarray:
@@ -219,22 +244,65 @@ class _Octave:
         return out
 
     def _simplex(self, gx, gy):
-        # Reused buffers and out= arguments: at 1024^2 fresh temporaries'
-        # page faults cost as much as the arithmetic.
-        X, Y, upper, n = self.X, self.Y, self.upper, self.ntab
+        h, w = self.shape
+        out = np.empty((h, w), dtype=np.float32)
+        block = SimplexBlocks(w)
+        grads = self._simplex_grads(gx, gy)
+        for r0, r1 in block.ranges(h):
+            self._simplex_rows(grads, r0, r1, out[r0:r1], block.buffers(r1 - r0))
+        out *= np.float32(1) / SIMPLEX_SUP
+        return out
+
+    def simplex_rows(self, t: float):
+        """``rows(r0, r1, buffers)``: rows r0..r1 of :meth:`layer` at phase ``t`` (the same
+        values), for callers that combine octaves block by block (:class:`SimplexBlocks`)."""
+        ang = TWO_PI * (self.phase + self.spins * np.float32(t))
+        grads = self._simplex_grads(np.cos(ang).ravel(), np.sin(ang).ravel())
+
+        def rows(r0, r1, buffers):
+            out = np.empty((r1 - r0, self.shape[1]), dtype=np.float32)
+            self._simplex_rows(grads, r0, r1, out, buffers)
+            out *= np.float32(1) / SIMPLEX_SUP
+            return out
+
+        return rows
+
+    @staticmethod
+    def _simplex_grads(gx, gy):
+        # Both gradient components in one complex table: one gather per corner, not two.
+        grads = np.empty(gx.shape, dtype=np.complex64)
+        grads.real, grads.imag = gx, gy
+        return grads
+
+    def _simplex_rows(self, grads, r0, r1, out, buffers):
+        """Rows r0..r1 of the (unscaled) simplex sum into ``out``. Every value comes from
+        the same float32 operations in the same order whatever the block size (and as
+        before the blocks: the output bytes did not change)."""
+        n = self.ntab
         s32 = np.float32(SQRT3_2)
-        out = np.zeros(X.shape, dtype=np.float32)
-        dx, tt = np.empty_like(out), np.empty_like(out)
-        dy2d = np.empty_like(out)
+        u, dx, tt, dy2d, X, p, zeros, third, g = buffers
+        np.subtract(self.x32[None, :], self.half_v[r0:r1], out=u)
+        i0f = np.floor(u)
+        fu = np.subtract(u, i0f, out=u)
+        base = i0f.astype(np.intp)
+        base += self.row_base[r0:r1]
+        np.add(fu, self.half_fv[r0:r1], out=X)
+        upper = np.add(fu, self.fv32[r0:r1], out=dy2d) > np.float32(1)
+        # The third corner is (0, 0) or (1, 1): one index array for it.
+        np.multiply(upper, n + 1, out=third)
+        third += base
+        upper = upper.astype(np.float32)
+        Y = self.Y[r0:r1]
+        out[...] = 0
         # Corner (di, dj) sits at (di + dj/2, dj*sqrt(3)/2) from corner (i0, j0):
         # A = (1, 0) and B = (0, 1) use table views shifted by 1 and by a row,
         # so one base index array serves both without index arithmetic.
         corners = (
-            (np.float32(1.0), Y, gx[1:], gy[1:], self.base),
-            (np.float32(0.5), Y - s32, gx[n:], gy[n:], self.base),
-            (None, None, gx, gy, self.third),
+            (np.float32(1.0), Y, grads[1:], base),
+            (np.float32(0.5), Y - s32, grads[n:], base),
+            (None, None, grads, third),
         )
-        for shift, dy, tx, ty, idx in corners:
+        for shift, dy, table, idx in corners:
             if shift is None:  # third corner: (0, 0) below the diagonal, (1, 1) above
                 np.multiply(upper, np.float32(1.5), out=dx)
                 np.subtract(X, dx, out=dx)
@@ -245,18 +313,19 @@ class _Octave:
                 np.subtract(X, shift, out=dx)
             np.multiply(dx, dx, out=tt)
             np.subtract(SIMPLEX_R2 - dy * dy, tt, out=tt)
-            np.maximum(tt, 0, out=tt)
+            # max(tt, 0): against an array of zeros, NumPy's fast loop (a scalar 0 takes
+            # a path several times slower).
+            np.maximum(tt, zeros, out=tt)
             tt *= tt
             tt *= tt
-            g1 = tx[idx]  # fancy indexing beats np.take(..., out=) here
-            g1 *= dx
-            g2 = ty[idx]
-            g2 *= dy
-            g1 += g2
-            g1 *= tt
-            out += g1
-        out *= np.float32(1) / SIMPLEX_SUP
-        return out
+            # (gx, gy) of the corner at every pixel; the indices are in range by
+            # construction, and take(mode="clip") skips the bounds check.
+            np.take(table, idx, mode="clip", out=g)
+            np.multiply(g.real, dx, out=p)
+            g2 = np.multiply(g.imag, dy, out=dx)  # dx is not needed any more
+            p += g2
+            p *= tt
+            out += p
 
     def _worley(self, ang):
         ax, ay = self.ax, self.ay

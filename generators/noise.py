@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._noise_lattice import SQRT3_2, _Octave
+from ._noise_lattice import SQRT3_2, SimplexBlocks, _Octave
 from ._noise_tone import equalise, fit_tone, luminance_lut
 from ._registry import Param, register
 from ._texture import assemble, tone_detail_grid
@@ -128,6 +128,27 @@ def _combine(layers, weights, ridged):
     return acc
 
 
+def _field(octs, t, weights, ridged):
+    """:func:`_combine` of the octaves' layers at phase ``t``, the same values.
+
+    Simplex octaves are combined block by block (:class:`SimplexBlocks`): each block's
+    layers are made and summed while they are in the CPU cache, and no full-size layer
+    is kept. Every value comes from the same operations in the same order.
+    """
+    if octs[0].kind != "simplex":
+        return _combine([o.layer(t) for o in octs], weights, ridged)
+    h, w = octs[0].shape
+    blocks = SimplexBlocks(w)
+    evals = [o.simplex_rows(t) for o in octs]
+    out = np.empty((h, w), dtype=np.float32)
+    for r0, r1 in blocks.ranges(h):
+        buffers = blocks.buffers(r1 - r0)
+        layers = [rows(r0, r1, buffers) for rows in evals]
+        rows_weights = [a if np.isscalar(a) else a[r0:r1] for a in weights]
+        out[r0:r1] = _combine(layers, rows_weights, ridged)
+    return out
+
+
 def _gains(n, gain):
     return [gain**k for k in range(n)]
 
@@ -193,7 +214,7 @@ def noise_field(
         shape, kind, scale, octaves, lacunarity, gain, ridged, wrap
     )
     octs = _octaves(shape, kind, scale, octaves, lacunarity, wrap, rng)
-    return _combine([o.layer(0.0) for o in octs], _gains(len(octs), gain), ridged)
+    return _field(octs, 0.0, _gains(len(octs), gain), ridged)
 
 
 def noise_frames(
@@ -237,7 +258,7 @@ def noise_frames(
     weights = _gains(len(octs), gain)
     out = np.empty((frames, *shape), dtype=np.float32)
     for f in range(frames):
-        out[f] = _combine([o.layer(f / frames) for o in octs], weights, ridged)
+        out[f] = _field(octs, f / frames, weights, ridged)
     return out
 
 
@@ -429,7 +450,7 @@ def noise(
     times = [0.0] if frames is None else [f / frames for f in range(frames)]
     layers = []
     for t in times:
-        layers.append(_combine([o.layer(t) for o in octs], weights, ridged))
+        layers.append(_field(octs, t, weights, ridged))
         if progress is not None:
             progress(len(layers), len(times))
     field = np.stack(layers)

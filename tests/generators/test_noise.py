@@ -355,3 +355,29 @@ def test_texture_bad_params(kw, name):
     if "bogus" not in kw:  # direct calls validate the same way
         with pytest.raises(ParameterError, match=rf"^{name}"):
             noise((8, 8), **kw)
+
+
+@pytest.mark.parametrize("pixels", [1, 100, 4096, 1 << 20])
+def test_simplex_blocks_do_not_change_a_value(monkeypatch, pixels):
+    """Simplex is evaluated and combined in row blocks (for the CPU cache): every block
+    size gives the bytes of the whole-array path, fields, frames, ridged and per-row
+    octave weights alike."""
+    from tonekit.generators import _noise_lattice, generate
+    from tonekit.generators import noise as noise_module
+
+    def whole(octs, t, weights, ridged):
+        return noise_module._combine([o.layer(t) for o in octs], weights, ridged)
+
+    def make():
+        return (
+            noise_field((203, 77), kind="simplex", scale=5.0, octaves=4, rng=1),
+            noise_field((64, 90), kind="simplex", octaves=3, ridged=True, wrap=False, rng=2),
+            noise_frames((40, 50), 3, kind="simplex", octaves=2, rng=3),
+            generate("noise", (48, 96), rng=4, kind="simplex", detail="octaves"),
+        )
+
+    monkeypatch.setattr(_noise_lattice.SimplexBlocks, "PIXELS", pixels)
+    blocked = make()
+    monkeypatch.setattr(noise_module, "_field", whole)
+    for a, b in zip(blocked, make(), strict=True):
+        assert a.tobytes() == b.tobytes()
