@@ -24,10 +24,17 @@ Hatching, 512 x 256 TAM (8 levels, default parameters):
 
 - ``hatching`` (placement + nesting + calibration + colour),
 - ``hatching_levels`` (placement and the level images only),
+- tonekit's own rasteriser drawing the TAM's strokes (each stroke once, in the
+  level it is born at, then nested sums): the drawing inside ``hatching_levels``
+  without its placement search,
 - cv2.line baselines drawing the *same strokes* into every level image they
   belong to (no placement search, no calibration): LINE_AA at 1x with
   thickness 2, and LINE_8 on a 4x supersampled canvas downsampled with
   INTER_AREA (comparable antialiasing).
+
+Times are wall and this thread's CPU time (every contender is single-threaded; on a
+shared machine CPU time is the steadier figure). Issue 19's target: tonekit's drawing
+at most 1.5 times cv2.line AA drawing the same strokes.
 
 Weighted Lloyd relaxation against Rougier 2017 (issue 10, section 3): the
 reference replication of Secord's weighted Voronoi stippling, run from its own
@@ -70,6 +77,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from tonekit.generators import hatching as hatching_module  # noqa: E402
 from tonekit.generators._bluenoise import centroidal_energy, hex_spacing, lloyd_relax  # noqa: E402
 from tonekit.generators.hatching import hatching, hatching_levels, hatching_strokes  # noqa: E402
 from tonekit.generators.stipple import (  # noqa: E402
@@ -163,15 +171,25 @@ def timed(fn):
     return time.perf_counter() - t, out
 
 
+#: CPU seconds of the last :func:`run_table` per contender (this thread's CPU time: every
+#: contender is single-threaded, and on a shared machine it is steadier than wall time).
+CPU: dict[str, float] = {}
+
+
 def run_table(title, contenders, repeats):
     times = {name: [] for name, _ in contenders}
+    cpu = {name: [] for name, _ in contenders}
     last = {}
     for _ in range(repeats):
         for name, fn in contenders:
+            c0 = time.thread_time()
             dt, out = timed(fn)
+            cpu[name].append(time.thread_time() - c0)
             times[name].append(dt)
             last[name] = out
     base = statistics.median(times[contenders[0][0]])
+    CPU.clear()
+    CPU.update({name: statistics.median(t) for name, t in cpu.items()})
     print(f"\n{title}")
     return {name: statistics.median(t) for name, t in times.items()}, base, last
 
@@ -347,6 +365,25 @@ def stipple_table(args) -> None:
         )
 
 
+def tonekit_tam(strokes, shape, levels):
+    """Draw the level images of the TAM with tonekit's own rasteriser, from its strokes.
+
+    What ``hatching_levels`` draws, without the placement search: every stroke once, in
+    the level it is born at (log transmission), then each level is the sum over it and
+    the lighter ones (nesting), as coverage.
+    """
+    h, w = shape
+    pw = w // levels
+    p = {"width": float(strokes["width"][0]), "taper": 0.6, "wrap": True}
+    logt = np.zeros((levels, h, pw))
+    for b in range(levels - 1):
+        m = strokes["level"] == b
+        if m.any():
+            batch = {k: strokes[k][m] for k in ("cx", "cy", "theta", "length")}
+            logt[b] = hatching_module._raster(h, pw, batch, p, None)
+    return 1.0 - np.exp(hatching_module._level_stack(logt))
+
+
 def hatching_table(args) -> None:
     seed = 1
     strokes = hatching_strokes(TAM_SHAPE, rng=seed)
@@ -355,6 +392,7 @@ def hatching_table(args) -> None:
     contenders = [
         ("hatching", lambda: hatching(TAM_SHAPE, rng=seed)),
         ("hatching_levels", lambda: hatching_levels(TAM_SHAPE, rng=seed)),
+        ("tonekit drawing only", lambda: tonekit_tam(strokes, TAM_SHAPE, levels)),
         ("cv2.line AA 1x", lambda: cv2_tam(strokes, TAM_SHAPE, levels, 1)),
         ("cv2.line 4x SSAA", lambda: cv2_tam(strokes, TAM_SHAPE, levels, 4)),
     ]
@@ -364,9 +402,25 @@ def hatching_table(args) -> None:
         contenders,
         args.repeats,
     )
-    print(f"{'method':22s} {'time s':>8s} {'ratio':>7s}")
+    cv2_wall, cv2_cpu = med["cv2.line AA 1x"], CPU["cv2.line AA 1x"]
+    print(
+        f"{'method':22s} {'time s':>8s} {'ratio':>7s} {'CPU s':>8s} {'vs cv2.line AA (CPU)':>21s}"
+    )
     for name, _ in contenders:
-        print(f"{name:22s} {med[name]:8.3f} {med[name] / base:7.2f}")
+        print(
+            f"{name:22s} {med[name]:8.3f} {med[name] / base:7.2f} {CPU[name]:8.3f} "
+            f"{CPU[name] / cv2_cpu:20.2f}x"
+        )
+    r_cpu = CPU["tonekit drawing only"] / cv2_cpu
+    r_wall = med["tonekit drawing only"] / cv2_wall
+    print(
+        f"drawing the TAM's strokes / cv2.line AA drawing the same strokes: {r_cpu:.2f}x CPU, "
+        f"{r_wall:.2f}x wall (target <= 1.5x: {'met' if r_cpu <= 1.5 else 'MISSED'}); "
+        f"with the placement search (hatching_levels): "
+        f"{CPU['hatching_levels'] / cv2_cpu:.2f}x CPU"
+    )
+    same = np.array_equal(last["tonekit drawing only"].astype(np.float32), last["hatching_levels"])
+    print(f"tonekit drawing only gives hatching_levels' images: {same}")
 
 
 def pictures(args) -> None:

@@ -26,6 +26,9 @@ _MAX_COVERAGE = 1.0 - 1e-6
 def _fold(idx: np.ndarray, size: int, wrap: bool) -> tuple[np.ndarray, np.ndarray | None]:
     """Wrap pixel indices into ``[0, size)`` or report which ones fall outside."""
     if wrap:
+        if idx.size and -size <= idx.min() and idx.max() < 2 * size:
+            # At most one period out (the usual case): a shift, not an integer division.
+            return idx + size * ((idx < 0).astype(idx.dtype) - (idx >= size)), None
         return np.mod(idx, size), None
     return np.clip(idx, 0, size - 1), (idx >= 0) & (idx < size)
 
@@ -35,6 +38,10 @@ def _scatter(
 ) -> np.ndarray:
     """Sum ``log(1 - cov)`` of patches into a flat ``H*W`` array."""
     h, w = shape
+    if cov.ndim == 1:
+        # Only the marks' pixels (zero coverage adds nothing), in the same order.
+        keep = np.flatnonzero(cov)
+        rows, cols, cov = rows[keep], cols[keep], cov[keep]
     r, rin = _fold(rows, h, wrap[1])
     c, cin = _fold(cols, w, wrap[0])
     flat = r * w + c
@@ -57,6 +64,48 @@ def box_overlap(dist: np.ndarray, width: np.ndarray) -> np.ndarray:
     return np.clip(np.minimum(dist + 0.5, half) - np.maximum(dist - 0.5, -half), 0.0, 1.0)
 
 
+def _band_pixels(cx, cy, ux, uy, half, reach, kx, ky):
+    """The pixels of each stroke's patch that a stroke can cover, in patch order.
+
+    The patch of stroke i is ``floor(cy_i) + [-ky, ky]`` rows by ``floor(cx_i) +
+    [-kx, kx]`` columns; a stroke covers only pixel centres within ``reach`` of its
+    segment, inside the rectangle ``|along| <= half + reach``, ``|perp| <= reach``.
+    Each patch row crosses that rectangle in one interval of columns (widened by a
+    pixel against rounding). Returns, per pixel, stroke-major, then by row, then by
+    column (the patch's own order, less pixels of zero coverage): the stroke index,
+    the pixel row, the column offset from ``floor(cx)``, and ``qy`` (the row centre
+    relative to ``cy``, as the caller would compute it).
+    """
+    n = len(cx)
+    r0 = np.floor(cy)
+    c0 = np.floor(cx)
+    oy = np.arange(-ky, ky + 1, dtype=np.float64)
+    rows = r0[:, None] + oy[None, :]  # (n, patch rows), whole numbers
+    # Row centres relative to each stroke's centre: = rows + 0.5 - cy as integers do.
+    qy = rows + 0.5 - cy[:, None]
+    tiny = 1e-12
+    sx = np.where(np.abs(ux) < tiny, np.copysign(tiny, ux), ux)[:, None]
+    sy = np.where(np.abs(uy) < tiny, np.copysign(tiny, uy), uy)[:, None]
+    a = (half + reach)[:, None]
+    r = reach[:, None]
+    # |qx ux + qy uy| <= a and |qy ux - qx uy| <= r, each an interval of qx.
+    p1, p2 = (-a - qy * sy) / sx, (a - qy * sy) / sx
+    p3, p4 = (qy * sx - r) / sy, (qy * sx + r) / sy
+    lo = np.maximum(np.minimum(p1, p2), np.minimum(p3, p4))
+    hi = np.minimum(np.maximum(p1, p2), np.maximum(p3, p4))
+    # Pixel column offsets whose centre qx = c0 + ox + 0.5 - cx lies in [lo, hi].
+    shift = (cx - c0 - 0.5)[:, None]
+    first = np.clip(np.ceil(lo + shift) - 1, -kx, kx + 1).astype(np.int64).ravel()
+    last = np.clip(np.floor(hi + shift) + 1, -kx - 1, kx).astype(np.int64).ravel()
+    count = np.maximum(last - first + 1, 0)
+    total = int(count.sum())
+    # Column offsets: each row's interval first..last, one after the other.
+    ox = np.arange(total) + np.repeat(first - (np.cumsum(count) - count), count)
+    per_stroke = count.reshape(n, -1).sum(axis=1)
+    stroke = np.repeat(np.arange(n), per_stroke)
+    return stroke, np.repeat(rows.ravel(), count).astype(np.int64), ox, np.repeat(qy.ravel(), count)
+
+
 def segments_log_transmission(
     shape: tuple[int, int],
     cx: np.ndarray,
@@ -76,8 +125,12 @@ def segments_log_transmission(
     [0, 1] narrows the ends (width times ``1 - taper * (s/half)^2`` at
     distance ``s`` from the middle), like a pen lifted at both ends.
     ``row_scale`` (one factor per texture row) scales the width row by row;
-    the detail axis uses it to thin strokes. All strokes of a call share one
-    patch size, so call it with strokes of similar size.
+    the detail axis uses it to thin strokes.
+
+    Only the pixels near each stroke are evaluated (:func:`_band_pixels`: a thin
+    band, not the stroke's bounding square, which is mostly empty for a long thin
+    slanted stroke); a pixel of zero coverage adds nothing, and the others are
+    summed in the same order, so the result is the same as over whole patches.
     """
     h, w = shape
     n = len(cx)
@@ -87,27 +140,24 @@ def segments_log_transmission(
     half = 0.5 * length
     kx = math.ceil(float(np.max(np.abs(ux) * half + 0.5 * width + 1.0)))
     ky = math.ceil(float(np.max(np.abs(uy) * half + 0.5 * width + 1.0)))
-    ox = np.arange(-kx, kx + 1)
-    oy = np.arange(-ky, ky + 1)
-    c0 = np.floor(cx).astype(np.int64)
-    r0 = np.floor(cy).astype(np.int64)
-    cols = c0[:, None, None] + ox[None, None, :]  # (n, 1, pw)
-    rows = r0[:, None, None] + oy[None, :, None]  # (n, ph, 1)
-    qx = cols + 0.5 - cx[:, None, None]
-    qy = rows + 0.5 - cy[:, None, None]
-    u_x, u_y = ux[:, None, None], uy[:, None, None]
+    # Coverage needs dist < wid / 2 + 0.5, and wid <= width * max(row_scale, 1).
+    scale = 1.0 if row_scale is None else max(1.0, float(np.max(row_scale)))
+    reach = 0.5 * np.asarray(width, dtype=np.float64) * scale + 0.5
+    k, rows, ox, qy = _band_pixels(cx, cy, ux, uy, half, reach, kx, ky)
+    cols = np.floor(cx).astype(np.int64)[k] + ox
+    qx = cols + 0.5 - cx[k]
+    u_x, u_y = ux[k], uy[k]
     along = qx * u_x + qy * u_y
     perp = qy * u_x - qx * u_y
-    hl = half[:, None, None]
+    hl = half[k]
     excess = np.maximum(np.abs(along) - hl, 0.0)
     dist = np.sqrt(perp * perp + excess * excess)
-    wid = width[:, None, None] * (1.0 - taper * np.minimum(np.abs(along) / hl, 1.0) ** 2)
+    wid = width[k] * (1.0 - taper * np.minimum(np.abs(along) / hl, 1.0) ** 2)
     if row_scale is not None:
         rr = np.mod(rows, h) if wrap[1] else np.clip(rows, 0, h - 1)
         wid = wid * np.asarray(row_scale, dtype=np.float64)[rr]
     cov = box_overlap(dist, wid)
-    rows_b, cols_b = np.broadcast_arrays(rows, cols)
-    return _scatter(shape, rows_b, cols_b, cov, wrap).reshape(h, w)
+    return _scatter(shape, rows, cols, cov, wrap).reshape(h, w)
 
 
 def discs_log_transmission(

@@ -177,7 +177,8 @@ def _build(h: int, pw: int, p: dict, rng: np.random.Generator) -> tuple[list[dic
     x0 = rng.random(2)  # Kronecker sequence offsets: main, cross
     for b in range(n_levels - 2, -1, -1):
         crossing = b / (n_levels - 1) < p["cross_threshold"]
-        cov = 1.0 - float(np.exp(cum).mean())
+        paper = np.exp(cum)  # transmission of all strokes so far
+        cov = 1.0 - float(paper.mean())
         placed = []
         while cov < targets[b]:
             need = area / stroke_area * math.log((1.0 - cov) / (1.0 - targets[b]))
@@ -205,7 +206,6 @@ def _build(h: int, pw: int, p: dict, rng: np.random.Generator) -> tuple[list[dic
             s = 0.5 * ln[..., None] * t_samples
             sx = cx[..., None] + s * np.cos(th)[..., None]
             sy = cy[..., None] - s * np.sin(th)[..., None]
-            paper = np.exp(cum)
             col_paper = np.broadcast_to(paper.mean(axis=0, keepdims=True), paper.shape)
             score = sample_periodic(paper, sx, sy, wrap).mean(axis=-1)
             score += _COLUMN_WEIGHT * sample_periodic(col_paper, sx, sy, wrap).mean(axis=-1)
@@ -224,7 +224,8 @@ def _build(h: int, pw: int, p: dict, rng: np.random.Generator) -> tuple[list[dic
             placed.append(batch)
             n_cross += int(is_cross.sum())
             n_main += int(nb - is_cross.sum())
-            cov = 1.0 - float(np.exp(cum).mean())
+            paper = np.exp(cum)
+            cov = 1.0 - float(paper.mean())
         if placed:
             strokes[b] = {k: np.concatenate([q[k] for q in placed]) for k in placed[0]}
     return strokes, logt

@@ -250,3 +250,43 @@ def test_stroke_list_matches_the_levels():
         taper=0.6,
     )
     assert_allclose(1 - np.exp(logt), tam[k], atol=1e-5)
+
+
+def test_band_rasteriser_is_the_whole_patch_rasteriser():
+    """Strokes are rasterised only near their centre line; the sum is what the whole
+    bounding patch gives (every pixel's coverage computed the same way, zero elsewhere)."""
+    from tonekit.generators import _strokes
+
+    def whole_patch(shape, cx, cy, theta, length, width, *, taper, row_scale, wrap):
+        h, w = shape
+        ux, uy = np.cos(theta), -np.sin(theta)
+        half = 0.5 * length
+        kx = int(np.ceil(np.max(np.abs(ux) * half + 0.5 * width + 1.0)))
+        ky = int(np.ceil(np.max(np.abs(uy) * half + 0.5 * width + 1.0)))
+        cols = np.floor(cx).astype(np.int64)[:, None, None] + np.arange(-kx, kx + 1)
+        rows = np.floor(cy).astype(np.int64)[:, None, None] + np.arange(-ky, ky + 1)[:, None]
+        qx, qy = cols + 0.5 - cx[:, None, None], rows + 0.5 - cy[:, None, None]
+        u_x, u_y = ux[:, None, None], uy[:, None, None]
+        along, perp = qx * u_x + qy * u_y, qy * u_x - qx * u_y
+        hl = half[:, None, None]
+        excess = np.maximum(np.abs(along) - hl, 0.0)
+        dist = np.sqrt(perp * perp + excess * excess)
+        wid = width[:, None, None] * (1.0 - taper * np.minimum(np.abs(along) / hl, 1.0) ** 2)
+        if row_scale is not None:
+            rr = np.mod(rows, h) if wrap[1] else np.clip(rows, 0, h - 1)
+            wid = wid * row_scale[rr]
+        cov = _strokes.box_overlap(dist, wid)
+        r, c = (np.broadcast_to(a, cov.shape) for a in (rows, cols))
+        return _strokes._scatter(shape, r, c, cov, wrap).reshape(h, w)
+
+    rng = np.random.default_rng(11)
+    n = 200
+    cx, cy = rng.uniform(-10, 60, n), rng.uniform(-10, 50, n)
+    theta = np.concatenate([rng.uniform(0, 2 * np.pi, n - 4), [0.0, np.pi / 2, np.pi, -np.pi / 2]])
+    length, width = rng.uniform(1, 80, n), rng.uniform(0.3, 6, n)
+    for wrap in ((True, True), (False, False), (True, False)):
+        for taper, row_scale in ((0.0, None), (0.8, np.linspace(1.0, 0.0, 40))):
+            kw = {"taper": taper, "row_scale": row_scale, "wrap": wrap}
+            ours = _strokes.segments_log_transmission((40, 50), cx, cy, theta, length, width, **kw)
+            ref = whole_patch((40, 50), cx, cy, theta, length, width, **kw)
+            assert ours.tobytes() == ref.tobytes(), (wrap, taper)
