@@ -97,9 +97,12 @@ def _dart_level(
     # cells: periodic axes fill it with shifted images, the others leave it empty, so
     # neighbour distances need no wrapping or bounds tests. (Separate channels: the
     # neighbour gathers below are 1-D takes, the bulk of the time at the finest levels.)
-    gx = np.full((ny, nx), np.nan)
-    gy = np.full((ny, nx), np.nan)
-    gp = np.full((ny, nx), -np.inf)
+    # Each grid is a view of a flat array with one more entry, a sentinel (NaN, -inf)
+    # that the halo's invalid cells read (see `padded`).
+    gx_flat = np.full(ny * nx + 1, np.nan)
+    gy_flat = np.full(ny * nx + 1, np.nan)
+    gp_flat = np.full(ny * nx + 1, -np.inf)
+    gx, gy, gp = (a[:-1].reshape(ny, nx) for a in (gx_flat, gy_flat, gp_flat))
     if len(points):
         ix = np.clip((points[:, 0] / cx).astype(np.int64), 0, nx - 1)
         iy = np.clip((points[:, 1] / cy).astype(np.int64), 0, ny - 1)
@@ -111,16 +114,26 @@ def _dart_level(
     valid_x = wrap[0] | ((px_idx >= 0) & (px_idx < nx))
     valid_y = wrap[1] | ((py_idx >= 0) & (py_idx < ny))
     invalid = ~(valid_y[:, None] & valid_x[None, :])
-    gather = np.ix_(np.mod(py_idx, ny), np.mod(px_idx, nx))
+    # The padded grids, flattened, as one gather from the flat grids: cell (i, j) of
+    # the padding reads (i mod ny, j mod nx), or the sentinel where it is invalid.
+    gather = (np.mod(py_idx, ny)[:, None] * nx + np.mod(px_idx, nx)[None, :]).astype(np.intp)
+    gather[invalid] = ny * nx
+    gather = gather.ravel()
+    pad_shift_x = np.broadcast_to(shift_x[None, :], invalid.shape).ravel()
+    pad_shift_y = np.broadcast_to(shift_y[:, None], invalid.shape).ravel()
     pw_ = nx + 2 * kx
-    flat_off = np.array([oy * pw_ + ox for oy, ox in offsets], dtype=np.int32)
+    # intp, not int32: np.take converts any other index type on every call.
+    flat_off = np.array([oy * pw_ + ox for oy, ox in offsets], dtype=np.intp)
 
-    def padded() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        qx = gx[gather] + shift_x[None, :]
-        qy = gy[gather] + shift_y[:, None]
-        qp = gp[gather]
-        qx[invalid], qy[invalid], qp[invalid] = np.nan, np.nan, -np.inf
-        return qx.reshape(-1), qy.reshape(-1), qp.reshape(-1)
+    qxy = np.empty(len(gather), dtype=np.complex128)
+
+    def padded() -> tuple[np.ndarray, np.ndarray]:
+        # x and y as one complex array: a neighbour's position is then one gather.
+        qxy.real = np.take(gx_flat, gather, mode="clip")
+        qxy.real += pad_shift_x
+        qxy.imag = np.take(gy_flat, gather, mode="clip")
+        qxy.imag += pad_shift_y
+        return qxy, np.take(gp_flat, gather, mode="clip")
 
     fails = np.zeros((ny, nx), dtype=np.int64)
     r2 = r * r
@@ -137,19 +150,18 @@ def _dart_level(
         py = (ey + rng.random(m)) * cy
         prio = rng.random(m)
         gx[ey, ex], gy[ey, ex], gp[ey, ex] = px, py, prio
-        qx, qy, qp = padded()
-        idx = ((ey + ky) * pw_ + (ex + kx)).astype(np.int32)[:, None] + flat_off[None, :]
-        ddx = np.take(qx, idx)
-        np.subtract(px[:, None], ddx, out=ddx)
-        np.multiply(ddx, ddx, out=ddx)
-        ddy = np.take(qy, idx)
-        np.subtract(py[:, None], ddy, out=ddy)
-        np.multiply(ddy, ddy, out=ddy)
-        np.add(ddx, ddy, out=ddx)
+        qxy, qp = padded()
+        idx = ((ey + ky) * pw_ + (ex + kx)).astype(np.intp)[:, None] + flat_off[None, :]
+        # In range by construction (the halo): mode="clip" skips the bounds check.
+        d = np.take(qxy, idx, mode="clip")
+        # (px - qx)^2 + (py - qy)^2, the two differences taken at once as complex.
+        np.subtract((px + 1j * py)[:, None], d, out=d)
+        ddx = np.multiply(d.real, d.real)
+        ddx += np.multiply(d.imag, d.imag)
         # The highest priority within r: far neighbours are masked out (an empty cell's
         # distance is NaN, unmasked, but its priority is -inf already).
-        q_prio = np.take(qp, idx)
-        np.copyto(q_prio, -np.inf, where=ddx >= r2)
+        q_prio = np.take(qp, idx, mode="clip")
+        np.putmask(q_prio, ddx >= r2, -np.inf)
         top = q_prio.max(axis=1)
         # Beaten by a rival dart of higher priority, or blocked by an accepted point (+inf
         # beats every dart): the dart leaves. Only blocking counts as a failure of the cell.
