@@ -9,18 +9,24 @@ Run: ``.venv/bin/python benchmarks/bench_shade.py [--size 1920x1080] [--frames 4
    memory, readback included) against the I/O floor of one frame (read the EXR, write
    the PNG, nothing shaded), interleaved over ``--repeats`` rounds, medians.
 3. **End to end**: frames/s of the whole sequence through ``tonekit.shading.run_jobs``
-   (read, shade, write) with 1 worker (in process) and 2 workers (a dask LocalCluster,
-   started before the clock, as a render farm would be), against the I/O floor run over
-   the same frames.
+   (read, shade, write) with 1 worker (in process, OpenImageIO and llvmpipe on every
+   core) and 2 workers (a dask LocalCluster of ``tonekit.shading.local_cluster``: each
+   worker process with its share of the threads; started before the clock and every
+   worker warmed up with a frame of its own, as a render farm would be), against the
+   I/O floor run over the same frames. The configurations alternate for ``--rounds``
+   rounds (medians), and each reports its **core use**: CPU seconds (user + system) of
+   this process and all its children (the workers) per wall second, from ``psutil``.
 
-Targets (issue 9, 2-core machine): shading <= 25 % of the I/O floor's time per frame;
-2 workers >= 1.7x the frames/s of 1.
+Targets (2-core machine): shading <= 25 % of the I/O floor's time per frame (issue 9);
+2 workers >= 1.5x the frames/s of 1 (issue 19; issue 9 had asked 1.7x).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import os
 import statistics
 import sys
 import tempfile
@@ -36,7 +42,7 @@ from tonekit.renderer import Camera, Look, Renderer, load_model, model_bounds  #
 from tonekit import io  # noqa: E402
 from tonekit.passes import camera_to_attributes, read_passes, to_gbuffer  # noqa: E402
 from tonekit.presets import load_preset  # noqa: E402
-from tonekit.shading import ShadeJob, local_cluster, run_jobs  # noqa: E402
+from tonekit.shading import ShadeError, ShadeJob, local_cluster, run_jobs, shade_frame  # noqa: E402
 
 
 def write_shot(folder: Path, size, frames: int) -> list[Path]:
@@ -70,11 +76,49 @@ def io_floor(passes: Path, out: Path) -> None:
     io.write_image(out, img)
 
 
+def cpu_seconds() -> float:
+    """User + system CPU seconds of this process and every child (the dask workers)."""
+    import psutil
+
+    me = psutil.Process()
+    total = 0.0
+    for p in [me, *me.children(recursive=True)]:
+        try:
+            t = p.cpu_times()
+        except psutil.Error:  # a child that just exited
+            continue
+        total += t.user + t.system
+    return total
+
+
+def measured(fn) -> tuple[float, float]:
+    """(wall seconds, cores busy) of ``fn()``: CPU seconds of the process tree per wall second."""
+    c0, t0 = cpu_seconds(), time.perf_counter()
+    fn()
+    wall = time.perf_counter() - t0
+    return wall, (cpu_seconds() - c0) / wall
+
+
+def warm_workers(client, jobs, preset) -> None:
+    """One frame on every worker (its EGL context, programs and textures), not on the clock."""
+    workers = list(client.scheduler_info()["workers"])
+    tone = preset.make_texture()
+    futures = [
+        client.submit(
+            shade_frame, jobs[i % len(jobs)], preset, tone, pure=False, workers=[addr],
+            allow_other_workers=False,
+        )
+        for i, addr in enumerate(workers)
+    ]  # fmt: skip
+    client.gather(futures)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--frames", type=int, default=48)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=3, help="alternating end-to-end rounds")
     args = ap.parse_args(argv)
     w, h = (int(v) for v in args.size.lower().split("x"))
     preset = load_preset("xtoon_lod")
@@ -118,28 +162,44 @@ def main(argv=None) -> None:
             ShadeJob(passes=str(p), output=str(out / f"f.{i + 1:04d}.png"), index=i)
             for i, p in enumerate(paths)
         ]
-        t = time.perf_counter()
-        for p in paths:
-            io_floor(p, tmp / "floor.png")
-        floor_fps = len(paths) / (time.perf_counter() - t)
-        t = time.perf_counter()
-        run_jobs(jobs, preset, workers=1, quiet=True)
-        one_fps = len(paths) / (time.perf_counter() - t)
-        two_fps = float("nan")
+        runs = {"floor": [], "one": [], "two": []}
+
+        def floor_run():
+            for p in paths:
+                io_floor(p, tmp / "floor.png")
+
+        run_jobs(jobs[:1], preset, workers=1, quiet=True)  # warm this process's renderer
         try:
             from dask.distributed import Client
 
-            with (
-                local_cluster(2) as cluster,
-                Client(cluster) as client,
-            ):
-                run_jobs(jobs[:2], preset, scheduler=cluster.scheduler_address, quiet=True)
-                t = time.perf_counter()
-                run_jobs(jobs, preset, scheduler=cluster.scheduler_address, quiet=True)
-                two_fps = len(paths) / (time.perf_counter() - t)
-                client.close()
-        except ImportError:
+            cluster_cm = local_cluster(2)
+        except (ImportError, ShadeError):
+            cluster_cm = None
             print("dask.distributed missing: pip install 'tonekit[cluster]' for the 2-worker row")
+        with contextlib.ExitStack() as stack:
+            client = None
+            if cluster_cm is not None:
+                cluster = stack.enter_context(cluster_cm)
+                client = stack.enter_context(Client(cluster))
+                warm_workers(client, jobs, preset)
+            for _ in range(args.rounds):
+                runs["floor"].append(measured(floor_run))
+                runs["one"].append(measured(lambda: run_jobs(jobs, preset, quiet=True)))
+                if client is not None:
+                    runs["two"].append(
+                        measured(
+                            lambda: run_jobs(
+                                jobs, preset, scheduler=cluster.scheduler_address, quiet=True
+                            )
+                        )
+                    )
+            if client is not None:
+                client.close()
+        n = len(paths)
+        fps = {k: n / statistics.median(wall for wall, _ in v) for k, v in runs.items() if v}
+        cores = {k: statistics.median(c for _, c in v) for k, v in runs.items() if v}
+        floor_fps, one_fps = fps["floor"], fps["one"]
+        two_fps = fps.get("two", float("nan"))
 
     print()
     print(f"| {w}x{h}, {args.frames} frames | time | notes |")
@@ -149,11 +209,19 @@ def main(argv=None) -> None:
         "(target <= 25 %) |"
     )
     print(f"| I/O floor, per frame (read EXR, write PNG) | {f * 1e3:.1f} ms | |")
-    print(f"| I/O floor, sequence | {floor_fps:.2f} frames/s | |")
-    print(f"| shade, 1 worker | {one_fps:.2f} frames/s | {one_fps / floor_fps:.0%} of the floor |")
+    print(f"| I/O floor, sequence | {floor_fps:.2f} frames/s | {cores['floor']:.2f} cores busy |")
+    print(
+        f"| shade, 1 worker | {one_fps:.2f} frames/s | {one_fps / floor_fps:.0%} of the floor, "
+        f"{cores['one']:.2f} cores busy |"
+    )
     print(
         f"| shade, 2 workers (LocalCluster) | {two_fps:.2f} frames/s | "
-        f"{two_fps / one_fps:.2f}x 1 worker (target >= 1.7x) |"
+        f"{two_fps / one_fps:.2f}x 1 worker (target >= 1.5x), "
+        f"{cores.get('two', float('nan')):.2f} cores busy |"
+    )
+    print(
+        f"({args.rounds} alternating rounds, medians; {os.cpu_count()} CPUs; core use = CPU "
+        "seconds of this process and its children per wall second)"
     )
 
 
