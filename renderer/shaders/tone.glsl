@@ -73,15 +73,16 @@ vec4 sample_tone(float x, float D) {
 #endif
 
 #ifdef XT_PATTERN
-// The art map at pattern coordinate c: x picks and blends the two nearest tone levels,
-// D the two nearest detail rows, as X-Toon's (x, D) lookup does between texels.
-// Premultiplied linear (blended as such); the caller unpremultiplies.
-vec4 pattern_tap(vec2 c, float x, float D) {
+// The art map at pattern coordinate c, with c's screen derivatives g, h (one footprint for
+// every tap: the mip choice): x picks and blends the two nearest tone levels, D the two
+// nearest detail rows, as X-Toon's (x, D) lookup does between texels. Premultiplied
+// linear (blended as such); the caller unpremultiplies. Explicit derivatives, so that a
+// caller may branch around it.
+vec4 pattern_tap(vec2 c, vec2 g, vec2 h, float x, float D) {
     float t = (1.0 - clamp(x, 0.0, 1.0)) * (u_tam_shape.x - 1.0);
     float r = (1.0 - clamp(D, 0.0, 1.0)) * (u_tam_shape.y - 1.0);
     float k0 = floor(t), v0 = floor(r);
     float k1 = min(k0 + 1.0, u_tam_shape.x - 1.0), v1 = min(v0 + 1.0, u_tam_shape.y - 1.0);
-    vec2 g = vec2(dFdx(c)), h = vec2(dFdy(c));  // one footprint for every tap (mip choice)
     vec4 a = mix(textureGrad(u_tone, vec3(c, v0 * u_tam_shape.x + k0), g, h),
                  textureGrad(u_tone, vec3(c, v0 * u_tam_shape.x + k1), g, h), t - k0);
     if (u_tam_shape.y > 1.0) {
@@ -92,6 +93,53 @@ vec4 pattern_tap(vec2 c, float x, float D) {
     return a;
 }
 
+vec4 pattern_tap(vec2 c, float x, float D) {
+    return pattern_tap(c, dFdx(c), dFdy(c), x, D);
+}
+
+#ifdef PATTERN_OBJECT
+// Triplanar blending with a narrow transition band. The projection along the normal's
+// largest axis has weight 1; the second largest ramps in only while its |n| component is
+// within TRIPLANAR_BAND of the largest (equal weights where the largest axis changes, so
+// the blend is continuous there); the third is left out (it could only enter within the
+// band of a cube-like corner). Most of a surface is one projection; the wide pow(|n|, 4)
+// blend of three taps it replaces ghosted strokes over large areas and cost three times
+// the taps. A branch skips the second tap where its weight is 0 (a GPU skips it for whole
+// blocks; llvmpipe runs both sides of a branch, so it pays two taps, not three).
+#ifndef TRIPLANAR_BAND
+#define TRIPLANAR_BAND 0.2
+#endif
+
+// A projection of P (or of its derivatives): axis 0 -> zy, 1 -> xz, 2 -> xy.
+vec2 triplanar_project(vec3 v, int axis) {
+    return axis == 0 ? v.zy : (axis == 1 ? v.xz : v.xy);
+}
+
+int largest_axis(vec3 a) {
+    return (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
+}
+
+vec4 triplanar_pattern(vec3 P, vec3 n, float x, float D) {
+    vec3 a = abs(n);
+    int i = largest_axis(a);
+    vec3 rest = a;
+    rest[i] = -1.0;
+    int j = largest_axis(rest);
+    float wj = clamp(1.0 - (a[i] - a[j]) * (1.0 / TRIPLANAR_BAND), 0.0, 1.0);
+    // Derivatives before the branch; a projection's are those of P's two axes.
+    vec3 gx = dFdx(P), gy = dFdy(P);
+    vec2 sc = u_pattern_scale;
+    vec4 c = pattern_tap(triplanar_project(P, i) * sc, triplanar_project(gx, i) * sc,
+                         triplanar_project(gy, i) * sc, x, D);
+    if (wj > 0.0) {
+        vec4 cj = pattern_tap(triplanar_project(P, j) * sc, triplanar_project(gx, j) * sc,
+                              triplanar_project(gy, j) * sc, x, D);
+        c = (c + wj * cj) / (1.0 + wj);
+    }
+    return c;
+}
+#endif
+
 // Straight-alpha linear RGBA of the art map for a surface point: its pattern coordinate
 // from the mesh's uv (PATTERN_UV), triplanar object-space position (PATTERN_OBJECT: no UVs
 // needed, marks stick to the surface), or the pixel (PATTERN_SCREEN: marks of fixed size).
@@ -99,11 +147,7 @@ vec4 sample_pattern(float x, float D, vec3 P, vec3 n, vec2 uv) {
 #if defined(PATTERN_UV)
     vec4 c = pattern_tap(uv * u_pattern_scale, x, D);
 #elif defined(PATTERN_OBJECT)
-    vec3 w = pow(abs(n), vec3(4.0));
-    w /= max(w.x + w.y + w.z, 1e-6);
-    vec4 c = w.x * pattern_tap(P.zy * u_pattern_scale, x, D)
-           + w.y * pattern_tap(P.xz * u_pattern_scale, x, D)
-           + w.z * pattern_tap(P.xy * u_pattern_scale, x, D);
+    vec4 c = triplanar_pattern(P, n, x, D);
 #else
     vec4 c = pattern_tap(gl_FragCoord.xy * u_pattern_scale, x, D);
 #endif
