@@ -104,7 +104,8 @@ def main(argv=None) -> None:
         "Transparency layered (OIT)": (base.replace(alpha="layered"), key),
         "Per-vertex X-Toon": (base.replace(per_vertex=True), key),
         # Pattern spaces (issue 10): a 256x256 hatching art map, 6 tone levels, its drawn mip
-        # chain, one detail row (2 level taps); object space = 3 triplanar taps x 2 levels.
+        # chain, one detail row (2 level taps); object space = 1 or 2 triplanar projections x
+        # 2 levels (the second only in a narrow band at the seams; llvmpipe pays it everywhere).
         "TAM uv space": (base.replace(pattern_space="uv", pattern_scale=512.0), key),
         "TAM object space (triplanar)": (base.replace(pattern_space="object"), key),
         "TAM screen space": (base.replace(pattern_space="screen"), key),
@@ -197,6 +198,10 @@ def main(argv=None) -> None:
         f"full render() with AOV pass + readback of colour and 3 AOVs: "
         f"{1e3 * statistics.median(rb):.2f} ms"
     )
+    # Issue 19: object-space TAM at most 1.8x base X-Toon (the 0.2 goal was 1.5x).
+    for name in ("TAM uv space", "TAM object space (triplanar)", "TAM screen space"):
+        print(f"{name} / base X-Toon: {med[name] / ref:.2f}x", end="")
+        print(" (target <= 1.8x)" if "object" in name else "")
 
 
 if __name__ == "__main__":
