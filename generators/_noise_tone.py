@@ -58,11 +58,19 @@ def _lookup(lut):
     lut32 = lut.astype(np.float32)
     step = np.append(np.diff(lut32), np.float32(0))
     top = np.float32(_LUT_SIZE - 1)
+    # Value and step of each LUT entry as one complex: one gather for both.
+    table = np.empty(_LUT_SIZE, dtype=np.complex64)
+    table.real, table.imag = lut32, step
 
     def lum(v):
         pos = np.clip(v, 0.0, 1.0) * top
         i = pos.astype(np.intp)  # floor, as pos >= 0
-        return lut32[i] + (pos - i) * step[i]
+        entry = np.take(table, i, mode="clip")
+        # float64, as lut32[i] + (pos - i) * step[i] is (int64 operand): the same values.
+        out = pos - i
+        out *= entry.imag
+        out += entry.real
+        return out
 
     return lum
 
@@ -132,8 +140,11 @@ def fit_tone(u, x, amount, softness, lut, tone_match):
         amount = np.broadcast_to(amount, (height, 1))
     target = lum(x)
 
-    def tone(noise, theta, a):
-        return (np.float32(1) - a) * x + a * _soft_step(noise, theta, softness)
+    def tone(noise, theta, a, base=None):
+        # base: (1 - a) * x, the same every bisection step, made once by the caller.
+        if base is None:
+            base = (np.float32(1) - a) * x
+        return base + a * _soft_step(noise, theta, softness)
 
     # 1. ideal uniform noise: quantiles q against a sample of the row amounts
     q = ((np.arange(_IDEAL_QUANTILES, dtype=np.float32) + 0.5) / _IDEAL_QUANTILES)[None, :, None]
@@ -141,9 +152,22 @@ def fit_tone(u, x, amount, softness, lut, tone_match):
     if a_ideal.size > _IDEAL_ROWS:  # the fade ramp: a sample of its amounts is enough
         a_ideal = np.quantile(a_ideal, np.linspace(0, 1, _IDEAL_ROWS)).astype(np.float32)
     a_ideal = a_ideal[:, None, None]  # (S, 1, 1)
-    theta0 = _bisect(lambda th: lum(tone(q, th, a_ideal)).mean(axis=(0, 1)), target, (width,))
+    # Column by column in blocks (each column's bisection is its own): the (S, Q, W)
+    # intermediates of a block stay in the CPU cache. Same operations, same values.
+    theta0 = np.empty(width, dtype=np.float32)
+    for c0 in range(0, width, _IDEAL_BLOCK):
+        cols = slice(c0, min(width, c0 + _IDEAL_BLOCK))
+        base = (np.float32(1) - a_ideal) * x[cols]
+        theta0[cols] = _bisect(
+            lambda th, base=base: lum(base + a_ideal * _soft_step(q, th, softness)).mean(
+                axis=(0, 1)
+            ),
+            target[cols],
+            (cols.stop - cols.start,),
+        )
     # 2. natural column means with the real noise, made monotonic
-    natural = lum(tone(u, theta0, amount)).mean(axis=1, keepdims=True)  # (F, 1, W)
+    base = (np.float32(1) - amount) * x
+    natural = lum(tone(u, theta0, amount, base)).mean(axis=1, keepdims=True)  # (F, 1, W)
     rising = np.maximum.accumulate(natural, axis=2)
     falling = np.minimum.accumulate(natural[..., ::-1], axis=2)[..., ::-1]
     monotone = np.float32(0.5) * (rising + falling)
@@ -154,12 +178,14 @@ def fit_tone(u, x, amount, softness, lut, tone_match):
     goal[..., -1] = target[-1]
     # 3. refit per column and frame
     theta = _bisect(
-        lambda th: lum(tone(u, th, amount)).mean(axis=1, keepdims=True),
+        lambda th: lum(tone(u, th, amount, base)).mean(axis=1, keepdims=True),
         goal,
         (n_frames, 1, width),
     )
-    return tone(u, theta, amount)
+    return tone(u, theta, amount, base)
 
 
 _IDEAL_QUANTILES = 48
 _IDEAL_ROWS = 16
+#: Columns per block of the ideal-noise bisection.
+_IDEAL_BLOCK = 64

@@ -381,3 +381,23 @@ def test_simplex_blocks_do_not_change_a_value(monkeypatch, pixels):
     monkeypatch.setattr(noise_module, "_field", whole)
     for a, b in zip(blocked, make(), strict=True):
         assert a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize("block", [1, 7, 64, 10_000])
+def test_tone_fit_blocks_do_not_change_a_value(monkeypatch, block):
+    """The ideal-noise bisection runs in column blocks (for the CPU cache); every block
+    size gives the same bytes, because each column's bisection is its own."""
+    from tonekit.generators import _noise_tone, generate
+
+    def make():
+        return [
+            generate("noise", (40, 150), rng=1),
+            generate("noise", (24, 90), rng=2, detail="octaves", softness=0.0),
+            generate("noise", (16, 70), rng=3, frames=2, dark=(0.9, 0.2, 0.1)),
+        ]
+
+    monkeypatch.setattr(_noise_tone, "_IDEAL_BLOCK", 10_000)
+    whole = make()
+    monkeypatch.setattr(_noise_tone, "_IDEAL_BLOCK", block)
+    for a, b in zip(whole, make(), strict=True):
+        assert a.tobytes() == b.tobytes()
