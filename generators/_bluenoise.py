@@ -135,52 +135,68 @@ def _dart_level(
         qxy.imag += pad_shift_y
         return qxy, np.take(gp_flat, gather, mode="clip")
 
-    fails = np.zeros((ny, nx), dtype=np.int64)
+    fails = np.zeros(ny * nx, dtype=np.int64)
+    gp_cells = gp_flat[:-1]
     r2 = r * r
     new: list[np.ndarray] = []
     got = 0
     for _ in range(max_trials):
         if enough is not None and got >= enough:
             break
-        ey, ex = np.nonzero(np.isneginf(gp) & (fails < patience))
-        m = len(ey)
+        # Live empty cells, as flat indices (row-major: the order np.nonzero gives).
+        cell = np.flatnonzero(np.isneginf(gp_cells) & (fails < patience))
+        m = len(cell)
         if m == 0:
             break
+        ey, ex = np.divmod(cell, nx)
         px = (ex + rng.random(m)) * cx
         py = (ey + rng.random(m)) * cy
         prio = rng.random(m)
-        gx[ey, ex], gy[ey, ex], gp[ey, ex] = px, py, prio
+        gx_flat[cell], gy_flat[cell], gp_flat[cell] = px, py, prio
         qxy, qp = padded()
-        idx = ((ey + ky) * pw_ + (ex + kx)).astype(np.intp)[:, None] + flat_off[None, :]
-        # In range by construction (the halo): mode="clip" skips the bounds check.
-        d = np.take(qxy, idx, mode="clip")
-        # (px - qx)^2 + (py - qy)^2, the two differences taken at once as complex.
-        np.subtract((px + 1j * py)[:, None], d, out=d)
-        ddx = np.multiply(d.real, d.real)
-        ddx += np.multiply(d.imag, d.imag)
-        # The highest priority within r: far neighbours are masked out (an empty cell's
-        # distance is NaN, unmasked, but its priority is -inf already).
-        q_prio = np.take(qp, idx, mode="clip")
-        np.putmask(q_prio, ddx >= r2, -np.inf)
-        top = q_prio.max(axis=1)
+        base = ((ey + ky) * pw_ + (ex + kx)).astype(np.intp)
+        pxy = px + 1j * py
+        top = np.empty(m)
+        # In blocks of darts, so that the (darts, neighbours) arrays stay in the CPU cache;
+        # each dart's own numbers, whatever the block.
+        for a in range(0, m, _DART_BLOCK):
+            b = min(m, a + _DART_BLOCK)
+            # (neighbour, dart): the max over neighbours below is then element-wise over rows.
+            idx = flat_off[:, None] + base[None, a:b]
+            # In range by construction (the halo): mode="clip" skips the bounds check.
+            d = np.take(qxy, idx, mode="clip")
+            # (px - qx)^2 + (py - qy)^2, the two differences taken at once as complex.
+            np.subtract(pxy[None, a:b], d, out=d)
+            dist2 = np.multiply(d.real, d.real)
+            dist2 += np.multiply(d.imag, d.imag)
+            # The highest priority within r: far neighbours are masked out (an empty cell's
+            # distance is NaN, unmasked, but its priority is -inf already).
+            q_prio = np.take(qp, idx, mode="clip")
+            np.putmask(q_prio, dist2 >= r2, -np.inf)
+            q_prio.max(axis=0, out=top[a:b])
         # Beaten by a rival dart of higher priority, or blocked by an accepted point (+inf
         # beats every dart): the dart leaves. Only blocking counts as a failure of the cell.
         rej = top > prio
         ok = ~rej
         blocked = top == np.inf
-        fails[ey[blocked], ex[blocked]] += 1
-        fails[ey[ok], ex[ok]] = 0
-        gx[ey[rej], ex[rej]], gy[ey[rej], ex[rej]], gp[ey[rej], ex[rej]] = np.nan, np.nan, -np.inf
+        fails[cell[blocked]] += 1
+        fails[cell[ok]] = 0
+        gone = cell[rej]
+        gx_flat[gone], gy_flat[gone], gp_flat[gone] = np.nan, np.nan, -np.inf
         if ok.any():
             order = np.argsort(-prio[ok], kind="stable")
-            ay, ax = ey[ok][order], ex[ok][order]
-            gp[ay, ax] = np.inf
-            new.append(np.stack([gx[ay, ax], gy[ay, ax]], axis=1))
-            got += len(ay)
+            kept = cell[ok][order]
+            gp_flat[kept] = np.inf
+            new.append(np.stack([gx_flat[kept], gy_flat[kept]], axis=1))
+            got += len(kept)
     if not new:
         return np.zeros((0, 2))
     return np.concatenate(new)
 
+
+#: Darts per block of the neighbour test in :func:`_dart_level` (its arrays: darts x
+#: neighbour cells, about 20 of them).
+_DART_BLOCK = 2048
 
 #: Points of a maximal Poisson-disk set of radius r per unit area, times r^2
 #: (random sequential adsorption jamming in 2-D: 0.547 * 4 / pi).

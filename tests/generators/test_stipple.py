@@ -328,3 +328,26 @@ def test_relaxed_stipple_tam_is_blue_noise():
         1 - luminance(tam).mean(axis=(1, 2)), 0.7 * np.arange(5) / 4, atol=0.02
     )
     assert (tam[1:, ..., :3] <= tam[:-1, ..., :3]).all()
+
+
+@pytest.mark.parametrize("block", [1, 5, 300, 1 << 20])
+def test_dart_blocks_do_not_change_a_point(monkeypatch, block):
+    """The darts' neighbour test runs in blocks of darts (for the CPU cache); each dart's
+    verdict is its own, so every block size gives the same points."""
+    from tonekit.generators import _bluenoise
+
+    def make():
+        return (
+            _bluenoise.progressive_points(
+                (96, 64), 700, np.random.default_rng(1), wrap=(False, True)
+            ),
+            _bluenoise.progressive_points(
+                (50, 70), 300, np.random.default_rng(2), wrap=(True, True)
+            ),
+        )
+
+    monkeypatch.setattr(_bluenoise, "_DART_BLOCK", 1 << 20)
+    whole = make()
+    monkeypatch.setattr(_bluenoise, "_DART_BLOCK", block)
+    for a, b in zip(whole, make(), strict=True):
+        assert a.tobytes() == b.tobytes()
