@@ -58,19 +58,11 @@ def _lookup(lut):
     lut32 = lut.astype(np.float32)
     step = np.append(np.diff(lut32), np.float32(0))
     top = np.float32(_LUT_SIZE - 1)
-    # Value and step of each LUT entry as one complex: one gather for both.
-    table = np.empty(_LUT_SIZE, dtype=np.complex64)
-    table.real, table.imag = lut32, step
 
     def lum(v):
         pos = np.clip(v, 0.0, 1.0) * top
         i = pos.astype(np.intp)  # floor, as pos >= 0
-        entry = np.take(table, i, mode="clip")
-        # float64, as lut32[i] + (pos - i) * step[i] is (int64 operand): the same values.
-        out = pos - i
-        out *= entry.imag
-        out += entry.real
-        return out
+        return lut32[i] + (pos - i) * step[i]
 
     return lum
 
