@@ -16,6 +16,7 @@ each stage of the report, to show which metrics dominate.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -159,6 +160,11 @@ def main():
     print(f"frame_report            {tf * 1e3:8.1f} ms  (median; best {min(fast) * 1e3:.1f} ms)")
     print(f"  parallel=False        {t1 * 1e3:8.1f} ms  (median; best {min(serial) * 1e3:.1f} ms)")
     print(f"naive public calls      {ts * 1e3:8.1f} ms  (baseline)  ratio {ts / tf:5.2f}x")
+    print(
+        f"issue 19 target: frame_report at {args.size}x{args.size} in 25 ms: "
+        f"{'met' if tf <= 0.025 else 'MISSED'} ({tf * 1e3:.1f} ms; {os.cpu_count()} CPUs, "
+        f"load average {os.getloadavg()[0]:.1f})"
+    )
     med, total = stage_times(color, aovs, args.repeats)
     print(f"stages, parallel=False (median ms; total {total * 1e3:.1f} ms with timers):")
     for name, t in sorted(med.items(), key=lambda kv: -kv[1]):
