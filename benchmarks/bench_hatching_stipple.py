@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import random
 import statistics
 import sys
@@ -462,6 +463,10 @@ def main(argv=None):
     only = {x.strip() for x in args.only.split(",") if x.strip()}
     if not only <= set(SECTIONS):
         ap.error(f"--only: unknown section(s) {sorted(only - set(SECTIONS))}; valid: {SECTIONS}")
+    print(
+        f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} (shared with "
+        "other work: compare the ratios measured in one run, not absolute times)"
+    )
     if "stipple" in only:
         stipple_table(args)
     if "hatching" in only:

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import statistics
 import sys
 import time
@@ -118,6 +119,10 @@ def main(argv=None):
             run()
             times[name].append(time.perf_counter() - t0)
 
+    print(
+        f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} (shared with "
+        "other work: compare the ratios measured in one run, not absolute times)"
+    )
     base = statistics.median(times["tonekit gradient"])
     print(f"5-octave fBm, {size}x{size}, medians of interleaved repeats")
     print(f"{'contender':32s} {'median ms':>10s} {'runs':>5s} {'vs tonekit gradient':>20s}")

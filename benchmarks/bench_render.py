@@ -17,6 +17,7 @@ plus the resolve, without the composite pass: the cost of the geometry and the t
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -183,6 +184,10 @@ def main(argv=None) -> None:
                 vao.release()
             prog.release()
 
+    print(
+        f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} (shared with "
+        "other work: compare the ratios measured in one run, not absolute times)"
+    )
     med = {k: statistics.median(v) for k, v in times.items()}
     ref = med["Original X-Toon (lambert+depth)"]
     print(f"device: {info['GL_RENDERER']} | {info['GL_VERSION']}")

@@ -201,6 +201,10 @@ def main(argv=None) -> None:
         floor_fps, one_fps = fps["floor"], fps["one"]
         two_fps = fps.get("two", float("nan"))
 
+    print(
+        f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} (shared with "
+        "other work: compare the ratios measured in one run, not absolute times)"
+    )
     print()
     print(f"| {w}x{h}, {args.frames} frames | time | notes |")
     print("|---|---|---|")

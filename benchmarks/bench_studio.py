@@ -136,6 +136,10 @@ def main(argv=None) -> int:
         finally:
             server.terminate()
             server.wait(timeout=30)
+    print(
+        f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} (shared with "
+        "other work: compare the ratios measured in one run, not absolute times)"
+    )
     over = _print_previews(rows, args, (w, h)) if rows else 0
     if render is not None:
         _print_render(render, args)
