@@ -118,7 +118,7 @@ def main(argv=None) -> None:
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--frames", type=int, default=48)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--rounds", type=int, default=3, help="alternating end-to-end rounds")
+    ap.add_argument("--rounds", type=int, default=2, help="alternating end-to-end rounds")
     args = ap.parse_args(argv)
     w, h = (int(v) for v in args.size.lower().split("x"))
     preset = load_preset("xtoon_lod")

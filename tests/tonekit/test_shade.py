@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
 from pathlib import Path
 
 import cv2
@@ -229,6 +230,41 @@ def test_local_cluster_gives_the_same_bytes(tmp_path):
     assert res.exit_code == 0, res.output
     for k in range(1, 5):
         assert (a / f"f.{k:04d}.png").read_bytes() == (b / f"f.{k:04d}.png").read_bytes()
+
+
+_WORKER_VARS = (
+    "LP_NUM_THREADS",
+    "OPENIMAGEIO_THREADS",
+    "OMP_NUM_THREADS",
+    "MALLOC_TRIM_THRESHOLD_",
+)
+
+
+def _worker_environment():
+    return {k: os.environ.get(k) for k in _WORKER_VARS}
+
+
+def test_local_workers_share_the_cores_and_keep_glibcs_memory_tuning():
+    """Each of N local workers gets cores // N threads for llvmpipe, OpenImageIO and
+    OpenMP, and not dask's MALLOC_TRIM_THRESHOLD_ (which pins glibc's mmap threshold, so
+    that every large temporary of a frame is mapped and page-faulted anew)."""
+    pytest.importorskip("dask.distributed")
+    from dask.distributed import Client
+
+    from tonekit.shading import local_cluster, worker_env
+
+    share = str(max(1, (os.cpu_count() or 1) // 2))
+    assert worker_env(2)["LP_NUM_THREADS"] == share
+    want = {
+        "LP_NUM_THREADS": share,
+        "OPENIMAGEIO_THREADS": share,
+        "OMP_NUM_THREADS": share,
+        "MALLOC_TRIM_THRESHOLD_": None,
+    }
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        for name, value in want.items():
+            seen = client.run(os.getenv, name)  # os.getenv: importable in the workers
+            assert len(seen) == 2 and set(seen.values()) == {value}, name
 
 
 @pytest.mark.parametrize(
