@@ -3,13 +3,13 @@
 Run: ``.venv/bin/python scripts/build_shipped_models.py [--check]``
 
 Each built-in ``spot``, ``bunny``, ``suzanne`` is read from its original file in
-``renderer/models/sources/`` through trimesh, exactly as a user's file is read
-(:func:`renderer.models._loader.read_file`), and its arrays are written to
+``model_sources/`` (in the repository, not installed) through trimesh, exactly as a
+user's file is read (:func:`renderer.models._loader.read_file`), and its arrays go to
 ``renderer/models/data/NAME.npz``: positions, faces, UVs, colours and the file's normals
 as stored, each in the smallest dtype that holds every value exactly (float32 when no
 value changes, else float64; faces uint16 or uint32), the base colour, the texture's
 file name under ``data/`` and the original's name and SHA-256. Loading the ``.npz`` gives
-the same Mesh, bit for bit, as loading the original (``tests/renderer/test_shipped_models.py``).
+the same Mesh, bit for bit, as loading the original (``tests/renderer/test_models_cache.py``).
 The zip entries carry a fixed date, so the same originals give the same bytes.
 
 ``--check`` writes nothing and exits 1 when a shipped ``.npz`` differs from what the
@@ -33,6 +33,14 @@ sys.path.insert(0, str(ROOT))
 from tonekit.renderer.models import _builtins, _materials  # noqa: E402
 from tonekit.renderer.models._loader import read_file  # noqa: E402
 
+#: The originals: shipped built-in -> its file (what the ``.npz`` holds), see PROVENANCE.md.
+SOURCES_DIR = ROOT / "model_sources"
+SOURCES = {
+    "spot": SOURCES_DIR / "spot" / "cow.obj",
+    "bunny": SOURCES_DIR / "bunny.ply",
+    "suzanne": SOURCES_DIR / "suzanne.ply",
+}
+
 
 def _exact(a: np.ndarray, *dtypes) -> np.ndarray:
     """``a`` in the first of ``dtypes`` that holds every value exactly."""
@@ -45,7 +53,7 @@ def _exact(a: np.ndarray, *dtypes) -> np.ndarray:
 
 def shipped_arrays(name: str) -> dict[str, np.ndarray]:
     """The arrays of ``builtin:NAME``'s ``.npz``, read from its original file."""
-    source = _builtins.source_path(name)
+    source = SOURCES[name]
     found = read_file(source)
     if len(found.parts) != 1 or found.skipped:
         raise SystemExit(f"{source}: expected one triangle mesh, found {len(found.parts)}")
@@ -94,7 +102,7 @@ def main(argv=None) -> int:
     ap.add_argument("--check", action="store_true", help="compare, write nothing")
     args = ap.parse_args(argv)
     stale = 0
-    for name in _builtins.SOURCES:
+    for name in _builtins.SHIPPED:
         data = npz_bytes(shipped_arrays(name))
         path = _builtins.builtin_path(name)
         same = path.is_file() and path.read_bytes() == data

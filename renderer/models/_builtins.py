@@ -3,9 +3,10 @@
 Procedural ones are generated here; the shipped models live in ``data/`` beside this
 module as binary ``.npz`` files (see ``data/PROVENANCE.md``) and load from the package,
 never from outside it. Each ``.npz`` holds the arrays that trimesh reads from the
-original file (in ``sources/``, not installed), bit for bit, so a shipped model loads
-without parsing text or importing trimesh; ``scripts/build_shipped_models.py`` writes
-them from the originals and a test checks that they still match.
+original file (kept in the repository's ``model_sources/``, not installed), bit for bit,
+so a shipped model loads without parsing text or importing trimesh;
+``scripts/build_shipped_models.py`` writes them from the originals and a test checks
+that they still match.
 """
 
 from __future__ import annotations
@@ -23,16 +24,10 @@ from ._geometry import Geometry, build_mesh, check_arrays
 from ._normals import creased_normals, flat_split
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
-#: The original files of the shipped models (in the repository, not installed).
-SOURCES_DIR = Path(__file__).resolve().parent / "sources"
 PREFIX = "builtin:"
 
-#: Shipped model -> its original file under :data:`SOURCES_DIR` (what the ``.npz`` holds).
-SOURCES = {
-    "spot": ("spot", "cow.obj"),
-    "bunny": ("bunny.ply",),
-    "suzanne": ("suzanne.ply",),
-}
+#: The file-based built-ins, each ``data/NAME.npz``.
+SHIPPED = ("spot", "bunny", "suzanne")
 #: Arrays a shipped ``.npz`` may hold (besides ``texture``, a file name under data/).
 NPZ_ARRAYS = ("positions", "faces", "uvs", "colors", "face_colors", "normals", "base_color")
 # suzanne.ply stores Blender's flat (per-face) normals; at 500 faces that reads as
@@ -69,17 +64,12 @@ def builtin_view(spec: str) -> tuple[float, float, float] | None:
 
 def builtin_names() -> list[str]:
     """Names accepted after ``builtin:``, sorted."""
-    return sorted([*_PROCEDURAL, *SOURCES])
+    return sorted([*_PROCEDURAL, *SHIPPED])
 
 
 def builtin_path(name: str) -> Path:
     """The shipped ``.npz`` of a file-based built-in (``spot``, ``bunny``, ``suzanne``)."""
     return DATA_DIR / f"{name}.npz"
-
-
-def source_path(name: str) -> Path:
-    """The original file of a shipped built-in (in the repository, not installed)."""
-    return SOURCES_DIR.joinpath(*SOURCES[name])
 
 
 def read_shipped(name: str, *, max_pixels: int = _materials.DEFAULT_MAX_PIXELS) -> Geometry:
@@ -115,7 +105,7 @@ def _part_to_mesh(
 def builtin_name(spec: str) -> str:
     """NAME of ``builtin:NAME`` (unknown names raise :class:`ModelError` with a suggestion)."""
     name = spec[len(PREFIX) :].strip() if spec.startswith(PREFIX) else spec
-    if name in _PROCEDURAL or name in SOURCES:
+    if name in _PROCEDURAL or name in SHIPPED:
         return name
     names = builtin_names()
     close = closest(name.lower(), names)

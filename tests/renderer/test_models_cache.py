@@ -20,7 +20,7 @@ from tonekit.renderer.models import (
 )
 
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED = tuple(_builtins.SOURCES)
+SHIPPED = _builtins.SHIPPED
 FIELDS = ("positions", "normals", "indices", "uvs", "colors", "texture", "base_color", "name")
 OPTIONS = (
     {},
@@ -74,9 +74,10 @@ def test_shipped_model_is_its_original_bit_for_bit(name, options):
     """builtin:NAME from its .npz equals its original file read by trimesh, every array."""
     [shipped] = load_model(f"builtin:{name}", **options)
     clear_cache()
+    build = _build_script()
     file_normals = name not in _builtins._IGNORE_FILE_NORMALS
     [original] = _loader.load_file(
-        _builtins.source_path(name),
+        build.SOURCES[name],
         smooth_normals=options.get("smooth_normals", True),
         file_normals=file_normals,
         crease_angle=options.get("crease_angle"),

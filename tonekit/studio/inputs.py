@@ -16,6 +16,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from tonekit.renderer.sources import MAX_LIGHTS  # a request sends at most as many lights
 from tonekit.schema import unknown
 
 from .errors import NO_VALUE, ApiError, bad, not_found, too_large
@@ -28,8 +29,6 @@ MAX_RENDER_PIXELS = 2048 * 2048
 MAX_SEED = 2**32 - 1
 #: Texture size when a request gives none: the CLI's default (``--size 256x128``).
 DEFAULT_TEXTURE_SIZE = (256, 128)
-#: Most lights a request may send (the renderer's own limit is checked after).
-MAX_LIGHTS = 16
 #: Keys of a look request (see :func:`look_request`).
 LOOK_KEYS = ("preset", "texture", "look", "lights", "model")
 #: Keys of the ``texture`` table of a look request -> the preset key each sets.
@@ -117,8 +116,10 @@ def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError
     field; the value is echoed from ``sent`` when the request had it.
     """
     text = str(exc)
-    m = _PARAM_PREFIX.match(text)
-    name = m.group(1) if m else None
+    name = getattr(exc, "name", None)  # a ParamError knows it; a message names it first
+    if name is None:
+        m = _PARAM_PREFIX.match(text)
+        name = m.group(1) if m else None
     value = sent.get(name, NO_VALUE) if name else NO_VALUE
     return bad(f"{prefix}{name}" if name else None, text, value)
 
@@ -126,11 +127,9 @@ def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError
 def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     """``params`` checked one by one against the generator's schema (its TAM's with ``tam``).
 
-    Each value goes through the registry's own :meth:`generators.Param.validate`; an
+    Each value goes through the registry's own :class:`~tonekit.core.params.Param`; an
     unknown name or a bad value is a 422 naming that parameter and echoing the value.
     """
-    from tonekit.generators import ParameterError
-
     if params is None:
         params = {}
     if not isinstance(params, dict):
@@ -139,27 +138,25 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     out = {}
     for key, value in params.items():
         p = _param(schema, key, value)
-        try:
-            out[key] = p.validate(value)
-        except ParameterError as exc:
-            msg = str(exc)
-            raise bad(key, msg if msg.startswith(f"{key}") else f"{key}: {msg}", value) from None
-        except (TypeError, ValueError):  # a value of the wrong type deep in a validator
-            expected = p.describe_range() or p.kind
-            raise bad(
-                key, f"{key}: expected a {p.kind} ({expected}), got {value!r}", value
-            ) from None
+        out[key] = p.check(value, where=key, error=refusal(value))
     return out
 
 
+def refusal(value):
+    """``error(name, reason)`` for a parameter check (:meth:`Param.check`): the 422 naming
+    the parameter and echoing ``value``."""
+    return lambda name, reason: bad(name, f"{name}: {reason}", value)
+
+
 def _param(schema, key, value):
-    """The registry's :class:`generators.Param` ``key`` of ``schema`` (422 when unknown)."""
+    """The registry's :class:`~tonekit.core.params.Param` ``key`` of ``schema`` (422 when
+    unknown, with the closest name)."""
     from tonekit.generators import ParameterError
 
     try:
         return schema.param(key)
     except ParameterError as exc:
-        raise bad(key, f"{key}: {exc}", value) from None
+        raise bad(key, str(exc), value) from None
 
 
 @dataclass(frozen=True)
@@ -206,8 +203,7 @@ def texture_request(body: dict, *, extra=()) -> TextureRequest:
                 f"one: {', '.join(generators.tam_names())})",
                 levels,
             )
-        if not _is_int(levels) or not 2 <= levels <= 32:
-            raise bad("tam_levels", f"tam_levels: expected an integer in [2, 32], got {levels!r}")
+        levels = generators.TAM_LEVELS.check(levels, where="tam_levels", error=refusal(levels))
     params = generator_params(gen, body.get("params"), tam=levels is not None)
     wh = size(body.get("size"), default=DEFAULT_TEXTURE_SIZE, max_pixels=MAX_TEXTURE_PIXELS)
     return TextureRequest(gen, params, wh, seed(body.get("seed")), levels)
