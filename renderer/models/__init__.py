@@ -180,8 +180,9 @@ def load_model(
     :func:`cache_info`, :func:`clear_cache`). The arrays of every returned mesh are
     read-only (they may be shared with other callers); each call returns new Mesh
     objects, so reassigning a field of one changes nothing else. Copy an array to
-    edit it. A load that warned is not kept. Polygons (quads, n-gons) are
-    triangulated by trimesh. File paths and
+    edit it. A load that warned is not kept.
+
+    Polygons (quads, n-gons) are triangulated by trimesh. File paths and
     texture names may contain spaces; textures are looked up relative to the
     MTL file, then the model file, then by base name.
 

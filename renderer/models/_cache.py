@@ -27,8 +27,9 @@ import numpy as np
 from ..mesh import Mesh
 from ._errors import collect_warnings
 
-#: Most models kept (least recently used ones go first).
-MAX_ENTRIES = 32
+#: Most models kept, and the most memory their arrays may hold together (the least
+#: recently used go first; a model larger than the allowance is not kept).
+MAX_ENTRIES, MAX_BYTES = 32, 1024**3
 
 _ARRAY_FIELDS = ("positions", "normals", "indices", "uvs", "colors", "texture")
 
@@ -53,9 +54,15 @@ def file_version(path: Path) -> Version:
 class _Entry:
     meshes: tuple[Mesh, ...]
     versions: tuple[tuple[Path, Version], ...]  # files that must be unchanged; () built-ins
+    nbytes: int
 
     def current(self) -> bool:
         return all(file_version(p) == v for p, v in self.versions)
+
+
+def _nbytes(meshes) -> int:
+    arrays = (getattr(m, f) for m in meshes for f in _ARRAY_FIELDS)
+    return sum(a.nbytes for a in arrays if isinstance(a, np.ndarray))
 
 
 _lock = threading.Lock()
@@ -91,15 +98,18 @@ def cached(key: tuple, load: Callable[[list[Path]], list[Mesh]], path: Path | No
     with collect_warnings() as warned:
         meshes = load(dependencies)
     frozen = _freeze(meshes)
-    if not warned:
+    size = _nbytes(frozen)
+    if not warned and size <= MAX_BYTES:
         versions = () if path is None else ((path, main),)
         for p in dict.fromkeys(Path(os.path.abspath(p)) for p in dependencies):
             versions += ((p, file_version(p)),)
         with _lock:
-            _entries[key] = _Entry(frozen, versions)
+            _entries[key] = _Entry(frozen, versions, size)
             _entries.move_to_end(key)
-            while len(_entries) > MAX_ENTRIES:
-                _entries.popitem(last=False)
+            total = sum(e.nbytes for e in _entries.values())
+            while len(_entries) > MAX_ENTRIES or total > MAX_BYTES:
+                _, old = _entries.popitem(last=False)
+                total -= old.nbytes
     with _lock:
         _stats["misses"] += 1
     return _copies(frozen)

@@ -232,3 +232,19 @@ def test_cache_is_safe_across_threads():
         t.join()
     assert not errors and len(results) == 20
     assert all(np.array_equal(r.positions, results[0].positions) for r in results)
+
+
+def test_cache_is_bounded_in_entries_and_bytes(monkeypatch):
+    from tonekit.renderer.models import _cache
+
+    monkeypatch.setattr(_cache, "MAX_ENTRIES", 2)
+    for name in ("sphere", "torus", "plane"):
+        load_model(f"builtin:{name}")
+    assert cache_info()["entries"] == 2  # the oldest (sphere) went
+    load_model("builtin:torus")
+    assert cache_info()["hits"] == 1
+    monkeypatch.setattr(_cache, "MAX_BYTES", 1000)  # smaller than any model: none is kept
+    clear_cache()
+    load_model("builtin:sphere")
+    load_model("builtin:sphere")
+    assert cache_info() == {"hits": 0, "misses": 2, "entries": 0}
