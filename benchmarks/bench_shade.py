@@ -213,15 +213,20 @@ def main(argv=None) -> None:
         "(target <= 25 %) |"
     )
     print(f"| I/O floor, per frame (read EXR, write PNG) | {f * 1e3:.1f} ms | |")
-    print(f"| I/O floor, sequence | {floor_fps:.2f} frames/s | {cores['floor']:.2f} cores busy |")
+    cpu = {k: cores[k] / fps[k] for k in fps}  # CPU seconds per frame, all processes
+    print(
+        f"| I/O floor, sequence | {floor_fps:.2f} frames/s | {cores['floor']:.2f} cores busy, "
+        f"{cpu['floor']:.2f} CPU s a frame |"
+    )
     print(
         f"| shade, 1 worker | {one_fps:.2f} frames/s | {one_fps / floor_fps:.0%} of the floor, "
-        f"{cores['one']:.2f} cores busy |"
+        f"{cores['one']:.2f} cores busy, {cpu['one']:.2f} CPU s a frame |"
     )
     print(
         f"| shade, 2 workers (LocalCluster) | {two_fps:.2f} frames/s | "
         f"{two_fps / one_fps:.2f}x 1 worker (target >= 1.5x), "
-        f"{cores.get('two', float('nan')):.2f} cores busy |"
+        f"{cores.get('two', float('nan')):.2f} cores busy, "
+        f"{cpu.get('two', float('nan')):.2f} CPU s a frame |"
     )
     print(
         f"({args.rounds} alternating rounds, medians; {os.cpu_count()} CPUs; core use = CPU "
