@@ -315,10 +315,20 @@ class FileGeometry:
     dependencies: list[Path]
 
 
-def read_file(path: Path, *, max_pixels: int = _materials.DEFAULT_MAX_PIXELS) -> FileGeometry:
-    """Read a model file through trimesh into the arrays it stores (no normal rules yet)."""
+def read_file(
+    path: Path, *, max_pixels: int = _materials.DEFAULT_MAX_PIXELS, check_memory=None
+) -> FileGeometry:
+    """Read a model file through trimesh into the arrays it stores (no normal rules yet).
+
+    ``check_memory(nbytes, what)``, when given, is called with what loading reads into
+    memory (:func:`._materials.model_bytes`: the file and its glTF buffers, from sizes and
+    the glTF's JSON) before anything is parsed, and raises to refuse it (the caller's
+    memory budget).
+    """
     path = Path(path)
     ext = _check_path(path)
+    if check_memory is not None:
+        check_memory(_materials.model_bytes(path), f"model '{path}' (the file and its buffers)")
     obj_materials = {}
     if ext == ".obj":
         _check_obj_indices(path)
@@ -357,16 +367,18 @@ def load_file(
     crease_angle: float | None = None,
     default_crease: float = DEFAULT_CREASE_ANGLE,
     max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+    check_memory=None,
     dependencies: list[Path] | None = None,
 ) -> list[Mesh]:
     """Load a model file; see :func:`renderer.models.load_model` for the rules.
 
     ``file_normals=False`` ignores normals stored in the file and computes them.
     ``default_crease`` is the crease angle for meshes without (used) normals when
-    ``crease_angle`` is None. ``dependencies``, a list, receives the other files read.
+    ``crease_angle`` is None. ``check_memory``: see :func:`read_file`. ``dependencies``,
+    a list, receives the other files read.
     """
     path = Path(path)
-    found = read_file(path, max_pixels=max_pixels)
+    found = read_file(path, max_pixels=max_pixels, check_memory=check_memory)
     if dependencies is not None:
         dependencies.extend(found.dependencies)
     meshes = [

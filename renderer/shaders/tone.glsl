@@ -98,16 +98,19 @@ vec4 pattern_tap(vec2 c, float x, float D) {
 }
 
 #ifdef PATTERN_OBJECT
-// Triplanar blending with a narrow transition band. The projection along the normal's
-// largest axis has weight 1; the second largest ramps in only while its |n| component is
-// within TRIPLANAR_BAND of the largest (equal weights where the largest axis changes, so
-// the blend is continuous there); the third is left out (it could only enter within the
-// band of a cube-like corner). Most of a surface is one projection; the wide pow(|n|, 4)
-// blend of three taps it replaces ghosted strokes over large areas and cost three times
-// the taps. A branch skips the second tap where its weight is 0 (a GPU skips it for whole
-// blocks; llvmpipe runs both sides of a branch, so it pays two taps, not three).
+// Triplanar blending in a narrow transition band. Where two projections blend, each one's
+// marks are drawn at part of their ink: two sets of grey dots where one set of ink dots
+// should be, so the band is kept narrow (the wide blend of pow(|n|, 4) made most of a
+// curved surface such a blend, and stipple read as grey specks). The projection along the
+// normal's largest axis has weight 1; the second largest ramps in linearly only while its
+// |n| component is within TRIPLANAR_BAND of the largest (equal weights where the largest
+// axis changes, so the blend is continuous there: about the band of pow(|n|, 16)); the
+// third is left out (it could only enter within the band of a cube-like corner). So a
+// pixel takes one projection or two, never three: a branch skips the second where its
+// weight is 0 (a GPU skips it for whole blocks; llvmpipe runs both sides of a branch and
+// pays two taps, not the three of a three-way blend).
 #ifndef TRIPLANAR_BAND
-#define TRIPLANAR_BAND 0.2
+#define TRIPLANAR_BAND 0.1
 #endif
 
 // A projection of P (or of its derivatives): axis 0 -> zy, 1 -> xz, 2 -> xy.

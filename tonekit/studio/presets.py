@@ -12,9 +12,9 @@ preset file, so the workspace can move.
 from __future__ import annotations
 
 import os
-import tomllib
 from pathlib import Path
 
+from tonekit import tomlfile
 from tonekit.presets import drop_none
 
 from .errors import ApiError, bad, not_found
@@ -120,7 +120,7 @@ def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str
 
     from tonekit.presets import resolved_toml
 
-    data = tomllib.loads(resolved_toml(preset))
+    data = tomlfile.loads(resolved_toml(preset), where=f"{base} (resolved)")
     folder = target.parent
     data["preset"]["model"] = _relative_to(data["preset"]["model"], folder, workspace)
     if "file" in data["texture"]:
