@@ -97,9 +97,12 @@ def _dart_level(
     # cells: periodic axes fill it with shifted images, the others leave it empty, so
     # neighbour distances need no wrapping or bounds tests. (Separate channels: the
     # neighbour gathers below are 1-D takes, the bulk of the time at the finest levels.)
-    gx = np.full((ny, nx), np.nan)
-    gy = np.full((ny, nx), np.nan)
-    gp = np.full((ny, nx), -np.inf)
+    # Each grid is a view of a flat array with one more entry, a sentinel (NaN, -inf)
+    # that the halo's invalid cells read (see `padded`).
+    gx_flat = np.full(ny * nx + 1, np.nan)
+    gy_flat = np.full(ny * nx + 1, np.nan)
+    gp_flat = np.full(ny * nx + 1, -np.inf)
+    gx, gy, gp = (a[:-1].reshape(ny, nx) for a in (gx_flat, gy_flat, gp_flat))
     if len(points):
         ix = np.clip((points[:, 0] / cx).astype(np.int64), 0, nx - 1)
         iy = np.clip((points[:, 1] / cy).astype(np.int64), 0, ny - 1)
@@ -111,64 +114,89 @@ def _dart_level(
     valid_x = wrap[0] | ((px_idx >= 0) & (px_idx < nx))
     valid_y = wrap[1] | ((py_idx >= 0) & (py_idx < ny))
     invalid = ~(valid_y[:, None] & valid_x[None, :])
-    gather = np.ix_(np.mod(py_idx, ny), np.mod(px_idx, nx))
+    # The padded grids, flattened, as one gather from the flat grids: cell (i, j) of
+    # the padding reads (i mod ny, j mod nx), or the sentinel where it is invalid.
+    gather = (np.mod(py_idx, ny)[:, None] * nx + np.mod(px_idx, nx)[None, :]).astype(np.intp)
+    gather[invalid] = ny * nx
+    gather = gather.ravel()
+    pad_shift_x = np.broadcast_to(shift_x[None, :], invalid.shape).ravel()
+    pad_shift_y = np.broadcast_to(shift_y[:, None], invalid.shape).ravel()
     pw_ = nx + 2 * kx
-    flat_off = np.array([oy * pw_ + ox for oy, ox in offsets], dtype=np.int32)
+    # intp, not int32: np.take converts any other index type on every call.
+    flat_off = np.array([oy * pw_ + ox for oy, ox in offsets], dtype=np.intp)
 
-    def padded() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        qx = gx[gather] + shift_x[None, :]
-        qy = gy[gather] + shift_y[:, None]
-        qp = gp[gather]
-        qx[invalid], qy[invalid], qp[invalid] = np.nan, np.nan, -np.inf
-        return qx.reshape(-1), qy.reshape(-1), qp.reshape(-1)
+    qxy = np.empty(len(gather), dtype=np.complex128)
 
-    fails = np.zeros((ny, nx), dtype=np.int64)
+    def padded() -> tuple[np.ndarray, np.ndarray]:
+        # x and y as one complex array: a neighbour's position is then one gather.
+        qxy.real = np.take(gx_flat, gather, mode="clip")
+        qxy.real += pad_shift_x
+        qxy.imag = np.take(gy_flat, gather, mode="clip")
+        qxy.imag += pad_shift_y
+        return qxy, np.take(gp_flat, gather, mode="clip")
+
+    fails = np.zeros(ny * nx, dtype=np.int64)
+    gp_cells = gp_flat[:-1]
     r2 = r * r
     new: list[np.ndarray] = []
     got = 0
     for _ in range(max_trials):
         if enough is not None and got >= enough:
             break
-        ey, ex = np.nonzero(np.isneginf(gp) & (fails < patience))
-        m = len(ey)
+        # Live empty cells, as flat indices (row-major: the order np.nonzero gives).
+        cell = np.flatnonzero(np.isneginf(gp_cells) & (fails < patience))
+        m = len(cell)
         if m == 0:
             break
+        ey, ex = np.divmod(cell, nx)
         px = (ex + rng.random(m)) * cx
         py = (ey + rng.random(m)) * cy
         prio = rng.random(m)
-        gx[ey, ex], gy[ey, ex], gp[ey, ex] = px, py, prio
-        qx, qy, qp = padded()
-        idx = ((ey + ky) * pw_ + (ex + kx)).astype(np.int32)[:, None] + flat_off[None, :]
-        ddx = np.take(qx, idx)
-        np.subtract(px[:, None], ddx, out=ddx)
-        np.multiply(ddx, ddx, out=ddx)
-        ddy = np.take(qy, idx)
-        np.subtract(py[:, None], ddy, out=ddy)
-        np.multiply(ddy, ddy, out=ddy)
-        np.add(ddx, ddy, out=ddx)
-        # The highest priority within r: far neighbours are masked out (an empty cell's
-        # distance is NaN, unmasked, but its priority is -inf already).
-        q_prio = np.take(qp, idx)
-        np.copyto(q_prio, -np.inf, where=ddx >= r2)
-        top = q_prio.max(axis=1)
+        gx_flat[cell], gy_flat[cell], gp_flat[cell] = px, py, prio
+        qxy, qp = padded()
+        base = ((ey + ky) * pw_ + (ex + kx)).astype(np.intp)
+        pxy = px + 1j * py
+        top = np.empty(m)
+        # In blocks of darts, so that the (darts, neighbours) arrays stay in the CPU cache;
+        # each dart's own numbers, whatever the block.
+        for a in range(0, m, _DART_BLOCK):
+            b = min(m, a + _DART_BLOCK)
+            # (neighbour, dart): the max over neighbours below is then element-wise over rows.
+            idx = flat_off[:, None] + base[None, a:b]
+            # In range by construction (the halo): mode="clip" skips the bounds check.
+            d = np.take(qxy, idx, mode="clip")
+            # (px - qx)^2 + (py - qy)^2, the two differences taken at once as complex.
+            np.subtract(pxy[None, a:b], d, out=d)
+            dist2 = np.multiply(d.real, d.real)
+            dist2 += np.multiply(d.imag, d.imag)
+            # The highest priority within r: far neighbours are masked out (an empty cell's
+            # distance is NaN, unmasked, but its priority is -inf already).
+            q_prio = np.take(qp, idx, mode="clip")
+            np.putmask(q_prio, dist2 >= r2, -np.inf)
+            q_prio.max(axis=0, out=top[a:b])
         # Beaten by a rival dart of higher priority, or blocked by an accepted point (+inf
         # beats every dart): the dart leaves. Only blocking counts as a failure of the cell.
         rej = top > prio
         ok = ~rej
         blocked = top == np.inf
-        fails[ey[blocked], ex[blocked]] += 1
-        fails[ey[ok], ex[ok]] = 0
-        gx[ey[rej], ex[rej]], gy[ey[rej], ex[rej]], gp[ey[rej], ex[rej]] = np.nan, np.nan, -np.inf
+        fails[cell[blocked]] += 1
+        fails[cell[ok]] = 0
+        gone = cell[rej]
+        gx_flat[gone], gy_flat[gone], gp_flat[gone] = np.nan, np.nan, -np.inf
         if ok.any():
             order = np.argsort(-prio[ok], kind="stable")
-            ay, ax = ey[ok][order], ex[ok][order]
-            gp[ay, ax] = np.inf
-            new.append(np.stack([gx[ay, ax], gy[ay, ax]], axis=1))
-            got += len(ay)
+            kept = cell[ok][order]
+            gp_flat[kept] = np.inf
+            new.append(np.stack([gx_flat[kept], gy_flat[kept]], axis=1))
+            got += len(kept)
     if not new:
         return np.zeros((0, 2))
     return np.concatenate(new)
 
+
+#: Darts per block of the neighbour test in :func:`_dart_level` (its arrays: darts x
+#: neighbour cells, about 20 of them).
+_DART_BLOCK = 2048
 
 #: Points of a maximal Poisson-disk set of radius r per unit area, times r^2
 #: (random sequential adsorption jamming in 2-D: 0.547 * 4 / pi).
