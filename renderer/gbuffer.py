@@ -40,7 +40,15 @@ MIXED_NORMAL_LENGTH = 0.95
 _REACH = 2
 
 #: Pass name -> channels.
-PASS_CHANNELS = {"normal": 3, "position": 3, "depth": 1, "uv": 2, "diffuse": 4, "coverage": 1}
+PASS_CHANNELS = {
+    "normal": 3,
+    "position": 3,
+    "depth": 1,
+    "uv": 2,
+    "diffuse": 4,
+    "coverage": 1,
+    "shadow": 1,
+}
 
 #: What a source reads (``Source.reads``) -> the passes (any one of) that provide it.
 _PROVIDERS = {
@@ -82,6 +90,9 @@ class GBuffer:
     uv : (H, W, 2) texture coordinates, or None.
     diffuse : (H, W, 3 or 4) linear diffuse (base) colour, straight alpha, or None.
     coverage : (H, W) in [0, 1], or None (then: 1 where the normal is non-zero).
+    shadow : (H, W) the key light's visibility in [0, 1] (1 lit, 0 blocked: another
+        renderer's shadow pass), or None; it multiplies the key light's term of x as a
+        shadow map's visibility does (the x sources in :mod:`renderer.sources`).
 
     Examples
     --------
@@ -96,6 +107,7 @@ class GBuffer:
     uv: np.ndarray | None = None
     diffuse: np.ndarray | None = None
     coverage: np.ndarray | None = None
+    shadow: np.ndarray | None = None
 
     def __post_init__(self):
         if self.normal is None:
@@ -103,7 +115,7 @@ class GBuffer:
         normal = _as_pass("normal", self.normal, None)
         shape = normal.shape[:2]
         object.__setattr__(self, "normal", normal)
-        for name in ("position", "depth", "uv", "diffuse", "coverage"):
+        for name in ("position", "depth", "uv", "diffuse", "coverage", "shadow"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, _as_pass(name, value, shape))
@@ -145,7 +157,8 @@ class GBuffer:
     @classmethod
     def from_aovs(cls, aovs, camera: Camera) -> GBuffer:
         """The passes in tonekit's own AOVs (:attr:`renderer.Frame.aovs`, or an AOV EXR read
-        back): the view-space normal turned to world space, the planar depth, uv, coverage.
+        back): the view-space normal turned to world space, the planar depth, uv, coverage,
+        and a scene's key light visibility (``shadow``).
         """
         for name in ("normal", "depth", "coverage"):
             if name not in aovs:
@@ -157,6 +170,7 @@ class GBuffer:
             depth=aovs["depth"],
             uv=aovs.get("uv"),
             coverage=aovs["coverage"],
+            shadow=aovs.get("shadow"),
         )
 
     @property

@@ -556,6 +556,8 @@ class Renderer:
             planes["gbuffer.uv"] = gbuffer.uv
         if look.blend:
             planes["gbuffer.diffuse"] = gbuffer.diffuse
+        if gbuffer.shadow is not None:
+            planes["gbuffer.shadow"] = np.clip(gbuffer.shadow[..., 0], 0.0, 1.0)
         given = frozenset(k.split(".")[1] for k in planes)
         plan = shade_plan(look, _tone_shape(gtone), aovs=aovs, passes=given)
         textures = {k: self._pass_texture(planes[k]) for k in plan.inputs if k in planes}

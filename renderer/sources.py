@@ -51,6 +51,9 @@ class Source:
         a parameter is automatic: evaluated at every frame, by tonekit and the exports.
     check : cross-parameter rules on the given params.
     extra_defines : params -> defines besides the source's own.
+    shadow : an x source: what it does with each light's visibility v (1 lit, 0 blocked)
+        where lights cast shadows (``Light.shadows``; ``tonekit shade``: the key light's
+        visibility pass). D sources ignore it: a shadow is a drop in x alone.
     """
 
     name: str
@@ -63,6 +66,7 @@ class Source:
     check: Callable[[Mapping], None] | None = None
     extra_defines: Callable[[Mapping], dict] | None = None
     rule: str = ""
+    shadow: str = ""
     define_prefix: str = field(default="", repr=False)
 
     @property
@@ -255,27 +259,37 @@ X_SOURCE_TABLE: tuple[Source, ...] = tuple(
             name="lambert",
             doc="max(n . l, 0) of the key light",
             uniforms=frozenset({"u_key_light"}),
+            shadow="x = max(n . l, 0) v of the key light: shadowed, x = 0",
         ),
         dict(
             name="lambert_sum",
             doc="sum of every light's weighted max(n . l, 0), one ramp lookup",
             uniforms=frozenset({"u_light_count", "u_lights", "u_light_weights"}),
             extra_defines=lambda p: {"MAX_LIGHTS": MAX_LIGHTS},
+            shadow="each light's term times its own visibility: x = sum w_i max(n . l_i, 0) v_i",
         ),
         dict(
             name="half_lambert",
             doc="0.5 n . l + 0.5 of the key light (no hard terminator)",
             uniforms=frozenset({"u_key_light"}),
+            shadow="the light's term is blocked, the wrap below the terminator is not: "
+            "x = 0.5 (max(n . l, 0) v + min(n . l, 0)) + 0.5; shadowed, x = 0.5 (the "
+            "terminator's band) on the lit side",
         ),
         dict(
             name="light_direction_key",
             doc="X^2-Toon Eq. 2 read literally: max(Dir . l_key, 0)",
             uniforms=frozenset({"u_key_light"}) | LIGHT_DIRECTION_UNIFORMS,
+            shadow="x = max(Dir . l_key, 0) v of the key light (Dir itself unshadowed)",
         ),
         dict(
             name="light_direction_normal",
             doc="X^2-Toon Eq. 2 as shading: max(n . Dir, 0)",
             uniforms=LIGHT_DIRECTION_UNIFORMS,
+            shadow="each light's term of Eq. 2's sum scaled by its visibility, over the "
+            "unshadowed sum's length: x = max(n . sum w_i v_i t_i, 0) / |sum w_i t_i| "
+            "(t_i = L_i - P, or d_i), so one light gives max(n . l, 0) v; tonekit shade's "
+            "key light pass: x = max(n . Dir, 0) v",
         ),
     )
 )

@@ -85,7 +85,8 @@ class Passes:
     """The passes of one file: arrays by pass name, as stored, and what was found.
 
     ``arrays``: ``normal`` (H, W, 3), ``position`` (H, W, 3), ``depth`` (H, W), ``uv``
-    (H, W, 2), ``diffuse`` (H, W, 3|4), ``coverage`` (H, W), those present. ``space`` is
+    (H, W, 2), ``diffuse`` (H, W, 3|4), ``coverage`` (H, W), ``shadow`` (H, W), those
+    present. ``space`` is
     the space of normal and position; ``camera`` the camera from the file, or None;
     ``bounds`` the model bounds a tonekit AOV EXR records (for the automatic depth and
     focus ranges), or None.

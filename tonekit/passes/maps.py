@@ -1,7 +1,8 @@
 """Channel maps: where each G-buffer pass is in a file's channels, as data.
 
 A map names, for each pass (``normal``, ``position``, ``depth``, ``uv``, ``diffuse``,
-``coverage``), the channels that hold it, and says in which space normals and
+``coverage``, ``shadow``: the key light's visibility, 1 lit to 0 blocked, which multiplies
+its term of x), the channels that hold it, and says in which space normals and
 positions are (``world`` or ``camera``). Shipped maps are TOML files in ``maps/``
 (``tonekit``: tonekit's own AOV EXR; ``blender``: ``<ViewLayer>.<Pass>.<Channel>``
 with any view-layer name); a custom map is a TOML file of the same form or
@@ -36,6 +37,7 @@ PASS_CHANNELS = {
     "uv": (2,),
     "diffuse": (3, 4),
     "coverage": (1,),
+    "shadow": (1,),
 }
 
 
