@@ -194,7 +194,8 @@ class Light:
     ``shadows``: the light casts shadows (a shadow map of the plan's shadow pass: an
     orthographic one fitted to the scene's bounds for a directional light, six cube faces for
     a point light); ``shadow_softness``: the percentage-closer filter's step in shadow-map
-    texels (a 3 x 3 grid of bilinear depth comparisons; 0 = one comparison, the hardest edge).
+    texels (a 2 x 2 grid of bilinear depth comparisons that far apart, filtering 3 x 3
+    texels at 1; 0 = one comparison, the hardest edge).
 
     Examples
     --------

@@ -507,13 +507,14 @@ class FrameSettings:
     the colour target's MSAA ``samples``, the ``outline`` (an :class:`~renderer.Outline`,
     None for none; a scene's also follows the edges between objects) and the texels of a
     shadow map's side (``shadow_map_size``; a point light's six faces take a 3 x 2 map of
-    tiles half that side). A look's own background, samples and outline are a one-object
-    frame's (:meth:`of_look`); a scene's objects keep the frame's."""
+    tiles half that side; None: :func:`auto_shadow_map_size` of the frame). A look's own
+    background, samples and outline are a one-object frame's (:meth:`of_look`); a scene's
+    objects keep the frame's."""
 
     background: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     samples: int = 4
     outline: object = None
-    shadow_map_size: int = 2048
+    shadow_map_size: int | None = None
 
     def __post_init__(self):
         from .look import FIELD, _outline_from
@@ -523,6 +524,8 @@ class FrameSettings:
         s(self, "samples", FIELD["samples"].check(self.samples, where="samples"))
         s(self, "outline", _outline_from(self.outline))
         size = self.shadow_map_size
+        if size is None:
+            return
         if (
             isinstance(size, bool)
             or not isinstance(size, int | np.integer)
@@ -535,13 +538,29 @@ class FrameSettings:
         s(self, "shadow_map_size", int(size))
 
     @classmethod
-    def of_look(cls, look, *, shadow_map_size: int = 2048) -> FrameSettings:
+    def of_look(cls, look, *, shadow_map_size: int | None = None) -> FrameSettings:
         """A one-object frame: the look's background, samples and outline."""
         return cls(look.background, look.samples, look.outline, shadow_map_size)
+
+    def shadow_map_side(self, size: tuple[int, int]) -> int:
+        """The shadow map side of a frame of ``size`` (width, height): the one asked for, or
+        :func:`auto_shadow_map_size`."""
+        return self.shadow_map_size or auto_shadow_map_size(size)
 
 
 #: Shadow map sides a frame may ask for, in texels.
 MIN_SHADOW_MAP, MAX_SHADOW_MAP = 64, 8192
+
+
+def auto_shadow_map_size(size: tuple[int, int]) -> int:
+    """A shadow map side for a frame of ``size``: twice its larger side, in [256, 4096] (a
+    scene framed by the camera gets about two texels a pixel across it; a larger map costs
+    its pass and gains nothing the frame can show).
+
+    >>> auto_shadow_map_size((512, 384)), auto_shadow_map_size((4000, 3000))
+    (1024, 4096)
+    """
+    return int(min(4096, max(256, 2 * max(int(size[0]), int(size[1])))))
 
 
 @dataclass(frozen=True)
@@ -576,7 +595,7 @@ class ShadowSlot:
         return (3 * self.size, 2 * self.size) if self.kind == "point" else (self.size,) * 2
 
 
-def shadow_slots(lights, shadow_map_size: int = 2048) -> tuple[ShadowSlot, ...]:
+def shadow_slots(lights, shadow_map_size: int = 1024) -> tuple[ShadowSlot, ...]:
     """The shadow slots of a frame's lights: one per light with ``shadows`` (at most
     :data:`MAX_SHADOW_SLOTS`), a point light's tiles half ``shadow_map_size``."""
     slots = tuple(
@@ -820,7 +839,6 @@ def render_plan(
     aovs: bool = True,
     export: bool = False,
     shadows: tuple[ShadowSlot, ...] = (),
-    shadow_map_size: int = 2048,
 ) -> Plan:
     """The plan of :meth:`renderer.Renderer.render` for ``look`` and a tone texture of
     shape ``tone`` (its frames, or an art map's levels, rows and size): one object,
@@ -841,7 +859,7 @@ def render_plan(
     un-premultiply, sRGB.
     """
     part = PlanPart("model", look, tone or ToneShape())
-    frame = FrameSettings.of_look(look, shadow_map_size=shadow_map_size)
+    frame = FrameSettings.of_look(look)
     return _frame_plan(
         (part,),
         frame,
@@ -1122,7 +1140,8 @@ def _shadow_passes(slots, targets, calls: _Calls, *, export: bool) -> tuple[str,
     its map, the first clearing it), drawing every part that casts shadows (``casters``),
     from the view the ``shadows`` rule fits to the scene."""
     key = calls.add(
-        RuleCall("shadows", {"slots": tuple((s.light, s.size) for s in slots)}, "scene"), "shadows"
+        RuleCall("shadows", {"slots": tuple((s.light, s.size) for s in slots)}, "casters"),
+        "shadows",
     )
     defines = {"PASS_DEPTH": None, **(EXPORT_DEFINES if export else {})}
     uniforms: dict[str, Value | FromRule | PerMesh] = {}

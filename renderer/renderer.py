@@ -167,6 +167,22 @@ def _in_context(method):
     return wrapper
 
 
+def _check_scene(drawables, frame) -> tuple[list, FrameSettings]:
+    """A scene's drawables (a non-empty list, unique names) and its frame settings."""
+    if isinstance(drawables, Drawable) or not isinstance(drawables, Sequence):
+        raise RendererError("drawables must be a list of renderer.Drawable")
+    if not drawables or not all(isinstance(d, Drawable) for d in drawables):
+        raise RendererError("drawables must be a non-empty list of renderer.Drawable")
+    names = [d.name for d in drawables]
+    if len(set(names)) != len(names):
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise RendererError(f"drawable names must be unique, got {', '.join(dup)} twice")
+    frame = FrameSettings() if frame is None else frame
+    if not isinstance(frame, FrameSettings):
+        raise RendererError(f"frame must be a FrameSettings, got {type(frame).__name__}")
+    return list(drawables), frame
+
+
 def _check_size(size) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in size)
@@ -657,21 +673,35 @@ class Renderer:
         ``shadow`` (the key light's visibility at the nearest surface: 1 lit, 0 blocked;
         0 where none) to :meth:`render`'s.
         """
-        if isinstance(drawables, Drawable) or not isinstance(drawables, Sequence):
-            raise RendererError("drawables must be a list of renderer.Drawable")
-        if not drawables or not all(isinstance(d, Drawable) for d in drawables):
-            raise RendererError("drawables must be a non-empty list of renderer.Drawable")
-        names = [d.name for d in drawables]
-        if len(set(names)) != len(names):
-            dup = sorted({n for n in names if names.count(n) > 1})
-            raise RendererError(f"drawable names must be unique, got {', '.join(dup)} twice")
-        frame = FrameSettings() if frame is None else frame
-        if not isinstance(frame, FrameSettings):
-            raise RendererError(f"frame must be a FrameSettings, got {type(frame).__name__}")
+        drawables, frame = _check_scene(drawables, frame)
         state = self._draw_frame(
-            list(drawables), camera=camera, lights=lights, time=time, aovs=aovs, frame=frame
+            drawables, camera=camera, lights=lights, time=time, aovs=aovs, frame=frame
         )
         return self._read_frame(state, aovs=aovs)
+
+    @_in_context
+    def draw_scene(
+        self,
+        drawables: Sequence[Drawable],
+        *,
+        camera: Camera | None = None,
+        lights: Sequence[Light] | None = None,
+        time: float = 0.0,
+        aovs: bool = True,
+        frame: FrameSettings | None = None,
+        finish: bool = False,
+    ) -> dict:
+        """Run every GPU pass of :meth:`render_scene` without reading back (benchmarks).
+
+        Returns the frame info dict. ``finish=True`` waits for the GPU (glFinish).
+        """
+        drawables, frame = _check_scene(drawables, frame)
+        info = self._draw_frame(
+            drawables, camera=camera, lights=lights, time=time, aovs=aovs, frame=frame
+        )
+        if finish:
+            self.ctx.finish()
+        return info
 
     def _draw_frame(self, drawables, *, camera, lights, time, aovs, frame) -> dict:
         """Draw ``drawables``; ``frame`` None: one object, the look's frame (:meth:`render`)."""
@@ -711,7 +741,7 @@ class Renderer:
         else:
             frame_settings = frame
         try:
-            slots = shadow_slots(lights, frame_settings.shadow_map_size)
+            slots = shadow_slots(lights, frame_settings.shadow_map_side(self.size))
         except LookError as exc:
             raise RendererError(str(exc)) from None
         groups = [[drawables[0]]] if single else batches(drawables)
@@ -747,15 +777,13 @@ class Renderer:
                 PlanPart(name, look, _tone_shape(gtone), receives_shadows=first.receives_shadows)
             )
         geometry["casters"] = casters
+        if not single:  # the shadow views are fitted to what casts (all of it, if nothing does)
+            objects["casters"] = (
+                model_bounds([m for m, _, _ in casters]).astype(np.float64) if casters else bounds
+            )
         if single:
             look = drawables[0].look
-            plan = render_plan(
-                look,
-                parts[0].tone,
-                aovs=aovs,
-                shadows=slots,
-                shadow_map_size=frame_settings.shadow_map_size,
-            )
+            plan = render_plan(look, parts[0].tone, aovs=aovs, shadows=slots)
             geometry = {"model": geometry["model"], "casters": casters}
             objects = None
         else:

@@ -290,15 +290,16 @@ def perspective(tan_half: float, near: float, far: float) -> np.ndarray:
 
 
 def _filter_reach(softness: float) -> float:
-    """Texels the percentage-closer filter compares beyond the point: its step and the
-    bilinear footprint."""
-    return float(softness) + 1.0
+    """Texels the percentage-closer filter compares beyond the point: half its step (a 2 x 2
+    grid of comparisons) and the bilinear footprint."""
+    return 0.5 * float(softness) + 1.0
 
 
 def directional_shadow(light, bounds, *, size: int):
-    """A directional light's shadow view: an orthographic box fitted to ``bounds`` as seen
-    from the light (its 8 corners in the light's axes, widened so that the filter never reads
-    outside the map), and the slot's (texel size, normal offset, depth bias, filter step)."""
+    """A directional light's shadow view: an orthographic box fitted to ``bounds`` (the
+    casters') as seen from the light (its 8 corners in the light's axes, widened so that the
+    filter never reads outside the map), and the slot's (texel size, normal offset, depth
+    bias, filter step)."""
     f = -np.asarray(light.vector, dtype=np.float64)  # from the light toward the scene
     up = (0.0, 1.0, 0.0) if abs(f[1]) < 0.99 else (1.0, 0.0, 0.0)
     centre = np.asarray(bounds, dtype=np.float64).mean(axis=0)
@@ -352,7 +353,9 @@ def point_shadow(light, bounds, *, size: int):
 
 def shadows_rule(ctx, *, slots) -> dict[str, np.ndarray]:
     """Shadow maps: every shadow-casting light's views and filter settings, from the lights
-    and the scene's bounds.
+    and the bounds of what casts shadows (the plan's object ``casters``: a shadow falls only
+    within the casters' footprint, and a receiver beyond the views' far plane lies behind
+    every caster).
 
     ``slots``: ``(light index, map size)`` per shadow-casting light (the light's
     ``shadow_softness`` is its filter step). Sets ``u_shadow_matrices`` (every slot's views

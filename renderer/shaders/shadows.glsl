@@ -44,8 +44,9 @@ vec3 shadow_coord(int first, int face, int views, vec3 P) {
     return q;
 }
 
-// The visibility of slot k's light. Percentage-closer filtering: a 3 x 3 grid of bilinear
-// depth comparisons `step` texels apart (one when step is 0). Each comparison is made
+// The visibility of slot k's light. Percentage-closer filtering: a 2 x 2 grid of bilinear
+// depth comparisons `step` texels apart (one when step is 0; each bilinear comparison reads
+// 2 x 2 texels, so step 1 filters 3 x 3 texels). Each comparison is made
 // against the receiver's own tangent plane extended to where it reads (a receiver-plane
 // depth bias, from the normal: no acne at any angle, and no shift of the shadow), less a
 // slope-scaled bias of one texel (the bilinear footprint compares texels up to one texel
@@ -72,9 +73,10 @@ float shadow_slot(sampler2DShadow map, int k, int first, int views, vec3 P, vec3
     vec4 c = u_shadow_matrices[first + face] * vec4(Po, 1.0);
     if (c.w <= 0.0) return 1.0;
     vec3 q = shadow_coord(first, face, views, Po);
-    if (q.z >= 1.0 || any(lessThan(q.xy, vec2(0.0))) || any(greaterThan(q.xy, vec2(1.0)))) {
-        return 1.0;  // outside the map: nothing casts there
+    if (any(lessThan(q.xy, vec2(0.0))) || any(greaterThan(q.xy, vec2(1.0)))) {
+        return 1.0;  // outside the map: no caster lies between the point and the light
     }
+
     // The tangent plane's depth per (u, v), from two steps of a texel along it.
     vec3 t1 = normalize(cross(n, abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0)));
     vec3 q1 = shadow_coord(first, face, views, Po + t1 * texel) - q;
@@ -83,18 +85,22 @@ float shadow_slot(sampler2DShadow map, int k, int first, int views, vec3 P, vec3
     vec2 grad = abs(determinant(J)) > 1e-20 ? vec2(q1.z, q2.z) * inverse(J) : vec2(0.0);
     // Nearly edge-on to the light (x is ~0 there): the plane's slope held to tan(83 deg).
     grad *= min(1.0, 8.0 * abs(nl) / max(sin_t, 1e-6));
+    // The views are fitted to the casters: a receiver beyond the far plane lies behind all
+    // of them (it compares as the farthest depth), one before the near plane in front.
+    if (q.z >= 1.0) {
+        q.z = 1.0;
+        grad = vec2(0.0);
+    }
     vec2 texel_uv = 1.0 / vec2(textureSize(map, 0));
     float ref = q.z - prm.z - dot(abs(grad), texel_uv);
     float step = prm.w;
     if (step <= 0.0) return textureLod(map, vec3(q.xy, ref), 0.0);
-    float v = 0.0;
-    for (int j = -1; j <= 1; ++j) {
-        for (int i = -1; i <= 1; ++i) {
-            vec2 d = vec2(float(i), float(j)) * step * texel_uv;
-            v += textureLod(map, vec3(q.xy + d, ref + dot(grad, d)), 0.0);
-        }
-    }
-    return v / 9.0;
+    vec2 h = 0.5 * step * texel_uv;
+    vec2 d0 = vec2(-h.x, -h.y), d1 = vec2(h.x, -h.y), d2 = vec2(-h.x, h.y), d3 = h;
+    return 0.25 * (textureLod(map, vec3(q.xy + d0, ref + dot(grad, d0)), 0.0)
+                   + textureLod(map, vec3(q.xy + d1, ref + dot(grad, d1)), 0.0)
+                   + textureLod(map, vec3(q.xy + d2, ref + dot(grad, d2)), 0.0)
+                   + textureLod(map, vec3(q.xy + d3, ref + dot(grad, d3)), 0.0));
 }
 
 float light_visibility(int light, vec3 P, vec3 n) {

@@ -82,7 +82,8 @@ vec3 xtoon_shape_normal(vec3 P, vec3 n, vec3 n_smooth, float s) {
 float xtoon_tone(vec3 P, vec3 n, vec3 n_geo) {
 #if defined(X_SOURCE_LAMBERT)
 #ifdef XT_VISIBILITY
-    return max(dot(n, key_light_dir(P)), 0.0) * light_visibility(0, P, n_geo);
+    float t = max(dot(n, key_light_dir(P)), 0.0);
+    return t > 0.0 ? t * light_visibility(0, P, n_geo) : 0.0;  // no lookup where t is 0
 #else
     return max(dot(n, key_light_dir(P)), 0.0);
 #endif
@@ -91,7 +92,8 @@ float xtoon_tone(vec3 P, vec3 n, vec3 n_geo) {
     for (int i = 0; i < u_light_count; ++i) {
         vec3 l = normalize(u_lights[i].xyz - u_lights[i].w * P);
 #ifdef XT_VISIBILITY
-        x += u_light_weights[i] * max(dot(n, l), 0.0) * light_visibility(i, P, n_geo);
+        float t = u_light_weights[i] * max(dot(n, l), 0.0);
+        x += t > 0.0 ? t * light_visibility(i, P, n_geo) : 0.0;
 #else
         x += u_light_weights[i] * max(dot(n, l), 0.0);
 #endif
@@ -101,13 +103,15 @@ float xtoon_tone(vec3 P, vec3 n, vec3 n_geo) {
 #ifdef XT_VISIBILITY
     // The light's term max(n.l, 0) is blocked; the wrap below the terminator is not.
     float nl = dot(n, key_light_dir(P));
-    return 0.5 * (max(nl, 0.0) * light_visibility(0, P, n_geo) + min(nl, 0.0)) + 0.5;
+    float v = nl > 0.0 ? light_visibility(0, P, n_geo) : 1.0;
+    return 0.5 * (max(nl, 0.0) * v + min(nl, 0.0)) + 0.5;
 #else
     return 0.5 * dot(n, key_light_dir(P)) + 0.5;
 #endif
 #elif defined(X_SOURCE_LIGHT_DIRECTION_KEY)
 #ifdef XT_VISIBILITY
-    return max(dot(light_direction(P), key_light_dir(P)), 0.0) * light_visibility(0, P, n_geo);
+    float t = max(dot(light_direction(P), key_light_dir(P)), 0.0);
+    return t > 0.0 ? t * light_visibility(0, P, n_geo) : 0.0;
 #else
     return max(dot(light_direction(P), key_light_dir(P)), 0.0);  // Eq. 2, literal reading
 #endif
@@ -118,7 +122,8 @@ float xtoon_tone(vec3 P, vec3 n, vec3 n_geo) {
     float len = length(u_ld_sum - u_ld_count * P);
     return len > 1e-30 ? max(dot(n, shadowed_light_sum(P, n_geo) / len), 0.0) : 0.0;
 #elif defined(XT_VISIBILITY)
-    return max(dot(n, light_direction(P)), 0.0) * light_visibility(0, P, n_geo);
+    float t = max(dot(n, light_direction(P)), 0.0);
+    return t > 0.0 ? t * light_visibility(0, P, n_geo) : 0.0;
 #else
     return max(dot(n, light_direction(P)), 0.0);
 #endif

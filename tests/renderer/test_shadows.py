@@ -35,9 +35,13 @@ def r():
     renderer.release()
 
 
-def _draw(r, meshes, camera, light, *, look=None, frame=FRAME):
+def _draw(r, meshes, camera, light, *, look=None, frame=FRAME, casting=None):
     look = look or Look()
-    ds = [Drawable((m,), WHITE, look, object=i, name=m.name) for i, m in enumerate(meshes)]
+    casting = casting or [True] * len(meshes)
+    ds = [
+        Drawable((m,), WHITE, look, object=i, name=m.name, casts_shadows=c)
+        for i, (m, c) in enumerate(zip(meshes, casting, strict=True))
+    ]
     return r.render_scene(ds, camera=camera, lights=[light], frame=frame)
 
 
@@ -48,14 +52,17 @@ def _pixel_area(camera) -> float:
     return side * side
 
 
+@pytest.mark.parametrize("ground_casts", [True, False])
 @pytest.mark.parametrize(
     "direction",
     [(-1.0, 1.0, 0.0), (0.6, 1.0, -0.8), (0.0, 1.0, 1.2), (-0.5, 2.0, -0.3)],
 )
-def test_a_spheres_shadow_is_the_ellipse_of_the_closed_form(r, direction):
+def test_a_spheres_shadow_is_the_ellipse_of_the_closed_form(r, direction, ground_casts):
     """The sphere (centre c, radius R) seen from the light is a cylinder of radius R along l,
     cut by the plane y = 0: an ellipse centred at c - (c_y / l_y) l, of area pi R^2 / l_y.
-    (The camera looks down from below the sphere, which it does not see.)"""
+    (The camera looks down from below the sphere, which it does not see.) A ground that
+    casts nothing leaves the map fitted to the sphere alone: the ground lies beyond its far
+    plane, behind the caster, and is shadowed the same."""
     c, radius = np.array([0.0, 1.0, 0.0]), 0.3
     l_dir = unit(direction)
     centre = c - c[1] / l_dir[1] * l_dir
@@ -66,6 +73,7 @@ def test_a_spheres_shadow_is_the_ellipse_of_the_closed_form(r, direction):
         [sphere, ground(half=3.0, centre=(centre[0], centre[2]))],
         cam,
         Light.directional(l_dir, shadows=True),
+        casting=[True, ground_casts],
     )
     assert (f.aovs["object"] == 1).all()  # only the ground in view
     dark = 1.0 - f.aovs["shadow"]  # the shadowed fraction of each pixel

@@ -116,14 +116,15 @@ class SceneObject:
 class SceneRender:
     """The ``[render]`` table: ``size`` (width, height), ``background`` (sRGB straight
     RGBA), ``samples``, ``time`` (tone-texture time of frame 0), ``outline`` (a table of the
-    Look's outline fields, or None), ``shadow_map_size``."""
+    Look's outline fields, or None), ``shadow_map_size`` (None: automatic, see
+    :func:`renderer.plan.auto_shadow_map_size`)."""
 
     size: tuple[int, int] = (512, 512)
     background: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
     samples: int = 4
     time: float = 0.0
     outline: Mapping | None = None
-    shadow_map_size: int = 2048
+    shadow_map_size: int | None = None
 
     def frame_settings(self):
         """The :class:`renderer.FrameSettings` of a frame of the scene."""

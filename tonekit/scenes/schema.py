@@ -119,8 +119,9 @@ _RENDER = {
     ),
     "shadow_map_size": Key(
         "int",
-        2048,
+        None,
         "texels of a shadow map's side (a point light's six faces: tiles of half that)",
+        auto="twice the image's larger side, in [256, 4096]",
         low=MIN_SHADOW_MAP,
         high=MAX_SHADOW_MAP,
     ),
