@@ -239,3 +239,74 @@ def light_vectors(light, positions: np.ndarray) -> np.ndarray:
         return np.broadcast_to(np.asarray(light.vector, np.float64), positions.shape)
     v = np.asarray(light.vector)[None, None, :] - positions
     return v / np.clip(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9, None)
+
+
+def occluded_toward(points: np.ndarray, direction, meshes, *, eps: float) -> np.ndarray:
+    """Whether the ray from each point toward a directional light (``direction``, toward
+    the light) meets a triangle of ``meshes`` more than ``eps`` along it: the exact cast
+    shadow of the triangles, without a shadow map.
+
+    Seen along the light, a ray is a point and a triangle a 2D triangle: the ray is
+    blocked where its point lies inside a triangle whose plane there is nearer the light.
+    Triangles are bucketed on a grid of that 2D view, so each point tests only the
+    triangles of its cell. ``points`` is (P, 3); returns (P,) bool.
+
+    >>> from tonekit.renderer import Mesh
+    >>> roof = Mesh(
+    ...     positions=[[-1, 1, -1], [1, 1, -1], [0, 1, 1]], normals=[[0, 1, 0]] * 3,
+    ...     indices=[[0, 1, 2]],
+    ... )
+    >>> occluded_toward(np.array([[0.0, 0, 0], [3.0, 0, 0]]), (0, 1, 0), [roof], eps=1e-3)
+    array([ True, False])
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 3)
+    out = np.zeros(len(pts), bool)
+    tris = [np.asarray(m.positions, np.float64)[np.asarray(m.indices)] for m in meshes]
+    tris = np.concatenate(tris) if tris else np.zeros((0, 3, 3))
+    if not len(pts) or not len(tris):
+        return out
+    toward = np.asarray(direction, np.float64)
+    toward = toward / np.linalg.norm(toward)
+    helper = (1.0, 0.0, 0.0) if abs(toward[0]) < 0.9 else (0.0, 1.0, 0.0)
+    u = np.cross(toward, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(toward, u)
+    t2 = np.stack([tris @ u, tris @ v], axis=-1)  # (T, 3, 2)
+    tz = tris @ toward  # (T, 3): height toward the light
+    p2 = np.stack([pts @ u, pts @ v], axis=-1)
+    pz = pts @ toward
+    lo, hi = t2.min(axis=1), t2.max(axis=1)  # (T, 2) bounding boxes
+    cell = max(float(np.median((hi - lo).max(axis=1))), 1e-9)
+    origin = lo.min(axis=0)
+    c0 = np.floor((lo - origin) / cell).astype(np.int64)
+    c1 = np.floor((hi - origin) / cell).astype(np.int64)
+    rows = int(c1[:, 1].max()) + 1
+    span = c1 - c0 + 1
+    counts = span[:, 0] * span[:, 1]
+    tri_of = np.repeat(np.arange(len(tris)), counts)
+    k = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    cells = (c0[tri_of, 0] + k // span[tri_of, 1]) * rows + c0[tri_of, 1] + k % span[tri_of, 1]
+    order = np.argsort(cells, kind="stable")
+    cells, tri_of = cells[order], tri_of[order]
+    pc = np.floor((p2 - origin) / cell).astype(np.int64)
+    inside = (pc >= 0).all(axis=1) & (pc[:, 0] <= c1[:, 0].max()) & (pc[:, 1] < rows)
+    pcell = pc[:, 0] * rows + pc[:, 1]
+    for start in range(0, len(pts), 8192):
+        idx = np.flatnonzero(inside[start : start + 8192]) + start
+        first = np.searchsorted(cells, pcell[idx], "left")
+        n = np.searchsorted(cells, pcell[idx], "right") - first
+        pi = np.repeat(idx, n)
+        ti = tri_of[np.repeat(first - np.cumsum(n) + n, n) + np.arange(n.sum())]
+        a, b, c = t2[ti, 0], t2[ti, 1], t2[ti, 2]
+        q = p2[pi]
+        e0, e1, eq = b - a, c - a, q - a
+        det = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0]
+        ok = np.abs(det) > 1e-18
+        det = np.where(ok, det, 1.0)
+        s = (eq[:, 0] * e1[:, 1] - eq[:, 1] * e1[:, 0]) / det
+        t = (e0[:, 0] * eq[:, 1] - e0[:, 1] * eq[:, 0]) / det
+        hit = ok & (s >= 0) & (t >= 0) & (s + t <= 1)
+        z = tz[ti, 0] + s * (tz[ti, 1] - tz[ti, 0]) + t * (tz[ti, 2] - tz[ti, 0])
+        hit &= z > pz[pi] + eps
+        out[pi[hit]] = True
+    return out

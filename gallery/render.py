@@ -33,8 +33,10 @@ class Rendered:
         return self.frames[0]
 
     @property
-    def texture(self) -> np.ndarray:
-        return self.settings.texture
+    def texture(self):
+        """The tone texture (or art map); None for a world's render (each object has its
+        own: ``extra["loaded"]``)."""
+        return None if self.settings is None else self.settings.texture
 
 
 def scene_camera(cam: dict, bounds: np.ndarray):
@@ -164,8 +166,59 @@ def beauty_frame(prepared: Prepared, name: str):
     return Frame(color=np.clip(rgba, 0.0, 1.0).astype(np.float32))
 
 
+def world_file(scene: Scene, spec: RenderSpec, control=None, *, size=None):
+    """The scene file of a world's render (:class:`tonekit.scenes.SceneFile`): the figure's
+    overrides, the render's, the control's (dotted keys of the scene file), at ``size``."""
+    from tonekit.scenes import SceneError as WorldError
+    from tonekit.scenes import load_scene_file
+
+    changes = [scene.overrides, spec.overrides]
+    changes += [] if control is None else control.overrides_for(spec.name)
+    try:
+        world = load_scene_file(scene.world)
+        for c in changes:
+            if c:
+                world = world.override(c)
+        if size is not None:
+            world = world.override({"render.size": [int(size[0]), int(size[1])]})
+    except WorldError as exc:
+        raise SceneError(f"{scene.path}: scene.world: {exc}") from None
+    return world
+
+
+def render_world(scene: Scene, renderer, *, control=None, on_frame=None) -> dict:
+    """Every render of a world figure: its scene file loaded and drawn at the renderer's
+    size, frame by frame, with AOVs. Returns ``{name: Rendered}``; each keeps the loaded
+    scene (``extra["loaded"]``) and its file (``extra["world"]``)."""
+    out = {}
+    for spec in scene.renders:
+        world = world_file(scene, spec, control, size=renderer.size)
+        t0 = time.perf_counter()
+        loaded = world.load()
+        frames = []
+        for k in range(loaded.frames):
+            frames.append(loaded.render(renderer, k, aovs=True))
+            if on_frame is not None:
+                on_frame()
+        out[spec.name] = Rendered(
+            spec=spec,
+            preset=loaded.objects[0].parts[0].preset,
+            settings=None,
+            frames=frames,
+            camera=loaded.camera,
+            model=[m for o in loaded.objects for m in o.meshes],
+            bounds=loaded.bounds,
+            seconds=time.perf_counter() - t0,
+            extra={"loaded": loaded, "world": world},
+        )
+    return out
+
+
 def prepare_scene(scene: Scene, renderer, models: ModelCache) -> Prepared:
-    """Load the scene's preset and model, frame the camera, measure the surface's depth."""
+    """Load the scene's preset and model, frame the camera, measure the surface's depth
+    (nothing for a world: its scene file is loaded per render)."""
+    if scene.world:
+        return Prepared(None, [], np.zeros((2, 3)), None, None)
     base = scene_preset(scene)
     if scene.passes:
         return prepare_passes(scene, base)
@@ -223,6 +276,8 @@ def render_scene(
 
     Returns ``{name: Rendered}`` in file order.
     """
+    if scene.world:
+        return render_world(scene, renderer, control=control, on_frame=on_frame)
     prepared = prepared or prepare_scene(scene, renderer, models)
     textures = textures or TextureCache()
     model = prepared.model
@@ -289,6 +344,12 @@ def render_scene(
 
 def frame_count(scene: Scene) -> int:
     """How many frames the scene and its controls render (for the progress bar)."""
+    if scene.world:
+        return sum(
+            world_file(scene, spec, control).frames
+            for control in (None, *scene.controls)
+            for spec in scene.renders
+        )
     base = scene_preset(scene)
     total = 0
     for control in (None, *scene.controls):

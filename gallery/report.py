@@ -93,6 +93,7 @@ class FigureResult:
             "paper": s.paper,
             "preset": s.preset,
             "model": s.model,
+            "world": s.world,
             "caption": s.caption,
             "notes": s.notes,
             "images": self.images,
@@ -185,6 +186,21 @@ def showcase_frame(texture: np.ndarray) -> int:
     return int(np.argmax(spread))
 
 
+def world_sheet(loaded, width: int = 256) -> np.ndarray:
+    """The textures of a scene's objects, one above the other in ``[[objects]]`` order, each
+    ``width`` wide (an art map as :func:`tam_sheet`, an animated texture's first frame)."""
+    import cv2
+
+    rows = []
+    for obj in loaded.objects:
+        tex = obj.parts[0].texture
+        img = tam_sheet(tex) if hasattr(tex, "mips") else np.asarray(tex)
+        img = img if img.ndim == 3 else img[0]
+        h = max(8, round(img.shape[0] * width / img.shape[1]))
+        rows.append(cv2.resize(np.ascontiguousarray(img, np.float32), (width, h)))
+    return np.clip(np.concatenate(rows, axis=0), 0.0, 1.0)
+
+
 def tam_sheet(tam) -> np.ndarray:
     """A tonal art map as one image: its finest levels side by side, darkest (x = 0) on the
     left as in a tone texture, and its detail rows down (row 0, full detail, at the top)."""
@@ -198,6 +214,10 @@ def write_figure_files(result: FigureResult, renders: dict, out: Path) -> None:
     fid = result.scene.id
     result.images = _write_renders(renders, fid, out, gif=True)
     main = next(iter(renders.values()))
+    if main.texture is None:  # a world: each object's look, side by side
+        io.write_image(out / f"{fid}_texture.png", world_sheet(main.extra["loaded"]))
+        result.texture = f"{fid}_texture.png"
+        return
     if hasattr(main.texture, "mips"):  # a tonal art map (renderer.TonalArtMap)
         io.write_image(out / f"{fid}_texture.png", tam_sheet(main.texture))
         result.texture = f"{fid}_texture.png"
@@ -327,8 +347,13 @@ def _figure_html(r: FigureResult) -> str:
         f'<h2><a class="anchor" href="#{_e(s.id)}" title="link to this figure">{_e(s.id)}</a>: '
         f'{_e(s.title)}<span class="badge {badge}">'
         f"{'PASS' if r.passed else 'FAIL'}</span>{ctl}{_BACK}</h2>",
-        f'<div class="ref">{_e(s.paper)} &middot; preset <code>{_e(s.preset)}</code> '
-        f"&middot; {_e(s.model or 'preset model')} &middot; {r.seconds:.2f} s</div>",
+        f'<div class="ref">{_e(s.paper)} &middot; '
+        + (
+            f"scene <code>{_e(Path(s.world).name)}</code>"
+            if s.world
+            else f"preset <code>{_e(s.preset)}</code> &middot; {_e(s.model or 'preset model')}"
+        )
+        + f" &middot; {r.seconds:.2f} s</div>",
         '<div class="row">',
         *[_thumb(img) for img in r.images],
     ]

@@ -39,7 +39,17 @@ _FIGURE = {
 }
 
 _SCENE = {
-    "preset": Key("str", REQUIRED, "preset name or file (relative to the scene file)"),
+    "preset": Key(
+        "str", "", "preset name or file (relative to the scene file); required without world"
+    ),
+    "world": Key(
+        "str",
+        "",
+        "a tonekit scene file (several objects with their own looks, lights with shadows, a "
+        "camera: tonekit render SCENE.toml), relative to the scene file, rendered instead of "
+        "a preset on a model; overrides are then the scene file's dotted keys "
+        "(objects.1.preset, lights.0.shadows)",
+    ),
     "model": Key("str", "", "model (default: the preset's)"),
     "up_axis": Key(
         "choice", None, "the model file's up axis (default: the preset's)", choices=("y", "z")
@@ -225,6 +235,7 @@ class Scene:
     signature_params: dict
     expect: tuple[Expectation, ...]
     controls: tuple[Control, ...] = ()
+    world: str = ""  # a tonekit scene file, resolved (a figure of several objects)
 
     def preset_ref(self, preset: str = "") -> str:
         """The preset name (``preset``, default: the scene's), or its file resolved against
@@ -262,6 +273,23 @@ def load_scene(name_or_path) -> Scene:
             f"{where}: scene.depth_percentiles: expected [low, high] with low < high, "
             f"got {[lo, hi]}"
         )
+    if bool(sc["preset"]) == bool(sc["world"]):
+        raise SceneError(
+            f"{where}: scene: give preset (one look on a model) or world (a scene file), "
+            f"not {'both' if sc['preset'] else 'neither'}"
+        )
+    if sc["world"]:
+        bad = [k for k in ("model", "passes", "texture_shape", "seed") if sc[k]]
+        bad += ["depth_range"] if sc["depth_range"] != "preset" else []
+        bad += ["up_axis"] if sc["up_axis"] is not None else []
+        bad += ["crease"] if sc["crease"] is not None else []
+        if bad:
+            raise SceneError(
+                f"{where}: scene.{bad[0]}: a world's scene file sets its own models, "
+                "textures and camera"
+            )
+        if not (path.parent / sc["world"]).is_file():
+            raise SceneError(f"{where}: scene.world: no such file {sc['world']!r}")
     for key in ("passes", "passes_camera"):
         if sc[key] and not (path.parent / sc[key]).is_file():
             raise SceneError(f"{where}: scene.{key}: no such file {sc[key]!r}")
@@ -304,6 +332,7 @@ def load_scene(name_or_path) -> Scene:
         signature_params=v["signature"],
         expect=tuple(expect),
         controls=controls,
+        world=_relative(sc["world"], path),
     )
 
 

@@ -24,6 +24,7 @@ from .geometry import (
     angle_of_view,
     light_vectors,
     mesh_normals,
+    occluded_toward,
     world_normals,
     world_positions,
 )
@@ -569,6 +570,103 @@ def sheen(renders, *, bright: float = 0.6):
         "bright_share_min": float(np.min(shares)),
         "bright_share_max": float(np.max(shares)),
     }
+
+
+def _unlit_band_error(frame, sel, texture) -> float:
+    """How far the pixels ``sel`` are from ``texture``'s unlit band (x = 0) at their own D.
+
+    A tone texture: the mean over the pixels of the largest sRGB channel difference from
+    the texture at (0, D) (:func:`sample_tone_reference`). A tonal art map (its strokes lie
+    in object space, not at one texel a pixel): the difference of the pixels' mean
+    darkness over white from the art map's darkest level's, at the rows of their D."""
+    d = frame.aovs["D"][sel]
+    if hasattr(texture, "level_darkness"):
+        table = texture.level_darkness()  # (V, L); level L - 1 is x = 0
+        r = (1.0 - np.clip(d, 0, 1)) * (table.shape[0] - 1)
+        v0 = np.floor(r).astype(int)
+        v1 = np.minimum(v0 + 1, table.shape[0] - 1)
+        darkest = table[:, -1]
+        expected = darkest[v0] * (1 - (r - v0)) + darkest[v1] * (r - v0)
+        return float(abs(paper_darkness(frame)[sel].mean() - expected.mean()))
+    ref, _ = sample_tone_reference(np.asarray(texture, np.float32), np.zeros_like(d), d)
+    got = frame.color[..., :3][sel].astype(np.float64)
+    return float(np.abs(got - linear_to_srgb(np.clip(ref, 0, 1))).max(axis=-1).mean())
+
+
+@signature("receiver_shadows")
+def receiver_shadows(
+    renders,
+    *,
+    looks: dict,
+    render: str = "main",
+    min_light: float = 0.45,
+    rim: int = 2,
+    edge: int = 3,
+    eps: float = 0.01,
+):
+    """Cast shadows in a scene of several looks: each shadowed receiver takes its own unlit
+    band (x = 0) at its own D.
+
+    The shadow is found from the scene's geometry, not from the renderer: each pixel's
+    surface point (depth AOV) casts a ray toward the key light (directional) against the
+    triangles of every object that casts shadows (:func:`gallery.geometry.occluded_toward`,
+    ``eps`` times the scene's diagonal of slack). Only points the light faces
+    (n . l > ``min_light`` with the mesh's own normal: there the unblocked tone is well
+    above the unlit band) count, away from silhouettes (``rim`` px) and from the shadow's
+    edge (``edge`` px: the filtered penumbra).
+
+    ``looks`` maps each receiver (an ``[[objects]]`` name) to the preset whose texture it
+    must show: a name or a preset file relative to the scene file. Per receiver NAME:
+    ``shadow_pixels_NAME`` / ``lit_pixels_NAME`` (pixels measured), ``shadow_error_NAME``
+    (the shadowed pixels against that texture's unlit band), ``other_error_NAME`` (the
+    same against the nearest of the *other* receivers' unlit bands: it is its own band,
+    not one shared dark tone) and ``lit_error_NAME`` (the unblocked pixels against the
+    unlit band: the drop is where the geometry blocks the light, not everywhere).
+    """
+    from tonekit.presets import load_preset
+
+    rendered = renders[render]
+    loaded, world = rendered.extra["loaded"], rendered.extra["world"]
+    frame, camera = rendered.frame, rendered.camera
+    light = loaded.lights(0)[0]
+    if light.kind != "directional":
+        raise an.AnalysisError(
+            f"receiver_shadows: the key light must be directional, got {light.kind!r}"
+        )
+    names = [o.spec.name for o in loaded.objects]
+    textures = {}
+    for name, ref in looks.items():
+        if name not in names:
+            raise an.AnalysisError(f"receiver_shadows: looks: no object {name!r} in {names}")
+        path = world.base / ref if ref.endswith(".toml") else None
+        textures[name] = load_preset(path if path is not None else ref).make_texture()
+    casters = [m for o in loaded.objects if o.spec.casts_shadows for m in o.meshes]
+    every = [m for o in loaded.objects for m in o.meshes]
+    diag = float(np.linalg.norm(np.ptp(loaded.bounds, axis=0)))
+    on = coverage(frame)
+    normals, _ = mesh_normals(frame, camera, every, mask=on)
+    points = world_positions(frame, camera)
+    toward = np.asarray(light.vector, np.float64) / np.linalg.norm(light.vector)
+    facing = on & (normals @ toward > min_light)
+    blocked = np.zeros(on.shape, bool)
+    blocked[facing] = occluded_toward(
+        points[facing] + 0.5 * eps * diag * normals[facing], toward, casters, eps=eps * diag
+    )
+    kernel = np.ones((2 * edge + 1, 2 * edge + 1), np.uint8)
+    out = {}
+    for name, tex in textures.items():
+        k = names.index(name)
+        mine = interior(on & (frame.aovs["object"] == k), rim) & facing
+        shadow = cv2.erode((mine & blocked).astype(np.uint8), kernel).astype(bool)
+        lit = cv2.erode((mine & ~blocked).astype(np.uint8), kernel).astype(bool)
+        out[f"shadow_pixels_{name}"] = float(shadow.sum())
+        out[f"lit_pixels_{name}"] = float(lit.sum())
+        nan = float("nan")
+        out[f"shadow_error_{name}"] = _unlit_band_error(frame, shadow, tex) if shadow.any() else nan
+        out[f"lit_error_{name}"] = _unlit_band_error(frame, lit, tex) if lit.any() else nan
+        others = [_unlit_band_error(frame, shadow, t) for n, t in textures.items() if n != name]
+        out[f"other_error_{name}"] = float(min(others)) if others and shadow.any() else nan
+    return out
 
 
 __all__ = ["SIGNATURES", "signature"]

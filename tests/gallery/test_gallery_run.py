@@ -92,7 +92,12 @@ def test_images_show_the_model_and_controls_differ_from_the_figure(gallery_out, 
 
     out, _ = gallery_out
     for fid, r in results.items():
-        bg = load_preset(r.scene.preset_ref()).look().background
+        if r.scene.world:  # a scene file of several objects: its own background
+            from tonekit.scenes import load_scene_file
+
+            bg = load_scene_file(r.scene.world).render.background
+        else:
+            bg = load_preset(r.scene.preset_ref()).look().background
         # a scene that shades passes renders at the passes' size, and shows their beauty pass
         size = (192, 256) if r.scene.passes else (CI_SIZE, CI_SIZE)
         shaded = [img for img in r.images if not img["file"].endswith("_beauty.png")]

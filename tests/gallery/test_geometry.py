@@ -69,3 +69,22 @@ def test_mesh_normals_agree_with_the_normal_aov(name):
     radius = float(np.linalg.norm(np.subtract(*model_bounds(model)))) / 2
     assert np.percentile(residual[m], 99) < 1e-5 * radius
     assert not n[~m].any()
+
+
+@pytest.mark.parametrize("direction", [(0.0, 1.0, 0.0), (-0.8, 1.0, 0.35), (0.3, 0.4, -0.9)])
+def test_occluded_toward_is_the_cylinder_behind_a_sphere(direction):
+    """A directional light's rays blocked by the unit sphere: the points within its radius
+    of the axis through its centre along l, behind it (the sphere's triangles lie within
+    the sphere, so a margin of 2 % on the radius)."""
+    sphere = load_model("builtin:sphere")
+    rng = np.random.default_rng(1)
+    l_dir = np.asarray(direction) / np.linalg.norm(direction)
+    pts = rng.uniform(-2.0, 2.0, (40000, 3)) - 3.0 * l_dir  # mostly behind it
+    got = geometry.occluded_toward(pts, l_dir, sphere, eps=1e-6)
+    along = pts @ l_dir
+    r = np.linalg.norm(pts - np.outer(along, l_dir), axis=1)
+    behind = along < -1.0
+    assert got[behind & (r < 0.98)].all()
+    assert not got[r > 1.0].any()
+    assert not got[along > 1.0].any()  # in front of the sphere: nothing between it and light
+    assert got[behind].sum() > 1000

@@ -261,3 +261,32 @@ def test_orbit_is_refused_on_passes(tmp_path):
     )
     with pytest.raises(SceneError, match="renders.orbit"):
         load_scene(path)
+
+
+def test_a_world_figure_names_a_scene_file_instead_of_a_preset(tmp_path):
+    s = load_scene("scene_shadows")
+    assert s.world.endswith("spot_bunny.toml") and not s.preset and s.controls
+    world = SCENE.replace('preset = "classic_toon"', 'world = "w.toml"')
+    with pytest.raises(SceneError, match=r"scene.world: no such file 'w.toml'"):
+        load_scene(write(tmp_path, world))
+    with pytest.raises(SceneError, match="give preset .* or world .*, not both"):
+        load_scene(write(tmp_path, world.replace("[scene]\n", '[scene]\npreset = "hatching"\n')))
+    with pytest.raises(SceneError, match="not neither"):
+        load_scene(write(tmp_path, SCENE.replace('preset = "classic_toon"\n', "")))
+    (tmp_path / "w.toml").write_text('[[objects]]\nname = "a"\nmodel = "builtin:sphere"\n')
+    load_scene(write(tmp_path, world))
+    with pytest.raises(SceneError, match="scene.model: a world's scene file sets its own"):
+        load_scene(write(tmp_path, world.replace("[scene]\n", '[scene]\nmodel = "x.obj"\n')))
+
+
+def test_a_world_figures_controls_are_scene_file_overrides_that_change_it():
+    from tonekit.gallery.render import world_file
+
+    s = load_scene("scene_shadows")
+    for spec in s.renders:
+        real = world_file(s, spec)
+        for c in s.controls:
+            wrong = world_file(s, spec, c)  # valid dotted keys of the scene file
+            assert wrong.to_data() != real.to_data(), c.name
+    one = world_file(s, s.renders[0], next(c for c in s.controls if c.name == "one_look"))
+    assert {o.preset.name for o in one.objects} == {"classic_toon"}

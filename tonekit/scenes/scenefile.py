@@ -277,22 +277,45 @@ class SceneFile:
 
     def override(self, changes: Mapping[str, Any]) -> SceneFile:
         """A copy with values replaced (dotted keys: ``{"render.size": [64, 48]}``,
-        ``{"objects": [...]}`` replaces the array, None removes a key), checked again like a
-        file."""
+        ``{"objects": [...]}`` replaces the array, a number is an array's entry:
+        ``{"objects.1.preset": "hatching"}``, None removes a key), checked again like a file.
+
+        >>> scene = SceneFile.from_text('[[objects]]\\nname = "a"\\nmodel = "builtin:sphere"')
+        >>> scene.override({"objects.0.preset": "hologram"}).objects[0].preset.name
+        'hologram'
+        """
         data = _thaw(self.raw)
         for dotted, value in changes.items():
             keys = dotted.split(".")
             node = data
             for k in keys[:-1]:
+                if isinstance(node, list):
+                    node = node[self._entry(node, k, dotted)]
+                    continue
                 nxt = node.setdefault(k, {})
-                if not isinstance(nxt, dict):
+                if not isinstance(nxt, dict | list):
                     raise SceneError(f"{self.where}: override {dotted!r}: {k!r} is not a table")
                 node = nxt
-            if value is None:
-                node.pop(keys[-1], None)  # absent: its default
+            last = keys[-1]
+            if isinstance(node, list):
+                i = self._entry(node, last, dotted)
+                if value is None:
+                    raise SceneError(f"{self.where}: override {dotted!r}: an entry is not a key")
+                node[i] = _thaw(value)
+            elif value is None:
+                node.pop(last, None)  # absent: its default
             else:
-                node[keys[-1]] = _thaw(value)
+                node[last] = _thaw(value)
         return SceneFile.from_data(data, path=self.path, root=self.root, base=self.base)
+
+    def _entry(self, array: list, key: str, dotted: str) -> int:
+        """The index ``key`` names in ``array`` (an override's path through an array)."""
+        if not key.isdigit() or int(key) >= len(array):
+            raise SceneError(
+                f"{self.where}: override {dotted!r}: expected an entry 0 to {len(array) - 1} "
+                f"of the array, got {key!r}"
+            )
+        return int(key)
 
     # ---------------------------------------------------------------- using
     @property
