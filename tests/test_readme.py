@@ -109,3 +109,12 @@ def test_command_runs_as_written(command, folder):
         f"README command failed (exit {res.returncode}) in {folder}:\n  {command}\n"
         f"stdout:\n{res.stdout[-2000:]}\nstderr:\n{res.stderr[-2000:]}"
     )
+
+
+def test_the_scene_file_the_readme_shows_is_the_one_shipped():
+    """The README's scene section shows ``gallery/scenes/worlds/spot_bunny.toml`` as it is
+    (its commands render the shipped file): the two must not drift apart."""
+    text = README.read_text(encoding="utf-8")
+    shipped = (README.parent / "gallery" / "scenes" / "worlds" / "spot_bunny.toml").read_text()
+    blocks = re.findall(r"^```toml[ \t]*\n(.*?)^```", text, flags=re.M | re.S)
+    assert shipped in blocks
