@@ -1,6 +1,10 @@
 """Scenes: the cost of cast shadows, and the cost per object as a scene grows.
 
-Run: ``.venv/bin/python benchmarks/bench_scenes.py [--size 512] [--repeats 15]``
+Run: ``.venv/bin/python benchmarks/bench_scenes.py [--size 512] [--repeats 15] [--single-thread]``
+
+``--single-thread`` sets ``LP_NUM_THREADS=0`` (llvmpipe rasterises in the calling thread):
+the process's CPU time is then the work a frame takes, the steadiest ratio on a machine
+other jobs share (wall times there swing by 30 % between runs).
 
 1. **Shadows**: a two-object scene (Spot on a ground, ``classic_toon``) at SIZE x SIZE,
    one directional light with and without ``shadows`` (the automatic map, twice the frame:
@@ -243,10 +247,20 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument(
+        "--single-thread",
+        action="store_true",
+        help="llvmpipe in the calling thread (LP_NUM_THREADS=0): CPU time = a frame's work",
+    )
     args = ap.parse_args(argv)
+    if args.single_thread:
+        import os
+
+        os.environ["LP_NUM_THREADS"] = "0"  # read when the GL context is made
     with Renderer(size=(args.size, args.size)) as r:
         print(
-            f"renderer: {r.gl_info.get('GL_RENDERER')}  (timings on a shared machine: "
+            f"renderer: {r.gl_info.get('GL_RENDERER')}"
+            f"{' in one thread' if args.single_thread else ''}  (timings on a shared machine: "
             "read the ratios)"
         )
         shadows(r, args.size, args.repeats)

@@ -45,7 +45,7 @@ vec3 shadow_coord(int first, int face, int views, vec3 P) {
 }
 
 // The visibility of slot k's light. Percentage-closer filtering: a 2 x 2 grid of bilinear
-// depth comparisons `step` texels apart (one when step is 0; each bilinear comparison reads
+// depth comparisons `step` texels apart (at one point when step is 0; each bilinear one reads
 // 2 x 2 texels, so step 1 filters 3 x 3 texels). Each comparison is made
 // against the receiver's own tangent plane extended to where it reads (a receiver-plane
 // depth bias, from the normal: no acne at any angle, and no shift of the shadow), less a
@@ -93,9 +93,9 @@ float shadow_slot(sampler2DShadow map, int k, int first, int views, vec3 P, vec3
     }
     vec2 texel_uv = 1.0 / vec2(textureSize(map, 0));
     float ref = q.z - prm.z - dot(abs(grad), texel_uv);
-    float step = prm.w;
-    if (step <= 0.0) return textureLod(map, vec3(q.xy, ref), 0.0);
-    vec2 h = 0.5 * step * texel_uv;
+    // Step 0 puts the four comparisons at one place: no branch to one comparison, since a
+    // CPU rasteriser (llvmpipe) runs both sides of a branch for its SIMD lanes.
+    vec2 h = 0.5 * prm.w * texel_uv;
     vec2 d0 = vec2(-h.x, -h.y), d1 = vec2(h.x, -h.y), d2 = vec2(-h.x, h.y), d3 = h;
     return 0.25 * (textureLod(map, vec3(q.xy + d0, ref + dot(grad, d0)), 0.0)
                    + textureLod(map, vec3(q.xy + d1, ref + dot(grad, d1)), 0.0)
