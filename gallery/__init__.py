@@ -9,16 +9,7 @@ wrong renders the signature must reject) and writes images, textures,
 when its render meets every expectation and every control is rejected.
 """
 
-from .run import DEFAULT_SIZE, GallerySummary, run_gallery
-from .scene import SCENE_DIR, Control, Scene, load_scene, scene_names
+import lazy_loader as _lazy
 
-__all__ = [
-    "DEFAULT_SIZE",
-    "SCENE_DIR",
-    "Control",
-    "GallerySummary",
-    "Scene",
-    "load_scene",
-    "run_gallery",
-    "scene_names",
-]
+# The names of __init__.pyi, each imported when first used.
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

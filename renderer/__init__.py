@@ -3,39 +3,13 @@
 The public API is this module's ``__all__``: :class:`Renderer` renders a model with a
 tone texture under a :class:`Look` (described once by the Look table,
 :data:`renderer.look.LOOK_FIELDS`, over the source tables of :mod:`renderer.sources`).
-Imports only moderngl, trimesh and NumPy; never tonekit or generators.
+Imports only moderngl, trimesh, NumPy and tonekit's ground floor (``tonekit.core``); never
+the rest of tonekit, nor generators. The names are imported when first used (they are
+listed in ``__init__.pyi``), so ``import tonekit.renderer`` costs nothing and loads
+neither moderngl nor trimesh until a renderer or a model file needs them.
 """
 
-from .camera import Camera, Light
-from .errors import RendererError, ShaderError
-from .frame import Frame
-from .gbuffer import GBuffer
-from .look import ALPHA_MODES, DETAIL_SOURCES, LOOK_FIELDS, X_SOURCES, Look, LookError, Outline
-from .mesh import Mesh, MeshError, model_bounds
-from .models import builtin_names, load_model, smoothed_normals
-from .renderer import Renderer
-from .tam import TonalArtMap
+import lazy_loader as _lazy
 
-__all__ = [
-    "ALPHA_MODES",
-    "DETAIL_SOURCES",
-    "LOOK_FIELDS",
-    "X_SOURCES",
-    "LookError",
-    "Camera",
-    "Frame",
-    "GBuffer",
-    "Light",
-    "Look",
-    "Mesh",
-    "MeshError",
-    "Outline",
-    "Renderer",
-    "RendererError",
-    "ShaderError",
-    "TonalArtMap",
-    "builtin_names",
-    "load_model",
-    "model_bounds",
-    "smoothed_normals",
-]
+# The names of __init__.pyi, each imported when first used.
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

@@ -25,6 +25,11 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+#: The default key light, in camera axes (x right, y up, z toward the viewer): from the
+#: upper left, slightly in front. Presets without lights use the same one.
+DEFAULT_KEY_LIGHT = (-0.5, 0.7, 0.6)
+
+
 @dataclass(frozen=True)
 class Camera:
     """Perspective pinhole camera.

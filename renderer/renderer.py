@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import moderngl
 import numpy as np
 
-from .camera import Camera, Light
+from .camera import DEFAULT_KEY_LIGHT, Camera, Light
 from .errors import RendererError
 from .frame import Frame
 from .gbuffer import GBuffer
@@ -42,10 +42,6 @@ from .programs import ProgramCache, UniformSpec
 from .sources import BY_DEFINE, MAX_LIGHTS
 from .tam import GpuArtMap, TonalArtMap
 from .uniforms import ToneShape, composite_defines, frame_uniforms, outline_uniforms
-
-#: The default key light, in camera axes (x right, y up, z toward the viewer): from the
-#: upper left, slightly in front. Presets without lights use the same one.
-DEFAULT_KEY_LIGHT = (-0.5, 0.7, 0.6)
 
 __all__ = ["DEFAULT_KEY_LIGHT", "MAX_LIGHTS", "Renderer", "look_defines", "xtoon_uniforms"]
 

@@ -7,6 +7,10 @@ exception is a bug and keeps its traceback.
 
 from __future__ import annotations
 
+from tonekit.generators._validate import ParameterError
+from tonekit.renderer.errors import RendererError
+from tonekit.renderer.mesh import MeshError
+
 
 class TonekitError(ValueError):
     """Base class for tonekit's own user-facing errors."""
@@ -26,12 +30,5 @@ class OutputError(TonekitError, OSError):
 
 
 def user_error_types() -> tuple[type[BaseException], ...]:
-    """Errors from every package that mean 'bad input', resolved lazily.
-
-    Lazy so that importing :mod:`tonekit.errors` does not import GL code.
-    """
-    from tonekit.generators import ParameterError
-    from tonekit.renderer.errors import RendererError
-    from tonekit.renderer.mesh import MeshError
-
+    """Errors from every package that mean 'bad input'."""
     return (TonekitError, ParameterError, MeshError, RendererError)

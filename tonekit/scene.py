@@ -11,11 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from tonekit.errors import TonekitError
+from tonekit.camera_options import CameraOptionError
 
-
-class CameraOptionError(TonekitError):
-    """Camera options that do not go together, or a camera the renderer refuses."""
+__all__ = ["CameraOptionError", "Scene", "frame_camera", "load_scene", "render_scene"]
 
 
 @dataclass(frozen=True)

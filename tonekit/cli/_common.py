@@ -1,4 +1,4 @@
-"""What every ``tonekit`` sub-command shares: one-line errors, one-line warnings, ``--quiet``.
+"""What every ``tonekit`` sub-command shares: one-line errors, one-line warnings, quiet runs.
 
 - :class:`OneLineCommand` / :class:`OneLineGroup`: a usage error (bad option value,
   missing option, unknown command) is one ``Error: ...`` line with exit status 2, without
@@ -11,7 +11,8 @@
   (``path: ...``, ``frames: ...``); a command maps those names to its options
   (``-o/--output``, ``--frames``) so the user reads the flag they typed.
 - :data:`QUIET_ENV`: ``tonekit -q`` sets ``TONEKIT_QUIET=1`` for the run, which
-  :mod:`tonekit.progress` reads, so every command's bars go quiet.
+  :mod:`tonekit.progress` reads, so every command's bars go quiet (each command's own
+  ``-q`` is :data:`tonekit.cli._options.quiet_option`).
 
 Examples
 --------
@@ -31,6 +32,8 @@ from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 
 import click
+
+from tonekit.errors import user_error_types
 
 #: Environment variable that silences every progress bar (see :mod:`tonekit.progress`).
 QUIET_ENV = "TONEKIT_QUIET"
@@ -68,8 +71,6 @@ class _OneLineMixin:
             raise _one_line(exc) from None
 
     def invoke(self, ctx):
-        from tonekit.errors import user_error_types
-
         try:
             return super().invoke(ctx)
         except click.UsageError as exc:
@@ -147,8 +148,6 @@ def option_errors(names: Mapping[str, str]) -> Iterator[None]:
     ...     print(exc.message)
     -o/--output: output folder does not exist: 'x'
     """
-    from tonekit.errors import user_error_types
-
     try:
         yield
     except user_error_types() as exc:
@@ -157,26 +156,3 @@ def option_errors(names: Mapping[str, str]) -> Iterator[None]:
         if m and m.group(1) in names:
             raise click.ClickException(names[m.group(1)] + text[m.end() :]) from None
         raise
-
-
-quiet_option = click.option(
-    "-q",
-    "--quiet",
-    is_flag=True,
-    help="No progress bar (bars are drawn only when stderr is a terminal; "
-    f"{QUIET_ENV}=1 also silences them).",
-)
-
-
-def _max_memory_help() -> str:
-    from tonekit.budget import DEFAULT_MAX_MEMORY, ENV_VAR, format_bytes
-
-    return (
-        f"Memory budget for the work, e.g. 8G or 512M; refused before allocating when over "
-        f"(default: ${ENV_VAR}, else {format_bytes(DEFAULT_MAX_MEMORY)})."
-    )
-
-
-max_memory_option = click.option(
-    "--max-memory", "max_memory", metavar="SIZE", default=None, help=_max_memory_help()
-)

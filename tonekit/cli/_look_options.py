@@ -1,18 +1,23 @@
-"""Command-line options built from the Look table (``renderer.look.LOOK_FIELDS``).
+"""Command-line options built from the Look table (``tonekit.renderer.look.LOOK_FIELDS``).
 
 One option per Look field (and per outline field), with its type, choices and help
 from the table; every option defaults to "not given", so that the options are
-overrides of a preset (:func:`look_changes`). A new Look field becomes an option of
-``tonekit render`` (and of every command that takes a look) without code here.
+overrides of a preset: :class:`LookOptions` holds the ones given, and
+:func:`look_changes` turns them into preset overrides. A new Look field becomes an
+option of ``tonekit render`` (and of every command that takes a look) without code here.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
 
 import click
 
-from tonekit.renderer.look import LOOK_FIELDS, OUTLINE_FIELDS, Field
+from tonekit.renderer.look import FIELD, LOOK_FIELDS, OUTLINE_FIELD, OUTLINE_FIELDS, Field
 from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
 
 from ._options import split_assignment
@@ -85,6 +90,43 @@ def look_options(func):
     return func
 
 
+@dataclass(frozen=True)
+class LookOptions:
+    """The look options given on the command line (every other field keeps the preset's).
+
+    ``fields``: Look field name -> the value as click parsed it (``--alpha naive`` ->
+    ``{"alpha": "naive"}``); ``params``: the ``--param KEY=VALUE`` texts; ``outline``:
+    ``--outline`` (True), ``--no-outline`` (False) or neither (None); ``outline_fields``:
+    outline field name -> value (``--outline-width 2`` -> ``{"width": 2.0}``).
+    """
+
+    fields: Mapping[str, Any] = field(default_factory=dict)
+    params: tuple[str, ...] = ()
+    outline: bool | None = None
+    outline_fields: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "fields", MappingProxyType(dict(self.fields)))
+        object.__setattr__(self, "outline_fields", MappingProxyType(dict(self.outline_fields)))
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> LookOptions:
+        """The look options of a command's parsed ``params`` (see :func:`look_options`)."""
+        fields, texts, outline = {}, (), None
+        for f in LOOK_FIELDS:
+            raw = params[_dest(f)]
+            if f.kind == "params":
+                texts = tuple(raw or ())
+            elif f.kind == "outline":
+                outline = raw
+            elif raw is not None:
+                fields[f.name] = raw
+        sub = {
+            f.name: raw for f in OUTLINE_FIELDS if (raw := params[_dest(f, "outline")]) is not None
+        }
+        return cls(fields=fields, params=texts, outline=outline, outline_fields=sub)
+
+
 def _value(f: Field, raw):
     """A given option's value in the Look's data form."""
     if f.kind == "choice":
@@ -103,6 +145,9 @@ def _param_value(text: str):
     except ValueError:
         return value  # a name (highlight_model) or "auto"; the Look table checks it
 
+
+#: The Look field of ``--param KEY=VALUE`` (the detail source's and shape's parameters).
+_PARAMS_FIELD = next(f for f in LOOK_FIELDS if f.kind == "params")
 
 #: Parameters that belong to a shape, not to a detail source.
 _SHAPE_PARAMS = frozenset(p.name for s in SHAPE_TABLE for p in s.params)
@@ -125,7 +170,7 @@ def _restart_params(changes: dict, preset_look) -> dict:
     return out
 
 
-def look_changes(opts: dict, *, preset_outline, preset_look=None) -> tuple[dict, dict]:
+def look_changes(look: LookOptions, *, preset_outline, preset_look=None) -> tuple[dict, dict]:
     """(preset overrides, {preset key: option}) for the look options that were given.
 
     ``preset_outline`` is the preset's outline in data form (None when it has none), so
@@ -135,25 +180,22 @@ def look_changes(opts: dict, *, preset_outline, preset_look=None) -> tuple[dict,
     """
     changes: dict = {}
     origin: dict = {}
-    for f in LOOK_FIELDS:
-        raw = opts.pop(_dest(f), None)
-        if f.kind == "params":
-            for text in raw or ():
-                key, value = split_assignment(text, f.option)
-                changes[f"look.params.{key}"] = _param_value(value)
-                origin[f"look.params.{key}"] = f.option
-        elif f.kind == "outline":
-            outline_flag = raw
-        elif raw is not None:
-            changes[f"look.{f.name}"] = _value(f, raw)
-            origin[f"look.{f.name}"] = f.option
+    param_option = _PARAMS_FIELD.option
+    for text in look.params:
+        key, value = split_assignment(text, param_option)
+        changes[f"look.params.{key}"] = _param_value(value)
+        origin[f"look.params.{key}"] = param_option
+    for name, raw in look.fields.items():
+        f = FIELD[name]
+        changes[f"look.{name}"] = _value(f, raw)
+        origin[f"look.{name}"] = f.option
     sub = {}
-    for f in OUTLINE_FIELDS:
-        raw = opts.pop(_dest(f, "outline"), None)
-        if raw is not None:
-            sub[f.name] = _value(f, raw)
-            origin[f"look.outline.{f.name}"] = f.option
+    for name, raw in look.outline_fields.items():
+        f = OUTLINE_FIELD[name]
+        sub[name] = _value(f, raw)
+        origin[f"look.outline.{name}"] = f.option
     origin["look.outline"] = "--outline"
+    outline_flag = look.outline
     if outline_flag is False:
         if sub:
             names = ", ".join(f"--outline-{k.replace('_', '-')}" for k in sub)

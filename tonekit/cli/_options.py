@@ -1,10 +1,54 @@
-"""Option parsing shared by the sub-commands: sizes, vectors, ``--set key=value``."""
+"""Options shared by the sub-commands: sizes, vectors, ``--set key=value``, ``-q``,
+``--max-memory``, and :class:`Params`, the read-once view of what click parsed that a
+command builds its typed request from."""
 
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import click
+
+from tonekit import budget
+
+from ._common import QUIET_ENV
+
+
+class Params(Mapping[str, Any]):
+    """The values click parsed for a command, read (never removed) by the builders of its
+    typed request; :meth:`check_all_read` says which option no builder read (a bug: an
+    option that does nothing).
+
+    Examples
+    --------
+    >>> p = Params({"size": (64, 64), "quiet": False})
+    >>> p["size"]
+    (64, 64)
+    >>> p.check_all_read()
+    Traceback (most recent call last):
+    ...
+    AssertionError: options no request reads: quiet
+    """
+
+    def __init__(self, values: Mapping[str, Any]):
+        self._values = dict(values)
+        self._read: set[str] = set()
+
+    def __getitem__(self, key: str) -> Any:
+        value = self._values[key]
+        self._read.add(key)
+        return value
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def check_all_read(self) -> None:
+        unread = sorted(set(self._values) - self._read)
+        assert not unread, f"options no request reads: {', '.join(unread)}"
 
 
 class SizeType(click.ParamType):
@@ -106,3 +150,21 @@ PASSES_MAP_OPTION = click.option(
 
 SIZE = SizeType()
 VECTOR3 = VectorType(3)
+
+
+quiet_option = click.option(
+    "-q",
+    "--quiet",
+    is_flag=True,
+    help="No progress bar (bars are drawn only when stderr is a terminal; "
+    f"{QUIET_ENV}=1 also silences them).",
+)
+
+max_memory_option = click.option(
+    "--max-memory",
+    "max_memory",
+    metavar="SIZE",
+    default=None,
+    help="Memory budget for the work, e.g. 8G or 512M; refused before allocating when over "
+    f"(default: ${budget.ENV_VAR}, else {budget.format_bytes(budget.DEFAULT_MAX_MEMORY)}).",
+)

@@ -8,19 +8,52 @@ draws the frame ``tonekit render`` draws with the same options. See
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
 import click
 
-from tonekit.export import TARGET_NAMES
+from tonekit import budget
+from tonekit.export import TARGET_NAMES, ExportError, export_scene
+from tonekit.renderer.look import FIELD
 
 from ._common import OneLineCommand
-from ._options import TIME_OPTION
-from .render import cli_scene, preset_options, render_preset, scene_options
+from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
+from ._preset_options import PresetRequest, preset_options, resolve_preset
+from ._scene_options import SceneRequest, load_cli_scene, scene_options
+
+
+@dataclass(frozen=True)
+class ExportRequest:
+    """One ``tonekit export``: the target and folder, the preset and its overrides, the
+    scene the look is seen in, and the three.js page's options."""
+
+    target: str
+    output: str
+    preset: PresetRequest
+    scene: SceneRequest
+    three_url: str | None = None
+    bundle_three: bool = False
+    quiet: bool = False
+    max_memory: str | None = None
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> ExportRequest:
+        return cls(
+            target=params["export_target"],
+            output=params["output"],
+            preset=PresetRequest.from_params(params),
+            scene=SceneRequest.from_params(params),
+            three_url=params["three_url"],
+            bundle_three=params["bundle_three"],
+            quiet=params["quiet"],
+            max_memory=params["max_memory"],
+        )
 
 
 def _option_for(key: str) -> str:
     """The option that sets an export error's key (``look.alpha`` -> ``--alpha``)."""
-    from tonekit.renderer.look import FIELD
-
     name = key.removeprefix("look.")
     if key.startswith("look.") and name in FIELD and FIELD[name].option:
         return FIELD[name].option
@@ -45,12 +78,6 @@ def _option_for(key: str) -> str:
     help="Folder to write (a previous export there is replaced; any other non-empty "
     "folder is refused).",
 )
-@click.option(
-    "--preset",
-    default=None,
-    metavar="NAME|FILE",
-    help="Start from an effect preset (default 'default'); every option given overrides it.",
-)
 @preset_options
 @scene_options(target_flags=("--camera-target",))
 @click.option(
@@ -67,9 +94,12 @@ def _option_for(key: str) -> str:
     "the page, so the folder works offline.",
 )
 @TIME_OPTION
-@click.option("-q", "--quiet", is_flag=True, help="Print nothing on success.")
-def export(model, export_target, output, preset, **opts):
+@max_memory_option
+@quiet_option
+def export(**params):
     """Export a look, its tone texture and MODEL for three.js, GLSL or Blender.
+
+    Prints what it wrote unless -q.
 
     \b
     Examples:
@@ -77,20 +107,35 @@ def export(model, export_target, output, preset, **opts):
       tonekit export --preset xtoon_lod --target glsl -o lod-glsl
       tonekit export --preset hologram --target threejs --bundle-three -o holo
     """
-    from tonekit.export import ExportError, export_scene
+    p = Params(params)
+    req = ExportRequest.from_params(p)
+    p.check_all_read()
+    run_export(req)
 
-    three_url, bundle, quiet = opts.pop("three_url"), opts.pop("bundle_three"), opts.pop("quiet")
-    texture_given = opts["texture"] is not None
-    chosen = render_preset(preset, opts)
-    scene = cli_scene(
-        chosen, model, opts.pop("size"), opts, texture_given=texture_given, time=opts.pop("time_")
-    )
+
+def run_export(req: ExportRequest) -> None:
+    """Write the export ``req`` asks for."""
+    limit = budget.max_memory(req.max_memory)
+    chosen = resolve_preset(req.preset)
+    t = chosen.texture
+    if t["generator"] is not None:
+        tex_frames = t["frames"] or None
+        budget.check_memory(
+            budget.texture_bytes(t["shape"], frames=tex_frames),
+            limit=limit,
+            what=f"texture {t['generator']} " + budget.describe(t["shape"], frames=tex_frames),
+        )
+    scene = load_cli_scene(chosen, req.scene, texture_given=req.preset.texture.file is not None)
     try:
         dest = export_scene(
-            scene, output, target=export_target, three_url=three_url, bundle_three=bundle
+            scene,
+            req.output,
+            target=req.target,
+            three_url=req.three_url,
+            bundle_three=req.bundle_three,
         )
     except ExportError as exc:
         raise click.ClickException(f"{_option_for(exc.key)}: {exc.reason}") from None
-    if not quiet:
+    if not req.quiet:
         w, h = scene.size
-        click.echo(f"wrote {dest}/ ({export_target}, {w}x{h}, preset {chosen.name})")
+        click.echo(f"wrote {dest}/ ({req.target}, {w}x{h}, preset {chosen.name})")

@@ -12,13 +12,22 @@ process, in ``--workers N`` local processes, or on a ``dask.distributed`` cluste
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
+from typing import Any
 
 import click
 
+from tonekit import budget
+from tonekit.camera_options import FIXED
+from tonekit.shading import ShadeJob, run_jobs
+
 from ._common import OneLineCommand
-from ._options import PASSES_MAP_OPTION, VECTOR3
-from .render import _bad, parse_light, preset_options, render_preset
+from ._options import PASSES_MAP_OPTION, Params, max_memory_option, quiet_option
+from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
+from ._scene_options import camera_options, given_camera, light_option
 
 _PATTERN = re.compile(r"#+|%0?(\d*)d")
 
@@ -43,15 +52,15 @@ def parse_frames(text: str) -> list[int]:
     for part in text.split(","):
         m = re.fullmatch(r"\s*(-?\d+)(?:\s*-\s*(-?\d+)(?:\s*:\s*(\d+))?)?\s*", part)
         if not m:
-            raise _bad("--frames", text, "expected FIRST-LAST[:STEP] or a list such as 1,5,9")
+            raise bad_value("--frames", text, "expected FIRST-LAST[:STEP] or a list such as 1,5,9")
         first = int(m.group(1))
         last = int(m.group(2)) if m.group(2) is not None else first
         step = int(m.group(3) or 1)
         if last < first or step < 1:
-            raise _bad("--frames", text, "expected FIRST <= LAST and STEP >= 1")
+            raise bad_value("--frames", text, "expected FIRST <= LAST and STEP >= 1")
         frames.extend(range(first, last + 1, step))
     if len(frames) != len(set(frames)):
-        raise _bad("--frames", text, "a frame is listed twice")
+        raise bad_value("--frames", text, "a frame is listed twice")
     return frames
 
 
@@ -66,6 +75,53 @@ def _found_frames(pattern: str) -> list[int]:
     return sorted(
         int(m.group(1)) for p in folder.glob("*") if (m := regex.match(p.name)) is not None
     )
+
+
+@dataclass(frozen=True)
+class ShadeRequest:
+    """One ``tonekit shade``: the passes, how to read them and their camera, the preset and
+    its overrides, the outputs and how to run the frames."""
+
+    passes: str
+    output: str
+    preset: PresetRequest
+    passes_map: str = "auto"
+    channels: tuple[str, ...] = ()
+    space: str | None = None
+    camera_json: str | None = None
+    camera: Mapping[str, Any] = field(default_factory=dict)  # name -> value (FIXED options)
+    light_space: str = "world"
+    aov: str | None = None
+    frames: str | None = None  # --frames FIRST-LAST[:STEP] of a PASSES pattern
+    skip_existing: bool = False
+    workers: int = 1
+    scheduler: str | None = None
+    quiet: bool = False
+    max_memory: str | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "camera", MappingProxyType(dict(self.camera)))
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> ShadeRequest:
+        return cls(
+            passes=params["passes_path"],
+            output=params["output"],
+            preset=PresetRequest.from_params(params),
+            passes_map=params["passes_map"],
+            channels=tuple(params["channels"]),
+            space=params["space"],
+            camera_json=params["camera_json"],
+            camera=given_camera(params, FIXED),
+            light_space=params["light_space"],
+            aov=params["aov"],
+            frames=params["frames_spec"],
+            skip_existing=params["skip_existing"],
+            workers=params["workers"],
+            scheduler=params["scheduler"],
+            quiet=params["quiet"],
+            max_memory=params["max_memory"],
+        )
 
 
 @click.command(cls=OneLineCommand)
@@ -92,29 +148,9 @@ def _found_frames(pattern: str) -> list[int]:
     metavar="CAMERA.json",
     help="The camera of the passes (when the file has none).",
 )
-@click.option("--eye", type=VECTOR3, default=None, help="Camera position X,Y,Z.")
-@click.option("--target", type=VECTOR3, default=None, help="Camera target X,Y,Z.")
-@click.option("--up", type=VECTOR3, default=None, help="Camera up X,Y,Z.")
-@click.option(
-    "--fov",
-    type=click.FloatRange(1.0, 179.0),
-    default=None,
-    help="Vertical field of view in degrees.",
-)
-@click.option(
-    "--preset",
-    default=None,
-    metavar="NAME|FILE",
-    help="Start from an effect preset; every option given here overrides it.",
-)
+@camera_options(FIXED, framing=False)
 @preset_options
-@click.option(
-    "--light",
-    "lights",
-    multiple=True,
-    metavar="dir:X,Y,Z[:I]|point:X,Y,Z[:I]",
-    help="A light in the passes' world space (dir: toward the light); repeatable.",
-)
+@light_option("A light in the passes' world space (dir: toward the light); repeatable.")
 @click.option(
     "--light-space",
     type=click.Choice(["world", "view"]),
@@ -145,8 +181,9 @@ def _found_frames(pattern: str) -> list[int]:
     metavar="ADDRESS",
     help="Send the frames to this dask.distributed scheduler.",
 )
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
-def shade(passes_path, output, **opts):
+@max_memory_option
+@quiet_option
+def shade(**params):
     """Stylise render passes (PASSES) with an X-Toon look.
 
     \b
@@ -155,44 +192,48 @@ def shade(passes_path, output, **opts):
       tonekit shade spot.exr -o holo.png --preset hologram --camera spot.camera.json
       tonekit shade 'shot/p.####.exr' --frames 1-48 -o 'out/f.####.png' --workers 2
     """
-    from tonekit.shading import ShadeJob, run_jobs
+    p = Params(params)
+    req = ShadeRequest.from_params(p)
+    p.check_all_read()
+    run_shade(req)
 
-    passes_map, channels, space = opts.pop("passes_map"), opts.pop("channels"), opts.pop("space")
-    camera_opts = {k: opts.pop(k) for k in ("camera_json", "eye", "target", "up", "fov")}
-    aov, frames_spec = opts.pop("aov"), opts.pop("frames_spec")
-    skip, workers, scheduler, quiet = (
-        opts.pop("skip_existing"),
-        opts.pop("workers"),
-        opts.pop("scheduler"),
-        opts.pop("quiet"),
-    )
-    for name in ("up_axis", "crease", "fps"):
-        opts.setdefault(name, None)
-    light_space = opts.pop("light_space")
-    given_lights = bool(opts["lights"])
-    preset = render_preset(opts.pop("preset"), opts)
-    if given_lights and light_space == "view":  # the preset's "camera" space: view axes
+
+def run_shade(req: ShadeRequest) -> None:
+    """Shade the frames ``req`` asks for and write their outputs (each frame's all or none)."""
+    limit = budget.max_memory(req.max_memory)
+    preset = resolve_preset(req.preset)
+    if req.preset.lights and req.light_space == "view":  # the preset's "camera" space: view axes
         specs = [
             {k: (list(v) if isinstance(v, tuple) else v) for k, v in spec.items() if v is not None}
             for spec in preset.light_specs
         ]
         preset = preset.override({"lights": [{**spec, "space": "camera"} for spec in specs]})
+    t = preset.texture
+    if t["generator"] is not None:
+        tex_frames = t["frames"] or None
+        budget.check_memory(
+            budget.texture_bytes(t["shape"], frames=tex_frames),
+            limit=limit,
+            what=f"texture {t['generator']} " + budget.describe(t["shape"], frames=tex_frames),
+        )
 
+    output, aov, passes_path = req.output, req.aov, req.passes
     sequence = is_pattern(passes_path)
     if sequence:
-        frames = parse_frames(frames_spec) if frames_spec else _found_frames(passes_path)
+        frames = parse_frames(req.frames) if req.frames else _found_frames(passes_path)
         if not frames:
-            raise _bad("PASSES", passes_path, "no file matches the pattern (give --frames)")
+            raise bad_value("PASSES", passes_path, "no file matches the pattern (give --frames)")
         if not is_pattern(output) or (aov is not None and not is_pattern(aov)):
-            raise _bad("-o/--output", output, "a sequence needs an output pattern (####)")
+            raise bad_value("-o/--output", output, "a sequence needs an output pattern (####)")
     else:
-        if frames_spec is not None:
-            raise _bad("--frames", frames_spec, "PASSES is one file, not a frame pattern")
+        if req.frames is not None:
+            raise bad_value("--frames", req.frames, "PASSES is one file, not a frame pattern")
         frames = [None]
+    camera = {"camera_json": req.camera_json, **req.camera}
     jobs = []
     for k, frame in enumerate(frames):
         out = expand(output, frame) if sequence else output
-        if skip and Path(out).exists():
+        if req.skip_existing and Path(out).exists():
             continue
         jobs.append(
             ShadeJob(
@@ -200,17 +241,16 @@ def shade(passes_path, output, **opts):
                 output=out,
                 aov=(expand(aov, frame) if sequence else aov) if aov else None,
                 index=k,
-                map=passes_map,
-                channels=tuple(channels),
-                space=space,
-                camera=camera_opts,
+                map=req.passes_map,
+                channels=req.channels,
+                space=req.space,
+                camera=camera,
             )
         )
-    done = run_jobs(jobs, preset, workers=workers, scheduler=scheduler, quiet=quiet)
+    done = run_jobs(jobs, preset, workers=req.workers, scheduler=req.scheduler, quiet=req.quiet)
     skipped = len(frames) - len(jobs)
     tail = f" ({skipped} skipped: output exists)" if skipped else ""
     click.echo(f"wrote {done} frame(s){tail}" if sequence else f"wrote {output}")
-    return None
 
 
-__all__ = ["expand", "is_pattern", "parse_frames", "parse_light", "shade"]
+__all__ = ["ShadeRequest", "expand", "is_pattern", "parse_frames", "run_shade", "shade"]

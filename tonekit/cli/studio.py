@@ -12,7 +12,8 @@ from pathlib import Path
 
 import click
 
-from ._common import OneLineCommand, max_memory_option
+from ._common import OneLineCommand
+from ._options import max_memory_option
 
 #: The modules the studio needs, all in the ``studio`` extra.
 NEEDS = ("starlette", "uvicorn")

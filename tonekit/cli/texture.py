@@ -26,14 +26,14 @@ from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress
 
-from ._common import (
-    OneLineCommand,
-    OneLineGroup,
+from ._common import OneLineCommand, OneLineGroup, option_errors
+from ._options import (
+    SIZE,
     max_memory_option,
-    option_errors,
+    parse_generator_sets,
     quiet_option,
+    split_assignment,
 )
-from ._options import SIZE, parse_generator_sets, split_assignment
 
 _RESERVED = ("list", "sheet")
 

@@ -12,15 +12,7 @@ by key; errors are :class:`PresetError` naming the key by its table path
 (``look.detail_source``) with the closest valid key for a typo.
 """
 
-from ._errors import PresetError
-from .preset import DATA_DIR, Preset, RenderSettings, load_preset, preset_names, preset_path
+import lazy_loader as _lazy
 
-__all__ = [
-    "DATA_DIR",
-    "Preset",
-    "PresetError",
-    "RenderSettings",
-    "load_preset",
-    "preset_names",
-    "preset_path",
-]
+# The names of __init__.pyi, each imported when first used.
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

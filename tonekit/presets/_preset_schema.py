@@ -7,7 +7,7 @@ range the renderer does not have.
 
 from __future__ import annotations
 
-from tonekit.renderer.renderer import DEFAULT_KEY_LIGHT
+from tonekit.renderer.camera import DEFAULT_KEY_LIGHT
 from tonekit.schema import REQUIRED, Key
 
 _PRESET = {

@@ -120,13 +120,14 @@ def test_builtins_are_framed_from_their_front_by_default(tmp_path):
 
 
 def _preset(preset=None, frames=None, **given):
-    """The preset `tonekit render` would use for these options (the rest not given)."""
-    from tonekit.cli.render import render, render_preset
+    """The preset `tonekit render` would use for these options (the rest not given): the
+    command's parsed values, read into its typed request."""
+    from tonekit.cli._preset_options import PresetRequest, resolve_preset
+    from tonekit.cli.render import render
 
-    opts = {p.name: None for p in render.params if p.name not in ("model", "preset", "output")}
-    opts.update({k: () for k in ("sets", "lights", "look__params")})
-    opts.update(given)
-    return render_preset(preset, opts, frames=frames)
+    params = {p.name: (() if p.multiple else None) for p in render.params}
+    params.update(preset=preset, **given)
+    return resolve_preset(PresetRequest.from_params(params, frames=frames))
 
 
 def test_without_a_preset_the_default_preset_renders(tmp_path):

@@ -1,0 +1,15 @@
+# The public API of the package: imported on first use (lazy_loader.attach_stub reads
+# this file), and what type checkers read.
+
+from ._errors import PresetError
+from .preset import DATA_DIR, Preset, RenderSettings, load_preset, preset_names, preset_path
+
+__all__ = [
+    "DATA_DIR",
+    "Preset",
+    "PresetError",
+    "RenderSettings",
+    "load_preset",
+    "preset_names",
+    "preset_path",
+]
