@@ -5,6 +5,7 @@ from .camera import Camera, Light
 from .errors import RendererError, ShaderError
 from .frame import Frame
 from .gbuffer import GBuffer
+from .gpu import render_target_bytes
 from .look import ALPHA_MODES, DETAIL_SOURCES, LOOK_FIELDS, X_SOURCES, Look, LookError, Outline
 from .mesh import Mesh, MeshError, model_bounds
 from .models import builtin_names, load_model, smoothed_normals
@@ -32,5 +33,6 @@ __all__ = [
     "builtin_names",
     "load_model",
     "model_bounds",
+    "render_target_bytes",
     "smoothed_normals",
 ]

@@ -174,19 +174,24 @@ class GBuffer:
 def _fill_partial(depth: np.ndarray, cov: np.ndarray) -> np.ndarray:
     """Depth of partially covered pixels from their nearest fully covered neighbour (the
     smallest full depth within 2 px: the silhouette's own surface, not what is behind)."""
-    import cv2
-
     full = cov >= 1.0 - 1e-4
     partial = (cov > 1e-6) & ~full
     out = np.where(full, depth, 0.0)
     if not partial.any():
         return out
     near = np.where(full, depth, np.inf).astype(np.float32)
-    kernel = np.ones((3, 3), np.uint8)
     for _ in range(2):  # grey erosion = min over the 3x3 neighbourhood, twice: 2 px reach
-        near = cv2.erode(near, kernel, borderType=cv2.BORDER_REPLICATE)
+        near = _min_3x3(near)
     filled = np.where(np.isfinite(near), near, depth)  # no full neighbour: keep the mix
     return np.where(partial, filled, out)
+
+
+def _min_3x3(a: np.ndarray) -> np.ndarray:
+    """The minimum over each pixel's 3x3 neighbourhood, the border replicated (a grey
+    erosion, as OpenCV's ``erode`` with ``BORDER_REPLICATE``)."""
+    p = np.pad(a, 1, mode="edge")
+    h, w = a.shape
+    return np.min([p[i : i + h, j : j + w] for i in range(3) for j in range(3)], axis=0)
 
 
 def camera_rays(camera: Camera, size: tuple[int, int]) -> np.ndarray:

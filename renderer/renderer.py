@@ -24,13 +24,14 @@ import numpy as np
 from .camera import DEFAULT_KEY_LIGHT, Camera, Light
 from .errors import RendererError
 from .frame import Frame
-from .gbuffer import GBuffer
+from .gbuffer import GBuffer, missing_passes
 from .gpu import (
     LRU,
     GpuMesh,
     GpuTexture,
     Tracker,
     allocation_error,
+    check_size_limits,
     create_context,
     premultiplied_linear,
     srgb_to_linear,
@@ -249,8 +250,6 @@ class Renderer:
         self._objs: list[tuple[str, object]] = []
         self._msaa: dict[int, dict] = {}
         self._fullscreen: dict[tuple, moderngl.VertexArray] = {}
-        from .gpu import allocation_error, check_size_limits
-
         try:
             with self.ctx:
                 # The driver's limits first, so nothing is allocated for an impossible size.
@@ -494,8 +493,6 @@ class Renderer:
         return self._read_frame(state, aovs=aovs)
 
     def _shade(self, gbuffer, tone_texture, *, camera, lights, look, time, bounds, aovs) -> dict:
-        from .gbuffer import missing_passes
-
         if not isinstance(gbuffer, GBuffer):
             raise RendererError(f"gbuffer must be a renderer.GBuffer, got {type(gbuffer).__name__}")
         if gbuffer.size != self.size:

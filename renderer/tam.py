@@ -22,6 +22,7 @@ import moderngl
 import numpy as np
 
 from .errors import RendererError
+from .gpu import srgb_to_linear
 
 
 class TonalArtMap:
@@ -89,8 +90,6 @@ class TonalArtMap:
 
     def level_darkness(self) -> np.ndarray:
         """(V, L) mean darkness (1 - mean luminance over alpha-composited white) per image."""
-        from .gpu import srgb_to_linear
-
         a = self.mips[0]
         lum = srgb_to_linear(a[..., :3].astype(np.float64)) @ np.array([0.2126, 0.7152, 0.0722])
         over = lum * a[..., 3] + (1.0 - a[..., 3])

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .camera import Camera, Light
+from .gpu import srgb_to_linear
 
 
 @dataclass(frozen=True)
@@ -216,8 +217,6 @@ def composite_defines(look) -> dict[str, None]:
 
 def outline_uniforms(outline) -> dict[str, object]:
     """The outline's uniforms (see :data:`OUTPUT_UNIFORMS`) for a :class:`renderer.Outline`."""
-    from .gpu import srgb_to_linear
-
     return {
         "u_outline_radius": int(math.ceil(outline.width)),
         "u_outline_r2": outline.width**2 + 1e-3,

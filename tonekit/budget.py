@@ -27,6 +27,9 @@ import os
 import re
 from collections.abc import Sequence
 
+import numpy as np
+
+from tonekit import renderer
 from tonekit.errors import BudgetError
 
 __all__ = [
@@ -111,13 +114,8 @@ def max_memory(value: int | str | None = None) -> int:
 
 def _positive_int(value, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        try:
-            import numpy as np
-
-            if isinstance(value, np.integer) and value >= 1:
-                return int(value)
-        except ImportError:  # pragma: no cover - numpy is a dependency
-            pass
+        if isinstance(value, np.integer) and value >= 1:
+            return int(value)
         raise BudgetError(f"{name}: expected an integer >= 1, got {value!r}")
     return value
 
@@ -166,16 +164,13 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
     >>> render_bytes((8192, 8192)) > DEFAULT_MAX_MEMORY
     True
     """
-    from tonekit.renderer.errors import RendererError
-    from tonekit.renderer.gpu import render_target_bytes
-
     if not isinstance(size, Sequence) or isinstance(size, str) or len(size) != 2:
         raise BudgetError(f"size: expected (width, height), got {size!r}")
     w, h = _positive_int(size[0], "size"), _positive_int(size[1], "size")
     f = _positive_int(frames, "frames")
     try:
-        base = render_target_bytes((w, h), samples=samples, aovs=aovs)
-    except RendererError as exc:
+        base = renderer.render_target_bytes((w, h), samples=samples, aovs=aovs)
+    except renderer.RendererError as exc:
         raise BudgetError(str(exc)) from None
     kept = 0 if f == 1 else 2 * f * w * h * 16
     return base + kept

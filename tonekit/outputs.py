@@ -35,6 +35,7 @@ import os
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
+from tonekit import io
 from tonekit.errors import OutputError
 from tonekit.io._atomic import (
     clean_stale_temps_once,
@@ -49,9 +50,7 @@ __all__ = ["OutputError", "Outputs", "image_formats", "install_signal_cleanup"]
 
 def image_formats() -> tuple[str, ...]:
     """Extensions :mod:`tonekit.io` writes images and sequences to (the default of ``add``)."""
-    from tonekit.io import WRITE_FORMATS
-
-    return (*WRITE_FORMATS, ".mp4")
+    return (*io.WRITE_FORMATS, ".mp4")
 
 
 def _key(path: Path) -> Path:

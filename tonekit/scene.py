@@ -12,6 +12,10 @@ from typing import Any
 import numpy as np
 
 from tonekit.camera_options import CameraOptionError
+from tonekit.renderer.camera import Camera
+from tonekit.renderer.errors import RendererError
+from tonekit.renderer.mesh import model_bounds
+from tonekit.renderer.models import builtin_view, load_model
 
 __all__ = ["CameraOptionError", "Scene", "frame_camera", "load_scene", "render_scene"]
 
@@ -65,8 +69,6 @@ def frame_camera(
     CameraOptionError
         ``target`` without ``eye``, ``eye`` with ``view``, or a degenerate camera.
     """
-    from tonekit.renderer import Camera, RendererError
-
     w, h = size
     fov = 40.0 if fov is None else fov
     up = up or (0.0, 1.0, 0.0)
@@ -127,9 +129,6 @@ def load_scene(
     >>> s.size, s.settings.look.x_source
     ((64, 48), 'lambert')
     """
-    from tonekit.renderer import load_model, model_bounds
-    from tonekit.renderer.models import builtin_view
-
     model = model or preset.model
     options = {k: v for k, v in preset.model_options().items() if v is not None}
     meshes = load_model(model, **options)

@@ -17,7 +17,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tonekit import io, renderer
 from tonekit.errors import TonekitError
+from tonekit.outputs import Outputs
+from tonekit.passes import camera_from_json, camera_to_attributes, read_passes, to_gbuffer
+from tonekit.progress import progress
+from tonekit.renderer.camera import Camera
+from tonekit.renderer.errors import RendererError
 
 #: One renderer per image size in each process (an EGL context is costly to make).
 _RENDERERS: dict = {}
@@ -42,9 +48,6 @@ class ShadeJob:
 
 
 def _camera_for(job: ShadeJob, passes):
-    from tonekit.passes import camera_from_json
-    from tonekit.renderer import Camera, RendererError
-
     c = job.camera
     if c.get("camera_json"):
         camera, size = camera_from_json(c["camera_json"])
@@ -73,21 +76,14 @@ def _camera_for(job: ShadeJob, passes):
 
 def renderer_for(size):
     """This process's :class:`renderer.Renderer` of ``size`` (made once, kept)."""
-    from tonekit.renderer import Renderer
-
     r = _RENDERERS.get(size)
     if r is None:
-        r = _RENDERERS[size] = Renderer(size=size)
+        r = _RENDERERS[size] = renderer.Renderer(size=size)
     return r
 
 
 def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
     """Shade one frame and write its outputs; returns the output path."""
-    from tonekit import io
-    from tonekit.outputs import Outputs
-    from tonekit.passes import camera_to_attributes, read_passes, to_gbuffer
-    from tonekit.renderer import RendererError
-
     try:
         passes = read_passes(job.passes, passes=job.map, channels=job.channels, space=job.space)
         camera = _camera_for(job, passes)
@@ -160,8 +156,6 @@ def run_jobs(
 
     The tone texture is made once, here, and sent to the workers.
     """
-    from tonekit.progress import progress
-
     if not jobs:
         return 0
     tone = preset.make_texture()

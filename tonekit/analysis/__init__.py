@@ -15,7 +15,8 @@ Modules, one job each: :mod:`.tone` (luma, luminance, levels, contrast),
 spectra), :mod:`.alpha`, :mod:`.similarity` (chroma against a reference),
 :mod:`.correlation` (Spearman, response curves), :mod:`.leakage`
 (hidden-surface leakage), :mod:`.sequence` (frame sequences),
-:mod:`.texture_qa` (tone-texture checks) and :mod:`.report` (everything at once).
+:mod:`.texture_qa` (tone-texture checks), :mod:`.report` (everything at once) and
+:mod:`.plots` (charts of them as PNG files).
 
 Examples
 --------

@@ -1,6 +1,7 @@
 # The public API of the package: imported on first use (lazy_loader.attach_stub reads
 # this file), and what type checkers read.
 
+from . import plots
 from ._validate import AnalysisError
 from .alpha import alpha_channel, alpha_coverage, mean_alpha
 from .correlation import average_ranks, rank_correlations, response_curve, spearman
@@ -19,7 +20,7 @@ from .report import aovs_from_channels, frame_report, local_maps, response_curve
 from .sequence import covered_fraction, flicker, hole_coherence, sequence_report
 from .similarity import chroma_ssim, hue_histogram_distance, mean_chroma, sample_texture
 from .spectrum import low_frequency_ratio, point_power_spectrum, radial_power_spectrum
-from .texture_qa import texture_profiles, texture_report
+from .texture_qa import TEXTURE_METRICS, texture_profiles, texture_report, texture_verdicts
 from .tone import (
     local_contrast,
     local_contrast_map,
@@ -32,6 +33,7 @@ from .tone import (
 )
 
 __all__ = [
+    "TEXTURE_METRICS",
     "AnalysisError",
     "Dots",
     "alpha_channel",
@@ -67,6 +69,7 @@ __all__ = [
     "nearest_neighbor_distances",
     "normalized_min_distance",
     "orientation_field",
+    "plots",
     "point_power_spectrum",
     "radial_power_spectrum",
     "rank_correlations",
@@ -79,6 +82,7 @@ __all__ = [
     "stroke_orientation",
     "texture_profiles",
     "texture_report",
+    "texture_verdicts",
     "tone_levels",
     "tone_modes",
     "view_angle",

@@ -15,6 +15,7 @@ from importlib.metadata import entry_points
 import click
 
 from tonekit import __version__
+from tonekit.outputs import install_signal_cleanup
 
 from ._common import EXIT_INTERRUPTED, QUIET_ENV, OneLineGroup, one_line_warnings, quiet_env
 
@@ -100,8 +101,6 @@ def cli(quiet):
 
 def main(argv=None):
     """Console-script entry point."""
-    from tonekit.outputs import install_signal_cleanup
-
     install_signal_cleanup()  # SIGTERM/SIGHUP remove our temporary files, exit 128 + signum
     try:
         return cli.main(args=argv, prog_name="tonekit", standalone_mode=True)

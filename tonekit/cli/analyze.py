@@ -17,7 +17,10 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from tonekit import analysis, io
 from tonekit.errors import TonekitError
+from tonekit.outputs import Outputs
+from tonekit.passes import PassesError, camera_from_json, read_passes
 
 from ._common import OneLineCommand, option_errors
 from ._options import PASSES_MAP_OPTION
@@ -47,9 +50,6 @@ def read_aovs(path, passes_map: str = "auto", camera_json=None) -> dict:
     """The AOVs of ``path``: tonekit's own AOV EXR as it is, or another renderer's passes
     read through a channel map (as ``tonekit shade`` reads them), with depth 0 and normal 0
     off the model and world-space normals turned to view space by the camera."""
-    from tonekit import analysis, io
-    from tonekit.passes import PassesError, camera_from_json, read_passes
-
     try:
         passes = read_passes(path, passes=passes_map)
     except PassesError:
@@ -108,82 +108,6 @@ def _pick_mask(kind: str, image: np.ndarray, aovs: dict):
     return np.ones(image.shape[:2], dtype=bool)
 
 
-def _plot_curves(path: str, curves: dict, title: str) -> None:
-    """Response curves (mean quantity per AOV bin) as a PNG grid, written atomically."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from tonekit.io import atomic_path
-
-    quantities = sorted({q for q, _ in curves}, key=["luma", "alpha", "hf", "ink"].index)
-    drivers = [d for d in ("depth", "angle", "D", "x") if any(k == d for _, k in curves)]
-    fig = Figure(figsize=(3.2 * len(drivers), 2.4 * len(quantities)), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(len(quantities), len(drivers), squeeze=False)
-    for i, q in enumerate(quantities):
-        for j, d in enumerate(drivers):
-            ax = axes[i][j]
-            centres, stat, counts = curves[(q, d)]
-            ok = counts > 0
-            ax.plot(centres[ok], stat[ok], "o-", ms=3)
-            ax.set_xlabel(d + (" (deg)" if d == "angle" else ""))
-            ax.set_ylabel(f"mean {q}")
-            ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    _save(fig, path, atomic_path)
-
-
-def _plot_texture(path: str, prof: dict, title: str) -> None:
-    """Tone along x and detail / alpha along D of a tone texture, as a PNG."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from tonekit.io import atomic_path
-
-    fig = Figure(figsize=(8, 3), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax1, ax2 = fig.subplots(1, 2)
-    ax1.plot(prof["x"], prof["tone"])
-    ax1.set_xlabel("x (tone)")
-    ax1.set_ylabel("column mean luma")
-    ax2.plot(prof["D"], prof["detail"], label="detail (RMS high-pass)")
-    ax2.plot(prof["D"], prof["alpha"], label="row mean alpha")
-    ax2.set_xlabel("D (detail)")
-    ax2.legend(fontsize="small")
-    for ax in (ax1, ax2):
-        ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    _save(fig, path, atomic_path)
-
-
-def _plot_sequence(path: str, covered, flick, title: str) -> None:
-    """Covered fraction and flicker per frame, as a PNG."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from tonekit.io import atomic_path
-
-    fig = Figure(figsize=(8, 3), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax1, ax2 = fig.subplots(1, 2)
-    ax1.plot(np.arange(len(covered)), covered, "o-", ms=3)
-    ax1.set_xlabel("frame")
-    ax1.set_ylabel("covered fraction")
-    ax1.set_ylim(-0.02, 1.02)
-    ax2.plot(np.arange(1, len(flick) + 1), flick, "o-", ms=3)
-    ax2.set_xlabel("frame")
-    ax2.set_ylabel("flicker (mean |diff| luma)")
-    for ax in (ax1, ax2):
-        ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    _save(fig, path, atomic_path)
-
-
-def _save(fig, path, atomic_path) -> None:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=100)
-
-
 class _Strict(click.ClickException):
     """``--strict``: a required property failed (the verdicts are already printed)."""
 
@@ -191,15 +115,13 @@ class _Strict(click.ClickException):
 
 
 def _print_texture(title: str, result: dict, verdicts, console) -> None:
-    from tonekit.analysis.texture_qa import TEXTURE_METRICS
-
     table = Table()
     table.add_column("metric", style="bold", no_wrap=True)
     table.add_column("value", justify="right", no_wrap=True)
     table.add_column("unit", no_wrap=True)
     table.add_column("meaning")
     for k, v in result.items():
-        table.add_row(k, _fmt(v), *TEXTURE_METRICS.get(k, ("", "")))
+        table.add_row(k, _fmt(v), *analysis.TEXTURE_METRICS.get(k, ("", "")))
     console.print(title, style="bold", highlight=False, soft_wrap=True)
     console.print(table)
     click.echo("verdicts (tiling is required only along the --tileable axes):")
@@ -304,8 +226,6 @@ def analyze(
       tonekit analyze ramp.png --texture --strict
       tonekit analyze dissolve.gif --sequence --plot coverage.png
     """
-    from tonekit.outputs import Outputs
-
     if as_texture and as_sequence:
         raise TonekitError("--texture, --sequence: choose one")
     if (strict or tileable) and not as_texture:
@@ -349,8 +269,6 @@ def _analyze(
     tileable,
 ):
     """Measure, print, and write the plot (to a staged path); returns the texture verdicts."""
-    from tonekit import analysis, io
-
     aov_path = aov_read[0]
 
     verdicts = []
@@ -367,26 +285,26 @@ def _analyze(
         if plot_path:
             covered = analysis.covered_fraction(frames)
             flick = analysis.flicker(frames) if len(frames) > 1 else np.zeros(0)
-            _plot_sequence(plot_path, covered, flick, f"sequence {image}")
+            analysis.plots.write_sequence_png(plot_path, covered, flick, f"sequence {image}")
         title = f"sequence {image} ({len(frames)} frames, {frames.shape[2]}x{frames.shape[1]})"
     elif as_texture:
         if aov_path:
             raise TonekitError("--aov: not used with --texture (a texture has no AOVs)")
-        from tonekit.analysis.texture_qa import texture_verdicts
-
         with option_errors({"path": "IMAGE"}):
             stored = io.read_image(image)  # the values as stored: a float EXR may leave [0, 1]
         if stored.shape[0] == 1:  # a 1D toon ramp, as io.load_tone_texture reads it
             stored = np.repeat(stored, 64, axis=0)
         tex = io.as_tone_texture(stored, detail_at=detail_at)
         result = analysis.texture_report(tex)
-        verdicts = texture_verdicts(
+        verdicts = analysis.texture_verdicts(
             result,
             tileable=tileable or "",
             value_range=(float(stored.min()), float(stored.max())),
         )
         if plot_path:
-            _plot_texture(plot_path, analysis.texture_profiles(tex), f"tone texture {image}")
+            analysis.plots.write_profiles_png(
+                plot_path, analysis.texture_profiles(tex), f"tone texture {image}"
+            )
         title = f"tone texture {image} ({tex.shape[1]}x{tex.shape[0]})"
     else:
         with option_errors({"path": "IMAGE"}):
@@ -405,7 +323,7 @@ def _analyze(
                 raise TonekitError(
                     f"--aov: '{aov_path}' has none of the channels depth, normal, D, x to plot"
                 )
-            _plot_curves(plot_path, curves, f"{image}: mean per AOV bin")
+            analysis.plots.write_curves_png(plot_path, curves, f"{image}: mean per AOV bin")
         title = f"{image} ({color.shape[1]}x{color.shape[0]}, {color.shape[2]} channels)"
 
     if as_json:

@@ -5,8 +5,11 @@ from __future__ import annotations
 import json
 
 import click
+import tomli_w
 from rich.console import Console
 from rich.table import Table
+
+from tonekit.presets import PresetError, load_preset, preset_names
 
 from ._common import OneLineGroup
 
@@ -20,8 +23,6 @@ def presets():
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
 def list_command(as_json):
     """List the shipped presets: name, summary and the paper figure."""
-    from tonekit.presets import PresetError, load_preset, preset_names
-
     rows, broken = [], []
     for name in preset_names():
         try:
@@ -56,8 +57,6 @@ def list_command(as_json):
 @click.option("--json", "as_json", is_flag=True, help="Print the resolved values as JSON.")
 def show_command(name, resolved, as_json):
     """Show preset NAME (a shipped name or a .toml file): its TOML text or resolved values."""
-    from tonekit.presets import load_preset
-
     preset = load_preset(name)
     if as_json:
         click.echo(json.dumps(preset.to_dict(), indent=2))
@@ -90,8 +89,6 @@ def resolved_toml(preset) -> str:
     ``[animation]`` with every default filled in. A relative ``texture.file`` is written
     as the absolute path it resolved to, so the text works from any folder.
     """
-    import tomli_w
-
     d = preset.to_dict()
     doc = {"preset": {k: v for k, v in d.items() if k not in _TABLES + _ORIGIN}}
     doc.update({k: d[k] for k in _TABLES})

@@ -8,9 +8,15 @@ Starts :func:`tonekit.studio.app.create_app` under uvicorn and prints its URL. B
 from __future__ import annotations
 
 import importlib.util
+import threading
+import webbrowser
 from pathlib import Path
 
 import click
+
+from tonekit import budget
+from tonekit.studio.workspace import Workspace
+from tonekit.three_cache import ThreeError, three_dir
 
 from ._common import OneLineCommand
 from ._options import max_memory_option
@@ -52,12 +58,9 @@ def studio(workspace, host, port, open_browser, max_memory):
     missing = missing_modules()
     if missing:
         raise click.ClickException(f"tonekit studio needs {', '.join(missing)}: {INSTALL}")
-    import uvicorn
+    import uvicorn  # the studio extra: checked above
 
-    from tonekit import budget
-    from tonekit.studio.app import create_app
-    from tonekit.studio.workspace import Workspace
-    from tonekit.three_cache import ThreeError, three_dir
+    from tonekit.studio.app import create_app  # Starlette, of the same extra
 
     limit = budget.max_memory(max_memory)
     ws = Workspace(Path(workspace))
@@ -72,8 +75,5 @@ def studio(workspace, host, port, open_browser, max_memory):
     url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '::') else shown}:{port}/"
     click.echo(f"tonekit studio: {url} (workspace {ws.root}; Ctrl-C stops it)")
     if open_browser:
-        import threading
-        import webbrowser
-
         threading.Timer(1.0, webbrowser.open, args=(url,)).start()
     server.run()

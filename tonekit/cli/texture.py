@@ -25,6 +25,7 @@ from tonekit.generators._registry import unknown_message
 from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress
+from tonekit.sheet import generator_sheet, sheet_bytes
 
 from ._common import OneLineCommand, OneLineGroup, option_errors
 from ._options import (
@@ -409,8 +410,6 @@ def sheet(size, seed, columns, output, max_memory, quiet):
 
     Below the grid, one row per generator with a TAM shows its 6 levels (L0 lightest).
     """
-    from tonekit.sheet import generator_sheet, sheet_bytes
-
     outs = Outputs()
     target = outs.add(output, option="-o/--output", formats=single_extensions())
     w, h = size

@@ -3,11 +3,14 @@
 
 from ._atomic import STALE_AFTER_S, atomic_path, clean_stale_temps, install_signal_cleanup
 from ._convert import to_uint
-from .images import (
+from .formats import (
     DEFAULT_JPEG_QUALITY,
     DEFAULT_MAX_PIXELS,
     READ_EXTENSIONS,
+    TAM_EXTENSIONS,
     WRITE_FORMATS,
+)
+from .images import (
     read_channels,
     read_frames,
     read_image,
@@ -16,7 +19,7 @@ from .images import (
     write_image,
 )
 from .layers import read_layers
-from .tam import TAM_EXTENSIONS, load_art_maps, load_tam, write_art_maps, write_tam
+from .tam import load_art_maps, load_tam, write_art_maps, write_tam
 from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
 __all__ = [

@@ -32,6 +32,8 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
+from tonekit.errors import ImageIOError
+
 #: A temp of our naming older than this (seconds since its last modification) whose
 #: process is gone is removed by the next write into its folder.
 STALE_AFTER_S = 300.0
@@ -209,8 +211,6 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     >>> target.read_text()
     'hello'
     """
-    from tonekit.errors import ImageIOError
-
     target = Path(path)
     parent = target.parent if str(target.parent) else Path(".")
     if not parent.is_dir():

@@ -8,6 +8,7 @@ a 1-bit transparency: pixels with alpha < 0.5 become transparent.
 from __future__ import annotations
 
 import numpy as np
+from PIL import Image
 
 from ._atomic import atomic_path
 from ._convert import convert_colour, to_uint
@@ -15,8 +16,6 @@ from ._convert import convert_colour, to_uint
 
 def write_gif(path, frames: np.ndarray, *, fps: float, colorspace: str = "srgb") -> None:
     """Write ``(F, H, W, C)`` float frames as a looping GIF, atomically."""
-    from PIL import Image
-
     frames = convert_colour(frames, src=colorspace, dst="srgb")
     c = frames.shape[-1]
     rgb = np.repeat(frames[..., :1], 3, axis=-1) if c in (1, 2) else frames[..., :3]

@@ -15,10 +15,10 @@ returns the values exactly as stored.
 from __future__ import annotations
 
 import contextlib
+import importlib
 import os
 import sys
 import threading
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,31 +28,18 @@ from tonekit.errors import ImageIOError
 
 from ._atomic import atomic_path
 from ._convert import check_image_array, convert_colour, to_uint
+from .formats import DEFAULT_JPEG_QUALITY, DEFAULT_MAX_PIXELS, READ_EXTENSIONS, WRITE_FORMATS
 
-#: Default pixel limit for reading (per frame times frames): 64 Mpx.
-DEFAULT_MAX_PIXELS = 64 * 1024 * 1024
-
-
-@dataclass(frozen=True)
-class _Format:
-    depths: tuple  # allowed bit depths: 8, 16, "half", "float"
-    default: object
-    multi: bool  # can hold several frames (subimages)
+#: Formats another library handles, each in its own module imported on first use, so an
+#: image read or write does not load Pillow or ffmpeg: GIF writing (Pillow keeps alpha,
+#: OpenImageIO's GIF writer drops it) and MP4 (imageio-ffmpeg).
+_FORMAT_MODULES = {".gif": "tonekit.io.gif", ".mp4": "tonekit.io.video"}
 
 
-WRITE_FORMATS = {
-    ".png": _Format((8, 16), 8, False),
-    ".tif": _Format((8, 16, "half", "float"), 16, True),
-    ".tiff": _Format((8, 16, "half", "float"), 16, True),
-    ".exr": _Format(("half", "float"), "half", True),
-    ".webp": _Format((8,), 8, False),
-    ".gif": _Format((8,), 8, True),
-    ".jpg": _Format((8,), 8, False),
-    ".jpeg": _Format((8,), 8, False),
-}
-READ_EXTENSIONS = tuple(WRITE_FORMATS)
-#: JPEG quality used when ``write_image`` is not given one.
-DEFAULT_JPEG_QUALITY = 95
+def _format_module(ext: str):
+    return importlib.import_module(_FORMAT_MODULES[ext])
+
+
 _JPEG = (".jpg", ".jpeg")
 _OIIO_TYPE = {8: "uint8", 16: "uint16", "half": "half", "float": "float"}
 _LINEAR_NAMES = ("linear", "lin_", "scene_linear", "acescg", "aces2065")
@@ -270,9 +257,7 @@ def read_frames(
     """
     _check_colorspace(colorspace, native_ok=True)
     if Path(path).suffix.lower() == ".mp4":
-        from .video import read_mp4
-
-        return read_mp4(path, max_pixels=max_pixels)
+        return _format_module(".mp4").read_mp4(path, max_pixels=max_pixels)
     path, inp = _open(path, max_pixels=max_pixels, what="image sequence")
     frames = []
     try:
@@ -435,9 +420,7 @@ def write_image(
         _write_subimages(path, [_encode(frame, depth, colorspace)], [spec])
         return
     if ext == ".gif":
-        from .gif import write_gif
-
-        write_gif(path, frame[None], fps=12.0, colorspace=colorspace)
+        _format_module(".gif").write_gif(path, frame[None], fps=12.0, colorspace=colorspace)
         return
     spec = _spec(frame, depth, ext_is_webp=ext == ".webp")
     _write_subimages(path, [_encode(frame, depth, colorspace)], [spec])
@@ -465,9 +448,7 @@ def write_frames(
             f"frames: expected an (F, H, W[, C]) array with F >= 1, got shape {arr.shape}"
         )
     if path.suffix.lower() == ".mp4":
-        from .video import write_mp4
-
-        write_mp4(
+        _format_module(".mp4").write_mp4(
             path,
             np.stack([check_image_array(f, "frames") for f in arr]),
             fps=fps,
@@ -476,9 +457,7 @@ def write_frames(
         return
     ext = path.suffix.lower()
     if ext == ".gif":
-        from .gif import write_gif
-
-        write_gif(
+        _format_module(".gif").write_gif(
             path,
             np.stack([check_image_array(f, "frames") for f in arr]),
             fps=fps,

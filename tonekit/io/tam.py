@@ -41,6 +41,7 @@ import OpenImageIO as oiio
 from tonekit.errors import ImageIOError
 
 from ._convert import check_image_array
+from .formats import TAM_EXTENSIONS
 from .images import (
     DEFAULT_MAX_PIXELS,
     _depth,
@@ -56,9 +57,6 @@ from .images import (
 from .tone_texture import as_tone_texture
 
 __all__ = ["TAM_EXTENSIONS", "load_art_maps", "load_tam", "write_art_maps", "write_tam"]
-
-#: Extensions a TAM or its art maps can be written to (one subimage a level).
-TAM_EXTENSIONS = (".tif", ".tiff", ".exr")
 
 _TAM_TAG = "tonekit:tam"
 _ART_TAG = "tonekit:art-maps"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import imageio_ffmpeg
 import numpy as np
 
 from tonekit.errors import ImageIOError
@@ -25,8 +26,6 @@ def _rgb_over_white(frames: np.ndarray) -> np.ndarray:
 
 def write_mp4(path, frames: np.ndarray, *, fps: float, colorspace: str = "srgb") -> None:
     """Write ``(F, H, W, C)`` float frames as H.264 MP4 (alpha composited over white)."""
-    import imageio_ffmpeg
-
     frames = convert_colour(frames, src=colorspace, dst="srgb")
     rgb = to_uint(_rgb_over_white(frames), 8)
     f, h, w, _ = rgb.shape
@@ -52,8 +51,6 @@ def write_mp4(path, frames: np.ndarray, *, fps: float, colorspace: str = "srgb")
 
 def read_mp4(path, *, max_pixels: int) -> np.ndarray:
     """Read an MP4 as ``(F, H, W, 3)`` float32 sRGB."""
-    import imageio_ffmpeg
-
     path = Path(path)
     if not path.is_file():
         raise ImageIOError(f"path: file not found: '{path}'")

@@ -18,6 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tonekit import io
+from tonekit.renderer.gbuffer import GBuffer
+
 from ._camera import (
     bounds_from_attributes,
     camera_from_attributes,
@@ -92,8 +95,6 @@ def read_passes(path, *, passes: str = "auto", channels=(), space: str | None = 
     space : ``"world"`` or ``"camera"`` for the normal and position passes; default: the
         map's convention.
     """
-    from tonekit import io
-
     data, attributes = io.read_layers(path)
     names = list(data)
     if channels:
@@ -128,8 +129,6 @@ def read_passes(path, *, passes: str = "auto", channels=(), space: str | None = 
 
 def to_gbuffer(passes: Passes, camera):
     """A world-space :class:`renderer.GBuffer` of ``passes`` seen by ``camera``."""
-    from tonekit.renderer import GBuffer
-
     a = dict(passes.arrays)
     if passes.space == "camera":
         view = np.asarray(camera.view_matrix(), np.float64)

@@ -19,6 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tonekit.renderer.camera import Camera
+from tonekit.renderer.errors import RendererError
+
 from .maps import PassesError
 
 
@@ -72,8 +75,6 @@ def bounds_from_attributes(attributes: dict) -> np.ndarray | None:
 
 def camera_from_attributes(attributes: dict, size: tuple[int, int]):
     """The :class:`renderer.Camera` in a file's attributes, or None when it has none."""
-    from tonekit.renderer import Camera
-
     if "worldToCamera" not in attributes or "worldToNDC" not in attributes:
         return None
     try:
@@ -101,8 +102,6 @@ def camera_from_attributes(attributes: dict, size: tuple[int, int]):
 
 def camera_from_json(path) -> tuple[object, tuple[int, int]]:
     """(:class:`renderer.Camera`, (width, height)) from a camera JSON file."""
-    from tonekit.renderer import Camera, RendererError
-
     path = Path(path)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))

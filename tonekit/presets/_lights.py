@@ -16,6 +16,8 @@ import math
 
 import numpy as np
 
+from tonekit.renderer.camera import Light
+
 from ._errors import PresetError
 
 
@@ -48,7 +50,6 @@ def light_angle(animation: dict, frame: int) -> float:
 
 def world_lights(specs, *, animation: dict, frame: int, camera=None, bounds=None, where=""):
     """Renderer :class:`~renderer.Light` objects for ``frame``."""
-    from tonekit.renderer import Light
 
     motion = animation.get("lights")
     rot = rotation(motion["axis"], light_angle(animation, frame)) if motion else None

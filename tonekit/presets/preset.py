@@ -20,6 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from tonekit import budget, generators, io, renderer
+from tonekit.renderer.errors import RendererError
+from tonekit.renderer.look import Look, LookError
 from tonekit.schema import check_table, unknown
 
 from ._errors import PresetError
@@ -207,28 +210,18 @@ class Preset:
         texture is estimated first and refused (:class:`tonekit.budget.BudgetError`) when
         it would not fit ``max_memory`` (default: :func:`tonekit.budget.max_memory`).
         """
-        from tonekit import generators
-
         t = self.texture
         if t["file"] is not None:
-            from tonekit import io
-
             if self.look_obj.pattern_space != "tone":  # a TAM file: one subimage a level
-                from tonekit.renderer import TonalArtMap
-
-                return TonalArtMap(io.load_tam(t["file"], detail_at=t["detail_at"]))
+                return renderer.TonalArtMap(io.load_tam(t["file"], detail_at=t["detail_at"]))
             if t["frames"] > 0 or Path(t["file"]).suffix.lower() in SEQUENCE_EXTENSIONS:
                 seq = io.load_tone_sequence(t["file"], detail_at=t["detail_at"])
                 return seq if len(seq) > 1 else seq[0]  # a one-frame GIF is a still
             return io.load_tone_texture(t["file"], detail_at=t["detail_at"])
-        from tonekit import budget
-
         shape = tuple(t["shape"]) if shape is None else tuple(shape)
         rng = t["seed"] if seed is None else seed
         frames = t["frames"] or None
         if self.look_obj.pattern_space != "tone":  # a tonal art map with its drawn mips
-            from tonekit.renderer import TonalArtMap
-
             levels = t["tam_levels"] * t["detail_rows"]
             budget.check_memory(
                 budget.texture_bytes(shape, levels=levels) * 2,  # the mip chain, and copies
@@ -244,7 +237,7 @@ class Preset:
                 rng=rng,
                 **_thaw(t["params"]),
             )
-            return TonalArtMap(maps)
+            return renderer.TonalArtMap(maps)
         budget.check_memory(
             budget.texture_bytes(shape, frames=frames),
             what=f"{self._where()}: texture {t['generator']} "
@@ -258,8 +251,6 @@ class Preset:
         """The :class:`renderer.Look` (``changes`` replace fields, e.g. ``alpha="front"``)."""
         if not changes:
             return self.look_obj
-        from tonekit.renderer import RendererError
-
         try:
             return self.look_obj.replace(**changes)
         except RendererError as exc:
@@ -350,9 +341,6 @@ def _flatten(changes: Mapping, prefix: str = ""):
 def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False) -> dict:
     """The ``[texture]`` table checked; with ``tam`` (a look in a pattern space) the
     generator must make a tonal art map and its parameters are the TAM's."""
-    from tonekit import generators
-    from tonekit.generators import ParameterError
-
     if (t["generator"] is None) == (t["file"] is None):
         raise PresetError(f"{where}: texture: give exactly one of 'generator' or 'file'")
     if t["file"] is not None:
@@ -387,7 +375,7 @@ def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False)
             )
     try:
         t["params"] = schema.validate(t["params"])
-    except ParameterError as exc:
+    except generators.ParameterError as exc:
         name_ = str(exc).split(":")[0]
         raise PresetError(
             f"{where}: texture.params.{exc}",
@@ -404,8 +392,6 @@ def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False)
 
 def _make_look(data: dict, where: str):
     """The renderer.Look of a ``[look]`` table: the Look table checks every key, once."""
-    from tonekit.renderer import Look, LookError
-
     try:
         return Look.from_data(data)
     except LookError as exc:
