@@ -9,6 +9,10 @@ from __future__ import annotations
 
 import click
 
+from tonekit import gallery as _gallery
+from tonekit.cli._options import quiet_option
+from tonekit.errors import user_error_types
+
 
 def _figure_list(ctx, param, value):
     if value is None:
@@ -47,18 +51,16 @@ def _figure_list(ctx, param, value):
     show_default=True,
     help="Measure Table 1 (FPS of each method vs base X-Toon).",
 )
-@click.option("--quiet", is_flag=True, help="No progress bar.")
+@quiet_option
 def gallery(out, only, size, table1, quiet):
     """Reproduce the X^2-Toon figures, measure each one's signature, write an HTML index.
 
     Exit status 1 when a figure's signature fails its documented expectation.
     """
-    from tonekit.errors import user_error_types
-
-    from . import run_gallery
-
     try:
-        summary = run_gallery(out=out, only=only, size=size, table1=table1, progress=not quiet)
+        summary = _gallery.run_gallery(
+            out=out, only=only, size=size, table1=table1, progress=not quiet
+        )
     except user_error_types() as exc:
         raise click.ClickException(str(exc)) from None
     click.echo(summary.text())

@@ -16,6 +16,7 @@ use it, and the renders are built elsewhere.
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 #: Sample points per pixel whose triangles are candidates in :func:`mesh_normals` (first pass).
 _CANDIDATES = 8
@@ -65,8 +66,6 @@ class _MeshIndex:
     a k-d tree of points spread over every triangle, each point knowing its triangle."""
 
     def __init__(self, model):
-        from scipy.spatial import cKDTree
-
         pos, nrm = [], []
         for mesh in model:
             idx = np.asarray(mesh.indices, np.int64)

@@ -4,11 +4,19 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+from tonekit.generators.color import linear_to_srgb
+from tonekit.renderer.camera import Camera
+from tonekit.renderer.frame import Frame
+from tonekit.renderer.mesh import model_bounds
+from tonekit.renderer.models import load_model
 
+from tonekit import io
+from tonekit.passes import camera_from_json, read_passes, to_gbuffer
 from tonekit.presets import Preset, RenderSettings, load_preset
+from tonekit.shading import renderer_for
 
 from .scene import RenderSpec, Scene, SceneError
 
@@ -39,8 +47,6 @@ class Rendered:
 
 def scene_camera(cam: dict, bounds: np.ndarray):
     """The scene's camera: :meth:`renderer.Camera.frame` of the bounds, distance scaled."""
-    from tonekit.renderer import Camera
-
     base = Camera.frame(
         bounds, direction=cam["direction"], fov=cam["fov"], up=cam["up"], margin=cam["margin"]
     )
@@ -63,8 +69,6 @@ def scene_camera(cam: dict, bounds: np.ndarray):
 def orbit_camera(camera, degrees: float):
     """``camera`` turned by ``degrees`` about its up vector through its target (the eye
     moves on a circle around the target; the target, up, fov and clip planes stay)."""
-    from dataclasses import replace
-
     if degrees == 0.0:
         return camera
     axis = np.asarray(camera.up, np.float64)
@@ -85,8 +89,6 @@ class ModelCache:
 
     def get(self, name: str, *, up_axis: str = "y", crease_angle: float | None = None):
         """The model ``name`` loaded with these options, and its bounds."""
-        from tonekit.renderer import load_model, model_bounds
-
         key = (name, up_axis, crease_angle)
         if key not in self._models:
             model = load_model(name, up_axis=up_axis, crease_angle=crease_angle)
@@ -135,8 +137,6 @@ class Prepared:
 
 def prepare_passes(scene: Scene, base: Preset) -> Prepared:
     """A scene that shades render passes (``tonekit shade``): read them and their camera."""
-    from tonekit.passes import camera_from_json, read_passes, to_gbuffer
-
     passes = read_passes(scene.passes, passes=scene.passes_map)
     camera = passes.camera
     if scene.passes_camera:
@@ -152,11 +152,6 @@ def prepare_passes(scene: Scene, base: Preset) -> Prepared:
 
 def beauty_frame(prepared: Prepared, name: str):
     """The passes file's own beauty pass (``<layer>.<name>.R/G/B/A``, linear) as a Frame."""
-    from tonekit.generators.color import linear_to_srgb
-    from tonekit.renderer import Frame
-
-    from tonekit import io
-
     channels, _ = io.read_layers(prepared.passes.path)
     prefix = prepared.passes.bound.prefix + name
     rgba = np.stack([channels[f"{prefix}.{c}"] for c in "RGBA"], axis=-1)
@@ -236,8 +231,6 @@ def render_scene(
         frames = []
         for k in range(settings.frames):
             if prepared.gbuffer is not None:  # tonekit shade: the passes' own size
-                from tonekit.shading import renderer_for
-
                 frame = renderer_for(prepared.passes.size).shade(
                     prepared.gbuffer,
                     settings.texture,

@@ -17,10 +17,10 @@ if __package__ in (None, ""):
     sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _here]
     sys.path.insert(0, str(_here.parent))
 
+from tonekit.gallery.cli import gallery  # noqa: E402  (after the path, when run as a script)
+
 
 def main(argv=None):
-    from tonekit.gallery.cli import gallery
-
     return gallery.main(args=argv, prog_name="python gallery/reproduce.py")
 
 

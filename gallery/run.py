@@ -6,7 +6,12 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from tonekit.renderer import Renderer
+from tqdm import tqdm
+
 from tonekit.analysis import AnalysisError
+from tonekit.progress import enabled as progress_enabled
+from tonekit.schema import unknown
 
 from . import report
 from .render import ModelCache, TextureCache, frame_count, prepare_scene, render_scene
@@ -56,8 +61,6 @@ def _select(only) -> list[str]:
     names = scene_names()
     if not only:
         return names
-    from tonekit.schema import unknown
-
     picked = []
     for name in only:
         if name not in names:
@@ -75,8 +78,6 @@ def run_gallery(
     progress: bool = True,
 ) -> GallerySummary:
     """Reproduce the figures into ``out``; returns a summary (``.passed``, ``.text()``)."""
-    from tonekit.renderer import Renderer
-
     t_start = time.perf_counter()
     size = DEFAULT_SIZE if size is None else int(size)
     if size < 16:
@@ -171,10 +172,6 @@ class _NoBar:
 
 def _progress(total: int, enabled: bool):
     """A bar only where tonekit draws one (stderr a terminal, not quiet), like every command."""
-    from tonekit import progress
-
-    if not enabled or not progress.enabled():
+    if not enabled or not progress_enabled():
         return _NoBar()
-    from tqdm import tqdm
-
     return tqdm(total=total, unit="frame", leave=False, dynamic_ncols=True)

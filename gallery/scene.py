@@ -22,6 +22,8 @@ from typing import Any
 
 from tonekit.schema import REQUIRED, Key, SchemaError, check_table, unknown
 
+from . import signatures
+
 
 class SceneError(SchemaError):
     """A gallery scene file (or gallery option) holds a bad key or value."""
@@ -240,8 +242,6 @@ def _relative(name: str, scene_path: Path) -> str:
 
 def load_scene(name_or_path) -> Scene:
     """Load and validate a scene: ``"fig12"`` (shipped) or a path to a ``.toml`` file."""
-    from . import signatures
-
     s = str(name_or_path)
     path = Path(s) if (s.endswith(".toml") or "/" in s) else SCENE_DIR / f"{s}.toml"
     if not path.is_file():

@@ -16,9 +16,15 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from skimage.color import rgb2lab
+from skimage.measure import label, regionprops
+from skimage.morphology import skeletonize
 from tonekit.generators.color import linear_to_srgb, srgb_to_linear
+from tonekit.renderer.camera import Light
 
 from tonekit import analysis as an
+from tonekit import generators
+from tonekit.presets import load_preset
 
 from .geometry import (
     angle_of_view,
@@ -130,8 +136,6 @@ def light_term(rendered, frame) -> np.ndarray:
 
 def chromatic(image, mask, min_chroma: float) -> np.ndarray:
     """Pixels of ``mask`` whose CIELAB chroma is at least ``min_chroma``."""
-    from skimage.color import rgb2lab
-
     lab = rgb2lab(np.clip(image[..., :3], 0.0, 1.0))
     return mask & (np.hypot(lab[..., 1], lab[..., 2]) >= min_chroma)
 
@@ -176,8 +180,6 @@ def _far_fade(frame, mask, far_share: float) -> dict:
 def requested_levels(preset) -> int:
     """The band count the preset's texture recipe asks for (its ``levels``, else the
     generator's default): read from the recipe, not from the texture made of it."""
-    from tonekit import generators
-
     t = preset.to_dict()["texture"]
     if t.get("generator") is None:
         raise an.AnalysisError("tone_levels: the texture is a file; give [signature] levels")
@@ -383,8 +385,6 @@ def inverse_lighting(renders, *, reference_preset: str = "classic_toon", rim: in
     with the reference look's x for those lights: near 0 only when the render's lights
     (and tone source) are the reference's, whatever its light tables say.
     """
-    from tonekit.presets import load_preset
-
     r = renders["main"]
     fr = r.frame
     m = interior(coverage(fr), rim)
@@ -634,8 +634,6 @@ def passes_shading(renders, *, light, rim: int = 1):
     recomputed here from the passes themselves (normal, depth, diffuse colour) and the
     scene's own light (``light``: the world direction toward the sun, as the passes'
     camera file gives it), not read from tonekit's shader."""
-    from tonekit.renderer import Light
-
     sun = [Light.directional(tuple(light))]
     x_err, d_err, c_err = [], [], []
     for r in renders.values():
@@ -759,8 +757,6 @@ def orbit_kept(r1, r2, *, rim: int, ink_luma: float, depth_tol: float) -> tuple[
 def stroke_width(frame, mask, ink_luma: float, pct: float) -> float:
     """Stroke width in pixels at the ``pct`` percentile: ``2 d - 1`` at the ink's skeleton
     pixels inside ``mask``, d the distance transform of the ink (to the nearest paper)."""
-    from skimage.morphology import skeletonize
-
     ink = tam_ink(frame, coverage(frame), ink_luma)
     dist = cv2.distanceTransform(ink.astype(np.uint8), cv2.DIST_L2, 5)
     skel = skeletonize(ink) & mask
@@ -791,8 +787,6 @@ def dot_shapes(rendered, mask, ink_luma: float, radius: float, min_area: int):
     texels at the blob's pixels per texel, from its depth and the pattern scale; the
     radius of a disc is 2 sqrt of its covariance's eigenvalue, less the pixel's own 1/12),
     and the number of dots measured."""
-    from skimage.measure import label, regionprops
-
     fr = rendered.frame
     cam = rendered.camera
     h = fr.aovs["depth"].shape[0]

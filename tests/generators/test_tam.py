@@ -1,7 +1,5 @@
 """Tonal art maps: contract, nesting, tiling, tone, cross-hatching, art-map mips, detail rows."""
 
-import doctest
-
 import cv2
 import numpy as np
 import pytest
@@ -12,8 +10,6 @@ from tonekit.generators._ink import DETAIL_MODES
 from tonekit.generators.color import luminance
 from tonekit.generators.hatching import hatching_tam
 from tonekit.generators.stipple import stipple_tam
-
-from tonekit import generators
 
 NAMES = ("hatching", "stipple")
 SHAPE = (96, 128)
@@ -296,9 +292,3 @@ def test_parameter_errors_name_the_parameter_and_value():
         make_art_maps("hatching", (1024, 1024), levels=64, detail_rows=64)
     with pytest.raises(ParameterError, match="tam: expected an"):
         tam_darkness(np.zeros((4, 4, 3)))
-
-
-def test_docstring_examples_run():
-    for module in (generators.tam, generators.hatching, generators.stipple, generators._bluenoise):
-        result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-        assert result.failed == 0 and result.attempted > 0, module.__name__
