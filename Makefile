@@ -1,8 +1,9 @@
 # tonekit — one entry point for setting up, running, testing and benchmarking.
 #   make gallery   set up .venv and run the main job (renders + checks every paper figure)
 #   make test      set up .venv (and .venv-blender) and run the whole test suite, browser
-#                  (chromium) and Blender (bpy) suites included; `make test-fast` leaves
-#                  those two out (pytest -m "not browser and not blender")
+#                  (chromium) and Blender (bpy) suites included, and every docstring example
+#                  of the packages (tests/test_doctests.py); `make test-fast` leaves the
+#                  browser and Blender suites out (pytest -m "not browser and not blender")
 #   make sheet     contact sheet of every texture generator
 #   make bench     set up .venv (with benchmark extras) and run every benchmark
 #   make lint      ruff (pinned in the test extra, so a fresh clone lints like this tree)
