@@ -97,7 +97,10 @@ class CameraOption:
                 value = float(text)
         except ValueError:
             raise self._bad(text) from None
-        return self.check(value)
+        try:
+            return self.check(value)
+        except CameraOptionError:
+            raise self._bad(text) from None  # echo what was typed, not what it parsed to
 
     def _bad(self, value) -> CameraOptionError:
         return CameraOptionError(f"{self.name}: expected {self.expected()}, got {value!r}")
