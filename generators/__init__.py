@@ -5,31 +5,18 @@ following the texture contract (README, "Conventions"): x (tone) along columns f
 unlit (column 0) to lit, detail D along rows from full detail (row 0) to the
 coarsest (last row); sRGB colour, straight alpha, values in [0, 1].
 
-Generators register themselves in :mod:`generators._registry`; use
-:func:`generate` to call one by name with validated parameters.
+Generators register themselves in :mod:`tonekit.generators._registry`; use
+:func:`generate` to call one by name with validated parameters. Nothing is imported
+with the package: a generator's module loads when that generator is first used (the
+catalog, :mod:`tonekit.generators._catalog`, knows which module registers which).
 
 ``hatching`` and ``stipple`` also make tonal art maps, ``(L, H, W, 4)``
 (nested, tileable tone levels, lightest first): :func:`make_tam` by name,
 and :func:`make_art_maps` for their drawn mip chain with detail rows; see
-:mod:`generators.tam` for the array contract.
+:mod:`tonekit.generators.tam` for the array contract.
 """
 
-from . import compose, effects, gradients, hatching, noise, stipple, xtoon  # noqa: F401  (registers)
-from ._registry import Generator, Param, TamSpec, all_generators, generate, get, names, tam_names
-from ._validate import ParameterError
-from .tam import make_art_maps, make_tam, tam_darkness
+import lazy_loader as _lazy
 
-__all__ = [
-    "Generator",
-    "Param",
-    "ParameterError",
-    "TamSpec",
-    "all_generators",
-    "generate",
-    "get",
-    "make_art_maps",
-    "make_tam",
-    "names",
-    "tam_darkness",
-    "tam_names",
-]
+# The names of __init__.pyi, each imported when first used.
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

@@ -21,11 +21,10 @@ from typing import Any
 import click
 import numpy as np
 
-from tonekit import budget, io
+from tonekit import budget, io, renderer
 from tonekit.outputs import Outputs
 from tonekit.passes import camera_to_attributes
 from tonekit.progress import track
-from tonekit.renderer import Renderer
 
 from ._common import OneLineCommand
 from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
@@ -164,7 +163,7 @@ def run_render(req: RenderRequest) -> None:
     if out_ext == ".mp4" and count == 1:
         raise bad_value("-o/--output", output, ".mp4 needs an animation (--frames F with F > 1)")
     images, first = [], None
-    with Renderer(size=size) as r:
+    with renderer.Renderer(size=size) as r:
         for k in track(range(count), desc="render", quiet=req.quiet or count == 1):
             f = r.render(
                 meshes,

@@ -12,6 +12,7 @@ relaxation iterations of ``stipple``, one tick per generator for ``sheet``); ``-
 
 from __future__ import annotations
 
+import importlib
 import json
 from pathlib import Path
 
@@ -25,7 +26,6 @@ from tonekit.generators._registry import unknown_message
 from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress
-from tonekit.sheet import generator_sheet, sheet_bytes
 
 from ._common import OneLineCommand, OneLineGroup, option_errors
 from ._options import (
@@ -37,6 +37,9 @@ from ._options import (
 )
 
 _RESERVED = ("list", "sheet")
+#: Sub-commands in modules of their own, imported when named (``sheet`` brings OpenCV for
+#: its labels): name -> (module, attribute).
+_SUBCOMMANDS = {"sheet": ("tonekit.cli.texture_sheet", "sheet")}
 
 #: Library parameter names -> the options of ``tonekit texture NAME``.
 _OPTION_NAMES = {
@@ -329,6 +332,11 @@ class _TextureGroup(OneLineGroup):
     def get_command(self, ctx, name):
         if name in self.commands:
             return self.commands[name]
+        if name in _SUBCOMMANDS:
+            module, attr = _SUBCOMMANDS[name]
+            command = getattr(importlib.import_module(module), attr)
+            self.add_command(command, name=name)
+            return command
         if name in generators.names():
             return _generator_command(name)
         return None
@@ -384,44 +392,3 @@ def list_generators(as_json):
         markup=False,
         highlight=False,
     )
-
-
-@texture.command("sheet")
-@click.option(
-    "--size",
-    type=SIZE,
-    default="256x128",
-    show_default=True,
-    help="Size of each texture WIDTHxHEIGHT.",
-)
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
-@click.option("--columns", type=click.IntRange(min=1, max=16), default=4, show_default=True)
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(dir_okay=False),
-    required=True,
-    help=f"Output image: {' '.join(single_extensions())} (.png recommended).",
-)
-@max_memory_option
-@quiet_option
-def sheet(size, seed, columns, output, max_memory, quiet):
-    """Write a labelled contact sheet of every generator at its defaults, then TAM levels.
-
-    Below the grid, one row per generator with a TAM shows its 6 levels (L0 lightest).
-    """
-    outs = Outputs()
-    target = outs.add(output, option="-o/--output", formats=single_extensions())
-    w, h = size
-    budget.check_memory(
-        sheet_bytes(
-            len(generators.names()), shape=(h, w), columns=columns, tams=len(generators.tam_names())
-        ),
-        what=f"contact sheet of {len(generators.names())} textures of {w}x{h}",
-        limit=max_memory,
-    )
-    with option_errors(_OPTION_NAMES), outs.commit():
-        image = generator_sheet(shape=(h, w), seed=seed, columns=columns, quiet=quiet)
-        io.write_image(outs.stage(target), image)
-    n_tams = len(generators.tam_names())
-    click.echo(f"wrote {output} ({len(generators.names())} generators, {n_tams} TAM rows)")

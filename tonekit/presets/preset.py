@@ -385,7 +385,7 @@ def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False)
     if t["frames"] > 0 and not gen.animated:
         raise PresetError(
             f"{where}: texture.frames: generator {name!r} is not animated "
-            f"(animated: {', '.join(generators._registry.animated_names()) or 'none'})"
+            f"(animated: {', '.join(generators.animated_names()) or 'none'})"
         )
     return t
 
