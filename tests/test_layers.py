@@ -357,8 +357,10 @@ def test_the_graph_sees_every_kind_of_import(graph):
     assert "tonekit.renderer.look" in deps["tonekit.cli._look_options"]  # from X import Y
     assert "tonekit.cli.render" in deps["tonekit.cli"]  # a table of command modules
     assert "tonekit.renderer.renderer" in deps["tonekit.renderer"]  # a lazy package's stub
-    # `from tonekit.renderer import Renderer` depends on the module that defines it
-    assert "tonekit.renderer.renderer" in deps["tonekit.cli.render"]
+    assert "tonekit.cli._plugins" in deps["tonekit.cli"]  # a module imported on demand
+    # `from tonekit.generators import make_tam` depends on the module that defines it
+    assert "tonekit.generators._catalog" in deps["tonekit.sheet"]
+    assert "tonekit.generators" not in deps["tonekit.sheet"]
 
 
 def test_no_module_imports_a_layer_above_it(graph):

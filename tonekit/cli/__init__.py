@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import importlib
 import sys
-from importlib.metadata import entry_points
 
 import click
 
@@ -31,23 +30,28 @@ _COMMANDS = {
     "studio": ("tonekit.cli.studio", "studio"),
 }
 
-#: Entry-point group through which other packages add sub-commands (the gallery does).
-PLUGIN_GROUP = "tonekit.commands"
+#: The module that finds the sub-commands other packages add (entry points): imported only
+#: when a name is not a built-in command, or the commands are listed, since reading the
+#: installed distributions' metadata costs more than the rest of ``tonekit --version``.
+_PLUGINS = "tonekit.cli._plugins"
+
+
+def _plugin_entry_points() -> dict:
+    """Plugin name -> its entry point (see :mod:`tonekit.cli._plugins`)."""
+    return importlib.import_module(_PLUGINS).plugins()
 
 
 class _Main(OneLineGroup):
     """The top group: one-line errors and warnings, ``-q`` for the whole run, and plugins.
 
     Sub-commands, built-in (:data:`_COMMANDS`) and plugins (entry points in
-    :data:`PLUGIN_GROUP`), are imported only when named or listed, so one command's
-    imports cost nothing to the others, and a broken plugin breaks only itself.
+    :data:`tonekit.cli._plugins.PLUGIN_GROUP`), are imported only when named or listed, so
+    one command's imports cost nothing to the others, and a broken plugin breaks only
+    itself.
     """
 
-    def _plugins(self) -> dict:
-        return {e.name: e for e in entry_points(group=PLUGIN_GROUP)}
-
     def list_commands(self, ctx):
-        names = [*_COMMANDS, *sorted(self._plugins())]
+        names = [*_COMMANDS, *sorted(_plugin_entry_points())]
         return names + sorted(set(self.commands) - set(names))
 
     def get_command(self, ctx, cmd_name):
@@ -56,32 +60,16 @@ class _Main(OneLineGroup):
             module, attr = _COMMANDS[cmd_name]
             command = getattr(importlib.import_module(module), attr)
             self.add_command(command, name=cmd_name)
-        if command is None and cmd_name in self._plugins():
-            try:
-                command = self._plugins()[cmd_name].load()
-            except Exception as exc:  # a bug in the plugin: only running it shows the traceback
-                command = _broken_plugin(cmd_name, exc)
-            self.add_command(command, name=cmd_name)
+        if command is None and cmd_name not in _COMMANDS:
+            plugin = _plugin_entry_points().get(cmd_name)
+            if plugin is not None:
+                command = importlib.import_module(_PLUGINS).load(plugin)
+                self.add_command(command, name=cmd_name)
         return command
 
     def invoke(self, ctx):
         with one_line_warnings(), quiet_env(bool(ctx.params.get("quiet"))):
             return super().invoke(ctx)
-
-
-def _broken_plugin(name: str, exc: Exception) -> click.Command:
-    """Stands in for a plugin whose import failed: listed in --help, re-raises when run."""
-
-    @click.command(
-        name=name,
-        short_help=f"(cannot be loaded: {type(exc).__name__})",
-        context_settings={"ignore_unknown_options": True, "allow_extra_args": True},
-        add_help_option=False,
-    )
-    def broken():
-        raise exc
-
-    return broken
 
 
 @click.group(cls=_Main, context_settings={"help_option_names": ["-h", "--help"]})
