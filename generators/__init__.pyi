@@ -6,27 +6,34 @@ from ._catalog import (
     all_generators,
     animated_names,
     generate,
+    generators_json,
     get,
     make_art_maps,
     make_tam,
     names,
     tam_names,
 )
-from ._registry import Generator, Param, TamSpec
+from ._registry import Generator, Param, TamSpec, defaults_from
 from ._validate import ParameterError
-from .tam import tam_darkness
+from .tam import TAM_ARGS, TAM_DETAIL, TAM_DETAIL_ROWS, TAM_LEVELS, tam_darkness
 
 __all__ = [
     "Generator",
     "Param",
     "ParameterError",
+    "TAM_ARGS",
+    "TAM_DETAIL",
+    "TAM_DETAIL_ROWS",
+    "TAM_LEVELS",
     "TamSpec",
     "all_generators",
     "animated_names",
     "color",
     "compose",
+    "defaults_from",
     "effects",
     "generate",
+    "generators_json",
     "get",
     "gradients",
     "hatching",

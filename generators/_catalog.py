@@ -31,8 +31,10 @@ import importlib
 
 import numpy as np
 
+from tonekit.core.params import unknown
+
 from . import _registry, tam
-from ._registry import Generator, unknown_message
+from ._registry import Generator
 from ._validate import ParameterError
 
 #: Module -> the generators it registers.
@@ -66,7 +68,7 @@ def load(name: str) -> None:
     that suggests the closest one."""
     module = MODULE_OF.get(name)
     if module is None:
-        raise ParameterError(unknown_message("generator", name, list(MODULE_OF)))
+        raise ParameterError(unknown("generator", name, sorted(MODULE_OF)))
     importlib.import_module(module)
 
 
@@ -99,6 +101,18 @@ def all_generators() -> list[Generator]:
     """Every generator (all of their modules imported), sorted by name."""
     load_all()
     return _registry.all_generators()
+
+
+def generators_json() -> list[dict]:
+    """Every generator and its parameter schema as JSON: what ``tonekit texture list
+    --json`` prints and ``tonekit studio`` serves at ``GET /api/generators``.
+
+    Examples
+    --------
+    >>> [g["name"] for g in generators_json()] == names()
+    True
+    """
+    return [g.to_json() for g in all_generators()]
 
 
 def tam_names() -> list[str]:

@@ -7,7 +7,7 @@ exception is a bug and keeps its traceback.
 
 from __future__ import annotations
 
-from tonekit.generators._validate import ParameterError
+from tonekit.core.params import ParamError  # generators' ParameterError, LookError...
 from tonekit.renderer.errors import RendererError
 from tonekit.renderer.mesh import MeshError
 
@@ -31,4 +31,4 @@ class OutputError(TonekitError, OSError):
 
 def user_error_types() -> tuple[type[BaseException], ...]:
     """Errors from every package that mean 'bad input'."""
-    return (TonekitError, ParameterError, MeshError, RendererError)
+    return (TonekitError, ParamError, MeshError, RendererError)

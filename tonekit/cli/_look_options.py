@@ -67,15 +67,15 @@ def _option(f: Field, dest: str):
         return click.option(
             f.option, dest, type=click.Choice(f.choice_names), default=None, help=help_
         )
-    if f.kind in ("bool", "outline"):
+    if f.kind in ("bool", "table"):  # table: the outline, on or off
         flag = f.option[2:]
         return click.option(f"{f.option}/--no-{flag}", dest, default=None, help=help_)
-    if f.kind == "number":
+    if f.kind == "float":
         return click.option(f.option, dest, type=float, default=None, help=help_)
     if f.kind == "color":
-        meta = "R,G,B" + ("[,A]" if 4 in f.sizes else "")
+        meta = "R,G,B" + ("[,A]" if f.alpha else "")
         return click.option(f.option, dest, default=None, metavar=meta, help=help_)
-    if f.kind == "params":
+    if f.kind == "free":  # the detail source's parameters
         return click.option(f.option, dest, multiple=True, metavar="KEY=VALUE", help=_params_help())
     raise AssertionError(f.kind)
 
@@ -115,9 +115,9 @@ class LookOptions:
         fields, texts, outline = {}, (), None
         for f in LOOK_FIELDS:
             raw = params[_dest(f)]
-            if f.kind == "params":
+            if f.kind == "free":  # --param KEY=VALUE: the detail source's parameters
                 texts = tuple(raw or ())
-            elif f.kind == "outline":
+            elif f.kind == "table":  # --outline/--no-outline
                 outline = raw
             elif raw is not None:
                 fields[f.name] = raw
@@ -134,7 +134,7 @@ def _value(f: Field, raw):
             return "none"
         return next(c for c in f.choices if str(c) == raw)
     if f.kind == "color":
-        return list(parse_color(raw, option=f.option, sizes=f.sizes))
+        return list(parse_color(raw, option=f.option, sizes=(3, 4) if f.alpha else (3,)))
     return raw
 
 
@@ -147,7 +147,7 @@ def _param_value(text: str):
 
 
 #: The Look field of ``--param KEY=VALUE`` (the detail source's and shape's parameters).
-_PARAMS_FIELD = next(f for f in LOOK_FIELDS if f.kind == "params")
+_PARAMS_FIELD = next(f for f in LOOK_FIELDS if f.kind == "free")
 
 #: Parameters that belong to a shape, not to a detail source.
 _SHAPE_PARAMS = frozenset(p.name for s in SHAPE_TABLE for p in s.params)

@@ -20,7 +20,7 @@ from typing import Any
 import click
 
 from tonekit import generators
-from tonekit.generators._registry import unknown_message
+from tonekit.core.params import unknown
 from tonekit.presets import PresetError, load_preset
 
 from ._look_options import LookOptions, look_changes, look_options
@@ -159,7 +159,7 @@ def texture_changes(texture: TextureOptions, preset, *, tam: bool = False) -> tu
     if t.generator is not None:
         if t.generator not in generators.names():
             raise click.BadParameter(
-                unknown_message("generator", t.generator, generators.names()),
+                unknown("generator", t.generator, generators.names()),
                 param_hint="--generator",
             )
         changes.update({"texture.file": {}, "texture.params": {}, "texture.frames": {}})

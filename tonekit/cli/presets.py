@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 
 import click
-import tomli_w
 from rich.console import Console
 from rich.table import Table
 
-from tonekit.presets import PresetError, load_preset, preset_names
+from tonekit.presets import PresetError, load_preset, preset_names, resolved_toml
 
 from ._common import OneLineGroup
 
@@ -65,33 +64,3 @@ def show_command(name, resolved, as_json):
     else:
         click.echo(f"# {preset.path}")
         click.echo(preset.source.rstrip("\n"))
-
-
-#: Keys of ``Preset.to_dict()`` that are tables of their own in a preset file.
-_TABLES = ("texture", "look", "lights", "animation")
-#: Keys of ``Preset.to_dict()`` that say where the preset came from, not what it is.
-_ORIGIN = ("name", "path")
-
-
-def _drop_none(value):
-    """TOML has no null: leave out keys whose value is None (they take their default)."""
-    if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
-    if isinstance(value, list | tuple):
-        return [_drop_none(v) for v in value if v is not None]
-    return value
-
-
-def resolved_toml(preset) -> str:
-    """The preset's resolved values as preset-file TOML (loads back to the same values).
-
-    ``[preset]`` holds the metadata, then ``[texture]``, ``[look]``, ``[[lights]]`` and
-    ``[animation]`` with every default filled in. A relative ``texture.file`` is written
-    as the absolute path it resolved to, so the text works from any folder.
-    """
-    d = preset.to_dict()
-    doc = {"preset": {k: v for k, v in d.items() if k not in _TABLES + _ORIGIN}}
-    doc.update({k: d[k] for k in _TABLES})
-    where = d["path"] or d["name"]
-    header = f"# {where}: resolved (every default filled in)\n"
-    return header + tomli_w.dumps(_drop_none(doc), multiline_strings=True)

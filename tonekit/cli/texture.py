@@ -22,7 +22,7 @@ from rich.console import Console
 from rich.table import Table
 
 from tonekit import budget, generators, io
-from tonekit.generators._registry import unknown_message
+from tonekit.core.params import unknown
 from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress
@@ -35,27 +35,17 @@ from ._options import (
     quiet_option,
     split_assignment,
 )
+from ._texture_options import (
+    OPTION_NAMES,
+    sequence_extensions,
+    single_extensions,
+    tam_extensions,
+)
 
 _RESERVED = ("list", "sheet")
 #: Sub-commands in modules of their own, imported when named (``sheet`` brings OpenCV for
 #: its labels): name -> (module, attribute).
 _SUBCOMMANDS = {"sheet": ("tonekit.cli.texture_sheet", "sheet")}
-
-#: Library parameter names -> the options of ``tonekit texture NAME``.
-_OPTION_NAMES = {
-    "path": "-o/--output",
-    "frames": "--frames",
-    "fps": "--fps",
-    "bit_depth": "--bit-depth",
-    "shape": "--size",
-    "levels": "--tam",
-    "detail_rows": "--detail-rows",
-}
-
-
-def tam_extensions() -> list[str]:
-    """Extensions ``-o`` accepts with ``--tam`` (one subimage a level)."""
-    return list(io.TAM_EXTENSIONS)
 
 
 def parse_tam_sets(gen, assignments, option: str = "--set") -> dict:
@@ -91,16 +81,6 @@ def _check_tam_options(name: str, tam, detail_rows, frames, output) -> None:
             f"-o/--output: a TAM (--tam) is written as {', '.join(tam_extensions())} "
             f"(one subimage a level), got '{output}'"
         )
-
-
-def single_extensions() -> list[str]:
-    """Extensions ``-o`` accepts for one texture (whatever :mod:`tonekit.io` writes)."""
-    return list(io.WRITE_FORMATS)
-
-
-def sequence_extensions() -> list[str]:
-    """Extensions ``-o`` accepts with ``--frames``."""
-    return [e for e, f in io.WRITE_FORMATS.items() if f.multi] + [".mp4"]
 
 
 def detail_at_bottom(texture: np.ndarray) -> np.ndarray:
@@ -258,7 +238,7 @@ def _generator_command(name: str) -> click.Command:
         depth = int(bit_depth) if bit_depth in ("8", "16") else bit_depth
         desc = f"{name} {w}x{h}" + (f", {frames} frames" if frames else "")
         with (
-            option_errors(_OPTION_NAMES),
+            option_errors(OPTION_NAMES),
             progress(total=None, desc=desc, quiet=quiet) as bar,
             outs.commit(),
         ):
@@ -299,7 +279,7 @@ def _write_tam(gen, size, seed, sets, levels, detail_rows, bit_depth, detail_at,
         )
     budget.check_memory(need, what=what, limit=limit)
     depth = int(bit_depth) if bit_depth in ("8", "16") else bit_depth
-    with option_errors(_OPTION_NAMES), outs.commit():
+    with option_errors(OPTION_NAMES), outs.commit():
         if detail_rows is None:
             data = generators.make_tam(gen.name, (h, w), levels=levels, rng=seed, **params)
             if detail_at == "bottom":
@@ -345,7 +325,7 @@ class _TextureGroup(OneLineGroup):
         name = args[0] if args else None
         if name and not name.startswith("-") and self.get_command(ctx, name) is None:
             valid = list(_RESERVED) + generators.names()
-            raise click.UsageError(unknown_message("generator or command", name, valid), ctx)
+            raise click.UsageError(unknown("generator or command", name, valid), ctx)
         return super().resolve_command(ctx, args)
 
 
@@ -354,24 +334,12 @@ def texture():
     """Make tone-detail textures: `tonekit texture list`, `tonekit texture NAME -o OUT`."""
 
 
-def generators_json() -> list[dict]:
-    """Every generator and its parameter schema, as ``tonekit texture list --json`` prints it
-    (and ``tonekit studio`` serves it at ``GET /api/generators``): one list, one source.
-
-    Examples
-    --------
-    >>> [g["name"] for g in generators_json()] == generators.names()
-    True
-    """
-    return [g.to_json() for g in generators.all_generators()]
-
-
 @texture.command("list")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
 def list_generators(as_json):
     """List the generators and their parameters."""
     if as_json:
-        click.echo(json.dumps(generators_json(), indent=2))
+        click.echo(json.dumps(generators.generators_json(), indent=2))
         return
     gens = generators.all_generators()
     table = Table(title="tonekit generators", show_lines=True)

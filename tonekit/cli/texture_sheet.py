@@ -14,7 +14,7 @@ from tonekit.sheet import generator_sheet, sheet_bytes
 
 from ._common import OneLineCommand, option_errors
 from ._options import SIZE, max_memory_option, quiet_option
-from .texture import _OPTION_NAMES, single_extensions
+from ._texture_options import OPTION_NAMES, single_extensions
 
 
 @click.command("sheet", cls=OneLineCommand)
@@ -51,7 +51,7 @@ def sheet(size, seed, columns, output, max_memory, quiet):
         what=f"contact sheet of {len(generators.names())} textures of {w}x{h}",
         limit=max_memory,
     )
-    with option_errors(_OPTION_NAMES), outs.commit():
+    with option_errors(OPTION_NAMES), outs.commit():
         image = generator_sheet(shape=(h, w), seed=seed, columns=columns, quiet=quiet)
         io.write_image(outs.stage(target), image)
     n_tams = len(generators.tam_names())
