@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from tonekit.camera_options import CameraOptionError
+from tonekit.camera_options import CAMERA_OPTION, CameraOptionError
 from tonekit.renderer.camera import Camera
 from tonekit.renderer.errors import RendererError
 from tonekit.renderer.mesh import model_bounds
@@ -70,8 +70,8 @@ def frame_camera(
         ``target`` without ``eye``, ``eye`` with ``view``, or a degenerate camera.
     """
     w, h = size
-    fov = 40.0 if fov is None else fov
-    up = up or (0.0, 1.0, 0.0)
+    fov = CAMERA_OPTION["fov"].default if fov is None else fov
+    up = up or CAMERA_OPTION["up"].default
     if eye is not None and view is not None:
         raise CameraOptionError("give --eye or --view, not both")
     try:

@@ -39,12 +39,13 @@ def test_values_are_checked_and_normalised():
 @pytest.mark.parametrize(
     ("values", "needle"),
     [
-        ({"fov": 0.5}, "fov: expected a number in [1, 179], got 0.5"),
-        ({"near": 0}, "near: expected a number > 0, got 0"),
-        ({"far": float("inf")}, "far: expected a number > 0, got inf"),
-        ({"eye": [0, 0]}, "eye: expected 3 finite numbers x,y,z, got [0, 0]"),
-        ({"up": "0,1,0"}, "up: expected 3 finite numbers"),
-        ({"fov": True}, "fov: expected a number"),
+        ({"fov": 0.5}, "fov: expected a value in [1, 179], got 0.5"),
+        ({"near": 0}, "near: expected a value in (0, inf], got 0"),
+        ({"far": float("inf")}, "far: expected a finite number, got inf"),
+        ({"eye": [0, 0]}, "eye: expected [x, y, z] (a list of 3 numbers), got [0, 0]"),
+        ({"up": [0, float("nan"), 1]}, "up[1]: expected a finite number"),
+        ({"up": "0,1,0"}, "up: expected [x, y, z]"),
+        ({"fov": True}, "fov: expected a number, got True"),
         ({"fvo": 30}, "unknown camera option 'fvo'; did you mean 'fov'?"),
     ],
 )
@@ -63,5 +64,13 @@ def test_a_caller_raises_its_own_error_and_allows_its_own_options():
 
     with pytest.raises(Refused, match=r"camera.view: unknown camera option 'view'"):
         check_camera({"view": [0, 0, 1]}, names=FIXED, error=error)
-    with pytest.raises(Refused, match=r"camera.fov: fov: expected"):
+    with pytest.raises(Refused, match=r"camera.fov: expected a value in \[1, 179\]"):
         check_camera({"fov": -1}, error=error)
+
+
+def test_frame_camera_takes_its_defaults_from_the_table():
+    import numpy as np
+
+    cam = frame_camera(np.array([[-1.0, -1, -1], [1, 1, 1]]), (64, 64))
+    assert cam.fov == CAMERA_OPTION["fov"].default
+    assert tuple(cam.up) == CAMERA_OPTION["up"].default

@@ -1,15 +1,15 @@
 """Command-line options built from the Look table (``tonekit.renderer.look.LOOK_FIELDS``).
 
 One option per Look field (and per outline field), with its type, choices and help
-from the table; every option defaults to "not given", so that the options are
-overrides of a preset: :class:`LookOptions` holds the ones given, and
-:func:`look_changes` turns them into preset overrides. A new Look field becomes an
-option of ``tonekit render`` (and of every command that takes a look) without code here.
+from the table; a number or a colour is parsed and checked by the field's own
+descriptor. Every option defaults to "not given", so that the options are overrides of
+a preset: :class:`LookOptions` holds the ones given, and :func:`look_changes` turns them
+into preset overrides. A new Look field becomes an option of ``tonekit render`` (and of
+every command that takes a look) without code here.
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -20,34 +20,11 @@ import click
 from tonekit.renderer.look import FIELD, LOOK_FIELDS, OUTLINE_FIELD, OUTLINE_FIELDS, Field
 from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
 
-from ._options import split_assignment
+from ._options import DescriptorType, split_assignment
 
 
 def _dest(f: Field, prefix: str = "look") -> str:
     return f"{prefix}__{f.name}"
-
-
-def parse_color(text: str, *, option: str, sizes=(3, 4)) -> tuple[float, ...]:
-    """``R,G,B[,A]`` in [0, 1], ``#RRGGBB[AA]``, or ``transparent`` (when alpha is allowed)."""
-    t = text.strip().lower()
-    rgba = 4 in sizes
-    forms = "R,G,B" + ("[,A]" if rgba else "") + " in [0, 1], #RRGGBB" + ("[AA]" if rgba else "")
-    if rgba and t == "transparent":
-        return (1.0, 1.0, 1.0, 0.0)
-    if t.startswith("#"):
-        digits = "|".join(f"[0-9a-f]{{{2 * n}}}" for n in sizes)
-        if not re.fullmatch(f"#({digits})", t):
-            raise click.BadParameter(f"{text!r}: expected {forms}", param_hint=option)
-        vals = [int(t[i : i + 2], 16) / 255.0 for i in range(1, len(t), 2)]
-    else:
-        try:
-            vals = [float(v) for v in t.split(",")]
-        except ValueError:
-            vals = []
-        if len(vals) not in sizes or not all(0.0 <= v <= 1.0 for v in vals):
-            more = " or 'transparent'" if rgba else ""
-            raise click.BadParameter(f"{text!r}: expected {forms}{more}", param_hint=option)
-    return tuple(vals)
 
 
 def _params_help() -> str:
@@ -70,11 +47,10 @@ def _option(f: Field, dest: str):
     if f.kind in ("bool", "table"):  # table: the outline, on or off
         flag = f.option[2:]
         return click.option(f"{f.option}/--no-{flag}", dest, default=None, help=help_)
-    if f.kind == "float":
-        return click.option(f.option, dest, type=float, default=None, help=help_)
-    if f.kind == "color":
-        meta = "R,G,B" + ("[,A]" if f.alpha else "")
-        return click.option(f.option, dest, default=None, metavar=meta, help=help_)
+    if f.kind in ("float", "color"):  # parsed and checked by the field's own descriptor
+        meta = {"float": "FLOAT", "color": "R,G,B" + ("[,A]" if f.alpha else "")}[f.kind]
+        kind = DescriptorType(f, auto="auto")  # "auto": the data form of an automatic value
+        return click.option(f.option, dest, type=kind, default=None, metavar=meta, help=help_)
     if f.kind == "free":  # the detail source's parameters
         return click.option(f.option, dest, multiple=True, metavar="KEY=VALUE", help=_params_help())
     raise AssertionError(f.kind)
@@ -134,7 +110,7 @@ def _value(f: Field, raw):
             return "none"
         return next(c for c in f.choices if str(c) == raw)
     if f.kind == "color":
-        return list(parse_color(raw, option=f.option, sizes=(3, 4) if f.alpha else (3,)))
+        return list(raw)
     return raw
 
 

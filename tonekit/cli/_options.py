@@ -11,6 +11,7 @@ from typing import Any
 import click
 
 from tonekit import budget
+from tonekit.core.params import Param, ParamError
 
 from ._common import QUIET_ENV
 
@@ -49,6 +50,44 @@ class Params(Mapping[str, Any]):
     def check_all_read(self) -> None:
         unread = sorted(set(self._values) - self._read)
         assert not unread, f"options no request reads: {', '.join(unread)}"
+
+
+class DescriptorType(click.ParamType):
+    """A command-line value parsed and checked by its parameter descriptor
+    (:meth:`tonekit.core.params.Param.parse`): the camera table's options, the Look
+    table's numbers and colours. A refused value is a usage error that says what the
+    parameter takes and echoes the text as typed.
+
+    ``auto``: what an automatic parameter's ``auto`` parses to (None would read as "not
+    given"; the Look's data form writes ``"auto"``).
+
+    Examples
+    --------
+    >>> fov = Param("fov", "float", 40.0, "field of view", low=1.0, high=179.0)
+    >>> DescriptorType(fov).convert("30", None, None)
+    30.0
+    >>> DescriptorType(fov).convert("200", None, None)
+    Traceback (most recent call last):
+    ...
+    click.exceptions.BadParameter: expected a number in [1, 179], got '200'
+    """
+
+    def __init__(self, descriptor: Param, *, auto=None):
+        self.descriptor = descriptor
+        self.auto = auto
+        d = descriptor
+        self.name = ",".join(d.items).upper() if d.items else d.kind
+
+    def convert(self, value, param, ctx):
+        if not isinstance(value, str):
+            return value
+        d = self.descriptor
+        try:
+            parsed = d.parse(value)
+        except ParamError:
+            forms = f" ({d.describe_range()})" if d.kind == "color" else ""
+            self.fail(f"expected {d.expected()}{forms}, got {value!r}", param, ctx)
+        return self.auto if parsed is None and d.auto else parsed
 
 
 class SizeType(click.ParamType):

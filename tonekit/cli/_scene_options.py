@@ -17,27 +17,11 @@ from typing import Any
 
 import click
 
-from tonekit.camera_options import CAMERA_OPTION, FRAMING, CameraOption, CameraOptionError
+from tonekit.camera_options import CAMERA_OPTION, FRAMING, CameraOptionError
 from tonekit.errors import ImageIOError
 from tonekit.scene import Scene, load_scene
 
-from ._options import SIZE
-
-
-class CameraOptionType(click.ParamType):
-    """A camera option's command-line value, checked by its entry of the camera table."""
-
-    def __init__(self, option: CameraOption):
-        self.option = option
-        self.name = "X,Y,Z" if option.kind == "vector" else "float"
-
-    def convert(self, value, param, ctx):
-        if not isinstance(value, str):
-            return value
-        try:
-            return self.option.parse(value)
-        except CameraOptionError as exc:
-            self.fail(str(exc).removeprefix(f"{self.option.name}: "), param, ctx)
+from ._options import SIZE, DescriptorType
 
 
 def camera_options(
@@ -51,10 +35,10 @@ def camera_options(
     def deco(func):
         for name in reversed(tuple(names)):
             opt = CAMERA_OPTION[name]
-            flags = tuple(target_flags) if name == "target" else (opt.flag,)
+            flags = tuple(target_flags) if name == "target" else (f"--{name}",)
             text = opt.describe() if framing else f"{opt.doc} ({opt.expected()})"
             help_ = text[0].upper() + text[1:] + "."
-            func = click.option(*flags, name, type=CameraOptionType(opt), default=None, help=help_)(
+            func = click.option(*flags, name, type=DescriptorType(opt), default=None, help=help_)(
                 func
             )
         return func

@@ -126,7 +126,11 @@ def _preset(preset=None, frames=None, **given):
     from tonekit.cli.render import render
 
     params = {p.name: (() if p.multiple else None) for p in render.params}
-    params.update(preset=preset, **given)
+    params.update(preset=preset)
+    for p in render.params:  # as click converts them (an outline colour's text to RGB)
+        if p.name in given:
+            value = given[p.name]
+            params[p.name] = p.type.convert(value, p, None) if isinstance(value, str) else value
     return resolve_preset(PresetRequest.from_params(params, frames=frames))
 
 

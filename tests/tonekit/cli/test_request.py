@@ -92,9 +92,9 @@ def test_the_camera_flags_come_from_the_camera_table():
     ("args", "needle"),
     [
         (["--fov", "200"], "expected a number in [1, 179], got '200'"),
-        (["--near", "0"], "expected a number > 0"),
-        (["--eye", "1,2"], "expected 3 finite numbers"),
-        (["--up", "0,nan,1"], "expected 3 finite numbers"),
+        (["--near", "0"], "expected a number in (0, inf], got '0'"),
+        (["--eye", "1,2"], "expected [x, y, z] (a list of 3 numbers), got '1,2'"),
+        (["--up", "0,nan,1"], "got '0,nan,1'"),
     ],
 )
 def test_a_bad_camera_value_is_one_line_naming_the_flag(args, needle, tmp_path):
@@ -128,3 +128,30 @@ def test_shade_refuses_a_texture_over_the_memory_budget(tmp_path):
     assert res.exit_code == 1, res.output
     assert "over the memory budget of 64.0 MiB" in res.output and "--max-memory" in res.output
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--background", "2,0,0"], "'--background': expected a colour [r, g, b] or [r, g, b, a]"),
+        (["--background", "#ff00"], "got '#ff00'"),
+        (["--outline", "--outline-width", "40"], "'--outline-width': expected a number in (0, 16]"),
+        (["--shape-amount", "-1"], "'--shape-amount': expected a number in [0, 1], got '-1'"),
+    ],
+)
+def test_look_numbers_and_colours_are_checked_by_their_descriptor(args, needle, tmp_path):
+    out = tmp_path / "x.png"
+    res = CliRunner().invoke(cli, ["render", "builtin:sphere", "-o", str(out), *args])
+    assert res.exit_code == 2 and needle in res.output, res.output
+    assert not out.exists()
+
+
+def test_an_automatic_look_number_can_be_asked_for_by_name():
+    params = _defaults(render, output="x.png", preset="hatching_tam")
+    params["look__pattern_scale"] = _option(render, "look__pattern_scale").type.convert(
+        "auto", None, None
+    )
+    req = RenderRequest.from_params(params)
+    assert resolve_preset(req.preset).look().pattern_scale is None
+    params["look__pattern_scale"] = 2.0
+    assert resolve_preset(RenderRequest.from_params(params).preset).look().pattern_scale == 2.0
