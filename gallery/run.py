@@ -7,8 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tonekit.renderer import Renderer
-from tqdm import tqdm
 
+from tonekit._bars import bar
 from tonekit.analysis import AnalysisError
 from tonekit.progress import enabled as progress_enabled
 from tonekit.schema import unknown
@@ -174,4 +174,4 @@ def _progress(total: int, enabled: bool):
     """A bar only where tonekit draws one (stderr a terminal, not quiet), like every command."""
     if not enabled or not progress_enabled():
         return _NoBar()
-    return tqdm(total=total, unit="frame", leave=False, dynamic_ncols=True)
+    return bar(total=total, desc="", unit="frame", dynamic_ncols=True)

@@ -2,7 +2,9 @@
 
 One place decides whether a bar is shown, so every command behaves the same:
 a bar appears only when stderr is a terminal and the user did not ask for
-``--quiet`` (or set ``TONEKIT_QUIET=1``). Pipes, CI logs and tests see nothing.
+``--quiet`` (or set ``TONEKIT_QUIET=1``). Pipes, CI logs and tests see nothing, and
+do not import tqdm: the bars are drawn by :mod:`tonekit._bars`, imported when the first
+bar is shown.
 
 Examples
 --------
@@ -13,6 +15,7 @@ Examples
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
 from collections.abc import Iterable, Iterator
@@ -20,6 +23,9 @@ from contextlib import contextmanager
 from typing import TypeVar
 
 T = TypeVar("T")
+
+#: The module that draws bars (tqdm), imported with the first bar shown.
+_BARS = "tonekit._bars"
 
 
 def enabled(*, quiet: bool = False) -> bool:
@@ -43,9 +49,7 @@ def progress(*, total: int | None, desc: str, quiet: bool = False, unit: str = "
     if not enabled(quiet=quiet):
         yield _Silent()
         return
-    from tqdm import tqdm
-
-    with tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=False) as bar:
+    with importlib.import_module(_BARS).bar(total=total, desc=desc, unit=unit) as bar:
         yield bar
 
 
