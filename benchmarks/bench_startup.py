@@ -12,6 +12,9 @@ taken between medians of the same run:
   bare moderngl EGL context, ``python -c "import moderngl;
   moderngl.create_standalone_context(backend='egl')"``.
 
+The package is byte-compiled first (as ``pip install`` leaves it), so that no run pays
+for compiling tonekit's sources, whatever ``PYTHONDONTWRITEBYTECODE`` says.
+
 ``--importtime`` then prints the slowest imports of each tonekit command
 (``python -X importtime``, cumulative microseconds), which is where start-up goes.
 
@@ -22,6 +25,8 @@ its baseline.
 from __future__ import annotations
 
 import argparse
+import compileall
+import importlib.util
 import os
 import statistics
 import subprocess
@@ -56,6 +61,14 @@ TARGETS = (
     ("tonekit --help", "import numpy, click", 2.0),
     ("tonekit render 64x64", "bare EGL context", 3.0),
 )
+
+
+def compile_package() -> None:
+    """Byte-compile tonekit's folders (``tonekit`` and the ones it maps in) once."""
+    for name in ("tonekit", "tonekit.generators", "tonekit.renderer", "tonekit.gallery"):
+        spec = importlib.util.find_spec(name)
+        for folder in spec.submodule_search_locations or ():
+            compileall.compile_dir(folder, quiet=1)
 
 
 def run_once(argv: list[str], env: dict) -> float:
@@ -93,6 +106,7 @@ def main(argv=None) -> int:
     if not Path(TONEKIT).exists():
         sys.exit(f"no console script at {TONEKIT}: install tonekit into this environment")
     env = {**os.environ, "TONEKIT_QUIET": "1"}
+    compile_package()
     with tempfile.TemporaryDirectory() as tmp:
         cmds = commands(Path(tmp) / "out.png")
         for argv_ in cmds.values():  # warm the file cache and the shader caches once
