@@ -10,12 +10,13 @@ JSON, values are checked by type, and names are looked up in tables.
 from __future__ import annotations
 
 import json
-import math
 import numbers
 import re
 from dataclasses import dataclass
 from typing import Any
 
+from tonekit.camera_options import FRAMING, check_camera
+from tonekit.renderer.sources import MAX_LIGHTS  # a request sends at most as many lights
 from tonekit.schema import unknown
 
 from .errors import NO_VALUE, ApiError, bad, not_found, too_large
@@ -28,8 +29,6 @@ MAX_RENDER_PIXELS = 2048 * 2048
 MAX_SEED = 2**32 - 1
 #: Texture size when a request gives none: the CLI's default (``--size 256x128``).
 DEFAULT_TEXTURE_SIZE = (256, 128)
-#: Most lights a request may send (the renderer's own limit is checked after).
-MAX_LIGHTS = 16
 #: Keys of a look request (see :func:`look_request`).
 LOOK_KEYS = ("preset", "texture", "look", "lights", "model")
 #: Keys of the ``texture`` table of a look request -> the preset key each sets.
@@ -117,8 +116,10 @@ def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError
     field; the value is echoed from ``sent`` when the request had it.
     """
     text = str(exc)
-    m = _PARAM_PREFIX.match(text)
-    name = m.group(1) if m else None
+    name = getattr(exc, "name", None)  # a ParamError knows it; a message names it first
+    if name is None:
+        m = _PARAM_PREFIX.match(text)
+        name = m.group(1) if m else None
     value = sent.get(name, NO_VALUE) if name else NO_VALUE
     return bad(f"{prefix}{name}" if name else None, text, value)
 
@@ -137,12 +138,13 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     out = {}
     for key, value in params.items():
         p = _param(schema, key, value)
-        out[key] = p.check(value, where=key, error=_refusal(value))
+        out[key] = p.check(value, where=key, error=refusal(value))
     return out
 
 
-def _refusal(value):
-    """``error(name, reason)`` for a parameter check: the 422 that echoes ``value``."""
+def refusal(value):
+    """``error(name, reason)`` for a parameter check (:meth:`Param.check`): the 422 naming
+    the parameter and echoing ``value``."""
     return lambda name, reason: bad(name, f"{name}: {reason}", value)
 
 
@@ -201,8 +203,7 @@ def texture_request(body: dict, *, extra=()) -> TextureRequest:
                 f"one: {', '.join(generators.tam_names())})",
                 levels,
             )
-        if not _is_int(levels) or not 2 <= levels <= 32:
-            raise bad("tam_levels", f"tam_levels: expected an integer in [2, 32], got {levels!r}")
+        levels = generators.TAM_LEVELS.check(levels, where="tam_levels", error=refusal(levels))
     params = generator_params(gen, body.get("params"), tam=levels is not None)
     wh = size(body.get("size"), default=DEFAULT_TEXTURE_SIZE, max_pixels=MAX_TEXTURE_PIXELS)
     return TextureRequest(gen, params, wh, seed(body.get("seed")), levels)
@@ -287,27 +288,14 @@ def preset_error(exc, *, sent: dict) -> ApiError:
     return bad(key, reason if reason.startswith(key) else f"{key}: {reason}", value)
 
 
-def finite_number(value, *, param: str, low: float | None = None, high: float | None = None):
-    """A finite number in [low, high] (422 otherwise)."""
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or (low is not None and value < low) or (high is not None and value > high):
-        rng = f" in [{low:g}, {high:g}]" if low is not None and high is not None else ""
-        raise bad(param, f"{param}: expected a finite number{rng}, got {value!r}", value)
-    return float(value)
-
-
-def _vec3(value, *, param: str) -> tuple[float, float, float]:
-    if not isinstance(value, list | tuple) or len(value) != 3:
-        raise bad(param, f"{param}: expected 3 numbers, got {value!r}", value)
-    return tuple(finite_number(v, param=param) for v in value)
-
-
-#: Camera fields a request may send, as ``tonekit.scene.frame_camera`` takes them.
-CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far")
+#: Camera fields a request may send: the camera table's (:mod:`tonekit.camera_options`), as
+#: ``tonekit.scene.frame_camera`` takes them, but ``view`` (a request sends its camera).
+CAMERA_KEYS = tuple(name for name in FRAMING if name != "view")
 
 
 def camera_options(value) -> dict:
-    """The ``camera`` of a request -> :func:`tonekit.scene.load_scene`'s camera options.
+    """The ``camera`` of a request -> :func:`tonekit.scene.load_scene`'s camera options,
+    each checked by the camera table (422 naming ``camera.KEY``, the value echoed).
 
     ``{eye, target, up, fov, near, far}`` (world space, ``fov`` vertical in degrees), any
     subset; absent = the model framed as ``tonekit render`` frames it.
@@ -316,17 +304,9 @@ def camera_options(value) -> dict:
         return {}
     if not isinstance(value, dict):
         raise bad("camera", f"camera: expected an object {{eye, target, up, fov}}, got {value!r}")
-    check_keys(value, CAMERA_KEYS, where="camera.")
-    out: dict = {}
-    for key in ("eye", "target", "up"):
-        if value.get(key) is not None:
-            out[key] = _vec3(value[key], param=f"camera.{key}")
-    if value.get("fov") is not None:
-        out["fov"] = finite_number(value["fov"], param="camera.fov", low=1.0, high=179.0)
-    for key in ("near", "far"):
-        if value.get(key) is not None:
-            v = finite_number(value[key], param=f"camera.{key}", low=0.0)
-            if v <= 0:
-                raise bad(f"camera.{key}", f"camera.{key}: expected a number > 0, got {v!r}", v)
-            out[key] = v
-    return out
+
+    def refused(name: str, reason: str) -> ApiError:
+        key = name.split("[")[0]  # eye[2] -> eye
+        return bad(f"camera.{key}", f"camera.{name}: {reason}", value.get(key, NO_VALUE))
+
+    return check_camera(value, names=CAMERA_KEYS, error=refused)
