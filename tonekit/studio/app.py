@@ -28,6 +28,7 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 
 from tonekit.errors import user_error_types
+from tonekit.three_cache import ThreeError, page_files, three_dir
 
 from .errors import ApiError, not_found
 from .jobs import Busy, GLWorker, Pool, Superseded
@@ -116,8 +117,6 @@ class Studio:
     def three(self) -> tuple[Path, frozenset[str]]:
         """The cached three.js package and the files of it the pages load (404 while it is
         not installed): only those are served."""
-        from tonekit.three_cache import ThreeError, page_files, three_dir
-
         if self._three is None:
             try:
                 root = three_dir(install=False)

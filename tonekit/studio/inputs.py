@@ -15,7 +15,9 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from tonekit import generators
 from tonekit.camera_options import FRAMING, check_camera
+from tonekit.generators import ParameterError
 from tonekit.renderer.sources import MAX_LIGHTS  # a request sends at most as many lights
 from tonekit.schema import unknown
 
@@ -100,8 +102,6 @@ def seed(value, *, param: str = "seed") -> int:
 
 def generator(name, *, param: str = "generator"):
     """The registered generator ``name`` (404 with the closest name; 422 if not a string)."""
-    from tonekit import generators
-
     if not isinstance(name, str):
         raise bad(param, f"{param}: expected a generator name, got {name!r}", name)
     if name not in generators.names():
@@ -151,8 +151,6 @@ def refusal(value):
 def _param(schema, key, value):
     """The registry's :class:`~tonekit.core.params.Param` ``key`` of ``schema`` (422 when
     unknown, with the closest name)."""
-    from tonekit.generators import ParameterError
-
     try:
         return schema.param(key)
     except ParameterError as exc:
@@ -190,8 +188,6 @@ TEXTURE_REQUEST_KEYS = ("generator", "params", "size", "seed", "tam_levels")
 
 def texture_request(body: dict, *, extra=()) -> TextureRequest:
     """The :class:`TextureRequest` of a body ``{generator, params, size, seed, tam_levels}``."""
-    from tonekit import generators
-
     check_keys(body, (*TEXTURE_REQUEST_KEYS, *extra))
     gen = generator(body.get("generator"))
     levels = body.get("tam_levels")

@@ -20,6 +20,8 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
+from tonekit.renderer import Renderer
+
 
 class Superseded(Exception):
     """A newer request on the same channel replaced this one before it started."""
@@ -124,8 +126,6 @@ class GLWorker(Pool):
         return await self.run(lambda: fn(self._renderer_of(size)), channel=channel)
 
     def _renderer_of(self, size: tuple[int, int]):
-        from tonekit.renderer import Renderer
-
         if self._renderer is not None and self._renderer.size != tuple(size):
             self._renderer.release()
             self._renderer = None

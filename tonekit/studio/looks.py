@@ -19,6 +19,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tonekit import budget
+from tonekit.errors import BudgetError, user_error_types
+from tonekit.export import ExportError, export_scene
+from tonekit.generators import ParameterError
+from tonekit.presets import LIGHT_KEYS, PresetError
+from tonekit.renderer import LookError
+from tonekit.renderer.look import FIELD_RULES, LOOK_FIELDS, OUTLINE_FIELDS
+from tonekit.renderer.mesh import MeshError
+from tonekit.renderer.models import SUPPORTED_EXTENSIONS, builtin_names
+from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE, X_SOURCE_TABLE
+from tonekit.scene import CameraOptionError, load_scene, render_scene
+from tonekit.schema import unknown
+
 from .errors import NO_VALUE, ApiError, bad, not_found, too_large
 from .inputs import (
     LOOK_KEYS,
@@ -30,6 +43,7 @@ from .inputs import (
     size,
 )
 from .presets import find
+from .textures import png_bytes
 from .workspace import Workspace, prune, touch
 
 #: Export folders of the 3D view kept in ``.studio/exports`` (one per state shown).
@@ -49,9 +63,6 @@ def look_fields_json() -> dict:
     the outline's, each source's doc and parameters (:mod:`renderer.sources`), the
     cross-field rules (:data:`renderer.look.FIELD_RULES`) and the keys of a preset's light
     table (``[[lights]]``), each in the descriptor's JSON form."""
-    from tonekit.presets import LIGHT_KEYS
-    from tonekit.renderer.look import FIELD_RULES, LOOK_FIELDS, OUTLINE_FIELDS
-    from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE, X_SOURCE_TABLE
 
     def table(sources):
         return {s.name: {"doc": s.doc, "params": [p.to_json() for p in s.params]} for s in sources}
@@ -71,8 +82,6 @@ def look_fields_json() -> dict:
 
 def models_json(workspace: Workspace) -> dict:
     """The models a request may name: the built-ins and the model files of the workspace."""
-    from tonekit.renderer.models import SUPPORTED_EXTENSIONS, builtin_names
-
     return {
         "builtin": [f"builtin:{n}" for n in builtin_names()],
         "workspace": workspace.model_files(SUPPORTED_EXTENSIONS),
@@ -95,9 +104,6 @@ class LookRequest:
 def model_spec(value, *, workspace: Workspace) -> str:
     """``builtin:NAME`` (404 unknown) or a model file in the workspace (403 outside, 404
     missing, 422 not a model format) -> what :func:`renderer.load_model` takes."""
-    from tonekit.renderer.models import SUPPORTED_EXTENSIONS, builtin_names
-    from tonekit.schema import unknown
-
     if not isinstance(value, str):
         raise bad("model", f"model: expected builtin:NAME or a workspace path, got {value!r}")
     if value.startswith("builtin:"):
@@ -118,8 +124,6 @@ def model_spec(value, *, workspace: Workspace) -> str:
 def look_request(body: dict, *, workspace: Workspace, extra=()) -> LookRequest:
     """The :class:`LookRequest` of a body ``{preset, texture, look, lights, model, ...}``
     (``extra``: the endpoint's own keys)."""
-    from tonekit.presets import PresetError
-
     check_keys(body, (*LOOK_KEYS, *extra))
     base_name = body.get("preset") or "default"
     base, _ = find(workspace, base_name, param="preset")
@@ -143,14 +147,6 @@ def look_request(body: dict, *, workspace: Workspace, extra=()) -> LookRequest:
 
 def _user_error(exc: Exception, *, sent: dict) -> ApiError:
     """422 for a user error raised while building a scene, naming its field when known."""
-    from tonekit.errors import BudgetError
-    from tonekit.export import ExportError
-    from tonekit.generators import ParameterError
-    from tonekit.presets import PresetError
-    from tonekit.renderer import LookError
-    from tonekit.renderer.mesh import MeshError
-    from tonekit.scene import CameraOptionError
-
     if isinstance(exc, BudgetError):
         return too_large("size", str(exc))
     if isinstance(exc, PresetError):
@@ -172,10 +168,6 @@ def _user_error(exc: Exception, *, sent: dict) -> ApiError:
 def build_scene(req: LookRequest, *, size_wh, camera: dict, max_memory=None):
     """The :class:`tonekit.scene.Scene` of ``req`` at ``size_wh``, after the memory budget
     agrees (413). Runs in a worker (it loads the model and makes the texture)."""
-    from tonekit import budget
-    from tonekit.errors import user_error_types
-    from tonekit.scene import load_scene
-
     preset = req.preset
     t = preset.texture
     try:
@@ -195,10 +187,6 @@ def build_scene(req: LookRequest, *, size_wh, camera: dict, max_memory=None):
 
 def render_png(renderer, scene) -> bytes:
     """tonekit's render of ``scene`` (first frame) as PNG bytes; runs in the GL thread."""
-    from tonekit.scene import render_scene
-
-    from .textures import png_bytes
-
     return png_bytes(render_scene(renderer, scene).color)
 
 
@@ -220,9 +208,6 @@ def export_key(req: LookRequest, *, size_wh, camera: dict, target: str) -> str:
 def export_to(scene, dest: Path, *, target: str, **options) -> Path:
     """Write ``scene``'s export for ``target`` into ``dest`` (``options``: three.js's
     ``three_url`` or ``bundle_three``), by :func:`tonekit.export.export_scene`."""
-    from tonekit.errors import user_error_types
-    from tonekit.export import export_scene
-
     try:
         return export_scene(scene, dest, target=target, **options)
     except user_error_types() as exc:

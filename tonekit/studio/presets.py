@@ -15,7 +15,11 @@ import os
 import tomllib
 from pathlib import Path
 
-from tonekit.presets import drop_none
+import tomli_w
+
+from tonekit.io import atomic_path
+from tonekit.presets import Preset, PresetError, drop_none, load_preset, preset_names, resolved_toml
+from tonekit.schema import unknown
 
 from .errors import ApiError, bad, not_found
 from .workspace import Workspace
@@ -25,8 +29,6 @@ SOURCES = ("shipped", "workspace")
 
 def listing(workspace: Workspace) -> list[dict]:
     """Every preset the studio can open: ``{name, source, summary, figure}``."""
-    from tonekit.presets import PresetError, load_preset, preset_names
-
     rows = []
     for name in preset_names():
         p = load_preset(name)
@@ -45,8 +47,6 @@ def listing(workspace: Workspace) -> list[dict]:
 
 def find(workspace: Workspace, name, *, param: str = "preset"):
     """``(Preset, source)`` of ``name`` (404 when neither the workspace nor tonekit has it)."""
-    from tonekit.presets import PresetError, load_preset, preset_names
-
     if not isinstance(name, str):
         raise bad(param, f"{param}: expected a preset name, got {name!r}", name)
     source, _, bare = name.partition(":") if ":" in name else ("", "", name)
@@ -62,7 +62,6 @@ def find(workspace: Workspace, name, *, param: str = "preset"):
     if source in ("", "shipped") and bare in preset_names():
         return load_preset(bare), "shipped"
     valid = [*workspace.preset_names(), *preset_names()]
-    from tonekit.schema import unknown
 
     raise not_found(param, f"{param}: " + unknown("preset", bare, valid), name)
 
@@ -116,10 +115,6 @@ def _relative_to(path: str, folder: Path, workspace: Workspace) -> str:
 
 def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str:
     """The TOML of ``preset`` saved at ``target``: resolved, workspace paths made relative."""
-    import tomli_w
-
-    from tonekit.presets import resolved_toml
-
     data = tomllib.loads(resolved_toml(preset))
     folder = target.parent
     data["preset"]["model"] = _relative_to(data["preset"]["model"], folder, workspace)
@@ -139,9 +134,6 @@ def save(workspace: Workspace, name, preset, *, base: str, overwrite: bool) -> t
     file that would render something else is never written). 409 when the file exists and
     ``overwrite`` is false.
     """
-    from tonekit.io import atomic_path
-    from tonekit.presets import Preset, PresetError
-
     target = workspace.preset_file(name, param="name")
     if target.exists() and not overwrite:
         raise ApiError(

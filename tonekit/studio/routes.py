@@ -21,9 +21,10 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
+from tonekit import __version__
 from tonekit.core.params import Param
 from tonekit.export import TARGET_NAMES
-from tonekit.generators import TAM_LEVELS
+from tonekit.generators import TAM_LEVELS, generators_json
 
 from . import looks, presets
 from .errors import ApiError, bad, not_found
@@ -132,8 +133,6 @@ async def index(request: Request):
 
 
 async def info(request: Request):
-    from tonekit import __version__
-
     studio = _studio(request)
     try:
         studio.three()
@@ -146,8 +145,6 @@ async def info(request: Request):
 
 
 async def generators_list(request: Request):
-    from tonekit.generators import generators_json
-
     return JSONResponse(generators_json())
 
 

@@ -26,6 +26,12 @@ from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
+
+from tonekit import budget, generators, io
+from tonekit.analysis.texture_qa import TEXTURE_METRICS, texture_report, texture_verdicts
+from tonekit.generators import ParameterError
+from tonekit.io import to_uint
 
 from .errors import too_large
 from .inputs import TextureRequest, parameter_error
@@ -66,10 +72,6 @@ class _Cache:
 
 def png_bytes(image: np.ndarray) -> bytes:
     """8-bit RGBA PNG of an ``(H, W, 4)`` float image (fast compression: it is a preview)."""
-    from PIL import Image
-
-    from tonekit.io import to_uint
-
     buf = _pyio.BytesIO()
     Image.fromarray(to_uint(image, 8), "RGBA").save(buf, "PNG", compress_level=1)
     return buf.getvalue()
@@ -117,8 +119,6 @@ class Textures:
     # ------------------------------------------------------------------ making
     def check_budget(self, req: TextureRequest) -> None:
         """413 when the texture would not fit the memory budget (before any work)."""
-        from tonekit import budget
-
         levels = req.tam_levels
         try:
             budget.check_memory(
@@ -132,9 +132,6 @@ class Textures:
 
     def make(self, req: TextureRequest) -> np.ndarray:
         """The texture ``(H, W, 4)`` (a TAM: ``(L, H, W, 4)``), cached. Runs in a worker."""
-        from tonekit import generators
-        from tonekit.generators import ParameterError
-
         key = req.key()
         hit = self._cache.get(key)
         if hit is not None:
@@ -178,8 +175,6 @@ class Textures:
         return axes if req.params.get("wrap", default) else ""
 
     def _verdicts(self, req: TextureRequest):
-        from tonekit.analysis.texture_qa import texture_report, texture_verdicts
-
         report = texture_report(self._measured(req))
         return report, texture_verdicts(report, tileable=self._tiles(req))
 
@@ -200,8 +195,6 @@ class Textures:
         """The QA of the texture (a TAM: its levels side by side, as x picks them): every
         metric with its unit and meaning, every verdict, and a warning for each claimed
         property that does not hold."""
-        from tonekit.analysis.texture_qa import TEXTURE_METRICS
-
         report, verdicts = self._verdicts(req)
         claimed = self.claims(req)
         metrics = [
@@ -237,8 +230,6 @@ class Textures:
     def download(self, req: TextureRequest, *, fmt: str, scratch: Path) -> tuple[bytes, str]:
         """``(bytes, file name)`` of the texture as ``tonekit texture`` writes it: ``png``
         (8-bit sRGB), or ``tam_tiff`` (one subimage a level, lightest first)."""
-        from tonekit import io
-
         tex = self.make(req)
         w, h = req.size
         stem = f"{req.generator.name}_{w}x{h}_seed{req.seed}"
