@@ -77,13 +77,18 @@ class SceneRequest:
         )
 
 
-def load_cli_scene(preset, scene: SceneRequest, *, texture_given: bool) -> Scene:
-    """:func:`tonekit.scene.load_scene` of ``preset`` (overrides applied) in ``scene``; an
-    error names the option that caused it (``texture_given``: the texture came from
-    ``--texture``, not from the preset's file)."""
+def load_cli_scene(preset, scene: SceneRequest, *, texture_given: bool, max_memory=None) -> Scene:
+    """:func:`tonekit.scene.load_scene` of ``preset`` (overrides applied) in ``scene``, the
+    model's buffers within ``max_memory``; an error names the option that caused it
+    (``texture_given``: the texture came from ``--texture``, not from the preset's file)."""
     try:
         return load_scene(
-            preset, model=scene.model, size=scene.size, time=scene.time, **scene.camera
+            preset,
+            model=scene.model,
+            size=scene.size,
+            time=scene.time,
+            max_memory=max_memory,
+            **scene.camera,
         )
     except CameraOptionError as exc:
         raise click.UsageError(str(exc)) from None

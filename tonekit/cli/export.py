@@ -15,7 +15,7 @@ from typing import Any
 import click
 
 from tonekit import budget
-from tonekit.export import TARGET_NAMES, ExportError, export_scene
+from tonekit.export import TARGET_NAMES, ExportError, check_export_dest, export_scene
 from tonekit.renderer.look import FIELD
 
 from ._common import OneLineCommand
@@ -115,6 +115,14 @@ def export(**params):
 
 def run_export(req: ExportRequest) -> None:
     """Write the export ``req`` asks for."""
+    check_export_dest(
+        req.output,
+        inputs={
+            "MODEL": req.scene.model,
+            "--preset": req.preset.preset,
+            "--texture": req.preset.texture.file,
+        },
+    )
     limit = budget.max_memory(req.max_memory)
     chosen = resolve_preset(req.preset)
     t = chosen.texture
@@ -125,7 +133,9 @@ def run_export(req: ExportRequest) -> None:
             limit=limit,
             what=f"texture {t['generator']} " + budget.describe(t["shape"], frames=tex_frames),
         )
-    scene = load_cli_scene(chosen, req.scene, texture_given=req.preset.texture.file is not None)
+    scene = load_cli_scene(
+        chosen, req.scene, texture_given=req.preset.texture.file is not None, max_memory=limit
+    )
     try:
         dest = export_scene(
             scene,

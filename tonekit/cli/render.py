@@ -151,7 +151,7 @@ def run_render(req: RenderRequest) -> None:
     )
 
     texture_given = req.preset.texture.file is not None
-    scene = load_cli_scene(chosen, req.scene, texture_given=texture_given)
+    scene = load_cli_scene(chosen, req.scene, texture_given=texture_given, max_memory=limit)
     meshes, camera, settings, bounds = scene.meshes, scene.camera, scene.settings, scene.bounds
     if count > 1 and settings.texture.ndim == 3 and chosen.animation["lights"] is None:
         raise bad_value(

@@ -22,6 +22,7 @@ import click
 
 from tonekit import budget
 from tonekit.camera_options import FIXED
+from tonekit.outputs import clean_leftovers
 from tonekit.shading import ShadeJob, run_jobs
 
 from ._common import OneLineCommand
@@ -229,6 +230,8 @@ def run_shade(req: ShadeRequest) -> None:
         if req.frames is not None:
             raise bad_value("--frames", req.frames, "PASSES is one file, not a frame pattern")
         frames = [None]
+    # A killed run's temps of these outputs (skipped or not) go at once: one listing a folder.
+    clean_leftovers([expand(p, f) if sequence else p for f in frames for p in (output, aov) if p])
     camera = {"camera_json": req.camera_json, **req.camera}
     jobs = []
     for k, frame in enumerate(frames):
@@ -245,6 +248,7 @@ def run_shade(req: ShadeRequest) -> None:
                 channels=req.channels,
                 space=req.space,
                 camera=camera,
+                max_memory=limit,
             )
         )
     done = run_jobs(jobs, preset, workers=req.workers, scheduler=req.scheduler, quiet=req.quiet)

@@ -12,11 +12,11 @@ preset file, so the workspace can move.
 from __future__ import annotations
 
 import os
-import tomllib
 from pathlib import Path
 
 import tomli_w
 
+from tonekit import tomlfile
 from tonekit.io import atomic_path
 from tonekit.presets import Preset, PresetError, drop_none, load_preset, preset_names, resolved_toml
 from tonekit.schema import unknown
@@ -115,7 +115,7 @@ def _relative_to(path: str, folder: Path, workspace: Workspace) -> str:
 
 def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str:
     """The TOML of ``preset`` saved at ``target``: resolved, workspace paths made relative."""
-    data = tomllib.loads(resolved_toml(preset))
+    data = tomlfile.loads(resolved_toml(preset), where=f"{base} (resolved)")
     folder = target.parent
     data["preset"]["model"] = _relative_to(data["preset"]["model"], folder, workspace)
     if "file" in data["texture"]:

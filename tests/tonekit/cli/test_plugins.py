@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from importlib.metadata import EntryPoint
 
 import pytest
@@ -28,7 +29,7 @@ def test_plugins_are_listed_and_a_broken_one_says_so(fake_plugins):
     res = CliRunner().invoke(cli, ["--help"], terminal_width=200)
     assert res.exit_code == 0, res.output
     assert "gallery" in res.output
-    assert "nowhere  (cannot be loaded: ModuleNotFoundError)" in res.output
+    assert re.search(r"nowhere +\(cannot be loaded: ModuleNotFoundError\)", res.output)
 
 
 def test_a_broken_plugin_fails_only_when_run(fake_plugins):
