@@ -161,7 +161,7 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
     Examples
     --------
     >>> render_bytes((512, 512)) / 2**20  # MiB
-    107.0
+    73.0
     >>> render_bytes((8192, 8192)) > DEFAULT_MAX_MEMORY
     True
     """
@@ -193,12 +193,13 @@ def passes_bytes(size, *, channels: int, aovs: bool = True) -> int:
     arrays made from it: twice the channels) and the shading (the channels, kept, with
     :data:`SHADE_BYTES_PER_PIXEL` and the render of the frame, :func:`render_bytes` at
     one sample). A file's size on disk says nothing: a 4096 x 4096 EXR of 32 zero
-    channels is 2 MB compressed and 2 GiB decoded (it peaked at 5.6 GB; this says 8 GiB).
+    channels is 2 MB compressed and 2 GiB decoded (it peaked at 5.6 GB, 5.2 GiB; this says
+    5.4 GiB).
 
     Examples
     --------
     >>> round(passes_bytes((4096, 4096), channels=32) / 2**30, 1)  # GiB
-    8.0
+    5.4
     """
     if not isinstance(size, Sequence) or isinstance(size, str) or len(size) != 2:
         raise BudgetError(f"size: expected (width, height), got {size!r}")

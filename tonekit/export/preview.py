@@ -10,10 +10,14 @@ from __future__ import annotations
 import contextlib
 import functools
 import http.server
+import io as _io
 import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
+from PIL import Image
 
 from tonekit.errors import TonekitError
 
@@ -102,11 +106,6 @@ def open_page(browser, url: str, size, *, timeout_s: float = 120.0):
 def canvas_image(page):
     """The page's canvas as an (H, W, 4) float sRGB straight-alpha image (the page itself is
     transparent: a transparent background stays transparent)."""
-    import io as _io
-
-    import numpy as np
-    from PIL import Image
-
     png = page.locator("canvas").screenshot(omit_background=True)  # keep the canvas alpha
     return np.asarray(Image.open(_io.BytesIO(png)).convert("RGBA"), dtype=np.float32) / 255.0
 

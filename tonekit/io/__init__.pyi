@@ -18,7 +18,7 @@ from .images import (
     write_frames,
     write_image,
 )
-from .layers import read_layers
+from .layers import layer_shapes, read_layers
 from .tam import load_art_maps, load_tam, write_art_maps, write_tam
 from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
@@ -33,6 +33,7 @@ __all__ = [
     "atomic_path",
     "clean_stale_temps",
     "install_signal_cleanup",
+    "layer_shapes",
     "load_art_maps",
     "load_tam",
     "load_tone_sequence",

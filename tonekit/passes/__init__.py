@@ -21,8 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tonekit import budget, io
-from tonekit.io.layers import layer_shapes
+from tonekit import __version__, budget, io
 from tonekit.renderer.gbuffer import GBuffer
 
 from ._camera import (
@@ -68,10 +67,8 @@ __all__ = [
 
 def blender_script_text() -> str:
     """``tonekit_passes.py`` as shipped, its first line naming the tonekit that wrote it."""
-    import tonekit
-
     return (
-        f"# tonekit_passes.py from tonekit {tonekit.__version__} "
+        f"# tonekit_passes.py from tonekit {__version__} "
         "(`tonekit blender-passes-script`)\n" + BLENDER_SCRIPT.read_text(encoding="utf-8")
     )
 
@@ -135,7 +132,7 @@ def read_passes(
         (:func:`tonekit.budget.passes_bytes`) and refused with a
         :class:`~tonekit.errors.BudgetError` before a pixel is decoded.
     """
-    shapes = layer_shapes(path)
+    shapes = io.layer_shapes(path)
     w, h = shapes[0][:2]
     n = sum(c for _, _, c in shapes)
     budget.check_memory(
