@@ -233,7 +233,8 @@ def mesh_normals(frame, camera, model, *, mask=None) -> tuple[np.ndarray, np.nda
 
 
 def light_vectors(light, positions: np.ndarray) -> np.ndarray:
-    """(H, W, 3) unit vectors from each surface point toward ``light`` (a renderer.Light)."""
+    """(H, W, 3) unit vectors from each surface point toward ``light`` (a
+    :class:`tonekit.renderer.Light`)."""
     if light.kind == "directional":
         return np.broadcast_to(np.asarray(light.vector, np.float64), positions.shape)
     v = np.asarray(light.vector)[None, None, :] - positions

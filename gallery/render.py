@@ -28,9 +28,9 @@ class Rendered:
     spec: RenderSpec
     preset: Preset
     settings: RenderSettings
-    frames: list  # renderer.Frame, one per animation frame
-    camera: object  # renderer.Camera
-    model: list  # renderer.Mesh
+    frames: list  # tonekit.renderer.Frame, one per animation frame
+    camera: object  # tonekit.renderer.Camera
+    model: list  # tonekit.renderer.Mesh
     bounds: np.ndarray
     seconds: float = 0.0
     extra: dict = field(default_factory=dict)
@@ -46,7 +46,7 @@ class Rendered:
 
 
 def scene_camera(cam: dict, bounds: np.ndarray):
-    """The scene's camera: :meth:`renderer.Camera.frame` of the bounds, distance scaled."""
+    """The scene's camera: :meth:`tonekit.renderer.Camera.frame` of the bounds, distance scaled."""
     base = Camera.frame(
         bounds, direction=cam["direction"], fov=cam["fov"], up=cam["up"], margin=cam["margin"]
     )
@@ -132,7 +132,7 @@ class Prepared:
     camera: object
     depth_range: tuple[float, float] | None  # (z_min, z_max) with depth_range = "surface"
     passes: object = None  # tonekit.passes.Passes of a scene that shades passes
-    gbuffer: object = None  # their renderer.GBuffer
+    gbuffer: object = None  # their tonekit.renderer.GBuffer
 
 
 def prepare_passes(scene: Scene, base: Preset) -> Prepared:

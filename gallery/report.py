@@ -22,7 +22,7 @@ STRIP_FRAMES = 6
 class ControlResult:
     """A negative control of a figure: its render measured by the figure's signature."""
 
-    control: object  # gallery.scene.Control
+    control: object  # tonekit.gallery.scene.Control
     images: list[dict] = field(default_factory=list)
     metrics: dict = field(default_factory=dict)
     checks: list[dict] = field(default_factory=list)
@@ -61,7 +61,7 @@ class ControlResult:
 class FigureResult:
     """What one figure produced: files, values, checks and its negative controls."""
 
-    scene: object  # gallery.scene.Scene
+    scene: object  # tonekit.gallery.scene.Scene
     images: list[dict] = field(default_factory=list)  # {"file", "label", "animated"}
     texture: str | None = None
     texture_frame: int | None = None  # the frame shown, for an animated texture
@@ -198,7 +198,7 @@ def write_figure_files(result: FigureResult, renders: dict, out: Path) -> None:
     fid = result.scene.id
     result.images = _write_renders(renders, fid, out, gif=True)
     main = next(iter(renders.values()))
-    if hasattr(main.texture, "mips"):  # a tonal art map (renderer.TonalArtMap)
+    if hasattr(main.texture, "mips"):  # a tonal art map (tonekit.renderer.TonalArtMap)
         io.write_image(out / f"{fid}_texture.png", tam_sheet(main.texture))
         result.texture = f"{fid}_texture.png"
         result.texture_tam = True

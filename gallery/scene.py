@@ -62,7 +62,7 @@ _SCENE = {
     ),
     "texture_shape": shape_key(None, "[height, width] of the tone texture"),
     "seed": Key("int", None, "texture seed (default: the preset's)", low=0),
-    "signature": Key("str", REQUIRED, "signature function in gallery.signatures"),
+    "signature": Key("str", REQUIRED, "signature function in tonekit.gallery.signatures"),
     "overrides": Key("free", {}, "preset overrides for every render (dotted keys)"),
     "depth_range": Key(
         "choice",

@@ -7,7 +7,7 @@ no threshold lives here. Every measurement goes through
 :mod:`tonekit.analysis`.
 
 A value that checks a shader formula is recomputed from the model's geometry
-(:func:`gallery.geometry.mesh_normals`: the mesh's own normals at each pixel's
+(:func:`tonekit.gallery.geometry.mesh_normals`: the mesh's own normals at each pixel's
 surface point), not from an AOV the shader wrote from the same inputs, so the
 check can fail when the shader is wrong.
 """
@@ -121,7 +121,7 @@ def lambert_x(frame, camera, lights, source: str, normals) -> np.ndarray:
 
 
 def geometry_normals(rendered, frame, mask) -> np.ndarray:
-    """The model's own normals at the pixels of ``mask`` (see :mod:`gallery.geometry`)."""
+    """The model's own normals at the pixels of ``mask`` (see :mod:`tonekit.gallery.geometry`)."""
     return mesh_normals(frame, rendered.camera, rendered.model, mask=mask)[0]
 
 
@@ -646,7 +646,7 @@ def passes_shading(renders, *, light, rim: int = 1):
         n = gb.normal.astype(np.float64)
         length = np.linalg.norm(n, axis=-1)
         # pixels whose filtered normal is one surface's (an average across an occlusion edge
-        # takes a neighbour's normal: renderer.gbuffer.MIXED_NORMAL_LENGTH)
+        # takes a neighbour's normal: tonekit.renderer.gbuffer.MIXED_NORMAL_LENGTH)
         one_surface = length / np.maximum(cov, 1e-6) >= MIXED_NORMAL_LENGTH
         inside = interior(cov >= 1.0, rim + 1) & one_surface
         n /= np.maximum(length[..., None], 1e-12)
@@ -826,7 +826,7 @@ def dot_shapes(rendered, mask, ink_luma: float, radius: float, min_area: int):
 def tone_curve(rendered, mask, *, bins: int, min_pixels: int):
     """Mean darkness over white in ``bins`` equal x bins against the art map's own darkness
     there: each pixel's expectation is the (V, L) table of
-    :meth:`renderer.TonalArtMap.level_darkness` interpolated at the level position
+    :meth:`tonekit.renderer.TonalArtMap.level_darkness` interpolated at the level position
     ``t = (1 - x)(L - 1)`` and the row position ``r = (1 - D)(V - 1)`` (the art map's
     sampling contract, linear in premultiplied colour as the darkness over white is).
 

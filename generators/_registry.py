@@ -111,10 +111,10 @@ class TamSpec:
     """How a generator makes a tonal art map (TAM) instead of a tone texture.
 
     ``build(shape, *, levels, rng, **params)`` places the marks once and
-    returns an art-map plan (see :mod:`generators.tam`); ``params`` is the
+    returns an art-map plan (see :mod:`tonekit.generators.tam`); ``params`` is the
     TAM's own schema (the level count ``levels`` and the detail arguments
-    are not in it: :func:`generators.make_tam` takes them directly, their
-    descriptors are :data:`generators.tam.TAM_ARGS`).
+    are not in it: :func:`tonekit.generators.make_tam` takes them directly, their
+    descriptors are :data:`tonekit.generators.tam.TAM_ARGS`).
     """
 
     build: Callable
@@ -249,7 +249,7 @@ def register_tam(name: str, *, params: Sequence[Param], summary: str):
     """Decorator that gives the registered generator ``name`` a TAM builder.
 
     The builder has the signature ``build(shape, *, levels, <params>, rng=None)``
-    and returns an art-map plan (:mod:`generators.tam`); the names in
+    and returns an art-map plan (:mod:`tonekit.generators.tam`); the names in
     ``params`` must match its other keyword arguments exactly and are written without
     defaults, as for :func:`register`. Register the generator itself first.
     """

@@ -9,7 +9,7 @@ A TAM generator places its marks once in an *art-map plan*: an object with
 
 :func:`render` turns one mip level of a plan into TAM levels as seen at a
 detail value D, following the generators' ``detail_mode``; see
-:mod:`generators.tam` for the public contract.
+:mod:`tonekit.generators.tam` for the public contract.
 """
 
 from __future__ import annotations

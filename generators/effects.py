@@ -3,7 +3,7 @@
 Each texture serves one figure of the X^2-Toon paper (Wolfe and Elliott):
 ``hologram`` (Fig. 12), ``inverse_lighting`` (Fig. 13), ``self_shadow``
 (Figs. 14/15), ``dissolve`` (Fig. 19) and ``metallic_sheen`` (Fig. 20). The
-noise-based ones draw their randomness from :mod:`generators.noise`;
+noise-based ones draw their randomness from :mod:`tonekit.generators.noise`;
 ``hologram``, ``dissolve`` and ``metallic_sheen`` are animated (pass
 ``frames``) and loop seamlessly (README, "Conventions": animated tone textures).
 """

@@ -2,7 +2,7 @@
 
 These are the simplest tone textures: a 1D ramp along the tone axis x,
 optionally varied along the detail axis D. All follow the contract of
-:mod:`generators._texture` (column 0 unlit, row 0 full detail).
+:mod:`tonekit.generators._texture` (column 0 unlit, row 0 full detail).
 """
 
 from __future__ import annotations

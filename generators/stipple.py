@@ -1,7 +1,7 @@
 """Stippling: blue-noise dots whose density follows darkness along the tone axis.
 
 One progressive blue-noise point set covers the texture (see
-:mod:`generators._bluenoise`): its points are ranked so that every prefix is
+:mod:`tonekit.generators._bluenoise`): its points are ranked so that every prefix is
 itself blue noise. A point of rank i (of N) is drawn as a dot where the local
 darkness allows it, ``i / N < 1 - x`` at its own tone x. So
 
@@ -27,7 +27,7 @@ tiles along y; the tone axis is never wrapped (x = 0 and x = 1 differ).
 :func:`stipple_tam` cuts one progressive blue-noise set on the torus into the
 nested levels of a tonal art map, ``(L, H, W, 4)``, level 0 the lightest,
 tileable in both axes, with drawn mip levels (fewer dots of the same radius
-in texels); see :mod:`generators.tam`.
+in texels); see :mod:`tonekit.generators.tam`.
 """
 
 from __future__ import annotations
@@ -597,9 +597,9 @@ def stipple_tam(
     shape : (int, int)
         ``(H, W)`` of each level, at least 8 a side. Even sides that halve
         down to 16 give the art map its mip levels
-        (:func:`generators.make_art_maps`).
+        (:func:`tonekit.generators.make_art_maps`).
     levels : int
-        Number of tone levels ``L`` (:data:`generators.tam.TAM_LEVELS`), lightest first.
+        Number of tone levels ``L`` (:data:`tonekit.generators.tam.TAM_LEVELS`), lightest first.
     darkness : float
         Ink coverage of the darkest level (at most 0.9).
     dot_radius : float

@@ -46,7 +46,7 @@ and blend the four taps ``(floor/ceil of r) x (floor/ceil of t)``
 bilinearly (two taps when ``V = 1``). Textures repeat (``GL_REPEAT``); the
 pattern coordinate picks the texel.
 
-**Registry.** ``generators.get(name).tam`` is a :class:`~generators.TamSpec`
+**Registry.** ``tonekit.generators.get(name).tam`` is a :class:`~tonekit.generators.TamSpec`
 (``None`` for generators without a TAM) with the TAM's own parameter schema
 (``params``: the tone texture's, less ``levels`` and ``wrap``) and a
 ``summary``; ``Generator.to_json()["tam"]`` carries both, so

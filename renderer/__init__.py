@@ -2,7 +2,8 @@
 
 The public API is this module's ``__all__``: :class:`Renderer` renders a model with a
 tone texture under a :class:`Look` (described once by the Look table,
-:data:`renderer.look.LOOK_FIELDS`, over the source tables of :mod:`renderer.sources`).
+:data:`tonekit.renderer.look.LOOK_FIELDS`, over the source tables of
+:mod:`tonekit.renderer.sources`).
 Imports only moderngl, trimesh, NumPy and tonekit's ground floor (``tonekit.core``); never
 the rest of tonekit, nor generators. The names are imported when first used (they are
 listed in ``__init__.pyi``), so ``import tonekit.renderer`` costs nothing and loads

@@ -3,7 +3,7 @@
 A :class:`GBuffer` holds what another renderer (or tonekit's own AOVs) wrote per pixel:
 the world-space normal, the world-space position (or the planar depth, from which the
 position is rebuilt with the camera), the texture coordinates, the diffuse colour and the
-coverage. :meth:`renderer.Renderer.shade` shades it with the same GLSL functions for x and
+coverage. :meth:`tonekit.renderer.Renderer.shade` shades it with the same GLSL functions for x and
 D as the mesh pass (``shaders/xtoon.glsl``).
 
 Real passes are filtered over the pixel: on silhouette pixels the normal is shorter than 1
@@ -144,7 +144,7 @@ class GBuffer:
 
     @classmethod
     def from_aovs(cls, aovs, camera: Camera) -> GBuffer:
-        """The passes in tonekit's own AOVs (:attr:`renderer.Frame.aovs`, or an AOV EXR read
+        """The passes in tonekit's own AOVs (:attr:`tonekit.renderer.Frame.aovs`, or an AOV EXR read
         back): the view-space normal turned to world space, the planar depth, uv, coverage.
         """
         for name in ("normal", "depth", "coverage"):

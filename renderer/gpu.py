@@ -4,7 +4,7 @@ Every wrapper has an idempotent ``release()``; nothing relies on ``__del__``.
 Uploads are cached by the *identity* of the input object (a strong reference is kept,
 so the id cannot be reused while cached): pass the same array / Mesh again and nothing
 is re-uploaded. Arrays are treated as immutable while cached -- after changing one in
-place call :meth:`renderer.Renderer.clear_cache`.
+place call :meth:`tonekit.renderer.Renderer.clear_cache`.
 """
 
 from __future__ import annotations
@@ -34,16 +34,17 @@ def create_context(backend: str | None = "egl") -> moderngl.Context:
     return ctx
 
 
-#: Bytes per pixel of the renderer's single-sample targets (``renderer.plan.STANDARD_TARGETS``,
-#: made by the constructor): the AOV MRT (2 RGBA + 1 RG float32) and its depth, the RGBA
-#: float32 output. Depth buffers count 4 bytes (24-bit depth, padded).
+#: Bytes per pixel of the renderer's single-sample targets
+#: (``tonekit.renderer.plan.STANDARD_TARGETS``, made by the constructor): the AOV MRT (2 RGBA + 1 RG
+#: float32) and its depth, the RGBA float32 output. Depth buffers count 4 bytes (24-bit depth,
+#: padded).
 SINGLE_TARGET_BYTES_PER_PIXEL = 2 * 16 + 8 + 4 + 16
 #: Bytes per pixel *per sample* of the colour-pass targets of a sample count: colour and OIT
 #: weight (RGBA float32) and depth (``samples=1``: single-sample, sampled directly).
 MSAA_TARGET_BYTES_PER_SAMPLE = 2 * 16 + 4
 #: Bytes per pixel of the resolve textures of a multisampled colour pass (colour, OIT weight).
 RESOLVE_BYTES_PER_PIXEL = 2 * 16
-#: Bytes per pixel of one read-back :class:`~renderer.frame.Frame`: the colour (RGBA
+#: Bytes per pixel of one read-back :class:`~tonekit.renderer.frame.Frame`: the colour (RGBA
 #: float32) and the AOV targets' arrays its AOVs are views of (RGBA + RGBA + RG float32).
 FRAME_BYTES_PER_PIXEL = 16 + 16 + 16 + 8
 #: Transient bytes per pixel while reading back: none, the targets are read straight into
@@ -78,12 +79,12 @@ def gpu_target_bytes(size, *, samples: int = 4) -> int:
 
 
 def render_target_bytes(size, *, samples: int = 4, aovs: bool = True) -> int:
-    """Bytes a :class:`~renderer.Renderer` of ``size`` allocates for one render.
+    """Bytes a :class:`~tonekit.renderer.Renderer` of ``size`` allocates for one render.
 
     A pure estimate (no GL): the single-sample targets made by the constructor, the
     multisampled targets of ``samples`` (allocated on the first render with that
     count), and the read-back of one frame (the transient buffers and the returned
-    :class:`~renderer.frame.Frame`; colour only when ``aovs`` is False). On a GPU the
+    :class:`~tonekit.renderer.frame.Frame`; colour only when ``aovs`` is False). On a GPU the
     targets live in its memory, on llvmpipe in the process's: both are counted.
     ``tonekit.budget.render_bytes`` builds on this, so there is one source of truth;
     keep the constants above in step with the renderer's targets.
@@ -169,7 +170,7 @@ def allocation_error(exc: BaseException, size: tuple[int, int], what: str) -> Re
 
 
 def srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    """IEC 61966-2-1 decoding (same curve as the shaders and generators.color)."""
+    """IEC 61966-2-1 decoding (same curve as the shaders and tonekit.generators.color)."""
     c = np.clip(c, 0.0, 1.0)
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 

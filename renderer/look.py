@@ -8,7 +8,7 @@ and docstrings), their data form (:meth:`Look.to_data` / :meth:`Look.from_data`,
 ``[look]`` table of a preset and the JSON of an export), the render CLI's options and
 their ``--help`` (``tonekit.cli._look_options``), and the program's define set
 (:func:`look_defines`). The sources a field chooses from (x, D, shape) are the tables
-of :mod:`renderer.sources`.
+of :mod:`tonekit.renderer.sources`.
 
 :func:`resolve_params` fills the automatic parameters (depth range, focus distance)
 from the camera and the model bounds at render time.
@@ -50,7 +50,7 @@ class Field(Param):
     kinds: ``choice`` (``None`` among the choices is written ``"none"`` in data),
     ``bool``, ``float`` (a default ``None`` is automatic, see ``auto``), ``color`` (RGB;
     with ``alpha``, RGBA), ``free`` (``params``: the detail source's and the shape's
-    parameters, checked by the Look against :mod:`renderer.sources`), ``table``
+    parameters, checked by the Look against :mod:`tonekit.renderer.sources`), ``table``
     (``outline``: an :class:`Outline`, from :data:`OUTLINE_FIELDS`). ``option`` is the CLI
     flag; ``define``/``uniform`` what the field drives in the GLSL (``drives`` says it in
     words when it is more than one).
@@ -521,7 +521,7 @@ def look_defines(look, *, animated: bool) -> dict[str, object]:
 def resolve_params(look, *, camera, bounds: np.ndarray) -> dict[str, float | str]:
     """Every parameter of ``look`` with its value for this camera and model.
 
-    Automatic values (see each :class:`~renderer.sources.Param`'s ``auto``): depth
+    Automatic values (see each :class:`~tonekit.renderer.sources.Param`'s ``auto``): depth
     ``z_min`` / ``z_max`` = nearest / farthest view depth of the bounding-box corners
     (``z_min`` at least the near plane), ``r = z_max / z_min``; focus ``focus`` = distance
     from the eye to the bounds centre, ``z_min = focus / 20``.

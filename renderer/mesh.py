@@ -1,6 +1,6 @@
 """The mesh data the renderer draws: plain NumPy arrays, no GL.
 
-Loaders (:mod:`renderer.models`) produce these; the GL code uploads them.
+Loaders (:mod:`tonekit.renderer.models`) produce these; the GL code uploads them.
 A *model* is a list of :class:`Mesh` (one per sub-mesh / material).
 """
 

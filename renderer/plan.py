@@ -7,10 +7,10 @@ each a program (shader files and define set), the textures it samples (a target 
 pass wrote, or an input such as the tone texture) and its uniforms. A uniform is a fixed
 :class:`Value`, a :class:`FromRule` (an output of a :class:`RuleCall`, evaluated for every
 frame from the :class:`FrameContext`: camera, bounds, lights, time; see
-:mod:`renderer.rules`), or a :class:`PerMesh` value (the mesh's own material or matrix).
+:mod:`tonekit.renderer.rules`), or a :class:`PerMesh` value (the mesh's own material or matrix).
 
-:func:`render_plan` builds the plan of :meth:`renderer.Renderer.render` from a look and
-the tone texture's shape, :func:`shade_plan` the plan of :meth:`renderer.Renderer.shade`;
+:func:`render_plan` builds the plan of :meth:`tonekit.renderer.Renderer.render` from a look and
+the tone texture's shape, :func:`shade_plan` the plan of :meth:`tonekit.renderer.Renderer.shade`;
 the renderer runs them (``Renderer._run``). The exports write a plan into ``look.json``
 (:meth:`Plan.to_data`) and each target runs it: ``look.js``, the GLSL README's recipe and
 the Blender script.
@@ -120,8 +120,8 @@ class PerMesh:
 
 @dataclass(frozen=True)
 class RuleCall:
-    """Rule ``rule`` of :data:`renderer.rules.RULES` with fixed ``args`` (the look's explicit
-    parameters; None = automatic), evaluated with the bounds of ``object``."""
+    """Rule ``rule`` of :data:`tonekit.renderer.rules.RULES` with fixed ``args`` (the look's
+    explicit parameters; None = automatic), evaluated with the bounds of ``object``."""
 
     rule: str
     args: Mapping = field(default_factory=dict)
@@ -392,7 +392,7 @@ def premultiplied_background(background) -> tuple[float, float, float, float]:
 
 
 def outline_uniforms(outline) -> dict[str, object]:
-    """The outline's uniforms (see :data:`renderer.uniforms.OUTPUT_UNIFORMS`)."""
+    """The outline's uniforms (see :data:`tonekit.renderer.uniforms.OUTPUT_UNIFORMS`)."""
     return {
         "u_outline_radius": int(math.ceil(outline.width)),
         "u_outline_r2": outline.width**2 + 1e-3,
@@ -561,7 +561,7 @@ def _output_draw(look, b: _Builder, color: str, background) -> Draw:
 def render_plan(
     look, tone: ToneShape | None = None, *, aovs: bool = True, export: bool = False
 ) -> Plan:
-    """The plan of :meth:`renderer.Renderer.render` for ``look`` and a tone texture of
+    """The plan of :meth:`tonekit.renderer.Renderer.render` for ``look`` and a tone texture of
     shape ``tone`` (its frames, or an art map's levels, rows and size).
 
     ``aovs``: the AOV pass is drawn (it also is for an outline, which is found in it);
@@ -667,7 +667,7 @@ def shade_plan(
     aovs: bool = True,
     passes: frozenset[str] = frozenset({"normal", "coverage", "depth"}),
 ) -> Plan:
-    """The plan of :meth:`renderer.Renderer.shade`: a full-screen pass over G-buffer
+    """The plan of :meth:`tonekit.renderer.Renderer.shade`: a full-screen pass over G-buffer
     ``passes`` (the names of those given: ``depth`` or ``position``, ``uv``, ``diffuse``)
     writing the colour and the AOVs in the mesh pass's layout; without an outline it writes
     the final frame itself, else the output pass draws the lines from its AOVs."""

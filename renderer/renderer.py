@@ -1,4 +1,4 @@
-"""The offscreen X-Toon renderer: it runs render plans (:mod:`renderer.plan`).
+"""The offscreen X-Toon renderer: it runs render plans (:mod:`tonekit.renderer.plan`).
 
 :meth:`Renderer.render` and :meth:`Renderer.shade` build the plan of the frame (its passes,
 targets, programs and uniforms, some of them rules of the frame context) and run it in one
@@ -6,7 +6,7 @@ EGL context: each pass draws into its targets with its state; a multisampled tar
 resolved once per frame, only when a later pass samples it; the output and the AOV targets
 are read back once each, into the arrays the :class:`Frame` holds.
 
-The passes of a render (see :func:`renderer.plan.render_plan`): the AOV pass
+The passes of a render (see :func:`tonekit.renderer.plan.render_plan`): the AOV pass
 (single-sample, exact per pixel), the colour pass into a multisampled float target
 (``opaque``, ``naive``, ``front`` with its depth pre-pass, ``layered`` OIT), and the output
 pass: OIT resolve, outline from the AOVs, un-premultiply, sRGB.
@@ -449,7 +449,7 @@ class Renderer:
         """Deferred X-Toon: shade G-buffer passes instead of a mesh; returns a :class:`Frame`.
 
         The same x and D functions as :meth:`render` (``xtoon.glsl``), a full-screen pass
-        over ``gbuffer`` (:class:`renderer.gbuffer.GBuffer`, world space, the renderer's
+        over ``gbuffer`` (:class:`tonekit.renderer.gbuffer.GBuffer`, world space, the renderer's
         size). ``camera`` is the camera the passes were rendered with. The passes are the
         front surface only, so ``look.alpha`` is ``opaque`` (alpha = coverage) or ``front``
         (alpha = tone alpha x coverage); ``naive`` and ``layered`` need the hidden
@@ -485,17 +485,21 @@ class Renderer:
 
     def _shade(self, gbuffer, tone_texture, *, camera, lights, look, time, bounds, aovs) -> dict:
         if not isinstance(gbuffer, GBuffer):
-            raise RendererError(f"gbuffer must be a renderer.GBuffer, got {type(gbuffer).__name__}")
+            raise RendererError(
+                f"gbuffer must be a tonekit.renderer.GBuffer, got {type(gbuffer).__name__}"
+            )
         if gbuffer.size != self.size:
             raise RendererError(
                 f"the passes are {gbuffer.size[0]}x{gbuffer.size[1]}, this renderer "
                 f"{self.size[0]}x{self.size[1]}: make the Renderer at the passes' size"
             )
         if not isinstance(camera, Camera):
-            raise RendererError(f"camera must be a renderer.Camera, got {type(camera).__name__}")
+            raise RendererError(
+                f"camera must be a tonekit.renderer.Camera, got {type(camera).__name__}"
+            )
         look = Look() if look is None else look
         if not isinstance(look, Look):
-            raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
+            raise RendererError(f"look must be a tonekit.renderer.Look, got {type(look).__name__}")
         if look.alpha in ("naive", "layered"):
             raise RendererError(
                 f"alpha {look.alpha!r} blends the hidden surfaces, which passes do not have "
@@ -507,7 +511,7 @@ class Renderer:
         tone = self._tone_for(look, tone_texture)
         lights = default_lights(camera) if lights is None else list(lights)
         if not lights or not all(isinstance(li, Light) for li in lights):
-            raise RendererError("lights must be a non-empty list of renderer.Light")
+            raise RendererError("lights must be a non-empty list of tonekit.renderer.Light")
         why = missing_passes(look, gbuffer, lights)
         if why is not None:
             raise RendererError(why)
@@ -598,7 +602,7 @@ class Renderer:
         meshes = _as_meshes(model)
         look = Look() if look is None else look
         if not isinstance(look, Look):
-            raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
+            raise RendererError(f"look must be a tonekit.renderer.Look, got {type(look).__name__}")
         tone = self._tone_for(look, tone_texture)
         if look.pattern_space == "uv" and any(m.uvs is None for m in meshes):
             names = ", ".join(m.name for m in meshes if m.uvs is None)
@@ -611,10 +615,12 @@ class Renderer:
         if camera is None:
             camera = Camera.frame(bounds, aspect=w / h)
         elif not isinstance(camera, Camera):
-            raise RendererError(f"camera must be a renderer.Camera, got {type(camera).__name__}")
+            raise RendererError(
+                f"camera must be a tonekit.renderer.Camera, got {type(camera).__name__}"
+            )
         lights = default_lights(camera) if lights is None else list(lights)
         if not lights or not all(isinstance(li, Light) for li in lights):
-            raise RendererError("lights must be a non-empty list of renderer.Light")
+            raise RendererError("lights must be a non-empty list of tonekit.renderer.Light")
         if "u_light_count" in look.sources[0].uniforms and len(lights) > MAX_LIGHTS:
             raise RendererError(
                 f"x_source={look.x_source!r} loops over at most {MAX_LIGHTS} lights, got "

@@ -4,7 +4,7 @@ A rule is a function of the frame context (the camera, the bounds of the object 
 evaluated for, the lights, the time, the frame size) and of fixed arguments (what the look
 gave explicitly: a parameter the look set stays fixed, an automatic one is computed here at
 every frame). It returns uniform values by name. :data:`RULES` lists every rule once; the
-render plan (:mod:`renderer.plan`) names a rule and its arguments where a uniform is not a
+render plan (:mod:`tonekit.renderer.plan`) names a rule and its arguments where a uniform is not a
 fixed value, the renderer evaluates it per frame, and the exports write the same names and
 arguments into ``look.json`` so that each target runs the same rule:
 
@@ -19,7 +19,7 @@ arguments into ``look.json`` so that each target runs the same rule:
 ``tests/renderer/test_plan_rules.py`` enumerates :data:`RULES` and checks every target
 implements each one and gives Python's values on random contexts.
 
-The context is any object with the attributes of :class:`renderer.plan.FrameContext`
+The context is any object with the attributes of :class:`tonekit.renderer.plan.FrameContext`
 (``camera`` with ``eye``, ``forward``, ``near``, ``fov`` and, for the ``camera`` rule,
 ``view_matrix()`` / ``projection_matrix(aspect)``; ``bounds`` (2, 3); ``lights`` with
 ``kind``, ``vector``, ``intensity``; ``time``; ``size``).

@@ -7,7 +7,7 @@ automatic and ``auto`` says from what), the GLSL define that selects its code in
 ``shaders/xtoon.glsl`` (``X_SOURCE_<NAME>``, ``D_SOURCE_<NAME>``, ``SHAPE_<NAME>``), the
 uniforms that code reads, how the uniform values follow from the parameters, the automatic
 defaults, the cross-parameter rules, and which surface attributes it reads
-(for passes that do not come from a mesh). The Look table (:mod:`renderer.look`),
+(for passes that do not come from a mesh). The Look table (:mod:`tonekit.renderer.look`),
 the program's uniform check, the preset schema, the CLI's ``--param`` help and the
 exporters read these tables; nothing else lists the sources.
 
@@ -48,7 +48,7 @@ class Source:
         vector), ``forward`` (the camera's look-at vector), ``lights`` (and so the
         position too when a light is a point light).
     resolve : fills the automatic params from ``(params, camera, bounds)``.
-    rule : the render-plan rule (:data:`renderer.rules.RULES`) that sets its uniforms when
+    rule : the render-plan rule (:data:`tonekit.renderer.rules.RULES`) that sets its uniforms when
         a parameter is automatic: evaluated at every frame, by tonekit and the exports.
     check : cross-parameter rules on the given params.
     extra_defines : params -> defines besides the source's own.
@@ -90,7 +90,7 @@ def _rule_context(camera, bounds):
 
 
 def _resolve_with(params_of: Callable, names: tuple[str, ...]) -> Callable:
-    """A source's ``resolve``: its rule's parameter function (:mod:`renderer.rules`, the
+    """A source's ``resolve``: its rule's parameter function (:mod:`tonekit.renderer.rules`, the
     one implementation the render plan also evaluates), errors as :class:`LookError`."""
 
     def resolve(p: dict, camera, bounds) -> None:

@@ -6,7 +6,7 @@ detail row (``V`` rows, row 0 full detail, D picks and blends the two nearest), 
 image of marks sampled at the surface's own pattern coordinate. Its mip chain is
 *drawn*, not filtered (Praun et al. 2001): level ``m`` of the chain has the same stroke
 width in texels at half the resolution, so strokes keep their width in pixels as a
-surface recedes. ``generators.make_art_maps`` makes such a chain; a plain
+surface recedes. ``tonekit.generators.make_art_maps`` makes such a chain; a plain
 ``(L, H, W, 4)`` TAM is a one-row map whose coarser mips the GPU filters.
 
 On the GPU it is one ``sampler2DArray`` (layer ``v * L + k``) whose mip levels are the

@@ -2,8 +2,8 @@
 
 :data:`UNIFORMS` describes every uniform of ``xtoon.vert/frag.glsl`` (GLSL type, meaning,
 and what makes it change), :data:`OUTPUT_UNIFORMS` those of the output pass. Their values
-come from the render plan (:mod:`renderer.plan`: fixed values and the rules of
-:mod:`renderer.rules`); the exports (:mod:`tonekit.export`) write the same values and
+come from the render plan (:mod:`tonekit.renderer.plan`: fixed values and the rules of
+:mod:`tonekit.renderer.rules`); the exports (:mod:`tonekit.export`) write the same values and
 meanings into ``look.json``, so an engine that ports the shader gets the numbers tonekit
 renders with.
 """

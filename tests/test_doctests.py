@@ -13,6 +13,7 @@ import ast
 import doctest
 import importlib
 import pkgutil
+import re
 from pathlib import Path
 
 import numpy as np
@@ -57,6 +58,27 @@ def _has_examples(name: str) -> bool:
 
 
 MODULES = [n for n in _module_names() if _has_examples(n)]
+
+
+#: A cross-reference to a package by the top-level name it no longer installs under
+#: (``:class:`renderer.Look```, ````generators.get````): they are ``tonekit.*`` now.
+OLD_NAME = re.compile(r"(:[a-z]+:`~?|``)(renderer|generators|gallery)\.[A-Za-z_]")
+
+
+def test_docstrings_name_the_installed_packages():
+    bad = []
+    for name in _module_names():
+        spec = importlib.util.find_spec(name)
+        tree = ast.parse(Path(spec.origin).read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            doc = (
+                ast.get_docstring(node, clean=False)
+                if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef)
+                else None
+            )
+            for m in OLD_NAME.finditer(doc or ""):
+                bad.append(f"{name}: {m.group(0)}")
+    assert not bad, bad
 
 
 def test_the_collection_finds_the_examples():

@@ -69,6 +69,14 @@ def test_bash_commands_extraction():
     assert [program(c) for c in bash_commands(text)] == ["ls", "echo", "make"]
 
 
+def test_the_readme_names_the_installed_packages():
+    """Prose and inline code say ``tonekit.renderer``, not the bare top-level name it no
+    longer installs under (code blocks import the modules they use)."""
+    text = re.sub(r"^```.*?^```", "", README.read_text(encoding="utf-8"), flags=re.M | re.S)
+    old = re.findall(r"(?<![\w./-])(?:renderer|generators|gallery)\.[A-Za-z_]\w*", text)
+    assert not old, old
+
+
 def test_the_readme_has_commands_to_run():
     assert [c for c in COMMANDS if program(c) == "tonekit"], "no tonekit command found"
 

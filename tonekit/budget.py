@@ -154,7 +154,7 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
     """Bytes a render of ``size = (width, height)`` needs: GL targets, read-back, kept frames.
 
     The GL targets and one frame's read-back come from
-    :func:`renderer.gpu.render_target_bytes` (the renderer's own estimate, so the two
+    :func:`tonekit.renderer.gpu.render_target_bytes` (the renderer's own estimate, so the two
     cannot drift apart); an animation of ``frames`` frames also keeps each colour
     image (RGBA float32) until the sequence is written, and the stacked copy written.
 
@@ -178,7 +178,7 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
 
 
 #: Bytes per pixel shading holds besides the decoded channels and the render: the passes
-#: stacked, the world-space normal and position, the :class:`renderer.GBuffer`'s copies,
+#: stacked, the world-space normal and position, the :class:`tonekit.renderer.GBuffer`'s copies,
 #: the rebuilt positions and the filled depth (measured: a 4096 x 4096, 3-channel EXR
 #: shaded at a peak of 3.8 GB, 216 bytes a pixel with the render; this with
 #: :func:`render_bytes` is 30 % above it).

@@ -30,10 +30,10 @@ class Scene:
     ----------
     preset : tonekit.presets.Preset, with every override applied.
     model : str, the model as given (a file or ``builtin:NAME``).
-    meshes : list of renderer.Mesh, after the preset's up axis and crease splitting: the
+    meshes : list of tonekit.renderer.Mesh, after the preset's up axis and crease splitting: the
         normals tonekit shades with.
     bounds : (2, 3) float64 model bounds.
-    camera : renderer.Camera.
+    camera : tonekit.renderer.Camera.
     size : (width, height) in pixels.
     settings : tonekit.presets.RenderSettings (texture, look, per-frame lights and times).
     time : float, the tone texture's time (in texture frames) of the scene's frame: the
@@ -65,7 +65,7 @@ def frame_camera(
     """The camera of a render: ``eye`` (with ``target``, default the bounds centre), or the
     model framed from ``view`` (a direction from the model toward the camera); ``near`` /
     ``far`` default to planes that hold the whole model (with ``eye``: the rule
-    :func:`renderer.rules.clip_planes`, which the exports evaluate for a ``scene.json``
+    :func:`tonekit.renderer.rules.clip_planes`, which the exports evaluate for a ``scene.json``
     camera without them).
 
     Raises
@@ -128,7 +128,7 @@ def load_scene(
     """The scene of ``preset`` (a :class:`~tonekit.presets.Preset`, overrides applied) on
     ``model`` (default the preset's), framed as :func:`frame_camera` does with the camera
     options in ``view`` (``eye``, ``target``, ``up``, ``fov``, ``near``, ``far``, ``view``),
-    or seen by ``camera`` (a :class:`renderer.Camera`). A built-in model is seen from its
+    or seen by ``camera`` (a :class:`tonekit.renderer.Camera`). A built-in model is seen from its
     front unless ``eye`` or ``view`` is given. ``time`` offsets an animated texture (in
     texture frames, as ``render --time``). A model file whose buffers would not fit the
     memory budget (``max_memory``, else :func:`tonekit.budget.max_memory`'s rule) is
@@ -161,7 +161,7 @@ def load_scene(
 
 def render_scene(renderer, scene: Scene, *, aovs: bool = False):
     """tonekit's render of the scene's frame (its first frame's lights, at ``scene.time``)
-    with ``renderer`` (a :class:`renderer.Renderer` of ``scene.size``): a ``Frame``."""
+    with ``renderer`` (a :class:`tonekit.renderer.Renderer` of ``scene.size``): a ``Frame``."""
     s = scene.settings
     return renderer.render(
         scene.meshes,

@@ -1,7 +1,7 @@
 """Labelled contact sheets of tone textures, and of the TAM levels of the generators with one.
 
 The generator sheet is the grid of every generator's tone texture, then one strip per
-generator with a tonal art map (:func:`generators.tam_names`): a heading
+generator with a tonal art map (:func:`tonekit.generators.tam_names`): a heading
 ``"hatching TAM L0..L5 (tone levels, lightest first)"`` and :data:`SHEET_TAM_LEVELS`
 square level thumbnails captioned ``L0`` ... ``L5``, drawn at the tiles' height.
 """

@@ -26,7 +26,7 @@ from .orientation import _gradient_products, _summary, integrate
 from .similarity import mean_chroma
 from .tone import _local_contrast_at, luma, tone_levels
 
-#: The renderer's vector AOVs and their channel counts (renderer.Frame); the
+#: The renderer's vector AOVs and their channel counts (tonekit.renderer.Frame); the
 #: others (alpha, x, D, depth, coverage) are scalar.
 VECTOR_AOVS = {"normal": 3, "uv": 2}
 

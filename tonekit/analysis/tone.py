@@ -17,7 +17,7 @@ except ImportError:  # pragma: no cover
 from ._filters import sums_at, window_index
 from ._validate import as_image, as_mask, check_number, sample_indices
 
-#: Rec. 709 weights: on linear RGB for luminance (as ``generators.color.LUMA_709``),
+#: Rec. 709 weights: on linear RGB for luminance (as ``tonekit.generators.color.LUMA_709``),
 #: on sRGB-encoded RGB for luma.
 LUMA_709 = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 
@@ -53,7 +53,7 @@ def srgb_to_linear(c: np.ndarray) -> np.ndarray:
 def luminance(image, *, srgb: bool = True) -> np.ndarray:
     """Relative (linear-light) luminance of an image, ``(H, W)`` float32.
 
-    The physical quantity, as :func:`generators.color.luminance`. The
+    The physical quantity, as :func:`tonekit.generators.color.luminance`. The
     metrics measure :func:`luma` instead; pass ``luminance(image)`` to any
     of them to measure linear luminance.
 

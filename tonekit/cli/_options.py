@@ -169,7 +169,7 @@ def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
 
 def parse_generator_sets(gen, assignments, option: str = "--set") -> dict:
     """Parse repeated ``--set key=value`` through a schema with ``param(name)``: a
-    generator's, or its tonal art map's (``generators.get(name).tam``)."""
+    generator's, or its tonal art map's (``tonekit.generators.get(name).tam``)."""
     params = {}
     for text in assignments:
         key, value = split_assignment(text, option)

@@ -3,7 +3,7 @@
 PASSES is one EXR of render passes (tonekit's ``render --aov``, Blender's view-layer EXR,
 or anything a channel map describes) or a frame pattern (``shot/passes.####.exr``,
 Blender's ``#``, or ``%04d``) with ``--frames``. The look comes from a preset overridden
-by the same options as ``tonekit render``; the shading is :meth:`renderer.Renderer.shade`,
+by the same options as ``tonekit render``; the shading is :meth:`tonekit.renderer.Renderer.shade`,
 the same GLSL functions as the mesh renderer. Frames are independent: they run in this
 process, in ``--workers N`` local processes, or on a ``dask.distributed`` cluster
 (``--scheduler``), with the same bytes.

@@ -49,7 +49,8 @@ _SUBCOMMANDS = {"sheet": ("tonekit.cli.texture_sheet", "sheet")}
 
 
 def parse_tam_sets(gen, assignments, option: str = "--set") -> dict:
-    """Parse ``--set key=value`` for a generator's TAM through its :class:`~generators.TamSpec`."""
+    """Parse ``--set key=value`` for a generator's TAM through its
+    :class:`~tonekit.generators.TamSpec`."""
     params = {}
     for text in assignments:
         key, value = split_assignment(text, option)

@@ -1,7 +1,7 @@
 """The Blender target: ``tonekit_xtoon.py``, a script that builds the look as shader nodes.
 
 The script (``templates/tonekit_xtoon.py.in``, copied with its header line filled in and
-tonekit's rule module, :mod:`renderer.rules`, copied in) reads ``look.json`` and
+tonekit's rule module, :mod:`tonekit.renderer.rules`, copied in) reads ``look.json`` and
 ``tone.png`` beside it, evaluates the look's render plan, and builds the node group
 "tonekit X-Toon": tone x from the normal and the exported lights, detail D from Blender's
 camera data (view Z depth, view distance, the view vector), the tone texture sampled at
@@ -100,7 +100,7 @@ def _check_background(look) -> None:
 
 
 def rules_source() -> str:
-    """tonekit's rule module (:mod:`renderer.rules`) as the script holds it: the code after
+    """tonekit's rule module (:mod:`tonekit.renderer.rules`) as the script holds it: the code after
     its docstring and ``from __future__`` line (the script has its own)."""
     text = Path(rules.__file__).read_text()
     marker = "from __future__ import annotations\n"

@@ -1,10 +1,10 @@
 """The files every export holds: ``look.json``, ``scene.json``, the tone texture, the model.
 
 ``look.json`` is the contract between tonekit and the target: the look's Look-table data,
-its **render plan** (:mod:`renderer.plan`, ``plan``: the passes with their programs, render
+its **render plan** (:mod:`tonekit.renderer.plan`, ``plan``: the passes with their programs, render
 state, targets, textures and uniforms, each uniform a fixed value or a rule of the frame
 context; documented in ``docs/plan.md``), every uniform of the exported programs with its
-value at the export's frame, GLSL type and meaning (:data:`renderer.uniforms.UNIFORMS`),
+value at the export's frame, GLSL type and meaning (:data:`tonekit.renderer.uniforms.UNIFORMS`),
 the frame context those values were evaluated with (``context``) and the tone texture's
 conventions. ``scene.json`` is the scene it was exported with: size, camera, lights, time.
 Both are written from the same plan tonekit renders with.
@@ -59,7 +59,7 @@ def _plain(value):
 
 def export_plan(scene) -> _plan.Plan:
     """The plan the exports write: tonekit's render plan of the scene's look with the
-    export switches (:data:`renderer.plan.EXPORT_DEFINES`), without the AOV read-back."""
+    export switches (:data:`tonekit.renderer.plan.EXPORT_DEFINES`), without the AOV read-back."""
     s = scene.settings
     return _plan.render_plan(s.look, tone_shape(s.texture), aovs=False, export=True)
 

@@ -4,7 +4,7 @@ The exported shaders are not a second copy of the X-Toon formulas: they are the 
 of the look's render plan (:func:`tonekit.export.bundle.export_plan`):
 ``renderer/shaders/xtoon.vert/frag.glsl`` and the output pass, ``composite.frag.glsl``,
 run through the renderer's preprocessor with each draw's define set (the mesh programs
-with three export switches, :data:`renderer.plan.EXPORT_DEFINES`). Every ``#ifdef``
+with three export switches, :data:`tonekit.renderer.plan.EXPORT_DEFINES`). Every ``#ifdef``
 branch stays in the text, so a user can change a define by hand; the ``#version`` line is
 the target dialect's, and GLSL ES gets the precision statements it requires.
 """

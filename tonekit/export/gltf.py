@@ -72,7 +72,7 @@ class _Builder:
 
 
 def glb_bytes(meshes, *, smooth_normals: list[np.ndarray] | None = None) -> bytes:
-    """The meshes (a list of :class:`renderer.Mesh`) as one ``.glb`` file's bytes.
+    """The meshes (a list of :class:`tonekit.renderer.Mesh`) as one ``.glb`` file's bytes.
 
     ``smooth_normals`` (one (N, 3) array per mesh) are written as ``_SMOOTH_NORMAL``.
     Deterministic: the same meshes give the same bytes.

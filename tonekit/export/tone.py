@@ -30,7 +30,7 @@ def is_animated(texture) -> bool:
 
 
 def tone_shape(texture) -> ToneShape:
-    """What the render plan (:func:`renderer.plan.render_plan`) needs of the texture."""
+    """What the render plan (:func:`tonekit.renderer.plan.render_plan`) needs of the texture."""
     if is_art_map(texture):
         return ToneShape(tam=(texture.levels, texture.rows), tam_size=texture.size)
     return ToneShape(frames=texture.shape[0] if is_animated(texture) else 1)

@@ -1,7 +1,7 @@
 """Tonal art maps (TAMs) and their drawn mip chains on disk.
 
 A TAM is ``(L, H, W, 4)`` float32, one tone-texture-like RGBA image per tone
-level, level 0 the lightest (DESIGN.md, 0.2; :mod:`generators.tam`). On disk it
+level, level 0 the lightest (DESIGN.md, 0.2; :mod:`tonekit.generators.tam`). On disk it
 is a multi-subimage TIFF (8/16-bit sRGB, or half/float linear) or EXR
 (multi-part, half/float linear): **one subimage a level, lightest first**.
 
@@ -19,7 +19,7 @@ repeated or disagree on ``L``. A multi-subimage TIFF/EXR **without** the marker
 (an animated tone texture, a TAM from another tool) loads as levels in file
 order; a single image is refused (a TAM needs at least 2 levels).
 
-The **art maps** of :func:`generators.make_art_maps` (a list, one item per
+The **art maps** of :func:`tonekit.generators.make_art_maps` (a list, one item per
 drawn mip level ``m``, each ``(V, L, H >> m, W >> m, 4)``) are stored the same
 way, one subimage per (mip, detail row, level), mip-major then row then
 level, each marked::
@@ -146,7 +146,8 @@ def write_tam(path, tam, *, bit_depth=None) -> None:
 
 
 def write_art_maps(path, maps, *, bit_depth=None) -> None:
-    """Write a TAM's drawn mip chain (:func:`generators.make_art_maps`) into one TIFF or EXR.
+    """Write a TAM's drawn mip chain (:func:`tonekit.generators.make_art_maps`) into one TIFF
+    or EXR.
 
     ``maps`` is a list, item ``m`` the mip level ``m`` of shape ``(V, L, h_m, w_m, 4)``:
     every item has the same ``V >= 1`` and ``L >= 2``, and ``h_m, w_m`` are

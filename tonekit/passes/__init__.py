@@ -2,7 +2,7 @@
 
 :func:`read_passes` reads a file of render passes (tonekit's own AOV EXR, Blender's
 view-layer EXR, or anything a custom channel map describes) into a
-:class:`renderer.GBuffer` in world space, with the camera they were rendered with
+:class:`tonekit.renderer.GBuffer` in world space, with the camera they were rendered with
 when the file says it (OpenEXR's ``worldToCamera`` / ``worldToNDC`` attributes), or
 when a camera JSON lies beside it (:func:`sidecar_camera`: ``shot.0007.exr`` ->
 ``shot.0007.camera.json``, what the Blender-side script :data:`BLENDER_SCRIPT` writes).
@@ -173,7 +173,7 @@ def read_passes(
 
 
 def to_gbuffer(passes: Passes, camera):
-    """A world-space :class:`renderer.GBuffer` of ``passes`` seen by ``camera``."""
+    """A world-space :class:`tonekit.renderer.GBuffer` of ``passes`` seen by ``camera``."""
     a = dict(passes.arrays)
     if passes.space == "camera":
         view = np.asarray(camera.view_matrix(), np.float64)

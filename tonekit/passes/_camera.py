@@ -74,7 +74,7 @@ def bounds_from_attributes(attributes: dict) -> np.ndarray | None:
 
 
 def camera_from_attributes(attributes: dict, size: tuple[int, int]):
-    """The :class:`renderer.Camera` in a file's attributes, or None when it has none."""
+    """The :class:`tonekit.renderer.Camera` in a file's attributes, or None when it has none."""
     if "worldToCamera" not in attributes or "worldToNDC" not in attributes:
         return None
     try:
@@ -101,7 +101,7 @@ def camera_from_attributes(attributes: dict, size: tuple[int, int]):
 
 
 def camera_from_json(path) -> tuple[object, tuple[int, int]]:
-    """(:class:`renderer.Camera`, (width, height)) from a camera JSON file."""
+    """(:class:`tonekit.renderer.Camera`, (width, height)) from a camera JSON file."""
     path = Path(path)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))

@@ -49,7 +49,7 @@ def light_angle(animation: dict, frame: int) -> float:
 
 
 def world_lights(specs, *, animation: dict, frame: int, camera=None, bounds=None, where=""):
-    """Renderer :class:`~renderer.Light` objects for ``frame``."""
+    """Renderer :class:`~tonekit.renderer.Light` objects for ``frame``."""
 
     motion = animation.get("lights")
     rot = rotation(motion["axis"], light_angle(animation, frame)) if motion else None

@@ -1,7 +1,7 @@
 """The schema of a preset file (every table, key, type, range and default).
 
 The ``[look]`` table is not restated here: it is the renderer's Look table, checked by
-:meth:`renderer.Look.from_data`, so that a preset can never name a field, a source or a
+:meth:`tonekit.renderer.Look.from_data`, so that a preset can never name a field, a source or a
 range the renderer does not have.
 """
 
@@ -43,7 +43,7 @@ _TEXTURE = {
     "shape": shape_key((64, 256), "[height, width] of a generated texture"),
     "seed": Key("int", 0, "random seed of the generator", low=0),
     "frames": Key("int", 0, "frames of an animated generator; 0 = static", low=0, high=1024),
-    # The TAM's own descriptors (generators.tam): their ranges are written there, once.
+    # The TAM's own descriptors (tonekit.generators.tam): their ranges are written there, once.
     "tam_levels": Key.like(
         TAM_LEVELS, doc="tone levels of the tonal art map (a look with a pattern space)"
     ),
@@ -51,9 +51,10 @@ _TEXTURE = {
     "params": Key("free", {}, "generator parameters, validated by the generator registry"),
 }
 
-#: ``[look]`` is the Look table (``renderer.look.LOOK_FIELDS``): :meth:`renderer.Look.from_data`
-#: checks its keys, types and ranges, once, and names a bad key with the closest valid one.
-LOOK_DOC = "how the model is shaded: the fields of renderer.look.LOOK_FIELDS"
+#: ``[look]`` is the Look table (``tonekit.renderer.look.LOOK_FIELDS``):
+#: :meth:`tonekit.renderer.Look.from_data` checks its keys, types and ranges, once, and names a bad
+#: key with the closest valid one.
+LOOK_DOC = "how the model is shaded: the fields of tonekit.renderer.look.LOOK_FIELDS"
 
 LIGHT_SPACES = ("world", "camera", "model", "view")
 

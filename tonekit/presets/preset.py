@@ -5,7 +5,7 @@ A preset is data only. It is read with :mod:`tomllib` through tonekit's guarded 
 executed), checked against :data:`~tonekit.presets._preset_schema.PRESET_SCHEMA`,
 its generator parameters against the generator registry and its ``[look]`` against
 the renderer's Look table. Each value is checked once, when the preset is built (or
-overridden): the :class:`renderer.Look` made then is the one every render uses. Every
+overridden): the :class:`tonekit.renderer.Look` made then is the one every render uses. Every
 problem is a :class:`PresetError` naming the file and the key by its table path.
 """
 
@@ -61,8 +61,8 @@ class RenderSettings:
     """
 
     texture: np.ndarray
-    look: Any  # renderer.Look
-    lights: tuple[tuple[Any, ...], ...]  # per frame, tuple of renderer.Light
+    look: Any  # tonekit.renderer.Look
+    lights: tuple[tuple[Any, ...], ...]  # per frame, tuple of tonekit.renderer.Light
     times: tuple[float, ...]
     fps: float
 
@@ -86,7 +86,7 @@ class Preset:
     summary, figure, description, model, up_axis, crease : the ``[preset]`` table
         (``model`` is resolved relative to the preset file unless it is ``builtin:``).
     texture, light_specs, animation : the validated tables (read-only).
-    look_spec : the look in data form (:meth:`renderer.Look.to_data`), read-only.
+    look_spec : the look in data form (:meth:`tonekit.renderer.Look.to_data`), read-only.
     source : the TOML text.
 
     Examples
@@ -112,7 +112,7 @@ class Preset:
     animation: Mapping[str, Any]
     source: str = field(repr=False)
     raw: Mapping[str, Any] = field(repr=False, compare=False)
-    look_obj: Any = field(repr=False, compare=False, default=None)  # the renderer.Look
+    look_obj: Any = field(repr=False, compare=False, default=None)  # the tonekit.renderer.Look
 
     # ---------------------------------------------------------------- building
     @classmethod
@@ -245,7 +245,8 @@ class Preset:
         return generators.generate(t["generator"], shape, rng=rng, frames=frames, **params)
 
     def look(self, **changes):
-        """The :class:`renderer.Look` (``changes`` replace fields, e.g. ``alpha="front"``)."""
+        """The :class:`tonekit.renderer.Look` (``changes`` replace fields, e.g.
+        ``alpha="front"``)."""
         if not changes:
             return self.look_obj
         try:
@@ -254,7 +255,7 @@ class Preset:
             raise PresetError(f"{self._where()}: look: {exc}") from None
 
     def model_options(self) -> dict:
-        """Keyword arguments of :func:`renderer.load_model` for this preset's model."""
+        """Keyword arguments of :func:`tonekit.renderer.load_model` for this preset's model."""
         return {"up_axis": self.up_axis, "crease_angle": self.crease}
 
     def lights(self, frame: int = 0, *, camera=None, bounds=None) -> list:
@@ -377,7 +378,7 @@ def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False)
 
 
 def _make_look(data: dict, where: str):
-    """The renderer.Look of a ``[look]`` table: the Look table checks every key, once."""
+    """The tonekit.renderer.Look of a ``[look]`` table: the Look table checks every key, once."""
     try:
         return Look.from_data(data)
     except LookError as exc:

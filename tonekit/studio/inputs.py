@@ -110,7 +110,7 @@ def generator(name, *, param: str = "generator"):
 
 
 def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError:
-    """422 for a :class:`generators.ParameterError` raised while making a texture.
+    """422 for a :class:`tonekit.generators.ParameterError` raised while making a texture.
 
     Its message starts with the parameter's name (``levels: expected ...``): that is the
     field; the value is echoed from ``sent`` when the request had it.
@@ -159,7 +159,7 @@ def _param(schema, key, value):
 
 @dataclass(frozen=True)
 class TextureRequest:
-    """A texture to make: ``generator`` (a :class:`generators.Generator`), its validated
+    """A texture to make: ``generator`` (a :class:`tonekit.generators.Generator`), its validated
     ``params`` (its TAM's when ``tam_levels`` is set), ``size`` (width, height), ``seed``,
     and ``tam_levels`` (None: the tone texture; L: the tonal art map of L levels)."""
 

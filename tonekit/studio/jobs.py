@@ -3,7 +3,7 @@
 Generating a texture or rendering a view takes tens to hundreds of milliseconds; on the event
 loop it would stall every other request, so each runs in a worker thread (:class:`Pool`).
 OpenGL contexts belong to one thread, so renders go to :class:`GLWorker`, one thread that
-owns the one :class:`renderer.Renderer`.
+owns the one :class:`tonekit.renderer.Renderer`.
 
 Dragging a slider sends a request per step. A request may name a *channel* (the page sends
 ``X-Tonekit-Channel``, one per view): while work on a channel runs, only the newest request
@@ -111,7 +111,7 @@ class Pool:
 
 
 class GLWorker(Pool):
-    """One thread that owns the :class:`renderer.Renderer` (GL contexts are per thread).
+    """One thread that owns the :class:`tonekit.renderer.Renderer` (GL contexts are per thread).
 
     The renderer is made on first use, at the size asked for, and made again when a
     request asks for another size (the page asks for one size at a time).

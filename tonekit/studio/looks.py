@@ -59,10 +59,11 @@ def _field_json(f) -> dict:
 
 
 def look_fields_json() -> dict:
-    """The Look table for the page's controls: every field (:data:`renderer.look.LOOK_FIELDS`),
-    the outline's, each source's doc and parameters (:mod:`renderer.sources`), the
-    cross-field rules (:data:`renderer.look.FIELD_RULES`) and the keys of a preset's light
-    table (``[[lights]]``), each in the descriptor's JSON form."""
+    """The Look table for the page's controls: every field
+    (:data:`tonekit.renderer.look.LOOK_FIELDS`), the outline's, each source's doc and
+    parameters (:mod:`tonekit.renderer.sources`), the cross-field rules
+    (:data:`tonekit.renderer.look.FIELD_RULES`) and the keys of a preset's light table
+    (``[[lights]]``), each in the descriptor's JSON form."""
 
     def table(sources):
         return {s.name: {"doc": s.doc, "params": [p.to_json() for p in s.params]} for s in sources}
@@ -103,7 +104,7 @@ class LookRequest:
 
 def model_spec(value, *, workspace: Workspace) -> str:
     """``builtin:NAME`` (404 unknown) or a model file in the workspace (403 outside, 404
-    missing, 422 not a model format) -> what :func:`renderer.load_model` takes."""
+    missing, 422 not a model format) -> what :func:`tonekit.renderer.load_model` takes."""
     if not isinstance(value, str):
         raise bad("model", f"model: expected builtin:NAME or a workspace path, got {value!r}")
     if value.startswith("builtin:"):
