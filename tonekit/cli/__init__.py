@@ -18,23 +18,70 @@ from tonekit.outputs import install_signal_cleanup
 
 from ._common import EXIT_INTERRUPTED, QUIET_ENV, OneLineGroup, one_line_warnings, quiet_env
 
-#: Every built-in sub-command: name -> (module, attribute), in help order. Imported when
-#: first named, so ``tonekit texture`` does not pay for the renderer's imports.
+#: Every built-in sub-command: name -> (module, attribute, what it does in one line), in
+#: help order. Imported when first named, so ``tonekit texture`` does not pay for the
+#: renderer's imports, and ``tonekit --help`` lists them without importing any (a test
+#: keeps each line the first line of the command's own help).
 _COMMANDS = {
-    "texture": ("tonekit.cli.texture", "texture"),
-    "render": ("tonekit.cli.render", "render"),
-    "shade": ("tonekit.cli.shade", "shade"),
-    "export": ("tonekit.cli.export", "export"),
-    "analyze": ("tonekit.cli.analyze", "analyze"),
-    "presets": ("tonekit.cli.presets", "presets"),
-    "studio": ("tonekit.cli.studio", "studio"),
-    "blender-passes-script": ("tonekit.cli.blender_passes", "blender_passes_script"),
+    "texture": (
+        "tonekit.cli.texture",
+        "texture",
+        "Make tone-detail textures: `tonekit texture list`, `tonekit texture NAME -o OUT`.",
+    ),
+    "render": (
+        "tonekit.cli.render",
+        "render",
+        "Render MODEL (a file or builtin:NAME) with a tone texture.",
+    ),
+    "shade": (
+        "tonekit.cli.shade",
+        "shade",
+        "Stylise render passes (PASSES) with an X-Toon look.",
+    ),
+    "export": (
+        "tonekit.cli.export",
+        "export",
+        "Export a look, its tone texture and MODEL for three.js, GLSL or Blender.",
+    ),
+    "analyze": (
+        "tonekit.cli.analyze",
+        "analyze",
+        "Measure IMAGE: tone levels, detail, strokes, dots, alpha, AOV correlations.",
+    ),
+    "presets": (
+        "tonekit.cli.presets",
+        "presets",
+        "Effect presets: texture recipe + look + lights + animation, as TOML.",
+    ),
+    "studio": (
+        "tonekit.cli.studio",
+        "studio",
+        "Start the studio: author a texture, see it on a model, check it, save a preset.",
+    ),
+    "blender-passes-script": (
+        "tonekit.cli.blender_passes",
+        "blender_passes_script",
+        "Print tonekit_passes.py, the Blender script that renders the passes shade reads.",
+    ),
 }
 
 #: The module that finds the sub-commands other packages add (entry points): imported only
 #: when a name is not a built-in command, or the commands are listed, since reading the
 #: installed distributions' metadata costs more than the rest of ``tonekit --version``.
 _PLUGINS = "tonekit.cli._plugins"
+
+
+def _shorten(text: str, width: int) -> str:
+    """``text`` cut at a word to fit ``width`` characters with "...", as click shortens a
+    command's help."""
+    if len(text) <= width:
+        return text
+    words, out = text.split(), ""
+    for word in words:
+        if len(out) + len(word) + 1 + 3 > width:
+            break
+        out = f"{out} {word}" if out else word
+    return out + "..."
 
 
 def _plugin_entry_points() -> dict:
@@ -58,7 +105,7 @@ class _Main(OneLineGroup):
     def get_command(self, ctx, cmd_name):
         command = super().get_command(ctx, cmd_name)
         if command is None and cmd_name in _COMMANDS:
-            module, attr = _COMMANDS[cmd_name]
+            module, attr, _ = _COMMANDS[cmd_name]
             command = getattr(importlib.import_module(module), attr)
             self.add_command(command, name=cmd_name)
         if command is None and cmd_name not in _COMMANDS:
@@ -67,6 +114,17 @@ class _Main(OneLineGroup):
                 command = importlib.import_module(_PLUGINS).load(plugin)
                 self.add_command(command, name=cmd_name)
         return command
+
+    def format_commands(self, ctx, formatter):
+        """The command list of ``--help``: the built-in commands' lines from
+        :data:`_COMMANDS` (none is imported), then each plugin's own."""
+        rows = [(name, summary) for name, (_, _, summary) in _COMMANDS.items()]
+        plugins = [n for n in self.list_commands(ctx) if n not in _COMMANDS]
+        loaded = [(n, c) for n in plugins if (c := self.get_command(ctx, n)) and not c.hidden]
+        width = formatter.width - 6 - max(len(n) for n, _ in [*rows, *loaded])
+        rows += [(n, c.get_short_help_str(width)) for n, c in loaded]
+        with formatter.section("Commands"):
+            formatter.write_dl([(n, _shorten(text, width)) for n, text in rows])
 
     def invoke(self, ctx):
         with one_line_warnings(), quiet_env(bool(ctx.params.get("quiet"))):
