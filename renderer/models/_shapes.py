@@ -48,7 +48,8 @@ def grid_part(p: np.ndarray, n: np.ndarray, u: np.ndarray, v: np.ndarray) -> Par
     faces[facing < 0] = faces[facing < 0][:, ::-1]
     uvs = np.stack([u.ravel(), v.ravel()], axis=1)
     # Drop the vertices only degenerate triangles used (one per pole row).
-    used = np.unique(faces)
+    used = np.flatnonzero(np.bincount(faces.ravel(), minlength=len(pos)))  # np.unique's
+    # result, without the import of numpy.ma that np.unique costs at start-up
     remap = np.full(len(pos), -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
     return Part(pos[used], nrm[used], uvs[used], remap[faces])
