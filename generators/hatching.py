@@ -38,7 +38,7 @@ by s (Fig. 17: far parts transparent), ``none`` leaves every row alike.
 :func:`hatching_tam` makes the same kind of strokes as a tonal art map for
 pattern-space shading, ``(L, H, W, 4)``, level 0 the lightest, tileable in
 both axes, placed together with its drawn mip levels (Praun et al.: strokes
-keep their width in texels at every mip); see :mod:`generators.tam`.
+keep their width in texels at every mip); see :mod:`tonekit.generators.tam`.
 """
 
 from __future__ import annotations
@@ -174,7 +174,8 @@ def _build(h: int, pw: int, p: dict, rng: np.random.Generator) -> tuple[list[dic
     x0 = rng.random(2)  # Kronecker sequence offsets: main, cross
     for b in range(n_levels - 2, -1, -1):
         crossing = b / (n_levels - 1) < p["cross_threshold"]
-        cov = 1.0 - float(np.exp(cum).mean())
+        paper = np.exp(cum)  # transmission of all strokes so far
+        cov = 1.0 - float(paper.mean())
         placed = []
         while cov < targets[b]:
             need = area / stroke_area * math.log((1.0 - cov) / (1.0 - targets[b]))
@@ -202,7 +203,6 @@ def _build(h: int, pw: int, p: dict, rng: np.random.Generator) -> tuple[list[dic
             s = 0.5 * ln[..., None] * t_samples
             sx = cx[..., None] + s * np.cos(th)[..., None]
             sy = cy[..., None] - s * np.sin(th)[..., None]
-            paper = np.exp(cum)
             col_paper = np.broadcast_to(paper.mean(axis=0, keepdims=True), paper.shape)
             score = sample_periodic(paper, sx, sy, wrap).mean(axis=-1)
             score += _COLUMN_WEIGHT * sample_periodic(col_paper, sx, sy, wrap).mean(axis=-1)
@@ -221,7 +221,8 @@ def _build(h: int, pw: int, p: dict, rng: np.random.Generator) -> tuple[list[dic
             placed.append(batch)
             n_cross += int(is_cross.sum())
             n_main += int(nb - is_cross.sum())
-            cov = 1.0 - float(np.exp(cum).mean())
+            paper = np.exp(cum)
+            cov = 1.0 - float(paper.mean())
         if placed:
             strokes[b] = {k: np.concatenate([q[k] for q in placed]) for k in placed[0]}
     return strokes, logt
@@ -739,7 +740,7 @@ def hatching_tam(
     is below ``cross_threshold`` add strokes at ``angle + cross_angle``
     (cross-hatching). Strokes wrap around both edges, so every level tiles.
     The strokes are placed together with the TAM's coarser mip levels
-    (:func:`generators.make_art_maps`), which is why this image is also mip 0
+    (:func:`tonekit.generators.make_art_maps`), which is why this image is also mip 0
     of that chain.
 
     Parameters
@@ -748,7 +749,7 @@ def hatching_tam(
         ``(H, W)`` of each level, at least 8 a side. Even sides that halve
         down to 16 give the art map its mip levels.
     levels : int
-        Number of tone levels ``L`` (:data:`generators.tam.TAM_LEVELS`), lightest first.
+        Number of tone levels ``L`` (:data:`tonekit.generators.tam.TAM_LEVELS`), lightest first.
     width, length : float
         Stroke width and length in texels (length +-25 % per stroke, and at
         most the tile's shorter side).

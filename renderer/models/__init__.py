@@ -1,20 +1,23 @@
 """Mesh loading and built-in models: files and ``builtin:NAME`` specs to lists of Mesh.
 
-Pure NumPy + trimesh; no GL. A *model* is a ``list[Mesh]``, one Mesh per
-sub-mesh / material (see :mod:`renderer.mesh`).
+Pure NumPy + trimesh, for model files only (the built-ins are procedural or shipped as
+NumPy arrays: a ``builtin:`` model does not import trimesh); no GL. A *model* is a
+``list[Mesh]``, one Mesh per sub-mesh / material (see :mod:`tonekit.renderer.mesh`).
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from pathlib import Path
 
 import numpy as np
 
 from ..mesh import Mesh
-from ._builtins import PREFIX, builtin_names, builtin_view, load_builtin
+from ._builtins import PREFIX, builtin_name, builtin_names, builtin_view, load_builtin
+from ._cache import cache_info, cache_key_path, cached, clear_cache
 from ._errors import ModelError, ModelWarning
-from ._loader import SUPPORTED_EXTENSIONS, load_file
+from ._formats import SUPPORTED_EXTENSIONS
 from ._materials import DEFAULT_MAX_PIXELS
 from ._normals import DEFAULT_CREASE_ANGLE, smoothed_vertex_normals
 
@@ -27,9 +30,15 @@ __all__ = [
     "ModelWarning",
     "builtin_names",
     "builtin_view",
+    "cache_info",
+    "clear_cache",
     "load_model",
     "smoothed_normals",
 ]
+
+#: The model-file loader: trimesh (and the SciPy it brings) and the file formats, imported
+#: with the first model file, so that a ``builtin:`` model never loads them.
+_FILE_LOADER = "tonekit.renderer.models._loader"
 
 #: Values of ``load_model(up_axis=...)``.
 UP_AXES = ("y", "z")
@@ -86,7 +95,7 @@ def load_model(
     max_pixels: int = DEFAULT_MAX_PIXELS,
     check_memory=None,
 ) -> list[Mesh]:
-    """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
+    """Load a model file or a built-in model as a list of :class:`~tonekit.renderer.mesh.Mesh`.
 
     Parameters
     ----------
@@ -106,7 +115,7 @@ def load_model(
         - ``ant``: procedural ant, head towards +x, y up, legs along +-z, feet on
           y = -0.25, about 2.1 long (x in [-0.95, 1.14]); ellipsoid head, thorax
           and gaster, thin waist, six bent legs and two elbowed antennae made of
-          sphere-swept segments, all in one mesh (see :mod:`renderer.models._ant`).
+          sphere-swept segments, all in one mesh (see :mod:`tonekit.renderer.models._ant`).
         - ``spot`` (Keenan Crane's cow, textured), ``bunny`` (Stanford bunny,
           about 0.16 units, off-centre, as scanned), ``suzanne`` (Blender's
           monkey, with UVs): shipped files, positions exactly as stored.
@@ -136,7 +145,8 @@ def load_model(
     check_memory : callable ``(nbytes, what)``, optional
         Called before a model file is parsed with the bytes loading it reads (the file
         and, for glTF, every buffer, from sizes and the JSON alone); raises to refuse
-        (``tonekit.scene`` passes ``tonekit.budget``'s memory budget).
+        (``tonekit.scene`` passes ``tonekit.budget``'s memory budget); not called when the
+        model is kept from an earlier call (nothing is parsed).
 
     Returns
     -------
@@ -156,7 +166,7 @@ def load_model(
     Raises
     ------
     ModelError
-        (a :class:`renderer.mesh.MeshError`, hence a ``ValueError``) naming the
+        (a :class:`tonekit.renderer.mesh.MeshError`, hence a ``ValueError``) naming the
         file: file missing; unsupported extension (the message lists the
         supported ones); unreadable or corrupt file; no triangles (empty file,
         point cloud); any vertex with NaN or infinite coordinates (the message
@@ -176,6 +186,14 @@ def load_model(
 
     Notes
     -----
+    Models are loaded once per process and file version: a second call with the
+    same spec and options returns the kept model, unless the file, or a file it
+    reads (MTL, texture, glTF buffer), changed size or modification time since (see
+    :func:`cache_info`, :func:`clear_cache`). The arrays of every returned mesh are
+    read-only (they may be shared with other callers); each call returns new Mesh
+    objects, so reassigning a field of one changes nothing else. Copy an array to
+    edit it. A load that warned is not kept.
+
     Polygons (quads, n-gons) are triangulated by trimesh. File paths and
     texture names may contain spaces; textures are looked up relative to the
     MTL file, then the model file, then by base name.
@@ -188,19 +206,34 @@ def load_model(
     (2, 1.0)
     """
     crease_angle = _check_options(up_axis, crease_angle, smooth_normals, max_pixels)
+    options = (smooth_normals, up_axis, crease_angle, max_pixels)
     if isinstance(spec, str) and spec.startswith(PREFIX):
-        meshes = load_builtin(spec, smooth_normals=smooth_normals, crease_angle=crease_angle)
-    elif isinstance(spec, str | os.PathLike):
-        meshes = load_file(
-            Path(spec),
+        name = builtin_name(spec)
+
+        def load(_dependencies):
+            meshes = load_builtin(
+                name, smooth_normals=smooth_normals, crease_angle=crease_angle,
+                max_pixels=max_pixels,
+            )  # fmt: skip
+            return _to_y_up(meshes) if up_axis == "z" else meshes
+
+        return cached((PREFIX + name, *options), load, None)
+    if not isinstance(spec, str | os.PathLike):
+        raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
+    path = Path(spec)
+
+    def load(dependencies):
+        meshes = importlib.import_module(_FILE_LOADER).load_file(
+            path,
             smooth_normals=smooth_normals,
             crease_angle=crease_angle,
             max_pixels=max_pixels,
             check_memory=check_memory,
+            dependencies=dependencies,
         )
-    else:
-        raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
-    return _to_y_up(meshes) if up_axis == "z" else meshes
+        return _to_y_up(meshes) if up_axis == "z" else meshes
+
+    return cached((cache_key_path(path), *options), load, path)
 
 
 def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:
@@ -230,7 +263,9 @@ def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:
     True
     """
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"smoothed_normals: mesh must be a renderer.mesh.Mesh, got {type(mesh)}")
+        raise TypeError(
+            f"smoothed_normals: mesh must be a tonekit.renderer.mesh.Mesh, got {type(mesh)}"
+        )
     if isinstance(iterations, bool) or not isinstance(iterations, int | np.integer):
         raise ValueError(f"smoothed_normals: iterations must be an int >= 0, got {iterations!r}")
     if iterations < 0:

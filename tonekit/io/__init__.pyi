@@ -19,6 +19,7 @@ from .images import (
     write_image,
 )
 from .layers import layer_shapes, read_layers
+from .png import encode_png, png_bytes
 from .tam import load_art_maps, load_tam, write_art_maps, write_tam
 from .tone_texture import as_tone_texture, load_tone_sequence, load_tone_texture
 
@@ -32,12 +33,14 @@ __all__ = [
     "as_tone_texture",
     "atomic_path",
     "clean_stale_temps",
+    "encode_png",
     "install_signal_cleanup",
     "layer_shapes",
     "load_art_maps",
     "load_tam",
     "load_tone_sequence",
     "load_tone_texture",
+    "png_bytes",
     "read_channels",
     "read_frames",
     "read_image",

@@ -1,7 +1,7 @@
 """Textures in the studio: previews (PNG), downloads (PNG, TAM TIFF) and their QA.
 
-A texture is made by the generator registry (:func:`generators.generate`,
-:func:`generators.make_tam`) after the memory budget (:mod:`tonekit.budget`) says it fits,
+A texture is made by the generator registry (:func:`tonekit.generators.generate`,
+:func:`tonekit.generators.make_tam`) after the memory budget (:mod:`tonekit.budget`) says it fits,
 and kept in a small cache keyed by the whole request, so the QA of the texture on screen
 does not make it again. Previews are encoded in memory (8-bit by :func:`tonekit.io.to_uint`,
 the file boundary's rounding rule); downloads are written by :mod:`tonekit.io`, the same
@@ -17,7 +17,6 @@ parameters is a warning.
 
 from __future__ import annotations
 
-import io as _pyio
 import math
 import re
 import tempfile
@@ -26,12 +25,10 @@ from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
-from PIL import Image
 
 from tonekit import budget, generators, io
 from tonekit.analysis.texture_qa import TEXTURE_METRICS, texture_report, texture_verdicts
 from tonekit.generators import ParameterError
-from tonekit.io import to_uint
 
 from .errors import too_large
 from .inputs import TextureRequest, parameter_error
@@ -72,9 +69,7 @@ class _Cache:
 
 def png_bytes(image: np.ndarray) -> bytes:
     """8-bit RGBA PNG of an ``(H, W, 4)`` float image (fast compression: it is a preview)."""
-    buf = _pyio.BytesIO()
-    Image.fromarray(to_uint(image, 8), "RGBA").save(buf, "PNG", compress_level=1)
-    return buf.getvalue()
+    return io.png_bytes(image)
 
 
 def tam_strip(levels: np.ndarray) -> np.ndarray:
