@@ -3,7 +3,9 @@
 The graph is read from the source (AST), not from what an import happens to load:
 
 - every ``import`` and ``from ... import``, at module level or inside a function (a lazy
-  import is still a dependency), ``if TYPE_CHECKING:`` blocks included;
+  import is still a dependency), ``if TYPE_CHECKING:`` blocks included (for the layers:
+  a module's annotations may not name a layer above it; not for cycles, since they are
+  never imported when the program runs);
 - a lazily exporting package (``__init__.pyi`` read by ``lazy_loader.attach_stub``) depends
   on the submodules its stub names, and ``from PACKAGE import NAME`` depends on the
   submodule that defines NAME, not on the package as a whole;
@@ -77,6 +79,7 @@ class Edge:
     target: str
     line: int
     in_function: bool
+    typing_only: bool = False  # under ``if TYPE_CHECKING:``
 
 
 @dataclass
@@ -88,10 +91,11 @@ class Graph:
     #: (module, line, imported module) of the imports at module level
     module_imports: list[tuple[str, int, str]] = field(default_factory=list)
 
-    def deps(self) -> dict[str, set[str]]:
+    def deps(self, *, typing: bool = True) -> dict[str, set[str]]:
+        """Module -> the modules it imports (``typing``: with the annotation-only ones)."""
         out: dict[str, set[str]] = {m: set() for m in self.modules}
         for e in self.edges:
-            if e.target != e.source:
+            if e.target != e.source and (typing or not e.typing_only):
                 out[e.source].add(e.target)
         return out
 
@@ -176,6 +180,7 @@ class _Imports(ast.NodeVisitor):
     def __init__(self, graph: Graph, mod: Module, *, stub: bool, docstrings: set[int]):
         self.graph, self.mod, self.stub, self.docstrings = graph, mod, stub, docstrings
         self.depth = 0  # functions entered
+        self.typing = 0  # ``if TYPE_CHECKING:`` blocks entered
         self.project = sorted(graph.modules, key=len, reverse=True)
 
     def _record(self, name: str, line: int, target: str | None) -> None:
@@ -183,7 +188,9 @@ class _Imports(ast.NodeVisitor):
         where = self.graph.function_imports if in_function else self.graph.module_imports
         where.append((self.mod.name, line, name))
         if target is not None:
-            self.graph.edges.append(Edge(self.mod.name, target, line, in_function))
+            self.graph.edges.append(
+                Edge(self.mod.name, target, line, in_function, typing_only=self.typing > 0)
+            )
 
     def _scope(self, node) -> None:
         self.depth += 1
@@ -191,6 +198,19 @@ class _Imports(ast.NodeVisitor):
         self.depth -= 1
 
     visit_FunctionDef = visit_AsyncFunctionDef = visit_Lambda = _scope
+
+    def visit_If(self, node: ast.If) -> None:
+        test = node.test
+        name = test.id if isinstance(test, ast.Name) else getattr(test, "attr", None)
+        if name != "TYPE_CHECKING":
+            self.generic_visit(node)
+            return
+        self.typing += 1
+        for child in node.body:
+            self.visit(child)
+        self.typing -= 1
+        for child in node.orelse:
+            self.visit(child)
 
     def visit_Import(self, node: ast.Import) -> None:
         for alias in node.names:
@@ -369,7 +389,7 @@ def test_no_module_imports_a_layer_above_it(graph):
 
 
 def test_no_import_cycle(graph):
-    found = cycles(graph.deps())
+    found = cycles(graph.deps(typing=False))
     assert not found, "\n".join(" -> ".join(c) for c in found)
 
 
@@ -430,6 +450,13 @@ def test_the_checker_catches_a_broken_example(tmp_path):
             '"renderer": "tonekit.renderer"}\n',
             "tonekit/__init__.py": "",
             "tonekit/io.py": "from tonekit import presets\n",
+            "tonekit/scene.py": "from tonekit import shots\n",
+            "tonekit/shots.py": """
+                from typing import TYPE_CHECKING
+                if TYPE_CHECKING:  # annotations only: no cycle
+                    from tonekit.scene import Scene
+                    from tonekit.cli import render  # but still a layer above
+            """,
             "tonekit/presets.py": """
                 def load():
                     from tonekit.io import read  # a lazy import still closes a cycle
@@ -459,10 +486,13 @@ def test_the_checker_catches_a_broken_example(tmp_path):
         "layer above it [__init__.py:1]",
         "tonekit.renderer.gpu imports tonekit.generators: tonekit.renderer must not import "
         "tonekit.generators [gpu.py:1]",
+        "tonekit.shots (library) imports tonekit.cli.render (applications), a layer above it "
+        "[shots.py:5]",
         "tonekit.studio imports tonekit.cli.render: tonekit.studio must not import tonekit.cli "
         "[__init__.py:1]",
     ]
-    assert cycles(graph.deps()) == [["tonekit.io", "tonekit.presets", "tonekit.io"]]
+    assert cycles(graph.deps(typing=False)) == [["tonekit.io", "tonekit.presets", "tonekit.io"]]
+    assert ["tonekit.scene", "tonekit.shots", "tonekit.scene"] in cycles(graph.deps())
     bad = function_import_violations(graph)
     assert bad == [
         "tonekit.presets:3 imports tonekit.io inside a function (only optional extras may be)",

@@ -27,7 +27,7 @@ class Geometry:
     ``positions`` (N, 3) float64, ``faces`` (M, 3) int64 into them; per vertex ``uvs``
     (N, 2), ``colors`` (N, 4) RGBA in [0, 1] (sRGB) and the file's ``normals`` (N, 3),
     each or None; ``face_colors`` (M, 4) or None; ``texture`` (H, W, 4) float32 or None;
-    ``base_color`` RGBA (4,) float64.
+    ``base_color`` RGBA (4,) float64; ``material`` the file's material name ("" if none).
     """
 
     positions: np.ndarray
@@ -38,6 +38,7 @@ class Geometry:
     normals: np.ndarray | None = None
     texture: np.ndarray | None = None
     base_color: np.ndarray = field(default_factory=lambda: np.ones(4))
+    material: str = ""
 
 
 def unit_normals(n: np.ndarray | None, count: int) -> np.ndarray | None:
@@ -154,4 +155,5 @@ def build_mesh(
         texture=geometry.texture,
         base_color=tuple(float(c) for c in geometry.base_color),
         name=label,
+        material=geometry.material,
     )

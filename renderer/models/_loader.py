@@ -239,7 +239,14 @@ def read_geometry(
         normals=_file_normals(geom),
         texture=visual.texture,
         base_color=np.asarray(visual.base_color, dtype=np.float64),
+        material=_material_name(vis),
     )
+
+
+def _material_name(vis) -> str:
+    """The name of a visual's material (OBJ ``usemtl``, glTF ``materials[].name``), or ""."""
+    name = getattr(getattr(vis, "material", None), "name", None)
+    return name if isinstance(name, str) else ""
 
 
 _OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t][^\n#]*?(?<=[ \t/])[-+]?0+(?=[/ \t\r#]|$)", re.M)

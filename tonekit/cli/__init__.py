@@ -31,7 +31,7 @@ _COMMANDS = {
     "render": (
         "tonekit.cli.render",
         "render",
-        "Render MODEL (a file or builtin:NAME) with a tone texture.",
+        "Render MODEL (a file or builtin:NAME) with a tone texture, or a scene (SCENE.toml).",
     ),
     "shade": (
         "tonekit.cli.shade",

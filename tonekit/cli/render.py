@@ -30,6 +30,7 @@ from ._common import OneLineCommand
 from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
+from .render_scene import render_scene_file
 
 #: Outputs that hold several frames.
 _ANIMATION_EXTS = (".gif", ".mp4", ".tif", ".tiff", ".exr")
@@ -44,8 +45,11 @@ class RenderRequest:
     output: str
     aov: str | None = None
     frames: int | None = None  # --frames: an animation of that many frames
+    fps: float | None = None
     quiet: bool = False
     max_memory: str | None = None
+    workers: int | None = None  # a scene's shot: local worker processes
+    scheduler: str | None = None  # a scene's shot: a dask.distributed scheduler
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> RenderRequest:
@@ -55,9 +59,17 @@ class RenderRequest:
             output=params["output"],
             aov=params["aov"],
             frames=params["frames"],
+            fps=params["fps"],
             quiet=params["quiet"],
             max_memory=params["max_memory"],
+            workers=params["workers"],
+            scheduler=params["scheduler"],
         )
+
+    @property
+    def is_scene_file(self) -> bool:
+        """MODEL is a scene file (``SCENE.toml``): several objects, each with its own look."""
+        return self.scene.model is not None and self.scene.model.lower().endswith(".toml")
 
 
 @click.command(cls=OneLineCommand)
@@ -92,11 +104,25 @@ class RenderRequest:
 )
 @max_memory_option
 @quiet_option
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="A scene's shot: render its frames in N local worker processes (tonekit[cluster]).",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="A scene's shot: render its frames on this dask.distributed scheduler.",
+)
 def render(**params):
-    """Render MODEL (a file or builtin:NAME) with a tone texture.
+    """Render MODEL (a file or builtin:NAME) with a tone texture, or a scene (SCENE.toml).
 
     The options override a preset: --preset NAME, else 'default' (a cel ramp, x = N.L,
-    full detail). Options not given keep the preset's values.
+    full detail). Options not given keep the preset's values. A SCENE.toml file draws its
+    objects, each with its own preset and look (see tonekit.scenes); --frames N renders its
+    shot, here or on Dask workers (--workers, --scheduler).
 
     \b
     Examples:
@@ -104,10 +130,17 @@ def render(**params):
       tonekit render builtin:bunny -o bunny.png --preset hatching --no-blend
       tonekit render builtin:sphere -o holo.gif --generator hologram --frames 24
       tonekit render --preset hologram -o holo.png --alpha naive
+      tonekit render scene.toml -o 'shot/f.####.png' --frames 240 --workers 4
     """
     p = Params(params)
     req = RenderRequest.from_params(p)
     p.check_all_read()
+    if req.is_scene_file:
+        render_scene_file(req)
+        return
+    for option, value in (("--workers", req.workers), ("--scheduler", req.scheduler)):
+        if value is not None:
+            raise click.UsageError(f"{option}: renders a scene's shot (SCENE.toml)")
     run_render(req)
 
 

@@ -22,6 +22,8 @@ import click
 
 from tonekit import budget
 from tonekit.camera_options import FIXED
+from tonekit.frames import PATTERN as _PATTERN
+from tonekit.frames import expand, is_pattern
 from tonekit.outputs import clean_leftovers
 from tonekit.shading import ShadeJob, run_jobs
 
@@ -29,22 +31,6 @@ from ._common import OneLineCommand
 from ._options import PASSES_MAP_OPTION, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
 from ._scene_options import camera_options, given_camera, light_option
-
-_PATTERN = re.compile(r"#+|%0?(\d*)d")
-
-
-def expand(pattern: str, frame: int) -> str:
-    """``shot/p.####.exr`` or ``shot/p.%04d.exr`` at ``frame`` -> ``shot/p.0012.exr``."""
-
-    def sub(m):
-        width = len(m.group(0)) if m.group(0).startswith("#") else int(m.group(1) or 0)
-        return f"{frame:0{width}d}"
-
-    return _PATTERN.sub(sub, pattern, count=1)
-
-
-def is_pattern(path: str) -> bool:
-    return _PATTERN.search(path) is not None
 
 
 def parse_frames(text: str) -> list[int]:
