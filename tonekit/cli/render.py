@@ -13,6 +13,7 @@ outputs are checked before any work and written together at the end, or not at a
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,8 +31,10 @@ from ._common import OneLineCommand
 from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
-from .render_scene import render_scene_file
 
+#: The module that renders a scene file (SCENE.toml: tonekit.scenes, shots on Dask),
+#: imported only for one: a model's render does not pay for it.
+_SCENE_FILE = "tonekit.cli.render_scene"
 #: Outputs that hold several frames.
 _ANIMATION_EXTS = (".gif", ".mp4", ".tif", ".tiff", ".exr")
 
@@ -136,7 +139,7 @@ def render(**params):
     req = RenderRequest.from_params(p)
     p.check_all_read()
     if req.is_scene_file:
-        render_scene_file(req)
+        importlib.import_module(_SCENE_FILE).render_scene_file(req)
         return
     for option, value in (("--workers", req.workers), ("--scheduler", req.scheduler)):
         if value is not None:
