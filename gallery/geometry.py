@@ -16,6 +16,7 @@ use it, and the renders are built elsewhere.
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 #: Sample points per pixel whose triangles are candidates in :func:`mesh_normals` (first pass).
 _CANDIDATES = 8
@@ -65,8 +66,6 @@ class _MeshIndex:
     a k-d tree of points spread over every triangle, each point knowing its triangle."""
 
     def __init__(self, model):
-        from scipy.spatial import cKDTree
-
         pos, nrm = [], []
         for mesh in model:
             idx = np.asarray(mesh.indices, np.int64)
@@ -234,7 +233,8 @@ def mesh_normals(frame, camera, model, *, mask=None) -> tuple[np.ndarray, np.nda
 
 
 def light_vectors(light, positions: np.ndarray) -> np.ndarray:
-    """(H, W, 3) unit vectors from each surface point toward ``light`` (a renderer.Light)."""
+    """(H, W, 3) unit vectors from each surface point toward ``light`` (a
+    :class:`tonekit.renderer.Light`)."""
     if light.kind == "directional":
         return np.broadcast_to(np.asarray(light.vector, np.float64), positions.shape)
     v = np.asarray(light.vector)[None, None, :] - positions

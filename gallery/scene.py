@@ -22,6 +22,8 @@ from typing import Any
 from tonekit import tomlfile
 from tonekit.schema import REQUIRED, Key, SchemaError, check_table, shape_key, unknown, vector_key
 
+from . import signatures
+
 
 class SceneError(SchemaError):
     """A gallery scene file (or gallery option) holds a bad key or value."""
@@ -60,7 +62,7 @@ _SCENE = {
     ),
     "texture_shape": shape_key(None, "[height, width] of the tone texture"),
     "seed": Key("int", None, "texture seed (default: the preset's)", low=0),
-    "signature": Key("str", REQUIRED, "signature function in gallery.signatures"),
+    "signature": Key("str", REQUIRED, "signature function in tonekit.gallery.signatures"),
     "overrides": Key("free", {}, "preset overrides for every render (dotted keys)"),
     "depth_range": Key(
         "choice",
@@ -241,8 +243,6 @@ def _relative(name: str, scene_path: Path) -> str:
 
 def load_scene(name_or_path) -> Scene:
     """Load and validate a scene: ``"fig12"`` (shipped) or a path to a ``.toml`` file."""
-    from . import signatures
-
     s = str(name_or_path)
     path = Path(s) if (s.endswith(".toml") or "/" in s) else SCENE_DIR / f"{s}.toml"
     if not path.is_file():

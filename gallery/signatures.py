@@ -7,7 +7,7 @@ no threshold lives here. Every measurement goes through
 :mod:`tonekit.analysis`.
 
 A value that checks a shader formula is recomputed from the model's geometry
-(:func:`gallery.geometry.mesh_normals`: the mesh's own normals at each pixel's
+(:func:`tonekit.gallery.geometry.mesh_normals`: the mesh's own normals at each pixel's
 surface point), not from an AOV the shader wrote from the same inputs, so the
 check can fail when the shader is wrong.
 """
@@ -16,9 +16,16 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from skimage.color import rgb2lab
+from skimage.measure import label, regionprops
+from skimage.morphology import skeletonize
 from tonekit.generators.color import linear_to_srgb, srgb_to_linear
+from tonekit.renderer.camera import Light
+from tonekit.renderer.gbuffer import MIXED_NORMAL_LENGTH
 
 from tonekit import analysis as an
+from tonekit import generators
+from tonekit.presets import load_preset
 
 from .geometry import (
     angle_of_view,
@@ -114,7 +121,7 @@ def lambert_x(frame, camera, lights, source: str, normals) -> np.ndarray:
 
 
 def geometry_normals(rendered, frame, mask) -> np.ndarray:
-    """The model's own normals at the pixels of ``mask`` (see :mod:`gallery.geometry`)."""
+    """The model's own normals at the pixels of ``mask`` (see :mod:`tonekit.gallery.geometry`)."""
     return mesh_normals(frame, rendered.camera, rendered.model, mask=mask)[0]
 
 
@@ -130,8 +137,6 @@ def light_term(rendered, frame) -> np.ndarray:
 
 def chromatic(image, mask, min_chroma: float) -> np.ndarray:
     """Pixels of ``mask`` whose CIELAB chroma is at least ``min_chroma``."""
-    from skimage.color import rgb2lab
-
     lab = rgb2lab(np.clip(image[..., :3], 0.0, 1.0))
     return mask & (np.hypot(lab[..., 1], lab[..., 2]) >= min_chroma)
 
@@ -176,8 +181,6 @@ def _far_fade(frame, mask, far_share: float) -> dict:
 def requested_levels(preset) -> int:
     """The band count the preset's texture recipe asks for (its ``levels``, else the
     generator's default): read from the recipe, not from the texture made of it."""
-    from tonekit import generators
-
     t = preset.to_dict()["texture"]
     if t.get("generator") is None:
         raise an.AnalysisError("tone_levels: the texture is a file; give [signature] levels")
@@ -383,8 +386,6 @@ def inverse_lighting(renders, *, reference_preset: str = "classic_toon", rim: in
     with the reference look's x for those lights: near 0 only when the render's lights
     (and tone source) are the reference's, whatever its light tables say.
     """
-    from tonekit.presets import load_preset
-
     r = renders["main"]
     fr = r.frame
     m = interior(coverage(fr), rim)
@@ -634,9 +635,6 @@ def passes_shading(renders, *, light, rim: int = 1):
     recomputed here from the passes themselves (normal, depth, diffuse colour) and the
     scene's own light (``light``: the world direction toward the sun, as the passes'
     camera file gives it), not read from tonekit's shader."""
-    from tonekit.renderer import Light
-    from tonekit.renderer.gbuffer import MIXED_NORMAL_LENGTH
-
     sun = [Light.directional(tuple(light))]
     x_err, d_err, c_err = [], [], []
     for r in renders.values():
@@ -648,7 +646,7 @@ def passes_shading(renders, *, light, rim: int = 1):
         n = gb.normal.astype(np.float64)
         length = np.linalg.norm(n, axis=-1)
         # pixels whose filtered normal is one surface's (an average across an occlusion edge
-        # takes a neighbour's normal: renderer.gbuffer.MIXED_NORMAL_LENGTH)
+        # takes a neighbour's normal: tonekit.renderer.gbuffer.MIXED_NORMAL_LENGTH)
         one_surface = length / np.maximum(cov, 1e-6) >= MIXED_NORMAL_LENGTH
         inside = interior(cov >= 1.0, rim + 1) & one_surface
         n /= np.maximum(length[..., None], 1e-12)
@@ -764,8 +762,6 @@ def orbit_kept(r1, r2, *, rim: int, ink_luma: float, depth_tol: float) -> tuple[
 def stroke_width(frame, mask, ink_luma: float, pct: float) -> float:
     """Stroke width in pixels at the ``pct`` percentile: ``2 d - 1`` at the ink's skeleton
     pixels inside ``mask``, d the distance transform of the ink (to the nearest paper)."""
-    from skimage.morphology import skeletonize
-
     ink = tam_ink(frame, coverage(frame), ink_luma)
     dist = cv2.distanceTransform(ink.astype(np.uint8), cv2.DIST_L2, 5)
     skel = skeletonize(ink) & mask
@@ -796,8 +792,6 @@ def dot_shapes(rendered, mask, ink_luma: float, radius: float, min_area: int):
     texels at the blob's pixels per texel, from its depth and the pattern scale; the
     radius of a disc is 2 sqrt of its covariance's eigenvalue, less the pixel's own 1/12),
     and the number of dots measured."""
-    from skimage.measure import label, regionprops
-
     fr = rendered.frame
     cam = rendered.camera
     h = fr.aovs["depth"].shape[0]
@@ -832,7 +826,7 @@ def dot_shapes(rendered, mask, ink_luma: float, radius: float, min_area: int):
 def tone_curve(rendered, mask, *, bins: int, min_pixels: int):
     """Mean darkness over white in ``bins`` equal x bins against the art map's own darkness
     there: each pixel's expectation is the (V, L) table of
-    :meth:`renderer.TonalArtMap.level_darkness` interpolated at the level position
+    :meth:`tonekit.renderer.TonalArtMap.level_darkness` interpolated at the level position
     ``t = (1 - x)(L - 1)`` and the row position ``r = (1 - D)(V - 1)`` (the art map's
     sampling contract, linear in premultiplied colour as the darkness over white is).
 

@@ -1,7 +1,7 @@
 """What a frame of several objects draws: :class:`Drawable` items, each meshes with one look.
 
 A scene (``tonekit.scenes``) turns each of its objects (or each of an object's materials
-that has a look of its own) into a :class:`Drawable`; :meth:`renderer.Renderer.render_scene`
+that has a look of its own) into a :class:`Drawable`; :meth:`tonekit.renderer.Renderer.render_scene`
 draws them all in one frame, one depth buffer, each with its own program and tone texture.
 Drawables that share a look and a tone texture are drawn as one batch (one program setup,
 their meshes one after the other), see :func:`batches`.
@@ -30,8 +30,8 @@ class Drawable:
     ----------
     meshes : tuple of Mesh, world-space vertices (the object's transform applied).
     tone : the tone texture ((H, W, 4) or (F, H, W, 4) float) or tonal art map the look samples.
-    look : renderer.Look (its background, samples and outline are the frame's instead:
-        :class:`renderer.plan.FrameSettings`).
+    look : tonekit.renderer.Look (its background, samples and outline are the frame's instead:
+        :class:`tonekit.renderer.plan.FrameSettings`).
     object : the index the AOV ``object`` holds where these meshes are nearest.
     name : unique in a frame (a scene: the object's name, ``name/material`` for one of its
         materials' own looks).
@@ -63,11 +63,13 @@ class Drawable:
         if not isinstance(meshes, Sequence) or not meshes:
             raise RendererError(f"drawable {self.name!r}: meshes must be a non-empty list of Mesh")
         if not all(isinstance(m, Mesh) for m in meshes):
-            raise RendererError(f"drawable {self.name!r}: meshes must be renderer.Mesh objects")
+            raise RendererError(
+                f"drawable {self.name!r}: meshes must be tonekit.renderer.Mesh objects"
+            )
         object.__setattr__(self, "meshes", tuple(meshes))
         if not isinstance(self.look, Look):
             raise RendererError(
-                f"drawable {self.name!r}: look must be a renderer.Look, got "
+                f"drawable {self.name!r}: look must be a tonekit.renderer.Look, got "
                 f"{type(self.look).__name__}"
             )
         if isinstance(self.object, bool) or not isinstance(self.object, int | np.integer):

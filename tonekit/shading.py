@@ -1,18 +1,20 @@
 """Frames as tasks: in this process, local workers, or a Dask cluster (:func:`run_tasks`).
 
 A frame of ``tonekit shade`` is one :class:`ShadeJob`: read its passes, find its
-camera, shade them with the preset's look (:meth:`renderer.Renderer.shade`) and write
+camera, shade them with the preset's look (:meth:`tonekit.renderer.Renderer.shade`) and write
 its outputs (all of a frame's outputs are committed together, or none). Frames are
 independent, so :func:`run_jobs` runs them in order here, or as tasks on
 ``dask.distributed`` workers (``--workers N`` starts a ``LocalCluster`` of N processes;
 ``--scheduler ADDRESS`` uses a running one): each worker process keeps one EGL
-context (one :class:`renderer.Renderer` per image size), and the bytes written are
+context (one :class:`tonekit.renderer.Renderer` per image size), and the bytes written are
 the same as a local run's. :func:`run_tasks` is the runner itself, which ``tonekit render``'s
 shots of a scene use too (:mod:`tonekit.scenes.shot`).
 """
 
 from __future__ import annotations
 
+import asyncio
+import concurrent.futures
 import contextlib
 import logging
 import os
@@ -22,7 +24,18 @@ from pathlib import Path
 
 import numpy as np
 
-from tonekit.errors import BudgetError, TonekitError
+from tonekit import io
+from tonekit.errors import BudgetError, TonekitError, user_error_types
+from tonekit.outputs import Outputs
+from tonekit.passes import (
+    camera_from_json,
+    camera_to_attributes,
+    read_passes,
+    sidecar_camera,
+    to_gbuffer,
+)
+from tonekit.progress import progress
+from tonekit.renderer import Camera, Renderer, RendererError
 
 #: One renderer per image size in each process (an EGL context is costly to make).
 _RENDERERS: dict = {}
@@ -48,9 +61,6 @@ class ShadeJob:
 
 
 def _camera_for(job: ShadeJob, passes):
-    from tonekit.passes import camera_from_json, sidecar_camera
-    from tonekit.renderer import Camera, RendererError
-
     c = job.camera
     if c.get("camera_json"):
         camera, size = camera_from_json(c["camera_json"])
@@ -88,9 +98,7 @@ def _camera_for(job: ShadeJob, passes):
 
 
 def renderer_for(size):
-    """This process's :class:`renderer.Renderer` of ``size`` (made once, kept)."""
-    from tonekit.renderer import Renderer
-
+    """This process's :class:`tonekit.renderer.Renderer` of ``size`` (made once, kept)."""
     r = _RENDERERS.get(size)
     if r is None:
         r = _RENDERERS[size] = Renderer(size=size)
@@ -99,11 +107,6 @@ def renderer_for(size):
 
 def shade_frame(job: ShadeJob, preset, tone: np.ndarray) -> str:
     """Shade one frame and write its outputs; returns the output path."""
-    from tonekit import io
-    from tonekit.outputs import Outputs
-    from tonekit.passes import camera_to_attributes, read_passes, to_gbuffer
-    from tonekit.renderer import RendererError
-
     try:
         passes = read_passes(
             job.passes,
@@ -266,8 +269,6 @@ def run_tasks(
     naming the job (``name_of(job)``); a bug raises its traceback; workers that die end it
     as ``error``, naming the jobs not ``verb``.
     """
-    from tonekit.progress import progress
-
     jobs = list(jobs)
     if not jobs:
         return []
@@ -336,8 +337,6 @@ class FrameFailure:
 
 def _run_task(task, job, name: str, shared: dict):
     """``task(job, **shared)`` on a worker: its result, or a :class:`FrameFailure`."""
-    from tonekit.errors import user_error_types
-
     try:
         return task(job, **shared)
     except user_error_types() as exc:
@@ -355,9 +354,6 @@ def _cluster_errors() -> tuple[type[BaseException], ...]:
     """What Dask raises when its workers or its connections die (not a frame's error: those
     come back as :class:`FrameFailure`): a task whose workers kept dying, a future the
     scheduler cancelled or forgot, a closed comm, a nanny that could not start a worker."""
-    import asyncio
-    import concurrent.futures
-
     from distributed import KilledWorker
     from distributed.comm.core import CommClosedError
 

@@ -1,11 +1,13 @@
 """Mesh loading and built-in models: files and ``builtin:NAME`` specs to lists of Mesh.
 
-Pure NumPy + trimesh; no GL. A *model* is a ``list[Mesh]``, one Mesh per
-sub-mesh / material (see :mod:`renderer.mesh`).
+Pure NumPy + trimesh, for model files only (the built-ins are procedural or shipped as
+NumPy arrays: a ``builtin:`` model does not import trimesh); no GL. A *model* is a
+``list[Mesh]``, one Mesh per sub-mesh / material (see :mod:`tonekit.renderer.mesh`).
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from pathlib import Path
 
@@ -15,7 +17,7 @@ from ..mesh import Mesh
 from ._builtins import PREFIX, builtin_name, builtin_names, builtin_view, load_builtin
 from ._cache import cache_info, cache_key_path, cached, clear_cache
 from ._errors import ModelError, ModelWarning
-from ._loader import SUPPORTED_EXTENSIONS, load_file
+from ._formats import SUPPORTED_EXTENSIONS
 from ._materials import DEFAULT_MAX_PIXELS
 from ._normals import DEFAULT_CREASE_ANGLE, smoothed_vertex_normals
 
@@ -33,6 +35,10 @@ __all__ = [
     "load_model",
     "smoothed_normals",
 ]
+
+#: The model-file loader: trimesh (and the SciPy it brings) and the file formats, imported
+#: with the first model file, so that a ``builtin:`` model never loads them.
+_FILE_LOADER = "tonekit.renderer.models._loader"
 
 #: Values of ``load_model(up_axis=...)``.
 UP_AXES = ("y", "z")
@@ -90,7 +96,7 @@ def load_model(
     max_pixels: int = DEFAULT_MAX_PIXELS,
     check_memory=None,
 ) -> list[Mesh]:
-    """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
+    """Load a model file or a built-in model as a list of :class:`~tonekit.renderer.mesh.Mesh`.
 
     Parameters
     ----------
@@ -110,7 +116,7 @@ def load_model(
         - ``ant``: procedural ant, head towards +x, y up, legs along +-z, feet on
           y = -0.25, about 2.1 long (x in [-0.95, 1.14]); ellipsoid head, thorax
           and gaster, thin waist, six bent legs and two elbowed antennae made of
-          sphere-swept segments, all in one mesh (see :mod:`renderer.models._ant`).
+          sphere-swept segments, all in one mesh (see :mod:`tonekit.renderer.models._ant`).
         - ``spot`` (Keenan Crane's cow, textured), ``bunny`` (Stanford bunny,
           about 0.16 units, off-centre, as scanned), ``suzanne`` (Blender's
           monkey, with UVs): shipped files, positions exactly as stored.
@@ -161,7 +167,7 @@ def load_model(
     Raises
     ------
     ModelError
-        (a :class:`renderer.mesh.MeshError`, hence a ``ValueError``) naming the
+        (a :class:`tonekit.renderer.mesh.MeshError`, hence a ``ValueError``) naming the
         file: file missing; unsupported extension (the message lists the
         supported ones); unreadable or corrupt file; no triangles (empty file,
         point cloud); any vertex with NaN or infinite coordinates (the message
@@ -218,7 +224,7 @@ def load_model(
     path = Path(spec)
 
     def load(dependencies):
-        meshes = load_file(
+        meshes = importlib.import_module(_FILE_LOADER).load_file(
             path,
             smooth_normals=smooth_normals,
             crease_angle=crease_angle,
@@ -258,7 +264,9 @@ def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:
     True
     """
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"smoothed_normals: mesh must be a renderer.mesh.Mesh, got {type(mesh)}")
+        raise TypeError(
+            f"smoothed_normals: mesh must be a tonekit.renderer.mesh.Mesh, got {type(mesh)}"
+        )
     if isinstance(iterations, bool) or not isinstance(iterations, int | np.integer):
         raise ValueError(f"smoothed_normals: iterations must be an int >= 0, got {iterations!r}")
     if iterations < 0:

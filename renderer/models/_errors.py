@@ -13,7 +13,7 @@ from ..mesh import MeshError
 class ModelError(MeshError):
     """A model cannot be loaded: missing, unsupported, corrupt, empty or non-finite.
 
-    A subclass of :class:`renderer.mesh.MeshError` (itself a ``ValueError``), so
+    A subclass of :class:`tonekit.renderer.mesh.MeshError` (itself a ``ValueError``), so
     callers that catch ``MeshError`` for bad input catch this too. The message
     always names the file (or the ``builtin:`` spec).
     """

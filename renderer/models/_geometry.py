@@ -1,4 +1,4 @@
-"""One geometry's plain arrays to a :class:`renderer.mesh.Mesh`: the loaders' common half.
+"""One geometry's plain arrays to a :class:`tonekit.renderer.mesh.Mesh`: the loaders' common half.
 
 A file loader (trimesh, :mod:`._loader`) and the shipped built-ins (binary ``.npz``,
 :mod:`._builtins`) both read a model into a :class:`Geometry`, the arrays exactly as the

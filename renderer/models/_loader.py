@@ -1,4 +1,4 @@
-"""Load model files (OBJ+MTL, PLY, STL, glTF/GLB) into :class:`renderer.mesh.Mesh` lists.
+"""Load model files (OBJ+MTL, PLY, STL, glTF/GLB) into :class:`tonekit.renderer.mesh.Mesh` lists.
 
 Through trimesh with ``process=False``: positions stay exactly as stored (no
 vertex merging, no recentring or rescaling), face order is kept. trimesh's
@@ -18,19 +18,18 @@ from pathlib import Path
 from urllib.parse import unquote
 
 import numpy as np
+import PIL.Image
 import trimesh
 from trimesh.visual.color import ColorVisuals
-from trimesh.visual.material import PBRMaterial, SimpleMaterial
+from trimesh.visual.material import PBRMaterial, SimpleMaterial, color_image
 from trimesh.visual.texture import TextureVisuals
 
 from ..mesh import Mesh
 from . import _materials
 from ._errors import ModelError, warn
+from ._formats import SUPPORTED_EXTENSIONS
 from ._geometry import Geometry, build_mesh, check_arrays
 from ._normals import DEFAULT_CREASE_ANGLE
-
-#: File extensions :func:`load_file` reads (lower case, with the dot).
-SUPPORTED_EXTENSIONS = (".glb", ".gltf", ".obj", ".ply", ".stl")
 
 #: Python module -> the package to install for it, for "needs package X" messages.
 _PIP_NAMES = {"PIL": "pillow", "DracoPy": "DracoPy", "yaml": "pyyaml", "lxml": "lxml"}
@@ -178,7 +177,7 @@ def _texture_visual(
             if image is None and texture_path is not None:
                 # trimesh could not resolve it (options in map_Kd, odd paths): load it here.
                 out.texture = _materials.load_image(texture_path, path, max_pixels)
-    if image is not None and not _materials.is_placeholder_image(image):
+    if image is not None and not is_placeholder_image(image):
         # trimesh's PIL images are still lazy (header only): check before decoding.
         if hasattr(image, "size"):
             _materials.check_image_size(image.size, max_pixels, f"of '{label}'", path)
@@ -377,7 +376,7 @@ def load_file(
     check_memory=None,
     dependencies: list[Path] | None = None,
 ) -> list[Mesh]:
-    """Load a model file; see :func:`renderer.models.load_model` for the rules.
+    """Load a model file; see :func:`tonekit.renderer.models.load_model` for the rules.
 
     ``file_normals=False`` ignores normals stored in the file and computes them.
     ``default_crease`` is the crease angle for meshes without (used) normals when
@@ -411,3 +410,14 @@ def load_file(
             stacklevel=3,
         )
     return meshes
+
+
+def is_placeholder_image(image) -> bool:
+    """True for trimesh's stand-in texture (``empty_material``: 2x2 uniform grey).
+
+    trimesh attaches it to meshes that have UVs but no material (PLY, OBJ
+    without MTL); it is not part of the file and must not tint the model.
+    """
+    if not isinstance(image, PIL.Image.Image) or image.size != (2, 2):
+        return False
+    return np.array_equal(np.asarray(image.convert("RGBA")), np.asarray(color_image()))

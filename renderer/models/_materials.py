@@ -284,19 +284,6 @@ def image_to_float(image: Image.Image | np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a[:, :, :4], dtype=np.float32)
 
 
-def is_placeholder_image(image: Image.Image) -> bool:
-    """True for trimesh's stand-in texture (``empty_material``: 2x2 uniform grey).
-
-    trimesh attaches it to meshes that have UVs but no material (PLY, OBJ
-    without MTL); it is not part of the file and must not tint the model.
-    """
-    from trimesh.visual.material import color_image
-
-    if not isinstance(image, Image.Image) or image.size != (2, 2):
-        return False
-    return np.array_equal(np.asarray(image.convert("RGBA")), np.asarray(color_image()))
-
-
 def check_image_size(size, max_pixels: int, source: str, model_path: Path) -> None:
     """Raise :class:`ModelError` when a ``(width, height)`` image is over ``max_pixels``."""
     w, h = (int(v) for v in size)

@@ -1,48 +1,30 @@
-"""Command-line options built from the Look table (``renderer.look.LOOK_FIELDS``).
+"""Command-line options built from the Look table (``tonekit.renderer.look.LOOK_FIELDS``).
 
 One option per Look field (and per outline field), with its type, choices and help
-from the table; every option defaults to "not given", so that the options are
-overrides of a preset (:func:`look_changes`). A new Look field becomes an option of
-``tonekit render`` (and of every command that takes a look) without code here.
+from the table; a number or a colour is parsed and checked by the field's own
+descriptor. Every option defaults to "not given", so that the options are overrides of
+a preset: :class:`LookOptions` holds the ones given, and :func:`look_changes` turns them
+into preset overrides. A new Look field becomes an option of ``tonekit render`` (and of
+every command that takes a look) without code here.
 """
 
 from __future__ import annotations
 
-import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
 
 import click
 
-from tonekit.renderer.look import LOOK_FIELDS, OUTLINE_FIELDS, Field
+from tonekit.renderer.look import FIELD, LOOK_FIELDS, OUTLINE_FIELD, OUTLINE_FIELDS, Field
 from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
 
-from ._options import split_assignment
+from ._options import DescriptorType, split_assignment
 
 
 def _dest(f: Field, prefix: str = "look") -> str:
     return f"{prefix}__{f.name}"
-
-
-def parse_color(text: str, *, option: str, sizes=(3, 4)) -> tuple[float, ...]:
-    """``R,G,B[,A]`` in [0, 1], ``#RRGGBB[AA]``, or ``transparent`` (when alpha is allowed)."""
-    t = text.strip().lower()
-    rgba = 4 in sizes
-    forms = "R,G,B" + ("[,A]" if rgba else "") + " in [0, 1], #RRGGBB" + ("[AA]" if rgba else "")
-    if rgba and t == "transparent":
-        return (1.0, 1.0, 1.0, 0.0)
-    if t.startswith("#"):
-        digits = "|".join(f"[0-9a-f]{{{2 * n}}}" for n in sizes)
-        if not re.fullmatch(f"#({digits})", t):
-            raise click.BadParameter(f"{text!r}: expected {forms}", param_hint=option)
-        vals = [int(t[i : i + 2], 16) / 255.0 for i in range(1, len(t), 2)]
-    else:
-        try:
-            vals = [float(v) for v in t.split(",")]
-        except ValueError:
-            vals = []
-        if len(vals) not in sizes or not all(0.0 <= v <= 1.0 for v in vals):
-            more = " or 'transparent'" if rgba else ""
-            raise click.BadParameter(f"{text!r}: expected {forms}{more}", param_hint=option)
-    return tuple(vals)
 
 
 def _params_help() -> str:
@@ -65,11 +47,10 @@ def _option(f: Field, dest: str):
     if f.kind in ("bool", "table"):  # table: the outline, on or off
         flag = f.option[2:]
         return click.option(f"{f.option}/--no-{flag}", dest, default=None, help=help_)
-    if f.kind == "float":
-        return click.option(f.option, dest, type=float, default=None, help=help_)
-    if f.kind == "color":
-        meta = "R,G,B" + ("[,A]" if f.alpha else "")
-        return click.option(f.option, dest, default=None, metavar=meta, help=help_)
+    if f.kind in ("float", "color"):  # parsed and checked by the field's own descriptor
+        meta = {"float": "FLOAT", "color": "R,G,B" + ("[,A]" if f.alpha else "")}[f.kind]
+        kind = DescriptorType(f, auto="auto")  # "auto": the data form of an automatic value
+        return click.option(f.option, dest, type=kind, default=None, metavar=meta, help=help_)
     if f.kind == "free":  # the detail source's parameters
         return click.option(f.option, dest, multiple=True, metavar="KEY=VALUE", help=_params_help())
     raise AssertionError(f.kind)
@@ -85,6 +66,43 @@ def look_options(func):
     return func
 
 
+@dataclass(frozen=True)
+class LookOptions:
+    """The look options given on the command line (every other field keeps the preset's).
+
+    ``fields``: Look field name -> the value as click parsed it (``--alpha naive`` ->
+    ``{"alpha": "naive"}``); ``params``: the ``--param KEY=VALUE`` texts; ``outline``:
+    ``--outline`` (True), ``--no-outline`` (False) or neither (None); ``outline_fields``:
+    outline field name -> value (``--outline-width 2`` -> ``{"width": 2.0}``).
+    """
+
+    fields: Mapping[str, Any] = field(default_factory=dict)
+    params: tuple[str, ...] = ()
+    outline: bool | None = None
+    outline_fields: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "fields", MappingProxyType(dict(self.fields)))
+        object.__setattr__(self, "outline_fields", MappingProxyType(dict(self.outline_fields)))
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> LookOptions:
+        """The look options of a command's parsed ``params`` (see :func:`look_options`)."""
+        fields, texts, outline = {}, (), None
+        for f in LOOK_FIELDS:
+            raw = params[_dest(f)]
+            if f.kind == "free":  # --param KEY=VALUE: the detail source's parameters
+                texts = tuple(raw or ())
+            elif f.kind == "table":  # --outline/--no-outline
+                outline = raw
+            elif raw is not None:
+                fields[f.name] = raw
+        sub = {
+            f.name: raw for f in OUTLINE_FIELDS if (raw := params[_dest(f, "outline")]) is not None
+        }
+        return cls(fields=fields, params=texts, outline=outline, outline_fields=sub)
+
+
 def _value(f: Field, raw):
     """A given option's value in the Look's data form."""
     if f.kind == "choice":
@@ -92,7 +110,7 @@ def _value(f: Field, raw):
             return "none"
         return next(c for c in f.choices if str(c) == raw)
     if f.kind == "color":
-        return list(parse_color(raw, option=f.option, sizes=(3, 4) if f.alpha else (3,)))
+        return list(raw)
     return raw
 
 
@@ -103,6 +121,9 @@ def _param_value(text: str):
     except ValueError:
         return value  # a name (highlight_model) or "auto"; the Look table checks it
 
+
+#: The Look field of ``--param KEY=VALUE`` (the detail source's and shape's parameters).
+_PARAMS_FIELD = next(f for f in LOOK_FIELDS if f.kind == "free")
 
 #: Parameters that belong to a shape, not to a detail source.
 _SHAPE_PARAMS = frozenset(p.name for s in SHAPE_TABLE for p in s.params)
@@ -125,7 +146,7 @@ def _restart_params(changes: dict, preset_look) -> dict:
     return out
 
 
-def look_changes(opts: dict, *, preset_outline, preset_look=None) -> tuple[dict, dict]:
+def look_changes(look: LookOptions, *, preset_outline, preset_look=None) -> tuple[dict, dict]:
     """(preset overrides, {preset key: option}) for the look options that were given.
 
     ``preset_outline`` is the preset's outline in data form (None when it has none), so
@@ -135,25 +156,22 @@ def look_changes(opts: dict, *, preset_outline, preset_look=None) -> tuple[dict,
     """
     changes: dict = {}
     origin: dict = {}
-    for f in LOOK_FIELDS:
-        raw = opts.pop(_dest(f), None)
-        if f.kind == "free":
-            for text in raw or ():
-                key, value = split_assignment(text, f.option)
-                changes[f"look.params.{key}"] = _param_value(value)
-                origin[f"look.params.{key}"] = f.option
-        elif f.kind == "table":
-            outline_flag = raw
-        elif raw is not None:
-            changes[f"look.{f.name}"] = _value(f, raw)
-            origin[f"look.{f.name}"] = f.option
+    param_option = _PARAMS_FIELD.option
+    for text in look.params:
+        key, value = split_assignment(text, param_option)
+        changes[f"look.params.{key}"] = _param_value(value)
+        origin[f"look.params.{key}"] = param_option
+    for name, raw in look.fields.items():
+        f = FIELD[name]
+        changes[f"look.{name}"] = _value(f, raw)
+        origin[f"look.{name}"] = f.option
     sub = {}
-    for f in OUTLINE_FIELDS:
-        raw = opts.pop(_dest(f, "outline"), None)
-        if raw is not None:
-            sub[f.name] = _value(f, raw)
-            origin[f"look.outline.{f.name}"] = f.option
+    for name, raw in look.outline_fields.items():
+        f = OUTLINE_FIELD[name]
+        sub[name] = _value(f, raw)
+        origin[f"look.outline.{name}"] = f.option
     origin["look.outline"] = "--outline"
+    outline_flag = look.outline
     if outline_flag is False:
         if sub:
             names = ", ".join(f"--outline-{k.replace('_', '-')}" for k in sub)

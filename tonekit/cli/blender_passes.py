@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import click
 
+from tonekit.passes import blender_script_text
+
 from ._common import OneLineCommand
 
 
@@ -24,6 +26,4 @@ def blender_passes_script():
       python -c "$(tonekit blender-passes-script)" shot.blend 'passes/shot.####.exr'
       tonekit shade 'passes/shot.####.exr' -o 'toon/shot.####.png'
     """
-    from tonekit.passes import blender_script_text
-
     click.echo(blender_script_text(), nl=False)

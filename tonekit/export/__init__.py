@@ -23,14 +23,18 @@ the user's in the folder (notes, references) is carried over into the new one.
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import shutil
 from collections.abc import Mapping
 from pathlib import Path
 
+import tonekit
 from tonekit.errors import OutputError
 from tonekit.io._atomic import deferred_signals, discard_temp_dir, forget_temp_dir, make_temp_dir
+from tonekit.presets import Preset, load_preset
+from tonekit.scene import load_scene
 
 from .support import TARGETS, ExportError, check_look
 
@@ -60,8 +64,6 @@ _DEST = "-o/--output"
 
 
 def _writer(target: str):
-    import importlib
-
     module, attr = _WRITERS[target]
     return getattr(importlib.import_module(module), attr)
 
@@ -202,8 +204,6 @@ def _swap_in(tmp: Path, dest: Path, kept: list[str]) -> None:
 
 
 def _write_manifest(folder: Path, target: str) -> list[str]:
-    import tonekit
-
     files = _listing(folder)
     data = {"tonekit": tonekit.__version__, "target": target, "files": files}
     (folder / MANIFEST).write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
@@ -287,9 +287,6 @@ def export_look(
     >>> sorted(p.name for p in (out / "glsl").iterdir())
     ['330', 'es300']
     """
-    from tonekit.presets import Preset, load_preset
-    from tonekit.scene import load_scene
-
     chosen = preset if isinstance(preset, Preset) else load_preset(preset or "default")
     if changes:
         chosen = chosen.override(changes)

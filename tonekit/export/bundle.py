@@ -1,10 +1,10 @@
 """The files every export holds: ``look.json``, ``scene.json``, the tone texture, the model.
 
 ``look.json`` is the contract between tonekit and the target: the look's Look-table data,
-its **render plan** (:mod:`renderer.plan`, ``plan``: the passes with their programs, render
+its **render plan** (:mod:`tonekit.renderer.plan`, ``plan``: the passes with their programs, render
 state, targets, textures and uniforms, each uniform a fixed value or a rule of the frame
 context; documented in ``docs/plan.md``), every uniform of the exported programs with its
-value at the export's frame, GLSL type and meaning (:data:`renderer.uniforms.UNIFORMS`),
+value at the export's frame, GLSL type and meaning (:data:`tonekit.renderer.uniforms.UNIFORMS`),
 the frame context those values were evaluated with (``context``) and the tone texture's
 conventions. ``scene.json`` is the scene it was exported with: size, camera, lights, time.
 Both are written from the same plan tonekit renders with.
@@ -14,13 +14,16 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from string import Template
 
 import tonekit
 from tonekit.renderer import plan as _plan
 from tonekit.renderer.look import resolve_params
+from tonekit.renderer.models import smoothed_normals
 from tonekit.renderer.rules import RULES
 from tonekit.renderer.uniforms import OUTPUT_UNIFORMS, UNIFORMS
 
+from .gltf import glb_bytes
 from .tone import tone_entry, tone_shape, write_tone
 
 #: Bumped when a field of look.json or scene.json changes meaning. 2: the render plan
@@ -56,7 +59,7 @@ def _plain(value):
 
 def export_plan(scene) -> _plan.Plan:
     """The plan the exports write: tonekit's render plan of the scene's look with the
-    export switches (:data:`renderer.plan.EXPORT_DEFINES`), without the AOV read-back."""
+    export switches (:data:`tonekit.renderer.plan.EXPORT_DEFINES`), without the AOV read-back."""
     s = scene.settings
     return _plan.render_plan(s.look, tone_shape(s.texture), aovs=False, export=True)
 
@@ -208,10 +211,6 @@ def write_json(path, data) -> None:
 def write_common(scene, dest, *, readme: str) -> dict:
     """Write look.json, scene.json, tone.png, model.glb and README.md into ``dest`` (a
     fresh folder); return the look data."""
-    from tonekit.renderer.models import smoothed_normals
-
-    from .gltf import glb_bytes
-
     data = look_data(scene)
     write_json(dest / "look.json", data)
     write_json(dest / "scene.json", scene_data(scene))
@@ -227,8 +226,6 @@ def write_common(scene, dest, *, readme: str) -> dict:
 
 def readme_text(name: str, scene, **extra) -> str:
     """The README of a target (``templates/README-<name>.md``) filled in for this scene."""
-    from string import Template
-
     text = (Path(__file__).with_name("templates") / f"README-{name}.md").read_text()
     w, h = scene.size
     look = scene.settings.look

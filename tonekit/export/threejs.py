@@ -21,6 +21,7 @@ from tonekit import three_cache
 
 from .bundle import readme_text, write_common
 from .glsl import write_shaders
+from .support import ExportError
 
 TEMPLATES = Path(__file__).with_name("templates")
 #: Where a bundled copy of three.js goes, relative to the page.
@@ -30,8 +31,6 @@ BUNDLED_THREE = "three/"
 def write_threejs(scene, dest, *, three_url: str | None = None, bundle_three: bool = False) -> None:
     """Write the three.js target into ``dest`` (a fresh folder)."""
     if bundle_three and three_url is not None:
-        from .support import ExportError
-
         raise ExportError("--three-url", "give --three-url or --bundle-three, not both")
     if bundle_three:
         three_cache.copy_three(dest / BUNDLED_THREE)

@@ -30,7 +30,7 @@ size) and ``[animation]``:
 - :func:`resolve_path`: the one resolution of the paths a scene names, relative to the
   file, confined to a ``root`` when the caller gives one (:class:`OutsideRootError`).
 - :class:`LoadedScene` (:meth:`SceneFile.load`): models and textures loaded, the objects
-  as :class:`renderer.Drawable` items; :meth:`LoadedScene.render` draws a frame.
+  as :class:`tonekit.renderer.Drawable` items; :meth:`LoadedScene.render` draws a frame.
 """
 
 from .errors import OutsideRootError, SceneError

@@ -3,7 +3,7 @@
 :func:`load_scene` loads each model once (objects that name the same model with the same
 up axis and creases share its meshes), places each object's copy in the world with its
 transform, makes each distinct tone texture once, and turns every object into
-:class:`renderer.Drawable` items: one for the object's own look, one for each material of
+:class:`tonekit.renderer.Drawable` items: one for the object's own look, one for each material of
 its model that the scene gives a look of its own. Objects drawn with an equal look and
 texture share one texture, so the renderer batches them.
 """
@@ -11,12 +11,23 @@ texture share one texture, so the renderer batches them.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from tonekit import budget
+from tonekit.core.params import unknown
+from tonekit.errors import TonekitError
+from tonekit.renderer import Drawable, Mesh, load_model, model_bounds
+from tonekit.renderer.models import ModelError
+from tonekit.scene import CameraOptionError, frame_camera
+
 from .errors import SceneError
-from .scenefile import SceneFile, SceneObject
+
+if TYPE_CHECKING:  # annotations only: the scene file's own load() imports this module
+    from .scenefile import SceneFile, SceneObject
 
 
 @dataclass(frozen=True)
@@ -28,7 +39,7 @@ class ObjectPart:
     name: str
     material: str | None
     preset: object  # tonekit.presets.Preset
-    look: object  # renderer.Look
+    look: object  # tonekit.renderer.Look
     texture: object  # the tone texture or art map
     meshes: tuple
     model_meshes: tuple
@@ -56,11 +67,11 @@ class LoadedScene:
     ----------
     spec : the :class:`~tonekit.scenes.SceneFile`.
     objects : tuple of :class:`LoadedObject`, in ``[[objects]]`` order.
-    drawables : tuple of :class:`renderer.Drawable`, in drawing order.
+    drawables : tuple of :class:`tonekit.renderer.Drawable`, in drawing order.
     bounds : (2, 3) world bounds of every object.
-    camera : renderer.Camera of the frames.
+    camera : tonekit.renderer.Camera of the frames.
     size : (width, height).
-    frame : :class:`renderer.FrameSettings` (background, samples, outline, shadow map size).
+    frame : :class:`tonekit.renderer.FrameSettings` (background, samples, outline, shadow map size).
     time : offset added to every frame's tone-texture time (``render --time``).
     """
 
@@ -87,8 +98,8 @@ class LoadedScene:
         return self.spec.time(frame) + self.time
 
     def render(self, renderer, frame: int = 0, *, aovs: bool = False):
-        """Frame ``frame`` rendered with ``renderer`` (a :class:`renderer.Renderer` of
-        :attr:`size`): a :class:`renderer.Frame`."""
+        """Frame ``frame`` rendered with ``renderer`` (a :class:`tonekit.renderer.Renderer` of
+        :attr:`size`): a :class:`tonekit.renderer.Frame`."""
         return renderer.render_scene(
             list(self.drawables),
             camera=self.camera,
@@ -102,8 +113,6 @@ class LoadedScene:
 def _world(meshes, transform: np.ndarray) -> list:
     """``meshes`` moved into the world: positions by ``transform``, normals by its rotation
     (the scale is uniform and positive)."""
-    from tonekit.renderer import Mesh
-
     if np.allclose(transform, np.eye(4)):
         return list(meshes)
     linear, offset = transform[:3, :3], transform[:3, 3]
@@ -133,8 +142,6 @@ class _Textures:
         self.made: dict[str, object] = {}
 
     def get(self, preset, where: str):
-        from tonekit.errors import TonekitError
-
         key = json.dumps(
             [dict(_plain(preset.texture)), preset.look().pattern_space != "tone"],
             sort_keys=True,
@@ -149,8 +156,6 @@ class _Textures:
 
 
 def _plain(value):
-    from collections.abc import Mapping
-
     if isinstance(value, Mapping):
         return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, tuple | list):
@@ -159,8 +164,6 @@ def _plain(value):
 
 
 def _check_materials(obj: SceneObject, meshes, where: str) -> None:
-    from tonekit.core.params import unknown
-
     names = sorted({m.material for m in meshes if m.material})
     for mat in obj.materials:
         if mat.name not in names:
@@ -183,18 +186,13 @@ def load_scene(
 ) -> LoadedScene:
     """Load ``spec``'s models and textures: a :class:`LoadedScene`.
 
-    ``size`` (width, height) replaces ``[render] size``; ``camera`` (a renderer.Camera)
+    ``size`` (width, height) replaces ``[render] size``; ``camera`` (a tonekit.renderer.Camera)
     the scene's, or ``view`` (``eye``, ``target``, ``up``, ``fov``, ``near``, ``far``,
     ``view``: :func:`tonekit.scene.frame_camera`'s options) replace its ``[camera]`` keys;
     ``time`` is added to every frame's tone-texture time. A model file or a texture that
     would not fit the memory budget (``max_memory``, else :func:`tonekit.budget.max_memory`)
     is refused before it is read.
     """
-    from tonekit import budget
-    from tonekit.renderer import Drawable, load_model, model_bounds
-    from tonekit.renderer.models import ModelError
-    from tonekit.scene import CameraOptionError, frame_camera
-
     where = spec.where
 
     def check(nbytes: int, what: str) -> None:

@@ -15,8 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tonekit import io
 from tonekit.frames import expand as frame_path
 from tonekit.frames import is_pattern as is_frame_pattern
+from tonekit.outputs import Outputs
+from tonekit.passes import camera_to_attributes
+from tonekit.shading import renderer_for, run_tasks
 
 from .errors import SceneError
 from .scenefile import SceneFile
@@ -46,11 +50,6 @@ def _loaded(token: str, scene: SceneFile, options: dict):
 def render_shot_frame(job: ShotJob, *, scene: SceneFile, options: dict, token: str):
     """Render one frame: write its files (returns the output path) or return its colour
     ((H, W, 4) float32, straight-alpha sRGB)."""
-    from tonekit import io
-    from tonekit.outputs import Outputs
-    from tonekit.passes import camera_to_attributes
-    from tonekit.shading import renderer_for
-
     loaded = _loaded(token, scene, options)
     frame = loaded.render(renderer_for(loaded.size), job.frame, aovs=job.aov is not None)
     if job.output is None and job.aov is None:
@@ -86,10 +85,6 @@ def render_shot(
     (one frame), a frame pattern (each frame its file), or an animation file. ``aov``: the
     AOVs of the first frame (EXR). ``options``: :func:`tonekit.scenes.load_scene`'s. Returns
     the number of frames."""
-    from tonekit import io
-    from tonekit.outputs import Outputs
-    from tonekit.shading import run_tasks
-
     options = dict(options or {})
     n = scene.frames
     token = uuid.uuid4().hex
@@ -119,9 +114,6 @@ def render_shot(
         outputs.add(aov, option="--aov", formats=(".exr",))
     first = None
     if aov is not None:  # the first frame's AOVs, rendered again here with them
-        from tonekit.passes import camera_to_attributes
-        from tonekit.shading import renderer_for
-
         loaded = _loaded(token, scene, options)
         first = loaded.render(renderer_for(loaded.size), 0, aovs=True)
     with outputs.commit():

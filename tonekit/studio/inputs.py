@@ -10,12 +10,14 @@ JSON, values are checked by type, and names are looked up in tables.
 from __future__ import annotations
 
 import json
-import math
 import numbers
 import re
 from dataclasses import dataclass
 from typing import Any
 
+from tonekit import generators
+from tonekit.camera_options import FRAMING, check_camera
+from tonekit.generators import ParameterError
 from tonekit.renderer.sources import MAX_LIGHTS  # a request sends at most as many lights
 from tonekit.schema import unknown
 
@@ -100,8 +102,6 @@ def seed(value, *, param: str = "seed") -> int:
 
 def generator(name, *, param: str = "generator"):
     """The registered generator ``name`` (404 with the closest name; 422 if not a string)."""
-    from tonekit import generators
-
     if not isinstance(name, str):
         raise bad(param, f"{param}: expected a generator name, got {name!r}", name)
     if name not in generators.names():
@@ -110,7 +110,7 @@ def generator(name, *, param: str = "generator"):
 
 
 def parameter_error(exc: Exception, *, sent: dict, prefix: str = "") -> ApiError:
-    """422 for a :class:`generators.ParameterError` raised while making a texture.
+    """422 for a :class:`tonekit.generators.ParameterError` raised while making a texture.
 
     Its message starts with the parameter's name (``levels: expected ...``): that is the
     field; the value is echoed from ``sent`` when the request had it.
@@ -151,8 +151,6 @@ def refusal(value):
 def _param(schema, key, value):
     """The registry's :class:`~tonekit.core.params.Param` ``key`` of ``schema`` (422 when
     unknown, with the closest name)."""
-    from tonekit.generators import ParameterError
-
     try:
         return schema.param(key)
     except ParameterError as exc:
@@ -161,7 +159,7 @@ def _param(schema, key, value):
 
 @dataclass(frozen=True)
 class TextureRequest:
-    """A texture to make: ``generator`` (a :class:`generators.Generator`), its validated
+    """A texture to make: ``generator`` (a :class:`tonekit.generators.Generator`), its validated
     ``params`` (its TAM's when ``tam_levels`` is set), ``size`` (width, height), ``seed``,
     and ``tam_levels`` (None: the tone texture; L: the tonal art map of L levels)."""
 
@@ -190,8 +188,6 @@ TEXTURE_REQUEST_KEYS = ("generator", "params", "size", "seed", "tam_levels")
 
 def texture_request(body: dict, *, extra=()) -> TextureRequest:
     """The :class:`TextureRequest` of a body ``{generator, params, size, seed, tam_levels}``."""
-    from tonekit import generators
-
     check_keys(body, (*TEXTURE_REQUEST_KEYS, *extra))
     gen = generator(body.get("generator"))
     levels = body.get("tam_levels")
@@ -288,27 +284,14 @@ def preset_error(exc, *, sent: dict) -> ApiError:
     return bad(key, reason if reason.startswith(key) else f"{key}: {reason}", value)
 
 
-def finite_number(value, *, param: str, low: float | None = None, high: float | None = None):
-    """A finite number in [low, high] (422 otherwise)."""
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or (low is not None and value < low) or (high is not None and value > high):
-        rng = f" in [{low:g}, {high:g}]" if low is not None and high is not None else ""
-        raise bad(param, f"{param}: expected a finite number{rng}, got {value!r}", value)
-    return float(value)
-
-
-def _vec3(value, *, param: str) -> tuple[float, float, float]:
-    if not isinstance(value, list | tuple) or len(value) != 3:
-        raise bad(param, f"{param}: expected 3 numbers, got {value!r}", value)
-    return tuple(finite_number(v, param=param) for v in value)
-
-
-#: Camera fields a request may send, as ``tonekit.scene.frame_camera`` takes them.
-CAMERA_KEYS = ("eye", "target", "up", "fov", "near", "far")
+#: Camera fields a request may send: the camera table's (:mod:`tonekit.camera_options`), as
+#: ``tonekit.scene.frame_camera`` takes them, but ``view`` (a request sends its camera).
+CAMERA_KEYS = tuple(name for name in FRAMING if name != "view")
 
 
 def camera_options(value) -> dict:
-    """The ``camera`` of a request -> :func:`tonekit.scene.load_scene`'s camera options.
+    """The ``camera`` of a request -> :func:`tonekit.scene.load_scene`'s camera options,
+    each checked by the camera table (422 naming ``camera.KEY``, the value echoed).
 
     ``{eye, target, up, fov, near, far}`` (world space, ``fov`` vertical in degrees), any
     subset; absent = the model framed as ``tonekit render`` frames it.
@@ -317,17 +300,9 @@ def camera_options(value) -> dict:
         return {}
     if not isinstance(value, dict):
         raise bad("camera", f"camera: expected an object {{eye, target, up, fov}}, got {value!r}")
-    check_keys(value, CAMERA_KEYS, where="camera.")
-    out: dict = {}
-    for key in ("eye", "target", "up"):
-        if value.get(key) is not None:
-            out[key] = _vec3(value[key], param=f"camera.{key}")
-    if value.get("fov") is not None:
-        out["fov"] = finite_number(value["fov"], param="camera.fov", low=1.0, high=179.0)
-    for key in ("near", "far"):
-        if value.get(key) is not None:
-            v = finite_number(value[key], param=f"camera.{key}", low=0.0)
-            if v <= 0:
-                raise bad(f"camera.{key}", f"camera.{key}: expected a number > 0, got {v!r}", v)
-            out[key] = v
-    return out
+
+    def refused(name: str, reason: str) -> ApiError:
+        key = name.split("[")[0]  # eye[2] -> eye
+        return bad(f"camera.{key}", f"camera.{name}: {reason}", value.get(key, NO_VALUE))
+
+    return check_camera(value, names=CAMERA_KEYS, error=refused)
