@@ -113,14 +113,23 @@ def frame_camera(
 
 
 def load_scene(
-    preset, *, model: str | None = None, size=(512, 512), camera=None, time: float = 0.0, **view
+    preset,
+    *,
+    model: str | None = None,
+    size=(512, 512),
+    camera=None,
+    time: float = 0.0,
+    model_root=None,
+    **view,
 ) -> Scene:
     """The scene of ``preset`` (a :class:`~tonekit.presets.Preset`, overrides applied) on
     ``model`` (default the preset's), framed as :func:`frame_camera` does with the camera
     options in ``view`` (``eye``, ``target``, ``up``, ``fov``, ``near``, ``far``, ``view``),
     or seen by ``camera`` (a :class:`renderer.Camera`). A built-in model is seen from its
     front unless ``eye`` or ``view`` is given. ``time`` offsets an animated texture (in
-    texture frames, as ``render --time``).
+    texture frames, as ``render --time``). ``model_root`` confines the model's files (its
+    MTL, textures, glTF buffers) to a folder (``load_model(root=...)``; the studio's
+    workspace).
 
     Examples
     --------
@@ -134,7 +143,7 @@ def load_scene(
 
     model = model or preset.model
     options = {k: v for k, v in preset.model_options().items() if v is not None}
-    meshes = load_model(model, **options)
+    meshes = load_model(model, root=model_root, **options)
     bounds = model_bounds(meshes).astype(np.float64)
     size = (int(size[0]), int(size[1]))
     if camera is None:

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..mesh import Mesh
 from ._builtins import PREFIX, builtin_names, builtin_view, load_builtin
-from ._errors import ModelError, ModelWarning
+from ._errors import ModelError, ModelPathError, ModelWarning, collect_warnings
 from ._loader import SUPPORTED_EXTENSIONS, load_file
 from ._materials import DEFAULT_MAX_PIXELS
 from ._normals import DEFAULT_CREASE_ANGLE, smoothed_vertex_normals
@@ -24,9 +24,11 @@ __all__ = [
     "SUPPORTED_EXTENSIONS",
     "UP_AXES",
     "ModelError",
+    "ModelPathError",
     "ModelWarning",
     "builtin_names",
     "builtin_view",
+    "collect_warnings",
     "load_model",
     "smoothed_normals",
 ]
@@ -84,6 +86,7 @@ def load_model(
     up_axis: str = "y",
     crease_angle: float | None = None,
     max_pixels: int = DEFAULT_MAX_PIXELS,
+    root: str | os.PathLike | None = None,
 ) -> list[Mesh]:
     """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
 
@@ -132,6 +135,14 @@ def load_model(
     max_pixels : int, default :data:`DEFAULT_MAX_PIXELS` (64 Mpx)
         Refuse (``ModelError``) a texture with more pixels, checked from its
         header before it is decoded. The same default as ``tonekit.io``'s limit.
+    root : path-like or None, default None
+        Confine loading to this folder (a server's workspace): the model file and every
+        file it names (OBJ ``mtllib`` and ``map_Kd``, glTF buffer and image URIs, PLY
+        ``TextureFile``) must resolve inside it, symlinks followed, whatever the
+        reference (absolute, ``..``, a link out). A texture or material library outside
+        is not read (a :class:`ModelWarning` names it; the material is drawn untextured);
+        the model file or a glTF buffer outside is a :class:`ModelPathError`. None: the
+        references are looked up as the Notes say, wherever they lead.
 
     Returns
     -------
@@ -159,15 +170,17 @@ def load_model(
         index 0 (OBJ counts from 1); a texture over ``max_pixels``; an optional
         Python package the file needs is missing (named, with the pip command);
         a bad ``up_axis`` or ``crease_angle``; unknown built-in (with the closest
-        name).
+        name). :class:`ModelPathError`, a subclass: a file the geometry needs is outside
+        ``root``.
 
     Warns
     -----
     ModelWarning
-        A texture or MTL file that is referenced but missing (or unreadable):
-        the path is in the message and the material is drawn untextured with its
+        A texture or MTL file that is referenced but missing (or unreadable, or
+        outside ``root``): the path is in the message and the material is drawn untextured with its
         base colour (white unless the material sets one). Also: a texture on a
         mesh without UVs (ignored), non-triangle geometry skipped.
+        :func:`collect_warnings` gathers them per thread instead (a server's answer).
 
     Notes
     -----
@@ -191,6 +204,7 @@ def load_model(
             smooth_normals=smooth_normals,
             crease_angle=crease_angle,
             max_pixels=max_pixels,
+            root=None if root is None else Path(root),
         )
     else:
         raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")

@@ -13,18 +13,18 @@ from __future__ import annotations
 import contextlib
 import logging
 import re
-import warnings
 from pathlib import Path
 
 import numpy as np
 import trimesh
+from trimesh.resolvers import Resolver
 from trimesh.visual.color import ColorVisuals
 from trimesh.visual.material import PBRMaterial, SimpleMaterial
 from trimesh.visual.texture import TextureVisuals
 
 from ..mesh import Mesh
 from . import _materials
-from ._errors import ModelError, ModelWarning
+from ._errors import ModelError, ModelPathError, warn
 from ._normals import DEFAULT_CREASE_ANGLE, creased_normals, flat_split
 
 #: File extensions :func:`load_file` reads (lower case, with the dot).
@@ -96,16 +96,47 @@ def _trimesh_log(path: Path):
     finally:
         logger.removeHandler(handler)
         for message in handler.messages:
-            warnings.warn(f"{path}: trimesh: {message}", ModelWarning, stacklevel=5)
+            warn(f"{path}: trimesh: {message}", stacklevel=4)
 
 
-def _read_scene(path: Path, ext: str, max_pixels: int) -> trimesh.Scene:
+class ConfinedResolver(Resolver):
+    """trimesh's resolver for the files a model names (MTL, textures, glTF buffers and
+    images), relative to the model's folder and only inside ``root``: the same lookup as
+    the loader's own (:func:`._materials.resolve_reference`), so trimesh reads nothing the
+    loader would refuse. Read-only."""
+
+    def __init__(self, model: Path, root: Path):
+        self.parent = Path(model).parent
+        self.root = root
+        self.file_path = str(model)
+        self.file_name = Path(model).name
+
+    def get(self, name: str) -> bytes:
+        path = _materials.resolve_reference(str(name), self.parent, root=self.root)
+        if path is None:
+            raise FileNotFoundError(name)
+        return path.read_bytes()
+
+    def keys(self):
+        return iter(())  # nothing is listed: files are reached by the names the model gives
+
+    def namespaced(self, namespace: str) -> ConfinedResolver:
+        return ConfinedResolver(self.parent / namespace / self.file_name, self.root)
+
+    def write(self, name: str, data) -> None:
+        raise PermissionError(f"model loading does not write files ({name!r})")
+
+
+def _read_scene(path: Path, ext: str, max_pixels: int, root: Path | None) -> trimesh.Scene:
     load_scene = getattr(trimesh, "load_scene", None)
+    resolver = None if root is None else ConfinedResolver(path, root)
     try:
         with _trimesh_log(path), _materials.pil_limit(max_pixels):
             if load_scene is not None:
-                return load_scene(str(path), file_type=ext[1:], process=False)
-            return trimesh.load(str(path), file_type=ext[1:], force="scene", process=False)
+                return load_scene(str(path), file_type=ext[1:], process=False, resolver=resolver)
+            return trimesh.load(
+                str(path), file_type=ext[1:], force="scene", process=False, resolver=resolver
+            )
     except ImportError as exc:
         # An optional module trimesh needs for this file, not a broken file.
         module = (exc.name or str(exc)).split(".")[0]
@@ -183,10 +214,8 @@ def _texture_visual(
         with _materials.pil_limit(max_pixels):
             out.texture = _materials.image_to_float(image)
     if out.texture is not None and out.uvs is None:
-        warnings.warn(
-            f"{path}: '{label}' has a texture but no UV coordinates; texture ignored",
-            ModelWarning,
-            stacklevel=5,
+        warn(
+            f"{path}: '{label}' has a texture but no UV coordinates; texture ignored", stacklevel=4
         )
         out.texture = None
     extra = getattr(vis, "vertex_attributes", {}).get("color")
@@ -349,17 +378,29 @@ def _check_obj_indices(path: Path) -> None:
         )
 
 
-def _check_textures(path: Path, ext: str, obj_materials: dict, max_pixels: int) -> None:
+def _ply_textures(path: Path, root: Path | None) -> list[Path]:
+    """The texture files a PLY header names that exist (inside ``root``)."""
+    found = []
+    for name in _materials.ply_texture_names(path):
+        try:
+            p = _materials.resolve_reference(name, path.parent, root=root)
+        except _materials.OutsideRoot:
+            continue  # trimesh's confined resolver does not read it either
+        if p is not None:
+            found.append(p)
+    return found
+
+
+def _check_textures(
+    path: Path, ext: str, obj_materials: dict, max_pixels: int, root: Path | None
+) -> None:
     """Every texture a model references, checked against ``max_pixels`` from its header."""
     if ext == ".obj":
         sources = [(f"'{tex.name}'", tex) for _, tex, _ in obj_materials.values() if tex]
     elif ext in (".gltf", ".glb"):
-        sources = list(_materials.gltf_images(path))
+        sources = list(_materials.gltf_images(path, root))
     elif ext == ".ply":
-        found = [
-            _materials.resolve_reference(n, path.parent) for n in _materials.ply_texture_names(path)
-        ]
-        sources = [(f"'{p.name}'", p) for p in found if p is not None]
+        sources = [(f"'{p.name}'", p) for p in _ply_textures(path, root)]
     else:
         sources = []
     for label, source in sources:
@@ -374,24 +415,34 @@ def load_file(
     crease_angle: float | None = None,
     default_crease: float = DEFAULT_CREASE_ANGLE,
     max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+    root: Path | None = None,
 ) -> list[Mesh]:
     """Load a model file; see :func:`renderer.models.load_model` for the rules.
 
     ``file_normals=False`` ignores normals stored in the file and computes them.
     ``default_crease`` is the crease angle for meshes without (used) normals when
-    ``crease_angle`` is None.
+    ``crease_angle`` is None. ``root`` (a folder) confines every file read: see
+    :func:`renderer.models.load_model`.
     """
     path = Path(path)
+    if root is not None:
+        root = Path(root).resolve()
+        if not _materials.inside(path, root):
+            raise ModelPathError(
+                f"model file '{path}' is outside '{root}' (the folder this load may read)",
+                path=path,
+            )
     ext = _check_path(path)
     obj_materials = {}
     if ext == ".obj":
         _check_obj_indices(path)
-        obj_materials = _materials.obj_materials(path)
+        obj_materials = _materials.obj_materials(path, root)
     elif ext in (".gltf", ".glb"):
-        _materials.warn_missing_gltf_images(path)
+        _materials.check_gltf_references(path, root)
+        _materials.warn_missing_gltf_images(path, root)
         _check_gltf_extensions(path)
-    _check_textures(path, ext, obj_materials, max_pixels)
-    scene = _read_scene(path, ext, max_pixels)
+    _check_textures(path, ext, obj_materials, max_pixels, root)
+    scene = _read_scene(path, ext, max_pixels, root)
 
     meshes: list[Mesh] = []
     skipped: list[str] = []
@@ -423,10 +474,8 @@ def load_file(
         what = f" (found only: {', '.join(sorted(set(skipped)))})" if skipped else ""
         raise ModelError(f"'{path}' contains no triangles{what}")
     if skipped:
-        warnings.warn(
+        warn(
             f"{path}: skipped {len(skipped)} non-triangle geometries "
-            f"({', '.join(sorted(set(skipped)))})",
-            ModelWarning,
-            stacklevel=3,
+            f"({', '.join(sorted(set(skipped)))})"
         )
     return meshes

@@ -25,7 +25,7 @@ from urllib.parse import unquote
 import numpy as np
 from PIL import Image
 
-from ._errors import ModelError, ModelWarning
+from ._errors import ModelError, ModelPathError, warn
 
 #: Most pixels (width x height) a model texture may have. Checked from the image
 #: header before anything is decoded: a 657 KB PNG declaring 20000 x 20000 pixels
@@ -117,17 +117,56 @@ def parse_mtl(text: str) -> dict[str, MtlMaterial]:
     return materials
 
 
-def resolve_reference(name: str, *folders: Path) -> Path | None:
-    """First existing file for ``name`` as written, with '/' separators, or by base name."""
+class OutsideRoot(OSError):
+    """A file a model names exists but resolves outside the folder loading is confined to
+    (an ``OSError``, so a reader that treats a missing file as missing treats it alike)."""
+
+    def __init__(self, path: Path, root: Path):
+        super().__init__(f"'{path}' is outside '{root}'")
+        self.path = path
+        self.root = root
+
+
+def inside(path: Path, root: Path | None) -> bool:
+    """True when ``path`` (symlinks followed) is inside ``root``, or ``root`` is None."""
+    if root is None:
+        return True
+    try:
+        return Path(path).resolve().is_relative_to(root)
+    except (OSError, RuntimeError):  # a loop of links, a name too long: not inside
+        return False
+
+
+def resolve_reference(name: str, *folders: Path, root: Path | None = None) -> Path | None:
+    """First existing file for ``name`` as written, with '/' separators, or by base name.
+
+    With ``root`` (a resolved folder), a file is taken only when it resolves inside it; when
+    the only files found are outside, :class:`OutsideRoot` names the first. None: no file.
+    """
     name = name.strip().strip('"')
     candidates = [name, name.replace("\\", "/")]
     candidates.append(Path(candidates[-1]).name)
+    outside: list[Path] = []
     for folder in folders:
         for c in candidates:
             path = Path(c) if Path(c).is_absolute() else folder / c
-            if path.is_file():
+            try:
+                found = path.is_file()
+            except OSError:  # a name too long for the file system, say: no such file
+                found = False
+            if not found:
+                continue
+            if inside(path, root):
                 return path
+            outside.append(path)
+    if outside:
+        raise OutsideRoot(outside[0], root)
     return None
+
+
+def _outside_warning(model: Path, exc: OutsideRoot, what: str, effect: str) -> None:
+    warn(f"{model}: {what} '{exc.path}' is outside '{exc.root}' (the folder this load may "
+         f"read); not read: {effect}", stacklevel=4)  # fmt: skip
 
 
 def mtllib_names(obj_text: str) -> list[str]:
@@ -142,39 +181,55 @@ def mtllib_names(obj_text: str) -> list[str]:
     return names
 
 
-def obj_materials(obj_path: Path) -> dict[str, tuple[MtlMaterial, Path | None, Path]]:
-    """Read the MTL libraries of an OBJ; warn about missing libraries and textures.
+def _reference(name: str, *folders: Path, root, model: Path, what: str, effect: str):
+    """``(file, outside)``: :func:`resolve_reference`'s file, or None with ``outside`` True
+    when the only files found are outside ``root`` (warned about here, not read)."""
+    try:
+        return resolve_reference(name, *folders, root=root), False
+    except OutsideRoot as exc:
+        _outside_warning(model, exc, what, effect)
+        return None, True
+
+
+def obj_materials(
+    obj_path: Path, root: Path | None = None
+) -> dict[str, tuple[MtlMaterial, Path | None, Path]]:
+    """Read the MTL libraries of an OBJ; warn about missing libraries and textures, and
+    about those outside ``root`` (not read).
 
     Returns ``{material name: (material, resolved texture path or None, mtl path)}``.
     """
     folder = obj_path.parent
     text = obj_path.read_text(encoding="utf-8", errors="replace")
     result: dict[str, tuple[MtlMaterial, Path | None, Path]] = {}
+    untextured = "its materials are drawn untextured white"
     for lib in mtllib_names(text):
         # A name with spaces is one file if it exists, else several space-separated files.
-        path = resolve_reference(lib, folder)
-        libs = [path] if path else [resolve_reference(n, folder) for n in lib.split()]
-        if not path and not all(libs):
-            warnings.warn(
-                f"{obj_path}: material library '{folder / lib}' not found; "
-                "its materials are drawn untextured white",
-                ModelWarning,
-                stacklevel=4,
-            )
-            libs = [p for p in libs if p]
-        for mtl_path in libs:
+        ref = {"root": root, "model": obj_path, "what": "material library", "effect": untextured}
+        found = [_reference(lib, folder, **ref)]
+        if found[0][0] is None and not found[0][1]:
+            found = [_reference(n, folder, **ref) for n in lib.split()]
+        if not all(path is not None or outside for path, outside in found):
+            warn(f"{obj_path}: material library '{folder / lib}' not found; {untextured}")
+        for mtl_path in [path for path, _ in found if path is not None]:
             mtl_text = mtl_path.read_text(encoding="utf-8", errors="replace")
             for name, mat in parse_mtl(mtl_text).items():
                 texture = None
                 if mat.map_kd:
-                    texture = resolve_reference(mat.map_kd, mtl_path.parent, folder)
-                    if texture is None:
-                        warnings.warn(
+                    texture, outside = _reference(
+                        mat.map_kd,
+                        mtl_path.parent,
+                        folder,
+                        root=root,
+                        model=obj_path,
+                        what="texture file",
+                        effect=f"material '{name}' in {mtl_path.name} is drawn untextured",
+                    )
+                    if texture is None and not outside:
+                        warn(
                             f"{obj_path}: texture file '{mtl_path.parent / mat.map_kd}' "
                             f"(material '{name}' in {mtl_path.name}) not found; "
-                            "drawing that material untextured (its Kd colour, white if unset)",
-                            ModelWarning,
-                            stacklevel=4,
+                            "drawing that material untextured (its Kd colour, white if unset)"
                         )
                 result[name] = (mat, texture, mtl_path)
     return result
@@ -197,22 +252,54 @@ def _gltf_json(path: Path) -> dict | None:
     return doc if isinstance(doc, dict) else None
 
 
-def warn_missing_gltf_images(path: Path) -> None:
+def gltf_file(path: Path, uri, root: Path | None) -> Path | None:
+    """The file a glTF URI names (relative to the glTF), when it is one inside ``root``;
+    None for a data URI or not a string; :class:`OutsideRoot` when it leaves ``root``."""
+    if not isinstance(uri, str) or uri.startswith("data:"):
+        return None
+    target = path.parent / unquote(uri)
+    if not inside(target, root):
+        raise OutsideRoot(target, root)
+    return target
+
+
+def check_gltf_references(path: Path, root: Path | None) -> None:
+    """Every external file of a glTF, against ``root``: a buffer outside it (geometry the
+    model cannot do without) is a :class:`ModelPathError`, an image outside it a warning
+    (its materials are drawn untextured: the loader's resolver does not read it)."""
+    if root is None:
+        return
+    doc = _gltf_json(path) or {}
+    for kind in ("buffers", "images"):
+        entries = doc.get(kind) if isinstance(doc.get(kind), list) else []
+        for entry in entries:
+            try:
+                gltf_file(path, entry.get("uri") if isinstance(entry, dict) else None, root)
+            except OutsideRoot as exc:
+                if kind == "buffers":
+                    raise ModelPathError(
+                        f"'{path}': buffer file '{exc.path}' is outside '{root}' (the folder "
+                        "this load may read)",
+                        path=exc.path,
+                    ) from None
+                _outside_warning(path, exc, "texture file", "its materials are drawn untextured")
+
+
+def warn_missing_gltf_images(path: Path, root: Path | None = None) -> None:
     """Warn about every external image of a glTF that does not exist next to it."""
     doc = _gltf_json(path)
     if doc is None:
         return
     for image in doc.get("images", []) or []:
-        uri = image.get("uri") if isinstance(image, dict) else None
-        if not isinstance(uri, str) or uri.startswith("data:"):
-            continue
-        target = path.parent / unquote(uri)
-        if not target.is_file():
-            warnings.warn(
+        try:
+            target = gltf_file(path, image.get("uri") if isinstance(image, dict) else None, root)
+        except OutsideRoot:
+            continue  # check_gltf_references says so
+        if target is not None and not target.is_file():
+            warn(
                 f"{path}: texture file '{target}' not found; "
                 "materials using it are drawn untextured (base colour factor only)",
-                ModelWarning,
-                stacklevel=4,
+                stacklevel=3,
             )
 
 
@@ -319,11 +406,10 @@ def load_image(
             im.load()
             return image_to_float(im)
     except (OSError, ValueError) as exc:
-        warnings.warn(
+        warn(
             f"{model_path}: texture file '{path}' cannot be read ({exc}); "
             "drawing that material untextured",
-            ModelWarning,
-            stacklevel=6,
+            stacklevel=5,
         )
         return None
 
@@ -352,8 +438,9 @@ def _glb_bin(data: bytes) -> bytes | None:
     return None
 
 
-def gltf_images(path: Path) -> Iterator[tuple[str, object]]:
-    """The images of a .gltf / .glb as ``(description, bytes or file path)``, best effort."""
+def gltf_images(path: Path, root: Path | None = None) -> Iterator[tuple[str, object]]:
+    """The images of a .gltf / .glb as ``(description, bytes or file path)``, best effort;
+    files outside ``root`` are not read."""
     doc = _gltf_json(path)
     if doc is None:
         return
@@ -370,8 +457,9 @@ def gltf_images(path: Path) -> Iterator[tuple[str, object]]:
                 loaded[i] = _glb_bin(data) if i == 0 and data else None
             elif isinstance(uri, str) and uri.startswith("data:"):
                 loaded[i] = _data_uri(uri)
-            elif isinstance(uri, str) and (path.parent / unquote(uri)).is_file():
-                loaded[i] = (path.parent / unquote(uri)).read_bytes()
+            elif isinstance(uri, str) and inside(path.parent / unquote(uri), root):
+                target = path.parent / unquote(uri)
+                loaded[i] = target.read_bytes() if target.is_file() else None
             else:
                 loaded[i] = None
         return loaded[i]
@@ -387,7 +475,7 @@ def gltf_images(path: Path) -> Iterator[tuple[str, object]]:
                 blob = _data_uri(uri)
             elif isinstance(uri, str):
                 target = path.parent / unquote(uri)
-                blob = target if target.is_file() else None
+                blob = target if inside(target, root) and target.is_file() else None
                 label = f"'{unquote(uri)}'"
             elif isinstance(view, int) and 0 <= view < len(views):
                 v = views[view]

@@ -122,23 +122,41 @@ def look_request(body: dict, *, workspace: Workspace, extra=()) -> LookRequest:
 
     check_keys(body, (*LOOK_KEYS, *extra))
     base_name = body.get("preset") or "default"
-    base, _ = find(workspace, base_name, param="preset")
+    base, source = find(workspace, base_name, param="preset")
     changes, sent = look_changes(body)
     if body.get("model") is not None:
         changes["preset.model"] = model_spec(body["model"], workspace=workspace)
-    else:
-        own = base.model
-        if not own.startswith("builtin:") and workspace.relative(Path(own)) is None:
-            raise ApiError(
-                403,
-                f"model: the preset's model {own!r} is outside the workspace; send a model",
-                param="model",
-            )
     try:
         preset = base.override(changes) if changes else base
     except PresetError as exc:
         raise preset_error(exc, sent=sent) from None
+    confine_paths(preset, workspace=workspace, shipped=source == "shipped")
     return LookRequest(preset, str(base_name), preset.model, changes)
+
+
+def confine_paths(preset, *, workspace: Workspace, shipped: bool) -> None:
+    """403 for a file the preset reads (its model, its texture file) outside the workspace.
+
+    A workspace preset is a file anyone who can write the workspace wrote: its paths may
+    name any file (``texture.file = "/home/me/.ssh/id_rsa.png"``), and the studio would
+    send it back in a render or an export. A shipped preset's own files are tonekit's.
+    """
+    from tonekit.presets import DATA_DIR
+
+    allowed = [workspace.root, *([DATA_DIR.resolve()] if shipped else [])]
+    for param, value, fix in (
+        ("model", preset.model, "send a model"),
+        ("texture.file", preset.texture["file"], "send a texture generator"),
+    ):
+        if value is None or value.startswith("builtin:"):
+            continue
+        real = Path(value).resolve()
+        if not any(real.is_relative_to(folder) for folder in allowed):
+            raise ApiError(
+                403,
+                f"{param}: the preset's {param} {value!r} is outside the workspace; {fix}",
+                param=param,
+            )
 
 
 def _user_error(exc: Exception, *, sent: dict) -> ApiError:
@@ -149,6 +167,7 @@ def _user_error(exc: Exception, *, sent: dict) -> ApiError:
     from tonekit.presets import PresetError
     from tonekit.renderer import LookError
     from tonekit.renderer.mesh import MeshError
+    from tonekit.renderer.models import ModelPathError
     from tonekit.scene import CameraOptionError
 
     if isinstance(exc, BudgetError):
@@ -160,6 +179,8 @@ def _user_error(exc: Exception, *, sent: dict) -> ApiError:
         return bad(key, f"{key}: {exc.reason}", sent.get(key, NO_VALUE))
     if isinstance(exc, ParameterError):
         return parameter_error(exc, sent={}, prefix="texture.params.")
+    if isinstance(exc, ModelPathError):
+        return ApiError(403, f"model: {exc}", param="model")
     if isinstance(exc, MeshError):
         return bad("model", f"model: {exc}")
     if isinstance(exc, CameraOptionError):
@@ -169,11 +190,15 @@ def _user_error(exc: Exception, *, sent: dict) -> ApiError:
     return bad(None, str(exc))
 
 
-def build_scene(req: LookRequest, *, size_wh, camera: dict, max_memory=None):
-    """The :class:`tonekit.scene.Scene` of ``req`` at ``size_wh``, after the memory budget
-    agrees (413). Runs in a worker (it loads the model and makes the texture)."""
+def build_scene(req: LookRequest, *, size_wh, camera: dict, workspace: Workspace, max_memory=None):
+    """``(scene, warnings)``: the :class:`tonekit.scene.Scene` of ``req`` at ``size_wh``,
+    after the memory budget agrees (413), and what loading its model dropped (a texture
+    outside the workspace, a missing one: the model loader's warnings, one line each).
+    The model reads no file outside the workspace (``load_model(root=...)``: a buffer
+    outside is 403). Runs in a worker (it loads the model and makes the texture)."""
     from tonekit import budget
     from tonekit.errors import user_error_types
+    from tonekit.renderer.models import collect_warnings
     from tonekit.scene import load_scene
 
     preset = req.preset
@@ -188,7 +213,11 @@ def build_scene(req: LookRequest, *, size_wh, camera: dict, max_memory=None):
                 limit=max_memory,
                 option="tonekit studio --max-memory",
             )
-        return load_scene(preset, model=req.model, size=size_wh, **camera)
+        with collect_warnings() as notes:
+            scene = load_scene(
+                preset, model=req.model, size=size_wh, model_root=workspace.root, **camera
+            )
+        return scene, notes
     except user_error_types() as exc:
         raise _user_error(exc, sent={}) from None
 

@@ -10,6 +10,7 @@ README ("Studio"); every refusal is an :class:`~tonekit.studio.errors.ApiError`.
 
 from __future__ import annotations
 
+import json
 import mimetypes
 import re
 import time
@@ -33,6 +34,8 @@ from .looks import LookRequest
 STATIC = Path(__file__).parent / "static"
 #: The header that names a request's channel (see :mod:`.jobs`).
 CHANNEL_HEADER = "x-tonekit-channel"
+#: The header that carries an answer's warnings when its body is not JSON.
+WARNINGS_HEADER = "X-Tonekit-Warnings"
 _CHANNEL = re.compile(r"[A-Za-z0-9:_.-]{1,64}")
 _EXPORT_KEY = re.compile(r"[0-9a-f]{24}")
 TEXTURE_FORMATS = ("png", "tam_tiff")
@@ -71,20 +74,27 @@ def _take(body: dict, param: Param):
     return param.check(value, error=refusal(value))
 
 
-def _png(data: bytes, started: float) -> Response:
+def _warnings(notes) -> dict:
+    """The ``X-Tonekit-Warnings`` header of an answer that is not JSON (a PNG, a zip): what
+    the work dropped (a model texture outside the workspace, say), a JSON list of lines,
+    ASCII-escaped so any text fits a header."""
+    return {WARNINGS_HEADER: json.dumps(list(notes))} if notes else {}
+
+
+def _png(data: bytes, started: float, notes=()) -> Response:
     ms = f"{(time.perf_counter() - started) * 1000:.1f}"
     return Response(
         data,
         media_type="image/png",
-        headers={"Cache-Control": "no-store", "X-Tonekit-Server-Ms": ms},
+        headers={"Cache-Control": "no-store", "X-Tonekit-Server-Ms": ms, **_warnings(notes)},
     )
 
 
-def _attachment(data: bytes, name: str, media_type: str) -> Response:
+def _attachment(data: bytes, name: str, media_type: str, notes=()) -> Response:
     return Response(
         data,
         media_type=media_type,
-        headers={"Content-Disposition": f'attachment; filename="{name}"'},
+        headers={"Content-Disposition": f'attachment; filename="{name}"', **_warnings(notes)},
     )
 
 
@@ -106,10 +116,15 @@ class ViewRequest:
     camera: dict
 
     def scene(self, studio):
-        """The :class:`tonekit.scene.Scene` of this view (in a worker: it loads the model
-        and makes the texture), after the memory budget agrees."""
+        """``(scene, warnings)``: the :class:`tonekit.scene.Scene` of this view and what
+        loading its model dropped (in a worker: it loads the model and makes the texture),
+        after the memory budget agrees."""
         return looks.build_scene(
-            self.look, size_wh=self.size, camera=self.camera, max_memory=studio.max_memory
+            self.look,
+            size_wh=self.size,
+            camera=self.camera,
+            workspace=studio.workspace,
+            max_memory=studio.max_memory,
         )
 
     def key(self, target: str) -> str:
@@ -201,10 +216,11 @@ async def look_render(request: Request):
     view = view_request(await _body(request), workspace=studio.workspace)
 
     def work(renderer):
-        return looks.render_png(renderer, view.scene(studio))
+        scene, notes = view.scene(studio)
+        return looks.render_png(renderer, scene), notes
 
-    data = await studio.gl.render(view.size, work, channel=_channel(request, "render"))
-    return _png(data, started)
+    data, notes = await studio.gl.render(view.size, work, channel=_channel(request, "render"))
+    return _png(data, started, notes)
 
 
 async def look_export(request: Request):
@@ -215,12 +231,15 @@ async def look_export(request: Request):
 
     def work():
         if looks.existing_export(workspace=ws, key=key) is not None:
-            return  # the same state again (an undo, a preset reopened): already written
-        looks.view_export(view.scene(studio), workspace=ws, key=key)
+            return []  # the same state again (an undo, a preset reopened): already written
+        scene, notes = view.scene(studio)
+        looks.view_export(scene, workspace=ws, key=key)
+        return notes
 
     studio.three()  # the page cannot load without it: say so before the work
-    await studio.pool.run(work, channel=_channel(request, "export"))
-    return JSONResponse({"key": key, "url": f"/exports/{key}/index.html?interactive=1"})
+    notes = await studio.pool.run(work, channel=_channel(request, "export"))
+    url = f"/exports/{key}/index.html?interactive=1"
+    return JSONResponse({"key": key, "url": url, "warnings": notes})
 
 
 async def export_download(request: Request):
@@ -230,13 +249,14 @@ async def export_download(request: Request):
     view = view_request(body, workspace=studio.workspace)
 
     def work():
-        return looks.export_zip(view.scene(studio), workspace=studio.workspace, target=target)
+        scene, notes = view.scene(studio)
+        return looks.export_zip(scene, workspace=studio.workspace, target=target), notes
 
     try:
-        data = await studio.pool.run(work)
+        data, notes = await studio.pool.run(work)
     except ImportError as exc:  # a target whose writer this tonekit does not have
         raise ApiError(501, f"target: {target} export is not available: {exc}") from None
-    return _attachment(data, f"tonekit_{target}.zip", "application/zip")
+    return _attachment(data, f"tonekit_{target}.zip", "application/zip", notes)
 
 
 async def presets_list(request: Request):

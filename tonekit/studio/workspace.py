@@ -71,10 +71,35 @@ class Workspace:
         return self.root / CACHE_DIR
 
     def scratch(self, kind: str) -> Path:
-        """``.studio/KIND/`` (created): the studio's own files of one kind."""
-        folder = self.cache_dir / kind
-        folder.mkdir(parents=True, exist_ok=True)
+        """``.studio/KIND/`` (created): the studio's own files of one kind.
+
+        Each folder on the way is checked before it is used or created, and again after:
+        a ``.studio`` (or ``.studio/KIND``) that is a symlink out of the workspace is 403
+        naming ``.studio``, and nothing is created through it.
+        """
+        folder = self.root
+        for part in (CACHE_DIR, kind):
+            folder = folder / part
+            self._own_folder(folder)
+            try:
+                folder.mkdir(exist_ok=True)
+            except FileExistsError:  # a file where the folder goes
+                raise forbidden(
+                    CACHE_DIR, f"{CACHE_DIR}: {self.relative(folder)!r} is not a folder"
+                ) from None
+            self._own_folder(folder)
         return folder
+
+    def _own_folder(self, folder: Path) -> None:
+        """403 (``.studio``) when ``folder``, links followed, is outside the workspace."""
+        if not folder.resolve().is_relative_to(self.root):
+            rel = folder.relative_to(self.root).as_posix()
+            raise forbidden(
+                CACHE_DIR,
+                f"{CACHE_DIR}: {rel!r} leads outside the workspace (a symlink out?); the studio "
+                "writes its own files only inside it",
+                rel,
+            )
 
     def resolve(self, text, *, param: str) -> Path:
         """The real path of ``text``, a path relative to the workspace; 403 when it leaves it.
