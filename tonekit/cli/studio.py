@@ -24,6 +24,17 @@ def missing_modules() -> list[str]:
     return [m for m in NEEDS if importlib.util.find_spec(m) is None]
 
 
+def _check_allowed_hosts(ctx, param, values):
+    """Each ``--allowed-host`` a host name or an IP address (a usage error otherwise)."""
+    from tonekit.studio.hosts import StudioConfigError, allowed_hosts
+
+    try:
+        allowed_hosts("127.0.0.1", values)
+    except StudioConfigError as exc:
+        raise click.BadParameter(str(exc).removeprefix("--allowed-host: ")) from None
+    return values
+
+
 @click.command(cls=OneLineCommand)
 @click.option(
     "--workspace",
@@ -37,13 +48,24 @@ def missing_modules() -> list[str]:
     "--host",
     default="127.0.0.1",
     show_default=True,
-    help="Address to bind; 0.0.0.0 serves every network interface (anyone who can reach "
-    "this machine can then use the studio).",
+    help="Address to bind; 0.0.0.0 (or ::) serves every network interface (anyone who can "
+    "reach this machine can then use the studio).",
+)
+@click.option(
+    "--allowed-host",
+    "allowed_hosts",
+    multiple=True,
+    metavar="NAME",
+    callback=_check_allowed_hosts,
+    help="A name the studio answers besides loopback (localhost, 127.0.0.1, ::1) and the "
+    "--host address; repeatable. Requests whose Host header names anything else are "
+    "refused (400), so a web page cannot reach the studio by DNS rebinding: with --host "
+    "0.0.0.0 or ::, list the names users type (--allowed-host studio.lan).",
 )
 @click.option("--port", type=click.IntRange(1, 65535), default=8765, show_default=True)
 @click.option("--open", "open_browser", is_flag=True, help="Open the page in a web browser.")
 @max_memory_option
-def studio(workspace, host, port, open_browser, max_memory):
+def studio(workspace, host, allowed_hosts, port, open_browser, max_memory):
     """Start the studio: author a texture, see it on a model, check it, save a preset.
 
     Prints the URL; stop it with Ctrl-C.
@@ -64,7 +86,7 @@ def studio(workspace, host, port, open_browser, max_memory):
         three_dir()  # the 3D view needs it; installed once, with npm, on first use
     except ThreeError as exc:
         click.echo(f"warning: the 3D view is off: {exc}", err=True)
-    app = create_app(ws, max_memory=limit, host=host)
+    app = create_app(ws, max_memory=limit, host=host, allowed_hosts=allowed_hosts)
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="on")
     server = uvicorn.Server(config)
     shown = f"[{host}]" if ":" in host else host

@@ -7,6 +7,7 @@ presets and their schema, the scene and the renderer, the texture QA and the exp
 parts, one job each:
 
 - :mod:`.errors`: the one error type of the HTTP API (status, message, parameter, value);
+- :mod:`.hosts`: the ``Host`` names the app answers (loopback, the bind, ``--allowed-host``);
 - :mod:`.workspace`: the folder the app may read and write, and the path rules (403);
 - :mod:`.inputs`: request bodies checked and turned into tonekit's own arguments;
 - :mod:`.jobs`: the worker threads (one for OpenGL) and latest-wins coalescing;

@@ -5,8 +5,10 @@
 call); every refusal is JSON ``{"error", "param"[, "value"]}`` (:mod:`.errors`). Guards,
 outermost first:
 
-- the ``Host`` header must name this server (a web page elsewhere cannot reach it by DNS
-  rebinding);
+- the ``Host`` header must name this server: a loopback name, the address it binds to
+  (unless that is every interface), or a name the operator allows (``--allowed-host``);
+  so a web page elsewhere cannot reach it by DNS rebinding, whatever the bind (its
+  ``Host`` is the attacker's name);
 - a POST must be ``application/json`` (415) and, when the browser says where it comes
   from (``Origin``), come from this server (403): no other site can post a form to it;
 - a body is read whole up to ``max_body`` bytes, refused with 413 beyond (the
@@ -23,13 +25,13 @@ from pathlib import Path
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
 from starlette.middleware import Middleware
-from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 
 from tonekit.errors import user_error_types
 
 from .errors import ApiError, not_found
+from .hosts import allowed_hosts, host_name
 from .jobs import Busy, GLWorker, Pool, Superseded
 from .routes import ROUTES
 from .textures import Textures
@@ -42,23 +44,30 @@ MAX_BODY = 256 * 1024
 
 
 # ------------------------------------------------------------------------ guards
-def _json_error(status: int, message: str, param: str | None = None) -> Response:
-    return JSONResponse({"error": message, "param": param}, status_code=status)
+def _json_error(status: int, message: str, param: str | None = None, value=None) -> Response:
+    body = {"error": message, "param": param, **({"value": value} if value is not None else {})}
+    return JSONResponse(body, status_code=status)
 
 
 class Guard:
-    """POST bodies: JSON only, from this origin only, at most ``max_body`` bytes (ASGI)."""
+    """Every request: a ``Host`` it answers (400 otherwise). POST bodies: JSON only, from
+    this origin only, at most ``max_body`` bytes (ASGI)."""
 
-    def __init__(self, app, *, max_body: int):
+    def __init__(self, app, *, max_body: int, hosts: frozenset[str]):
         self.app = app
         self.max_body = max_body
+        self.hosts = hosts
 
     async def __call__(self, scope, receive, send):
-        if scope["type"] != "http" or scope["method"] in ("GET", "HEAD"):
+        if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
         headers = {k.decode("latin-1"): v.decode("latin-1") for k, v in scope["headers"]}
-        refusal = self._refusal(headers)
+        refusal = self._host_refusal(headers.get("host", ""))
+        if refusal is None and scope["method"] in ("GET", "HEAD"):
+            await self.app(scope, receive, send)
+            return
+        refusal = refusal or self._refusal(headers)
         if refusal is not None:
             await refusal(scope, receive, send)
             return
@@ -83,6 +92,17 @@ class Guard:
 
         await self.app(scope, replay, send)
 
+    def _host_refusal(self, host: str) -> Response | None:
+        if host_name(host) in self.hosts:
+            return None
+        return _json_error(
+            400,
+            f"host: {host!r} is not a name this studio answers ({', '.join(sorted(self.hosts))}); "
+            "to serve it, start the studio with --allowed-host NAME",
+            "host",
+            host,
+        )
+
     def _too_large(self) -> Response:
         return _json_error(413, f"body: larger than the limit of {self.max_body} bytes", "body")
 
@@ -95,8 +115,10 @@ class Guard:
             return _json_error(415, f"body: expected application/json, got {kind!r}", "body")
         origin = headers.get("origin")
         host = headers.get("host", "")
-        if origin is not None and origin.split("://", 1)[-1] != host:
-            return _json_error(403, f"origin {origin!r} is not this server ({host})", "origin")
+        if origin is not None and origin.split("://", 1)[-1].lower() != host.lower():
+            return _json_error(
+                403, f"origin: {origin!r} is not this server ({host})", "origin", origin
+            )
         return None
 
 
@@ -160,12 +182,7 @@ async def _server_error(request: Request, exc: Exception) -> Response:
     return _json_error(500, f"internal error: {type(exc).__name__}: {exc}")
 
 
-def allowed_hosts(host: str) -> list[str]:
-    """The ``Host`` names the app answers: loopback names, and the address it binds to
-    (any, when it binds every interface: the user chose to serve the network)."""
-    if host in ("0.0.0.0", "::", ""):
-        return ["*"]
-    return sorted({"127.0.0.1", "localhost", "::1", "[::1]", host})
+_allowed = allowed_hosts  # create_app's parameter of the same name hides the function
 
 
 def create_app(
@@ -173,6 +190,7 @@ def create_app(
     *,
     max_memory=None,
     host: str = "127.0.0.1",
+    allowed_hosts: tuple[str, ...] | list[str] = (),
     max_body: int = MAX_BODY,
     texture_workers: int | None = None,
 ) -> Starlette:
@@ -183,10 +201,13 @@ def create_app(
     workspace : the folder the app reads and writes (presets, models, ``.studio/``).
     max_memory : the memory budget for each piece of work (:func:`tonekit.budget.max_memory`).
     host : the address the server binds to (for the ``Host`` check).
+    allowed_hosts : more names the ``Host`` header may give (``--allowed-host``): with
+        ``0.0.0.0`` or ``::`` the studio answers only these and the loopback names.
     max_body : largest request body in bytes.
     texture_workers : threads that make textures and exports (default: up to 4, one per CPU).
     """
     ws = workspace if isinstance(workspace, Workspace) else Workspace(workspace)
+    hosts = _allowed(host, allowed_hosts)
     workers = texture_workers or max(1, min(4, os.cpu_count() or 1))
     studio = Studio(ws, max_memory=max_memory, texture_workers=workers)
 
@@ -208,8 +229,7 @@ def create_app(
     app = Starlette(
         routes=ROUTES,
         middleware=[
-            Middleware(TrustedHostMiddleware, allowed_hosts=allowed_hosts(host)),
-            Middleware(Guard, max_body=max_body),
+            Middleware(Guard, max_body=max_body, hosts=hosts),
         ],
         exception_handlers=handlers,
         lifespan=lifespan,

@@ -166,9 +166,10 @@ def test_a_missing_workspace_is_one_line(tmp_path):
     ]
 
 
-@pytest.mark.parametrize(("host", "allowed"), [("127.0.0.1", False), ("0.0.0.0", True)])
-def test_hosts_the_server_answers(host, allowed):
-    from tonekit.studio.app import allowed_hosts
+@pytest.mark.parametrize("host", ["127.0.0.1", "0.0.0.0", "::"])
+def test_hosts_the_server_answers(host):
+    from tonekit.studio.hosts import allowed_hosts
 
-    assert ("*" in allowed_hosts(host)) is allowed
-    assert "127.0.0.1" in allowed_hosts("127.0.0.1") or allowed
+    # every interface is no licence to answer any name (DNS rebinding): loopback only
+    assert allowed_hosts(host) == {"127.0.0.1", "localhost", "::1"}
+    assert allowed_hosts(host, ["studio.lan"]) == {"127.0.0.1", "localhost", "::1", "studio.lan"}
