@@ -30,7 +30,7 @@ from starlette.responses import JSONResponse, Response
 
 from tonekit.errors import user_error_types
 
-from .errors import ApiError, not_found
+from .errors import NO_VALUE, ApiError, error_body, not_found
 from .hosts import allowed_hosts, host_name
 from .jobs import Busy, GLWorker, Pool, Superseded
 from .routes import ROUTES
@@ -44,9 +44,8 @@ MAX_BODY = 256 * 1024
 
 
 # ------------------------------------------------------------------------ guards
-def _json_error(status: int, message: str, param: str | None = None, value=None) -> Response:
-    body = {"error": message, "param": param, **({"value": value} if value is not None else {})}
-    return JSONResponse(body, status_code=status)
+def _json_error(status: int, message: str, param: str | None = None, value=NO_VALUE) -> Response:
+    return JSONResponse(error_body(message, param, value), status_code=status)
 
 
 class Guard:
@@ -168,7 +167,7 @@ async def _superseded(request: Request, exc: Superseded) -> Response:
 
 
 async def _busy(request: Request, exc: Busy) -> Response:
-    return JSONResponse({"error": str(exc), "param": None}, status_code=503)
+    return _json_error(503, str(exc))
 
 
 async def _user_error(request: Request, exc: Exception) -> Response:

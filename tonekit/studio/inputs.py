@@ -19,7 +19,7 @@ from typing import Any
 from tonekit.renderer.sources import MAX_LIGHTS  # a request sends at most as many lights
 from tonekit.schema import unknown
 
-from .errors import NO_VALUE, ApiError, bad, not_found, too_large
+from .errors import NO_VALUE, ApiError, NonFinite, bad, not_found, safe_text, too_large
 
 #: Largest texture the studio makes (previews and downloads): 4 Mpx, 16 times the default.
 MAX_TEXTURE_PIXELS = 2048 * 2048
@@ -27,6 +27,9 @@ MAX_TEXTURE_PIXELS = 2048 * 2048
 MAX_RENDER_PIXELS = 2048 * 2048
 #: Largest seed (numpy takes any non-negative int; JSON can send a thousand digits).
 MAX_SEED = 2**32 - 1
+#: Deepest nesting of a request body (objects and arrays): a state is 4 deep; deeper is
+#: refused before anything reads it (Python's JSON reader and every walk over it recurse).
+MAX_JSON_DEPTH = 32
 #: Texture size when a request gives none: the CLI's default (``--size 256x128``).
 DEFAULT_TEXTURE_SIZE = (256, 128)
 #: Keys of a look request (see :func:`look_request`).
@@ -46,15 +49,65 @@ _PRESET_KEY = re.compile(r"(?:^|: )((?:preset|texture|look|lights|animation)[A-Z
 _PARAM_PREFIX = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[\d+\])?: ")
 
 
+def _float(text: str):
+    value = float(text)
+    return value if math.isfinite(value) else NonFinite(text)  # 1e400: no float for it
+
+
 def parse_body(raw: bytes) -> dict[str, Any]:
-    """The JSON object of a request body (422 ``body`` when it is not one)."""
+    """The JSON object of a request body (422 ``body`` when it is not one).
+
+    ``NaN``, ``Infinity`` and numbers too large for a float are read as
+    :class:`~tonekit.studio.errors.NonFinite` (refused by whatever field they are sent for,
+    named); nesting deeper than :data:`MAX_JSON_DEPTH` and strings with lone surrogates
+    are refused here (:func:`check_tree`).
+    """
     try:
-        data = json.loads(raw or b"{}")
+        data = json.loads(raw or b"{}", parse_constant=NonFinite, parse_float=_float)
+    except RecursionError:
+        raise _too_deep() from None
     except (ValueError, UnicodeDecodeError) as exc:
         raise bad("body", f"body: invalid JSON: {exc}") from None
     if not isinstance(data, dict):
         raise bad("body", f"body: expected a JSON object, got {type(data).__name__}")
+    check_tree(data)
     return data
+
+
+def _too_deep() -> ApiError:
+    return bad(
+        "body",
+        f"body: JSON nested deeper than {MAX_JSON_DEPTH} levels (objects and arrays)",
+        f"a value nested more than {MAX_JSON_DEPTH} deep",
+    )
+
+
+def _path(parts: tuple) -> str:
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+def check_tree(data) -> None:
+    """422 for a body nested deeper than :data:`MAX_JSON_DEPTH`, or holding a string (a
+    key or a value) with a lone surrogate: no UTF-8 for it, so no file name, message or
+    answer can carry it. Iterative: the depth it checks is not limited by the stack."""
+    stack = [(data, (), 0)]
+    while stack:
+        value, parts, depth = stack.pop()
+        if isinstance(value, dict | list):
+            if depth >= MAX_JSON_DEPTH:
+                raise _too_deep()
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            for key, item in items:
+                if isinstance(key, str) and safe_text(key) != key:
+                    name = _path(parts) or "body"
+                    raise bad(name, f"{name}: a key is not valid Unicode (a lone surrogate)", key)
+                stack.append((item, (*parts, key), depth + 1))
+        elif isinstance(value, str) and safe_text(value) != value:
+            name = _path(parts)
+            raise bad(name, f"{name}: not valid Unicode (a lone surrogate)", value)
 
 
 def check_keys(body: dict, allowed, *, where: str = "") -> None:
@@ -133,7 +186,7 @@ def generator_params(gen, params, *, tam: bool, param: str = "params") -> dict:
     if params is None:
         params = {}
     if not isinstance(params, dict):
-        raise bad(param, f"{param}: expected an object of parameter values, got {params!r}")
+        raise bad(param, f"{param}: expected an object of parameter values, got {params!r}", params)
     schema = gen.tam if tam else gen
     out = {}
     for key, value in params.items():
@@ -223,7 +276,7 @@ def look_changes(body: dict) -> tuple[dict, dict]:
     tex = body.get("texture")
     if tex is not None:
         if not isinstance(tex, dict):
-            raise bad("texture", f"texture: expected an object, got {tex!r}")
+            raise bad("texture", f"texture: expected an object, got {tex!r}", tex)
         check_keys(tex, TEXTURE_KEYS, where="texture.")
         if "generator" in tex:
             changes["texture.file"] = {}  # a generated texture replaces the preset's file
@@ -254,7 +307,7 @@ def look_changes(body: dict) -> tuple[dict, dict]:
     look = body.get("look")
     if look is not None:
         if not isinstance(look, dict):
-            raise bad("look", f"look: expected an object of Look fields, got {look!r}")
+            raise bad("look", f"look: expected an object of Look fields, got {look!r}", look)
         changes["look"] = {}  # every field: the one the request sends, or its default
         for name, v in look.items():
             # "look" was cleared just above, so a table value (params, outline) is set
@@ -267,7 +320,7 @@ def look_changes(body: dict) -> tuple[dict, dict]:
     lights = body.get("lights")
     if lights is not None:
         if not isinstance(lights, list) or not all(isinstance(li, dict) for li in lights):
-            raise bad("lights", f"lights: expected a list of light tables, got {lights!r}")
+            raise bad("lights", f"lights: expected a list of light tables, got {lights!r}", lights)
         if len(lights) > MAX_LIGHTS:
             raise too_large("lights", f"lights: at most {MAX_LIGHTS} lights, got {len(lights)}")
         changes["lights"] = lights
@@ -316,7 +369,9 @@ def camera_options(value) -> dict:
     if value is None:
         return {}
     if not isinstance(value, dict):
-        raise bad("camera", f"camera: expected an object {{eye, target, up, fov}}, got {value!r}")
+        raise bad(
+            "camera", f"camera: expected an object {{eye, target, up, fov}}, got {value!r}", value
+        )
     check_keys(value, CAMERA_KEYS, where="camera.")
     out: dict = {}
     for key in ("eye", "target", "up"):

@@ -99,7 +99,9 @@ def model_spec(value, *, workspace: Workspace) -> str:
     from tonekit.schema import unknown
 
     if not isinstance(value, str):
-        raise bad("model", f"model: expected builtin:NAME or a workspace path, got {value!r}")
+        raise bad(
+            "model", f"model: expected builtin:NAME or a workspace path, got {value!r}", value
+        )
     if value.startswith("builtin:"):
         name = value.removeprefix("builtin:")
         if name not in builtin_names():

@@ -21,6 +21,28 @@ from .errors import ApiError, bad, not_found
 from .workspace import Workspace
 
 SOURCES = ("shipped", "workspace")
+#: Largest workspace preset file the studio reads (a preset is a few KiB).
+MAX_PRESET_BYTES = 1024 * 1024
+
+
+def load_workspace_preset(path: Path):
+    """The preset file ``path`` of the workspace, loaded; a :class:`~tonekit.presets.
+    PresetError` naming the file when it cannot be (too large, unreadable, not UTF-8,
+    not TOML, nested too deep, invalid)."""
+    from tonekit.presets import PresetError, load_preset
+
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise PresetError(f"{path.name}: cannot read preset: {exc.strerror}") from None
+    if size > MAX_PRESET_BYTES:
+        raise PresetError(
+            f"{path.name}: {size} bytes, larger than the studio reads ({MAX_PRESET_BYTES})"
+        )
+    try:
+        return load_preset(path)
+    except RecursionError:  # TOML nested so deep that the reader's recursion gave out
+        raise PresetError(f"{path.name}: invalid TOML: nested too deep") from None
 
 
 def listing(workspace: Workspace) -> list[dict]:
@@ -34,7 +56,7 @@ def listing(workspace: Workspace) -> list[dict]:
     for name in workspace.preset_names():
         row = {"name": name, "source": "workspace", "summary": "", "figure": ""}
         try:
-            p = load_preset(workspace.preset_file(name))
+            p = load_workspace_preset(workspace.preset_file(name))
         except PresetError as exc:  # listed so the user can see it, with what is wrong
             row["error"] = str(exc)
         else:
@@ -51,12 +73,14 @@ def find(workspace: Workspace, name, *, param: str = "preset"):
         raise bad(param, f"{param}: expected a preset name, got {name!r}", name)
     source, _, bare = name.partition(":") if ":" in name else ("", "", name)
     if source and source not in SOURCES:
-        raise bad(param, f"{param}: expected NAME, shipped:NAME or workspace:NAME, got {name!r}")
+        raise bad(
+            param, f"{param}: expected NAME, shipped:NAME or workspace:NAME, got {name!r}", name
+        )
     if source in ("", "workspace"):
         path = workspace.preset_file(bare, param=param)
         if path.is_file():
             try:
-                return load_preset(path), "workspace"
+                return load_workspace_preset(path), "workspace"
             except PresetError as exc:
                 raise bad(param, f"{param}: {exc}", name) from None
     if source in ("", "shipped") and bare in preset_names():

@@ -269,7 +269,7 @@ async def preset_read(request: Request):
     source = request.query_params.get("source")
     if source is not None:
         if source not in presets.SOURCES:
-            raise bad("source", f"source: expected shipped or workspace, got {source!r}")
+            raise bad("source", f"source: expected shipped or workspace, got {source!r}", source)
         name = f"{source}:{name}"
     preset, where = presets.find(ws, name, param="name")
     return JSONResponse(
@@ -291,12 +291,12 @@ async def preset_save(request: Request):
     summary = _pop(body, "summary")
     overwrite = _pop(body, "overwrite", False)
     if not isinstance(overwrite, bool):
-        raise bad("overwrite", f"overwrite: expected true or false, got {overwrite!r}")
+        raise bad("overwrite", f"overwrite: expected true or false, got {overwrite!r}", overwrite)
     req = looks.look_request(body, workspace=ws, extra=VIEW_KEYS)
     preset = req.preset
     if summary is not None:
         if not isinstance(summary, str) or not 0 < len(summary) <= 300:
-            raise bad("summary", "summary: expected one line of at most 300 characters")
+            raise bad("summary", "summary: expected one line of at most 300 characters", summary)
         preset = preset.override({"preset.summary": " ".join(summary.split())})
     path, text = await studio.pool.run(
         lambda: presets.save(ws, name, preset, base=req.base, overwrite=overwrite)

@@ -28,6 +28,9 @@ CACHE_DIR = ".studio"
 PRESET_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 #: Longest relative path a request may send.
 MAX_PATH_CHARS = 512
+#: Longest name of one file or folder (bytes of UTF-8): the limit of Linux, macOS and
+#: Windows file systems; a longer one is refused before the file system says "too long".
+MAX_NAME_BYTES = 255
 #: Walking the workspace for models stops after this many folders deep and files found:
 #: a workspace that is a home folder must not hang the model list.
 MAX_DEPTH, MAX_MODELS = 6, 500
@@ -104,13 +107,26 @@ class Workspace:
     def resolve(self, text, *, param: str) -> Path:
         """The real path of ``text``, a path relative to the workspace; 403 when it leaves it.
 
-        ``text`` must be a relative path of at most :data:`MAX_PATH_CHARS` characters
-        without ``..`` parts or backslashes (422 when it is not a string). It need not exist.
+        ``text`` must be a relative path of at most :data:`MAX_PATH_CHARS` characters, each
+        name at most :data:`MAX_NAME_BYTES` bytes, without ``..`` parts or backslashes (422
+        when it is not a string, too long, or cannot be resolved). It need not exist.
         """
         if not isinstance(text, str) or not text.strip():
             raise bad(param, f"{param}: expected a path relative to the workspace", text)
         if len(text) > MAX_PATH_CHARS or "\0" in text:
-            raise bad(param, f"{param}: expected a path of at most {MAX_PATH_CHARS} characters")
+            raise bad(
+                param,
+                f"{param}: expected a path of at most {MAX_PATH_CHARS} characters",
+                f"a path of {len(text)} characters",
+            )
+        longest = max(len(part.encode("utf-8", "surrogatepass")) for part in text.split("/"))
+        if longest > MAX_NAME_BYTES:
+            raise bad(
+                param,
+                f"{param}: a name in the path is {longest} bytes long; at most "
+                f"{MAX_NAME_BYTES} (a file system's limit)",
+                f"a path of {len(text)} characters",
+            )
         if "\\" in text:
             raise forbidden(
                 param, f"{param}: backslashes are not allowed in a workspace path", text
@@ -120,7 +136,10 @@ class Workspace:
             raise forbidden(param, f"{param}: absolute paths are not allowed: {text!r}", text)
         if ".." in rel.parts:
             raise forbidden(param, f"{param}: '..' is not allowed in a workspace path", text)
-        real = (self.root / rel).resolve()  # follows symlinks: the target is what is checked
+        try:
+            real = (self.root / rel).resolve()  # follows symlinks: the target is checked
+        except (OSError, RuntimeError) as exc:  # a loop of links, say
+            raise bad(param, f"{param}: {text!r} cannot be resolved: {exc}", text) from None
         if not real.is_relative_to(self.root):
             raise forbidden(param, f"{param}: {text!r} leads outside the workspace", text)
         return real
@@ -128,7 +147,11 @@ class Workspace:
     def existing_file(self, text, *, param: str) -> Path:
         """:meth:`resolve`, and the file must exist (404 otherwise)."""
         path = self.resolve(text, param=param)
-        if not path.is_file():
+        try:
+            found = path.is_file()
+        except OSError as exc:  # the file system refuses the name (too long for it, say)
+            raise bad(param, f"{param}: {text!r} cannot be read: {exc.strerror}", text) from None
+        if not found:
             raise not_found(param, f"{param}: no such file in the workspace: {text!r}", text)
         return path
 
@@ -170,8 +193,12 @@ class Workspace:
         found: list[str] = []
         for folder, dirs, files in os.walk(self.root, followlinks=False):
             depth = len(Path(folder).relative_to(self.root).parts)
-            dirs[:] = sorted(d for d in dirs if not d.startswith(".") and depth < MAX_DEPTH)
+            dirs[:] = sorted(
+                d for d in dirs if not d.startswith(".") and depth < MAX_DEPTH and _nameable(d)
+            )
             for name in sorted(files):
+                if not _nameable(name):
+                    continue  # not UTF-8 on disk: no request (JSON) can name it
                 if name.lower().endswith(exts) and not name.startswith("."):
                     rel = self.relative(Path(folder) / name)
                     if rel is not None:
@@ -179,6 +206,15 @@ class Workspace:
                         if len(found) >= MAX_MODELS:
                             return found
         return found
+
+
+def _nameable(name: str) -> bool:
+    """False for a file name that is not UTF-8 on disk (Python holds it with surrogates)."""
+    try:
+        name.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def prune(folder: Path, *, keep: int) -> None:
