@@ -12,11 +12,14 @@ outermost first:
 - a POST must be ``application/json`` (415) and, when the browser says where it comes
   from (``Origin``), come from this server (403): no other site can post a form to it;
 - a body is read whole up to ``max_body`` bytes, refused with 413 beyond (the
-  ``Content-Length`` is checked before anything is read).
+  ``Content-Length`` is checked before anything is read);
+- while a POST is answered the connection is watched: a client that goes away cancels its
+  request and the work it asked for (:mod:`.jobs`).
 """
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import logging
 import os
@@ -80,16 +83,46 @@ class Guard:
             if len(body) > self.max_body:
                 await self._too_large()(scope, receive, send)
                 return
-        sent = False
+        await self._answer(scope, body, receive, send)
+
+    async def _answer(self, scope, body: bytes, receive, send) -> None:
+        """Run the app on ``body`` while watching the connection: when the client goes away
+        before the answer is complete, the request is cancelled, and with it its work
+        (:class:`.jobs.Job`): a client that left does not keep the workers busy."""
+        gone = asyncio.Event()
+        finished = False
+        given = False
 
         async def replay():
-            nonlocal sent
-            if not sent:
-                sent = True
+            nonlocal given
+            if not given:
+                given = True
                 return {"type": "http.request", "body": body, "more_body": False}
-            return await receive()  # after the body: the disconnect, when it comes
+            await gone.wait()  # after the body there is only the disconnect to tell
+            return {"type": "http.disconnect"}
 
-        await self.app(scope, replay, send)
+        async def tracked(message):
+            nonlocal finished
+            await send(message)
+            if message["type"] == "http.response.body" and not message.get("more_body"):
+                finished = True
+
+        async def watch():
+            while (await receive())["type"] != "http.disconnect":
+                pass
+            gone.set()
+
+        app = asyncio.ensure_future(self.app(scope, replay, tracked))
+        watcher = asyncio.ensure_future(watch())
+        try:
+            await asyncio.wait({app, watcher}, return_when=asyncio.FIRST_COMPLETED)
+            if not app.done() and not finished:
+                app.cancel()  # the client left mid-work: nobody to answer
+                await asyncio.wait({app})  # its work is cancelled as it ends
+                return
+            await app
+        finally:
+            watcher.cancel()
 
     def _host_refusal(self, host: str) -> Response | None:
         if host_name(host) in self.hosts:

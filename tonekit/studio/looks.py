@@ -29,6 +29,7 @@ from .inputs import (
     preset_error,
     size,
 )
+from .jobs import interruptible
 from .presets import find
 from .workspace import Workspace, prune, touch
 
@@ -215,7 +216,9 @@ def build_scene(req: LookRequest, *, size_wh, camera: dict, workspace: Workspace
                 limit=max_memory,
                 option="tonekit studio --max-memory",
             )
-        with collect_warnings() as notes:
+        # Loading the model and making the texture: pure computation (and reads), stopped
+        # when the client leaves; what the GL thread does next is not.
+        with collect_warnings() as notes, interruptible():
             scene = load_scene(
                 preset, model=req.model, size=size_wh, model_root=workspace.root, **camera
             )

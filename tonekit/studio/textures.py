@@ -29,6 +29,7 @@ import numpy as np
 
 from .errors import too_large
 from .inputs import TextureRequest, parameter_error
+from .jobs import interruptible
 
 #: Textures kept (the preview on screen, its defaults for the claims, a few recent ones),
 #: and the most memory they may hold together: a 256 x 128 preview is 0.5 MiB, a 4 Mpx one
@@ -141,16 +142,17 @@ class Textures:
             return hit
         self.check_budget(req)
         try:
-            if req.tam_levels is None:
-                tex = req.generator(req.shape, rng=req.seed, **req.params)
-            else:
-                tex = generators.make_tam(
-                    req.generator.name,
-                    req.shape,
-                    levels=req.tam_levels,
-                    rng=req.seed,
-                    **req.params,
-                )
+            with interruptible():  # pure computation: a client that left stops it
+                if req.tam_levels is None:
+                    tex = req.generator(req.shape, rng=req.seed, **req.params)
+                else:
+                    tex = generators.make_tam(
+                        req.generator.name,
+                        req.shape,
+                        levels=req.tam_levels,
+                        rng=req.seed,
+                        **req.params,
+                    )
         except ParameterError as exc:  # a rule across parameters, checked by the generator
             raise parameter_error(exc, sent=req.params) from None
         tex.setflags(write=False)  # shared by the cache: nobody may change it in place
@@ -180,7 +182,9 @@ class Textures:
     def _verdicts(self, req: TextureRequest):
         from tonekit.analysis.texture_qa import texture_report, texture_verdicts
 
-        report = texture_report(self._measured(req))
+        measured = self._measured(req)
+        with interruptible():
+            report = texture_report(measured)
         return report, texture_verdicts(report, tileable=self._tiles(req))
 
     def claims(self, req: TextureRequest) -> set[str]:
