@@ -120,6 +120,7 @@ def load_scene(
     camera=None,
     time: float = 0.0,
     model_root=None,
+    max_memory: int | str | None = None,
     **view,
 ) -> Scene:
     """The scene of ``preset`` (a :class:`~tonekit.presets.Preset`, overrides applied) on
@@ -127,9 +128,10 @@ def load_scene(
     options in ``view`` (``eye``, ``target``, ``up``, ``fov``, ``near``, ``far``, ``view``),
     or seen by ``camera`` (a :class:`renderer.Camera`). A built-in model is seen from its
     front unless ``eye`` or ``view`` is given. ``time`` offsets an animated texture (in
-    texture frames, as ``render --time``). ``model_root`` confines the model's files (its
-    MTL, textures, glTF buffers) to a folder (``load_model(root=...)``; the studio's
-    workspace).
+    texture frames, as ``render --time``). A model file whose buffers would not fit the
+    memory budget (``max_memory``, else :func:`tonekit.budget.max_memory`'s rule) is
+    refused before it is parsed. ``model_root`` confines the model's files (its MTL,
+    textures, glTF buffers) to a folder (``load_model(root=...)``; the studio's workspace).
 
     Examples
     --------
@@ -143,7 +145,12 @@ def load_scene(
 
     model = model or preset.model
     options = {k: v for k, v in preset.model_options().items() if v is not None}
-    meshes = load_model(model, root=model_root, **options)
+    from tonekit import budget
+
+    def check(nbytes: int, what: str) -> None:
+        budget.check_memory(nbytes, what=what, limit=max_memory)
+
+    meshes = load_model(model, check_memory=check, root=model_root, **options)
     bounds = model_bounds(meshes).astype(np.float64)
     size = (int(size[0]), int(size[1]))
     if camera is None:

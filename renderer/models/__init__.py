@@ -87,6 +87,7 @@ def load_model(
     crease_angle: float | None = None,
     max_pixels: int = DEFAULT_MAX_PIXELS,
     root: str | os.PathLike | None = None,
+    check_memory=None,
 ) -> list[Mesh]:
     """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
 
@@ -143,6 +144,10 @@ def load_model(
         is not read (a :class:`ModelWarning` names it; the material is drawn untextured);
         the model file or a glTF buffer outside is a :class:`ModelPathError`. None: the
         references are looked up as the Notes say, wherever they lead.
+    check_memory : callable ``(nbytes, what)``, optional
+        Called before a model file is parsed with the bytes loading it reads (the file
+        and, for glTF, every buffer, from sizes and the JSON alone); raises to refuse
+        (``tonekit.scene`` passes ``tonekit.budget``'s memory budget).
 
     Returns
     -------
@@ -205,6 +210,7 @@ def load_model(
             crease_angle=crease_angle,
             max_pixels=max_pixels,
             root=None if root is None else Path(root),
+            check_memory=check_memory,
         )
     else:
         raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")

@@ -416,13 +416,17 @@ def load_file(
     default_crease: float = DEFAULT_CREASE_ANGLE,
     max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
     root: Path | None = None,
+    check_memory=None,
 ) -> list[Mesh]:
     """Load a model file; see :func:`renderer.models.load_model` for the rules.
 
     ``file_normals=False`` ignores normals stored in the file and computes them.
     ``default_crease`` is the crease angle for meshes without (used) normals when
     ``crease_angle`` is None. ``root`` (a folder) confines every file read: see
-    :func:`renderer.models.load_model`.
+    :func:`renderer.models.load_model`. ``check_memory(nbytes, what)``, when given, is
+    called with what loading reads into memory (:func:`._materials.model_bytes`: the file
+    and its glTF buffers, from sizes and the glTF's JSON) before anything is parsed, and
+    raises to refuse it (the caller's memory budget).
     """
     path = Path(path)
     if root is not None:
@@ -433,12 +437,15 @@ def load_file(
                 path=path,
             )
     ext = _check_path(path)
+    if ext in (".gltf", ".glb"):
+        _materials.check_gltf_references(path, root)  # a buffer outside: before anything
+    if check_memory is not None:
+        check_memory(_materials.model_bytes(path), f"model '{path}' (the file and its buffers)")
     obj_materials = {}
     if ext == ".obj":
         _check_obj_indices(path)
         obj_materials = _materials.obj_materials(path, root)
     elif ext in (".gltf", ".glb"):
-        _materials.check_gltf_references(path, root)
         _materials.warn_missing_gltf_images(path, root)
         _check_gltf_extensions(path)
     _check_textures(path, ext, obj_materials, max_pixels, root)

@@ -12,9 +12,9 @@ preset file, so the workspace can move.
 from __future__ import annotations
 
 import os
-import tomllib
 from pathlib import Path
 
+from tonekit import tomlfile
 from tonekit.presets import drop_none
 
 from .errors import ApiError, bad, not_found
@@ -39,10 +39,7 @@ def load_workspace_preset(path: Path):
         raise PresetError(
             f"{path.name}: {size} bytes, larger than the studio reads ({MAX_PRESET_BYTES})"
         )
-    try:
-        return load_preset(path)
-    except RecursionError:  # TOML nested so deep that the reader's recursion gave out
-        raise PresetError(f"{path.name}: invalid TOML: nested too deep") from None
+    return load_preset(path)  # TOML nested too deep is a PresetError (tonekit.tomlfile)
 
 
 def listing(workspace: Workspace) -> list[dict]:
@@ -144,7 +141,7 @@ def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str
 
     from tonekit.presets import resolved_toml
 
-    data = tomllib.loads(resolved_toml(preset))
+    data = tomlfile.loads(resolved_toml(preset), where=f"{base} (resolved)")
     folder = target.parent
     data["preset"]["model"] = _relative_to(data["preset"]["model"], folder, workspace)
     if "file" in data["texture"]:
