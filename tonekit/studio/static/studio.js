@@ -94,6 +94,17 @@ function status(text, kind = "") {
   s.title = text;
 }
 
+// What the server dropped while doing the work (a model texture outside the workspace, a
+// missing one): the JSON answer's "warnings", or the X-Tonekit-Warnings header of a PNG or zip.
+function serverWarnings(list) {
+  if (list && list.length) status(`⚠ ${list.join(" · ")}`, "error");
+}
+
+function headerWarnings(r) {
+  const text = r.headers.get("X-Tonekit-Warnings");
+  if (text) serverWarnings(JSON.parse(text));
+}
+
 // An API refusal {error, param}: shown beside the field it names, and in the status bar.
 async function refusal(r) {
   let data;
@@ -743,7 +754,8 @@ const viewJob = new Latest(
       viewMessage(`the three.js view cannot show this look: ${d.error}. tonekit render still can.`, "error");
       return;
     }
-    const { key, url } = await r.json();
+    const { key, url, warnings } = await r.json();
+    serverWarnings(warnings);
     if (key !== view.key) await showExport(url);
     view.key = key;
     view.reframe = false; // the view shown now is this state's
@@ -802,6 +814,7 @@ async function tonekitRender() {
       $("#render-message").textContent = d.error;
       return;
     }
+    headerWarnings(r);
     const url = URL.createObjectURL(await r.blob());
     const img = $("#render-img");
     const old = img.src;
@@ -902,6 +915,7 @@ async function download(kind) {
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 10000);
   status(`downloaded ${name}`, "ok");
+  headerWarnings(r);
 }
 
 // ------------------------------------------------------------------ start
