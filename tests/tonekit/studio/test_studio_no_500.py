@@ -143,31 +143,81 @@ def test_one_bad_preset_does_not_take_the_list_down(client, workspace):
 
 
 # ------------------------------------------------------------------- the fuzz
-_scalars = st.one_of(
+# Values that hostile requests send, mixed with valid ones so that a body gets past its
+# first checks (a random key would be refused before anything else is looked at).
+_hostile = st.one_of(
     st.none(),
     st.booleans(),
     st.integers(min_value=-(2**70), max_value=2**70),
     st.floats(allow_nan=True, allow_infinity=True),
-    st.text(max_size=20),
-    st.sampled_from(["cel", "hatching", "builtin:sphere", "../x", "/etc/passwd", "\ud800"]),
+    st.text(max_size=12),
+    st.sampled_from(["\ud800", "../x", "/etc/passwd", "a" * 300, "builtin:sphere", "cel"]),
 )
-# Keys of the state's own tables, so the fuzz reaches the checks behind the first one.
-_INNER = ["generator", "params", "seed", "size", "tam_levels", "levels", "x_source",
-          "detail_source", "alpha", "samples", "outline", "kind", "direction", "position",
-          "space", "eye", "fov", "near", "file"]  # fmt: skip
-_values = st.recursive(
-    _scalars,
+_any = st.recursive(
+    _hostile,
     lambda kids: (
-        st.lists(kids, max_size=4)
-        | st.dictionaries(st.sampled_from(_INNER) | st.text(max_size=8), kids, max_size=4)
+        st.lists(kids, max_size=3) | st.dictionaries(st.text(max_size=6), kids, max_size=3)
     ),
-    max_leaves=12,
+    max_leaves=8,
 )
-_KEYS = ["generator", "params", "size", "seed", "tam_levels", "preset", "model", "texture",
-         "look", "lights", "camera", "target", "format", "summary", "overwrite"]  # fmt: skip
-_bodies = st.dictionaries(st.sampled_from(_KEYS) | st.text(max_size=6), _values, max_size=6)
-_ROUTES = ["/api/texture", "/api/texture/report", "/api/texture/download", "/api/look/render",
-           "/api/export", "/api/presets/fuzz"]  # fmt: skip
+_generator = st.sampled_from(["cel", "gradient", "xtoon_lod", "hatching"]) | _any
+_size = st.lists(st.integers(min_value=1, max_value=48), min_size=2, max_size=2) | _any
+_params = st.dictionaries(
+    st.sampled_from(["levels", "softness", "wrap", "tint", "shadow", "x_min"])
+    | st.text(max_size=4),
+    _any,
+    max_size=3,
+)
+_texture_body = st.fixed_dictionaries(
+    {"generator": _generator},
+    optional={"params": _params, "size": _size, "seed": _any, "tam_levels": _any},
+)
+_look = st.dictionaries(
+    st.sampled_from(
+        [
+            "x_source",
+            "detail_source",
+            "alpha",
+            "samples",
+            "params",
+            "outline",
+            "blend",
+            "pattern_space",
+        ]
+    ),  # fmt: skip
+    _any | st.sampled_from(["lambert", "depth", "front", "naive", "object"]),
+    max_size=3,
+)
+_light = st.dictionaries(
+    st.sampled_from(["kind", "direction", "position", "space", "intensity"]), _any, max_size=4
+)
+_state_body = st.fixed_dictionaries(
+    {},
+    optional={
+        "preset": st.sampled_from(["default", "hologram", "shipped:classic_toon"]) | _any,
+        "model": st.sampled_from(["builtin:sphere", "builtin:plane"]) | _any,
+        "texture": st.fixed_dictionaries({}, optional={"generator": _generator, "size": _size,
+                                                       "seed": _any, "params": _params}),
+        "look": _look,
+        "lights": st.lists(_light, max_size=2) | _any,
+        "size": _size,
+        "camera": st.dictionaries(st.sampled_from(["eye", "target", "fov", "near"]), _any),
+        "target": st.sampled_from(["glsl", "threejs"]) | _any,
+        "summary": _any,
+        "overwrite": _any,
+    },
+)  # fmt: skip
+_ROUTES = {
+    "/api/texture": _texture_body,
+    "/api/texture/report": _texture_body,
+    "/api/texture/download": _texture_body,
+    "/api/look/render": _state_body,
+    "/api/export": _state_body,
+    "/api/presets/fuzz": _state_body,
+}
+_requests = st.sampled_from(sorted(_ROUTES)).flatmap(
+    lambda route: st.tuples(st.just(route), _ROUTES[route])
+)
 
 
 @pytest.fixture(scope="module")
@@ -185,11 +235,11 @@ def fuzz_client(tmp_path_factory):
     derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@given(route=st.sampled_from(_ROUTES), body=_bodies)
-def test_fuzzed_bodies_never_get_a_5xx(fuzz_client, route, body):
-    # Small sizes keep each example cheap; the fuzz is about the checks, not the work.
-    if isinstance(body.get("size"), list):
-        body["size"] = body["size"][:2]
+@given(request=_requests)
+def test_fuzzed_bodies_never_get_a_5xx(fuzz_client, request):
+    route, body = request
+    if route in ("/api/look/render", "/api/export") and not isinstance(body.get("size"), list):
+        body["size"] = [16, 16]  # small views keep each example cheap
     text = json.dumps(body, allow_nan=True)
     r = raw(fuzz_client, route, text)
     if r.status_code >= 400:
