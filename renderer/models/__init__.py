@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from ..mesh import Mesh
-from ._builtins import PREFIX, builtin_names, builtin_view, load_builtin
+from ._builtins import PREFIX, builtin_name, builtin_names, builtin_view, load_builtin
+from ._cache import cache_info, cache_key_path, cached, clear_cache
 from ._errors import ModelError, ModelPathError, ModelWarning, collect_warnings
 from ._loader import SUPPORTED_EXTENSIONS, load_file
 from ._materials import DEFAULT_MAX_PIXELS
@@ -28,6 +29,8 @@ __all__ = [
     "ModelWarning",
     "builtin_names",
     "builtin_view",
+    "cache_info",
+    "clear_cache",
     "collect_warnings",
     "load_model",
     "smoothed_normals",
@@ -74,6 +77,7 @@ def _to_y_up(meshes: list[Mesh]) -> list[Mesh]:
             texture=m.texture,
             base_color=m.base_color,
             name=m.name,
+            material=m.material,
         )
         for m in meshes
     ]
@@ -86,8 +90,8 @@ def load_model(
     up_axis: str = "y",
     crease_angle: float | None = None,
     max_pixels: int = DEFAULT_MAX_PIXELS,
-    root: str | os.PathLike | None = None,
     check_memory=None,
+    root: str | os.PathLike | None = None,
 ) -> list[Mesh]:
     """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
 
@@ -136,6 +140,11 @@ def load_model(
     max_pixels : int, default :data:`DEFAULT_MAX_PIXELS` (64 Mpx)
         Refuse (``ModelError``) a texture with more pixels, checked from its
         header before it is decoded. The same default as ``tonekit.io``'s limit.
+    check_memory : callable ``(nbytes, what)``, optional
+        Called before a model file is parsed with the bytes loading it reads (the file
+        and, for glTF, every buffer, from sizes and the JSON alone); raises to refuse
+        (``tonekit.scene`` passes ``tonekit.budget``'s memory budget); not called when the
+        model is kept from an earlier call (nothing is parsed).
     root : path-like or None, default None
         Confine loading to this folder (a server's workspace): the model file and every
         file it names (OBJ ``mtllib`` and ``map_Kd``, glTF buffer and image URIs, PLY
@@ -144,10 +153,6 @@ def load_model(
         is not read (a :class:`ModelWarning` names it; the material is drawn untextured);
         the model file or a glTF buffer outside is a :class:`ModelPathError`. None: the
         references are looked up as the Notes say, wherever they lead.
-    check_memory : callable ``(nbytes, what)``, optional
-        Called before a model file is parsed with the bytes loading it reads (the file
-        and, for glTF, every buffer, from sizes and the JSON alone); raises to refuse
-        (``tonekit.scene`` passes ``tonekit.budget``'s memory budget).
 
     Returns
     -------
@@ -175,20 +180,28 @@ def load_model(
         index 0 (OBJ counts from 1); a texture over ``max_pixels``; an optional
         Python package the file needs is missing (named, with the pip command);
         a bad ``up_axis`` or ``crease_angle``; unknown built-in (with the closest
-        name). :class:`ModelPathError`, a subclass: a file the geometry needs is outside
-        ``root``.
+        name). :class:`ModelPathError`, a subclass: a file the geometry needs is
+        outside ``root``.
 
     Warns
     -----
     ModelWarning
-        A texture or MTL file that is referenced but missing (or unreadable, or
-        outside ``root``): the path is in the message and the material is drawn untextured with its
-        base colour (white unless the material sets one). Also: a texture on a
+        A texture or MTL file that is referenced but missing, unreadable or outside
+        ``root``: the path is in the message and the material is drawn untextured with
+        its base colour (white unless the material sets one). Also: a texture on a
         mesh without UVs (ignored), non-triangle geometry skipped.
-        :func:`collect_warnings` gathers them per thread instead (a server's answer).
+        :func:`collect_warnings` hands a thread its own (a server's answer).
 
     Notes
     -----
+    Models are loaded once per process and file version: a second call with the
+    same spec and options returns the kept model, unless the file, or a file it
+    reads (MTL, texture, glTF buffer), changed size or modification time since (see
+    :func:`cache_info`, :func:`clear_cache`). The arrays of every returned mesh are
+    read-only (they may be shared with other callers); each call returns new Mesh
+    objects, so reassigning a field of one changes nothing else. Copy an array to
+    edit it. A load that warned is not kept.
+
     Polygons (quads, n-gons) are triangulated by trimesh. File paths and
     texture names may contain spaces; textures are looked up relative to the
     MTL file, then the model file, then by base name.
@@ -201,20 +214,37 @@ def load_model(
     (2, 1.0)
     """
     crease_angle = _check_options(up_axis, crease_angle, smooth_normals, max_pixels)
+    root = None if root is None else Path(root).resolve()
+    # The confinement is part of the key: the same file read unconfined may hold more.
+    options = (smooth_normals, up_axis, crease_angle, max_pixels, root)
     if isinstance(spec, str) and spec.startswith(PREFIX):
-        meshes = load_builtin(spec, smooth_normals=smooth_normals, crease_angle=crease_angle)
-    elif isinstance(spec, str | os.PathLike):
+        name = builtin_name(spec)
+
+        def load(_dependencies):
+            meshes = load_builtin(
+                name, smooth_normals=smooth_normals, crease_angle=crease_angle,
+                max_pixels=max_pixels,
+            )  # fmt: skip
+            return _to_y_up(meshes) if up_axis == "z" else meshes
+
+        return cached((PREFIX + name, *options), load, None)
+    if not isinstance(spec, str | os.PathLike):
+        raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
+    path = Path(spec)
+
+    def load(dependencies):
         meshes = load_file(
-            Path(spec),
+            path,
             smooth_normals=smooth_normals,
             crease_angle=crease_angle,
             max_pixels=max_pixels,
-            root=None if root is None else Path(root),
             check_memory=check_memory,
+            dependencies=dependencies,
+            root=root,
         )
-    else:
-        raise TypeError(f"load_model: spec must be a path or 'builtin:NAME', got {spec!r}")
-    return _to_y_up(meshes) if up_axis == "z" else meshes
+        return _to_y_up(meshes) if up_axis == "z" else meshes
+
+    return cached((cache_key_path(path), *options), load, path)
 
 
 def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:

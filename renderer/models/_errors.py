@@ -32,28 +32,25 @@ class ModelWarning(UserWarning):
     """A model loaded, but something in it was ignored or replaced (e.g. a missing texture)."""
 
 
-# The list a load's warnings go to instead of ``warnings.warn`` (see collect_warnings): a
-# context variable, so each thread (and each asyncio task) collects its own.
-_SINK: ContextVar[list[str] | None] = ContextVar("tonekit_model_warnings", default=None)
+#: Messages of the ModelWarnings of the load running in this thread (None: not collected).
+_collected: ContextVar[list[str] | None] = ContextVar("tonekit_model_warnings", default=None)
 
 
-def warn(message: str, *, stacklevel: int = 2) -> None:
-    """Issue ``message`` as a :class:`ModelWarning`, or add it to the list of the
-    :func:`collect_warnings` block this thread is in (once)."""
-    sink = _SINK.get()
-    if sink is None:
-        warnings.warn(message, ModelWarning, stacklevel=stacklevel + 1)
-    elif message not in sink:
+def warn(message: str, *, stacklevel: int) -> None:
+    """Issue a :class:`ModelWarning` (``stacklevel`` as the caller would give it), noting it
+    for :func:`collect_warnings` (the model cache keeps no load that warned)."""
+    sink = _collected.get()
+    if sink is not None:
         sink.append(message)
+    warnings.warn(message, ModelWarning, stacklevel=stacklevel + 1)
 
 
 @contextlib.contextmanager
 def collect_warnings() -> Iterator[list[str]]:
-    """Collect the :class:`ModelWarning` messages of the loads made in this block (in this
-    thread) into the list it yields, instead of issuing them.
-
-    A server that loads models in worker threads answers each request with its own
-    warnings; ``warnings.catch_warnings`` cannot do that (it swaps process-wide state).
+    """The messages of the ModelWarnings issued in the block, in this thread (or task): a
+    server that loads models in worker threads answers each request with its own
+    (``warnings.catch_warnings`` cannot: it swaps process-wide state). Blocks nest: an
+    inner block's messages reach the outer one's list too.
 
     Examples
     --------
@@ -63,9 +60,12 @@ def collect_warnings() -> Iterator[list[str]]:
     >>> notes
     []
     """
+    outer = _collected.get()
     sink: list[str] = []
-    token = _SINK.set(sink)
+    token = _collected.set(sink)
     try:
         yield sink
     finally:
-        _SINK.reset(token)
+        _collected.reset(token)
+        if outer is not None:  # a block inside another (the model cache's): both hear it
+            outer.extend(sink)

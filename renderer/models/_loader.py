@@ -13,7 +13,9 @@ from __future__ import annotations
 import contextlib
 import logging
 import re
+from dataclasses import dataclass
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 import trimesh
@@ -25,7 +27,8 @@ from trimesh.visual.texture import TextureVisuals
 from ..mesh import Mesh
 from . import _materials
 from ._errors import ModelError, ModelPathError, warn
-from ._normals import DEFAULT_CREASE_ANGLE, creased_normals, flat_split
+from ._geometry import Geometry, build_mesh, check_arrays
+from ._normals import DEFAULT_CREASE_ANGLE
 
 #: File extensions :func:`load_file` reads (lower case, with the dot).
 SUPPORTED_EXTENSIONS = (".glb", ".gltf", ".obj", ".ply", ".stl")
@@ -96,7 +99,7 @@ def _trimesh_log(path: Path):
     finally:
         logger.removeHandler(handler)
         for message in handler.messages:
-            warn(f"{path}: trimesh: {message}", stacklevel=4)
+            warn(f"{path}: trimesh: {message}", stacklevel=5)
 
 
 class ConfinedResolver(Resolver):
@@ -215,7 +218,7 @@ def _texture_visual(
             out.texture = _materials.image_to_float(image)
     if out.texture is not None and out.uvs is None:
         warn(
-            f"{path}: '{label}' has a texture but no UV coordinates; texture ignored", stacklevel=4
+            f"{path}: '{label}' has a texture but no UV coordinates; texture ignored", stacklevel=5
         )
         out.texture = None
     extra = getattr(vis, "vertex_attributes", {}).get("color")
@@ -237,65 +240,22 @@ def _color_visual(vis: ColorVisuals, ext: str) -> _Visual:
 
 
 def _file_normals(geom) -> np.ndarray | None:
-    """Normals stored in the file, if trimesh read any (it caches them on load)."""
+    """Normals stored in the file, if trimesh read any (it caches them on load), as stored."""
     # trimesh keeps file normals in its cache; asking for .vertex_normals otherwise
     # computes area-weighted ones on the split mesh, which would show UV seams.
     if "vertex_normals" not in geom._cache:
         return None
-    n = np.asarray(geom.vertex_normals, dtype=np.float64)
-    if n.shape != geom.vertices.shape or not np.isfinite(n).all():
-        return None
-    length = np.linalg.norm(n, axis=1)
-    if (length < 1e-6).any():
-        return None
-    return n / length[:, None]
+    return np.asarray(geom.vertex_normals, dtype=np.float64)
 
 
-def _compact(faces: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Drop unreferenced vertices: (kept vertex indices, remapped faces)."""
-    used = np.zeros(n, dtype=bool)
-    used[faces.reshape(-1)] = True
-    keep = np.flatnonzero(used)
-    remap = np.full(n, -1, dtype=np.int64)
-    remap[keep] = np.arange(len(keep))
-    return keep, remap[faces]
-
-
-def _geometry_to_mesh(
-    geom: trimesh.Trimesh,
-    transform: np.ndarray,
-    *,
-    label: str,
-    path: Path,
-    ext: str,
-    obj_materials: dict,
-    smooth_normals: bool,
-    file_normals: bool,
-    crease_angle: float | None,
-    default_crease: float,
-    max_pixels: int,
-) -> Mesh | None:
+def read_geometry(
+    geom: trimesh.Trimesh, *, label: str, path: Path, ext: str, obj_materials: dict, max_pixels
+) -> Geometry | None:
+    """The arrays of one trimesh geometry as the file stores them (None when empty)."""
     positions = np.asarray(geom.vertices, dtype=np.float64)
     faces = np.asarray(geom.faces, dtype=np.int64).reshape(-1, 3)
-    if len(faces) == 0 or len(positions) == 0:
+    if not check_arrays(positions, faces, label=label, path=path):
         return None
-    if positions.ndim != 2 or positions.shape[1] != 3:
-        shape = "x".join(map(str, positions.shape))
-        raise ModelError(
-            f"'{path}': '{label}' has vertices that are not 3D points (array of {shape}): "
-            "a vertex line with fewer than 3 coordinates?"
-        )
-    if faces.min() < 0 or faces.max() >= len(positions):
-        raise ModelError(
-            f"'{path}': '{label}' has face indices outside its {len(positions)} vertices"
-        )
-    bad = ~np.isfinite(positions).all(axis=1)
-    if bad.any():
-        raise ModelError(
-            f"'{path}': {int(bad.sum())} of {len(positions)} vertices of '{label}' "
-            "have NaN or infinite coordinates"
-        )
-
     vis = geom.visual
     if isinstance(vis, TextureVisuals):
         visual = _texture_visual(geom, vis, ext, obj_materials, path, label, max_pixels)
@@ -303,57 +263,23 @@ def _geometry_to_mesh(
         visual = _color_visual(vis, ext)
     else:
         visual = _Visual()
-
-    # A crease angle asks for normals from the geometry: the file's own are replaced.
-    use_file = smooth_normals and file_normals and crease_angle is None
-    normals = _file_normals(geom) if use_file else None
-
-    # Scene-graph transform; normals by the inverse transpose; a mirroring
-    # transform flips the winding, so faces are reversed to stay front-facing.
-    linear = transform[:3, :3]
-    positions = positions @ linear.T + transform[:3, 3]
-    det = np.linalg.det(linear)
-    if abs(det) < 1e-12:
-        normals = None  # a degenerate (flattening) transform: recompute from the result
-    if normals is not None:
-        normals = normals @ np.linalg.inv(linear)
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    if det < 0:
-        faces = faces[:, ::-1]
-
-    keep, faces = _compact(faces, len(positions))
-    positions = positions[keep]
-    uvs = None if visual.uvs is None else visual.uvs[keep]
-    colors = None if visual.colors is None else visual.colors[keep]
-    normals = None if normals is None else normals[keep]
-
-    if visual.face_colors is not None and len(visual.face_colors) == len(faces):
-        # One colour per face: give each face its own corners, the colour on all three.
-        corners = faces.reshape(-1)
-        positions = positions[corners]
-        uvs = None if uvs is None else uvs[corners]
-        normals = None if normals is None else normals[corners]
-        colors = np.repeat(visual.face_colors, 3, axis=0)
-        faces = np.arange(len(corners), dtype=np.int64).reshape(-1, 3)
-
-    if not smooth_normals:
-        positions, normals, faces, (uvs, colors) = flat_split(positions, faces, uvs, colors)
-    elif normals is None:
-        angle = default_crease if crease_angle is None else crease_angle
-        positions, normals, faces, (uvs, colors) = creased_normals(
-            positions, faces, angle, uvs, colors
-        )
-
-    return Mesh(
+    return Geometry(
         positions=positions,
-        normals=normals,
-        indices=faces,
-        uvs=uvs,
-        colors=colors,
+        faces=faces,
+        uvs=visual.uvs,
+        colors=visual.colors,
+        face_colors=visual.face_colors,
+        normals=_file_normals(geom),
         texture=visual.texture,
-        base_color=tuple(float(c) for c in visual.base_color),
-        name=label,
+        base_color=np.asarray(visual.base_color, dtype=np.float64),
+        material=_material_name(vis),
     )
+
+
+def _material_name(vis) -> str:
+    """The name of a visual's material (OBJ ``usemtl``, glTF ``materials[].name``), or ""."""
+    name = getattr(getattr(vis, "material", None), "name", None)
+    return name if isinstance(name, str) else ""
 
 
 _OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t][^\n#]*?(?<=[ \t/])[-+]?0+(?=[/ \t\r#]|$)", re.M)
@@ -407,35 +333,56 @@ def _check_textures(
         _materials.check_header(label, source, max_pixels, path)
 
 
-def load_file(
-    path: str | Path,
-    *,
-    smooth_normals: bool = True,
-    file_normals: bool = True,
-    crease_angle: float | None = None,
-    default_crease: float = DEFAULT_CREASE_ANGLE,
-    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
-    root: Path | None = None,
-    check_memory=None,
-) -> list[Mesh]:
-    """Load a model file; see :func:`renderer.models.load_model` for the rules.
+def _dependencies(path: Path, ext: str, obj_materials: dict) -> list[Path]:
+    """The other files a model file reads (MTL libraries, textures, glTF buffers): a change
+    to any of them is a new version of the model for :mod:`._cache`."""
+    found: list[Path] = []
+    if ext == ".obj":
+        for _, texture, mtl in obj_materials.values():
+            found += [mtl] + ([texture] if texture is not None else [])
+    elif ext in (".gltf", ".glb"):
+        doc = _materials._gltf_json(path) or {}
+        for key in ("buffers", "images"):
+            entries = doc.get(key) if isinstance(doc.get(key), list) else []
+            for entry in entries:
+                uri = entry.get("uri") if isinstance(entry, dict) else None
+                if isinstance(uri, str) and not uri.startswith("data:"):
+                    found.append(path.parent / unquote(uri))
+    elif ext == ".ply":
+        found += _ply_textures(path, None)
+    return list(dict.fromkeys(found))
 
-    ``file_normals=False`` ignores normals stored in the file and computes them.
-    ``default_crease`` is the crease angle for meshes without (used) normals when
-    ``crease_angle`` is None. ``root`` (a folder) confines every file read: see
-    :func:`renderer.models.load_model`. ``check_memory(nbytes, what)``, when given, is
-    called with what loading reads into memory (:func:`._materials.model_bytes`: the file
-    and its glTF buffers, from sizes and the glTF's JSON) before anything is parsed, and
-    raises to refuse it (the caller's memory budget).
+
+@dataclass
+class FileGeometry:
+    """What :func:`read_file` found: ``(label, transform, geometry)`` per geometry node,
+    the kinds of node it skipped, and the other files it read (:func:`_dependencies`)."""
+
+    parts: list[tuple[str, np.ndarray, Geometry]]
+    skipped: list[str]
+    dependencies: list[Path]
+
+
+def read_file(
+    path: Path,
+    *,
+    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+    check_memory=None,
+    root: Path | None = None,
+) -> FileGeometry:
+    """Read a model file through trimesh into the arrays it stores (no normal rules yet).
+
+    ``check_memory(nbytes, what)``, when given, is called with what loading reads into
+    memory (:func:`._materials.model_bytes`: the file and its glTF buffers, from sizes and
+    the glTF's JSON) before anything is parsed, and raises to refuse it (the caller's
+    memory budget). ``root`` (a resolved folder) confines every file read: see
+    :func:`renderer.models.load_model`.
     """
     path = Path(path)
-    if root is not None:
-        root = Path(root).resolve()
-        if not _materials.inside(path, root):
-            raise ModelPathError(
-                f"model file '{path}' is outside '{root}' (the folder this load may read)",
-                path=path,
-            )
+    if root is not None and not _materials.inside(path, root):
+        raise ModelPathError(
+            f"model file '{path}' is outside '{root}' (the folder this load may read)", path=path
+        )
     ext = _check_path(path)
     if ext in (".gltf", ".glb"):
         _materials.check_gltf_references(path, root)  # a buffer outside: before anything
@@ -451,7 +398,7 @@ def load_file(
     _check_textures(path, ext, obj_materials, max_pixels, root)
     scene = _read_scene(path, ext, max_pixels, root)
 
-    meshes: list[Mesh] = []
+    parts: list[tuple[str, np.ndarray, Geometry]] = []
     skipped: list[str] = []
     for node in scene.graph.nodes_geometry:
         transform, geom_name = scene.graph[node]
@@ -460,29 +407,60 @@ def load_file(
         if not isinstance(geom, trimesh.Trimesh):
             skipped.append(type(geom).__name__)
             continue
-        mesh = _geometry_to_mesh(
-            geom,
-            np.asarray(transform, dtype=np.float64),
+        geometry = read_geometry(
+            geom, label=label, path=path, ext=ext, obj_materials=obj_materials,
+            max_pixels=max_pixels,
+        )  # fmt: skip
+        if geometry is None:
+            skipped.append("empty mesh")
+            continue
+        parts.append((label, np.asarray(transform, dtype=np.float64), geometry))
+    return FileGeometry(parts, skipped, _dependencies(path, ext, obj_materials))
+
+
+def load_file(
+    path: str | Path,
+    *,
+    smooth_normals: bool = True,
+    file_normals: bool = True,
+    crease_angle: float | None = None,
+    default_crease: float = DEFAULT_CREASE_ANGLE,
+    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+    check_memory=None,
+    dependencies: list[Path] | None = None,
+    root: Path | None = None,
+) -> list[Mesh]:
+    """Load a model file; see :func:`renderer.models.load_model` for the rules.
+
+    ``file_normals=False`` ignores normals stored in the file and computes them.
+    ``default_crease`` is the crease angle for meshes without (used) normals when
+    ``crease_angle`` is None. ``check_memory``: see :func:`read_file`. ``dependencies``,
+    a list, receives the other files read. ``root``: see :func:`read_file`.
+    """
+    path = Path(path)
+    found = read_file(path, max_pixels=max_pixels, check_memory=check_memory, root=root)
+    if dependencies is not None:
+        dependencies.extend(found.dependencies)
+    meshes = [
+        build_mesh(
+            geometry,
+            transform,
             label=label,
-            path=path,
-            ext=ext,
-            obj_materials=obj_materials,
             smooth_normals=smooth_normals,
             file_normals=file_normals,
             crease_angle=crease_angle,
             default_crease=default_crease,
-            max_pixels=max_pixels,
         )
-        if mesh is None:
-            skipped.append("empty mesh")
-        else:
-            meshes.append(mesh)
+        for label, transform, geometry in found.parts
+    ]
+    skipped = found.skipped
     if not meshes:
         what = f" (found only: {', '.join(sorted(set(skipped)))})" if skipped else ""
         raise ModelError(f"'{path}' contains no triangles{what}")
     if skipped:
         warn(
             f"{path}: skipped {len(skipped)} non-triangle geometries "
-            f"({', '.join(sorted(set(skipped)))})"
+            f"({', '.join(sorted(set(skipped)))})",
+            stacklevel=3,
         )
     return meshes

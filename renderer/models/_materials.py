@@ -210,7 +210,10 @@ def obj_materials(
         if found[0][0] is None and not found[0][1]:
             found = [_reference(n, folder, **ref) for n in lib.split()]
         if not all(path is not None or outside for path, outside in found):
-            warn(f"{obj_path}: material library '{folder / lib}' not found; {untextured}")
+            warn(
+                f"{obj_path}: material library '{folder / lib}' not found; {untextured}",
+                stacklevel=4,
+            )
         for mtl_path in [path for path, _ in found if path is not None]:
             mtl_text = mtl_path.read_text(encoding="utf-8", errors="replace")
             for name, mat in parse_mtl(mtl_text).items():
@@ -229,7 +232,8 @@ def obj_materials(
                         warn(
                             f"{obj_path}: texture file '{mtl_path.parent / mat.map_kd}' "
                             f"(material '{name}' in {mtl_path.name}) not found; "
-                            "drawing that material untextured (its Kd colour, white if unset)"
+                            "drawing that material untextured (its Kd colour, white if unset)",
+                            stacklevel=4,
                         )
                 result[name] = (mat, texture, mtl_path)
     return result

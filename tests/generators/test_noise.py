@@ -355,3 +355,49 @@ def test_texture_bad_params(kw, name):
     if "bogus" not in kw:  # direct calls validate the same way
         with pytest.raises(ParameterError, match=rf"^{name}"):
             noise((8, 8), **kw)
+
+
+@pytest.mark.parametrize("pixels", [1, 100, 4096, 1 << 20])
+def test_simplex_blocks_do_not_change_a_value(monkeypatch, pixels):
+    """Simplex is evaluated and combined in row blocks (for the CPU cache): every block
+    size gives the bytes of the whole-array path, fields, frames, ridged and per-row
+    octave weights alike."""
+    from tonekit.generators import _noise_lattice, generate
+    from tonekit.generators import noise as noise_module
+
+    def whole(octs, t, weights, ridged):
+        return noise_module._combine([o.layer(t) for o in octs], weights, ridged)
+
+    def make():
+        return (
+            noise_field((203, 77), kind="simplex", scale=5.0, octaves=4, rng=1),
+            noise_field((64, 90), kind="simplex", octaves=3, ridged=True, wrap=False, rng=2),
+            noise_frames((40, 50), 3, kind="simplex", octaves=2, rng=3),
+            generate("noise", (48, 96), rng=4, kind="simplex", detail="octaves"),
+        )
+
+    monkeypatch.setattr(_noise_lattice.SimplexBlocks, "PIXELS", pixels)
+    blocked = make()
+    monkeypatch.setattr(noise_module, "_field", whole)
+    for a, b in zip(blocked, make(), strict=True):
+        assert a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize("block", [1, 7, 64, 10_000])
+def test_tone_fit_blocks_do_not_change_a_value(monkeypatch, block):
+    """The ideal-noise bisection runs in column blocks (for the CPU cache); every block
+    size gives the same bytes, because each column's bisection is its own."""
+    from tonekit.generators import _noise_tone, generate
+
+    def make():
+        return [
+            generate("noise", (40, 150), rng=1),
+            generate("noise", (24, 90), rng=2, detail="octaves", softness=0.0),
+            generate("noise", (16, 70), rng=3, frames=2, dark=(0.9, 0.2, 0.1)),
+        ]
+
+    monkeypatch.setattr(_noise_tone, "_IDEAL_BLOCK", 10_000)
+    whole = make()
+    monkeypatch.setattr(_noise_tone, "_IDEAL_BLOCK", block)
+    for a, b in zip(whole, make(), strict=True):
+        assert a.tobytes() == b.tobytes()

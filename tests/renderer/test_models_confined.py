@@ -127,13 +127,20 @@ def test_the_model_file_itself_outside_root(tree):
         load_model(root / "link.obj", root=root)
 
 
-def test_collected_warnings_are_not_issued(tree):
+def test_a_confined_load_is_kept_apart_from_an_unconfined_one(tree):
+    """The model cache keys the confinement: a file read unconfined holds more."""
+    root, elsewhere = tree
+    (root / "m.mtl").write_text(f"newmtl m\nmap_Kd {elsewhere / 'red.png'}\n")
+    (root / "m.obj").write_text(OBJ.format(mtl="m.mtl"))
+    assert textured(load_model(root / "m.obj"))
+    with collect_warnings() as notes:
+        assert not textured(load_model(root / "m.obj", root=root))
+    assert any("outside" in n for n in notes)
+
+
+def test_warnings_of_a_load_inside_the_cache_reach_the_caller(tree):
     root, _ = tree
     (root / "m.obj").write_text(OBJ.format(mtl="missing.mtl"))
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # an issued warning would fail the test
-        with collect_warnings() as notes:
-            load_model(root / "m.obj", root=root)
+    with collect_warnings() as notes:
+        load_model(root / "m.obj", root=root)
     assert any("missing.mtl" in n for n in notes)
