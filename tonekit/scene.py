@@ -122,6 +122,7 @@ def load_scene(
     size=(512, 512),
     camera=None,
     time: float = 0.0,
+    model_root=None,
     max_memory: int | str | None = None,
     **view,
 ) -> Scene:
@@ -132,7 +133,8 @@ def load_scene(
     front unless ``eye`` or ``view`` is given. ``time`` offsets an animated texture (in
     texture frames, as ``render --time``). A model file whose buffers would not fit the
     memory budget (``max_memory``, else :func:`tonekit.budget.max_memory`'s rule) is
-    refused before it is parsed.
+    refused before it is parsed. ``model_root`` confines the model's files (its MTL,
+    textures, glTF buffers) to a folder (``load_model(root=...)``; the studio's workspace).
 
     Examples
     --------
@@ -147,7 +149,7 @@ def load_scene(
     def check(nbytes: int, what: str) -> None:
         budget.check_memory(nbytes, what=what, limit=max_memory)
 
-    meshes = load_model(model, check_memory=check, **options)
+    meshes = load_model(model, check_memory=check, root=model_root, **options)
     bounds = model_bounds(meshes).astype(np.float64)
     size = (int(size[0]), int(size[1]))
     if camera is None:

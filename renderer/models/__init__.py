@@ -16,7 +16,7 @@ import numpy as np
 from ..mesh import Mesh
 from ._builtins import PREFIX, builtin_name, builtin_names, builtin_view, load_builtin
 from ._cache import cache_info, cache_key_path, cached, clear_cache
-from ._errors import ModelError, ModelWarning
+from ._errors import ModelError, ModelPathError, ModelWarning, collect_warnings
 from ._formats import SUPPORTED_EXTENSIONS
 from ._materials import DEFAULT_MAX_PIXELS
 from ._normals import DEFAULT_CREASE_ANGLE, smoothed_vertex_normals
@@ -27,11 +27,13 @@ __all__ = [
     "SUPPORTED_EXTENSIONS",
     "UP_AXES",
     "ModelError",
+    "ModelPathError",
     "ModelWarning",
     "builtin_names",
     "builtin_view",
     "cache_info",
     "clear_cache",
+    "collect_warnings",
     "load_model",
     "smoothed_normals",
 ]
@@ -95,6 +97,7 @@ def load_model(
     crease_angle: float | None = None,
     max_pixels: int = DEFAULT_MAX_PIXELS,
     check_memory=None,
+    root: str | os.PathLike | None = None,
 ) -> list[Mesh]:
     """Load a model file or a built-in model as a list of :class:`~tonekit.renderer.mesh.Mesh`.
 
@@ -148,6 +151,14 @@ def load_model(
         and, for glTF, every buffer, from sizes and the JSON alone); raises to refuse
         (``tonekit.scene`` passes ``tonekit.budget``'s memory budget); not called when the
         model is kept from an earlier call (nothing is parsed).
+    root : path-like or None, default None
+        Confine loading to this folder (a server's workspace): the model file and every
+        file it names (OBJ ``mtllib`` and ``map_Kd``, glTF buffer and image URIs, PLY
+        ``TextureFile``) must resolve inside it, symlinks followed, whatever the
+        reference (absolute, ``..``, a link out). A texture or material library outside
+        is not read (a :class:`ModelWarning` names it; the material is drawn untextured);
+        the model file or a glTF buffer outside is a :class:`ModelPathError`. None: the
+        references are looked up as the Notes say, wherever they lead.
 
     Returns
     -------
@@ -175,15 +186,17 @@ def load_model(
         index 0 (OBJ counts from 1); a texture over ``max_pixels``; an optional
         Python package the file needs is missing (named, with the pip command);
         a bad ``up_axis`` or ``crease_angle``; unknown built-in (with the closest
-        name).
+        name). :class:`ModelPathError`, a subclass: a file the geometry needs is
+        outside ``root``.
 
     Warns
     -----
     ModelWarning
-        A texture or MTL file that is referenced but missing (or unreadable):
-        the path is in the message and the material is drawn untextured with its
-        base colour (white unless the material sets one). Also: a texture on a
+        A texture or MTL file that is referenced but missing, unreadable or outside
+        ``root``: the path is in the message and the material is drawn untextured with
+        its base colour (white unless the material sets one). Also: a texture on a
         mesh without UVs (ignored), non-triangle geometry skipped.
+        :func:`collect_warnings` hands a thread its own (a server's answer).
 
     Notes
     -----
@@ -207,7 +220,9 @@ def load_model(
     (2, 1.0)
     """
     crease_angle = _check_options(up_axis, crease_angle, smooth_normals, max_pixels)
-    options = (smooth_normals, up_axis, crease_angle, max_pixels)
+    root = None if root is None else Path(root).resolve()
+    # The confinement is part of the key: the same file read unconfined may hold more.
+    options = (smooth_normals, up_axis, crease_angle, max_pixels, root)
     if isinstance(spec, str) and spec.startswith(PREFIX):
         name = builtin_name(spec)
 
@@ -231,6 +246,7 @@ def load_model(
             max_pixels=max_pixels,
             check_memory=check_memory,
             dependencies=dependencies,
+            root=root,
         )
         return _to_y_up(meshes) if up_axis == "z" else meshes
 

@@ -20,13 +20,14 @@ from urllib.parse import unquote
 import numpy as np
 import PIL.Image
 import trimesh
+from trimesh.resolvers import Resolver
 from trimesh.visual.color import ColorVisuals
 from trimesh.visual.material import PBRMaterial, SimpleMaterial, color_image
 from trimesh.visual.texture import TextureVisuals
 
 from ..mesh import Mesh
 from . import _materials
-from ._errors import ModelError, warn
+from ._errors import ModelError, ModelPathError, warn
 from ._formats import SUPPORTED_EXTENSIONS
 from ._geometry import Geometry, build_mesh, check_arrays
 from ._normals import DEFAULT_CREASE_ANGLE
@@ -100,13 +101,44 @@ def _trimesh_log(path: Path):
             warn(f"{path}: trimesh: {message}", stacklevel=5)
 
 
-def _read_scene(path: Path, ext: str, max_pixels: int) -> trimesh.Scene:
+class ConfinedResolver(Resolver):
+    """trimesh's resolver for the files a model names (MTL, textures, glTF buffers and
+    images), relative to the model's folder and only inside ``root``: the same lookup as
+    the loader's own (:func:`._materials.resolve_reference`), so trimesh reads nothing the
+    loader would refuse. Read-only."""
+
+    def __init__(self, model: Path, root: Path):
+        self.parent = Path(model).parent
+        self.root = root
+        self.file_path = str(model)
+        self.file_name = Path(model).name
+
+    def get(self, name: str) -> bytes:
+        path = _materials.resolve_reference(str(name), self.parent, root=self.root)
+        if path is None:
+            raise FileNotFoundError(name)
+        return path.read_bytes()
+
+    def keys(self):
+        return iter(())  # nothing is listed: files are reached by the names the model gives
+
+    def namespaced(self, namespace: str) -> ConfinedResolver:
+        return ConfinedResolver(self.parent / namespace / self.file_name, self.root)
+
+    def write(self, name: str, data) -> None:
+        raise PermissionError(f"model loading does not write files ({name!r})")
+
+
+def _read_scene(path: Path, ext: str, max_pixels: int, root: Path | None) -> trimesh.Scene:
     load_scene = getattr(trimesh, "load_scene", None)
+    resolver = None if root is None else ConfinedResolver(path, root)
     try:
         with _trimesh_log(path), _materials.pil_limit(max_pixels):
             if load_scene is not None:
-                return load_scene(str(path), file_type=ext[1:], process=False)
-            return trimesh.load(str(path), file_type=ext[1:], force="scene", process=False)
+                return load_scene(str(path), file_type=ext[1:], process=False, resolver=resolver)
+            return trimesh.load(
+                str(path), file_type=ext[1:], force="scene", process=False, resolver=resolver
+            )
     except ImportError as exc:
         # An optional module trimesh needs for this file, not a broken file.
         module = (exc.name or str(exc)).split(".")[0]
@@ -271,17 +303,29 @@ def _check_obj_indices(path: Path) -> None:
         )
 
 
-def _check_textures(path: Path, ext: str, obj_materials: dict, max_pixels: int) -> None:
+def _ply_textures(path: Path, root: Path | None) -> list[Path]:
+    """The texture files a PLY header names that exist (inside ``root``)."""
+    found = []
+    for name in _materials.ply_texture_names(path):
+        try:
+            p = _materials.resolve_reference(name, path.parent, root=root)
+        except _materials.OutsideRoot:
+            continue  # trimesh's confined resolver does not read it either
+        if p is not None:
+            found.append(p)
+    return found
+
+
+def _check_textures(
+    path: Path, ext: str, obj_materials: dict, max_pixels: int, root: Path | None
+) -> None:
     """Every texture a model references, checked against ``max_pixels`` from its header."""
     if ext == ".obj":
         sources = [(f"'{tex.name}'", tex) for _, tex, _ in obj_materials.values() if tex]
     elif ext in (".gltf", ".glb"):
-        sources = list(_materials.gltf_images(path))
+        sources = list(_materials.gltf_images(path, root))
     elif ext == ".ply":
-        found = [
-            _materials.resolve_reference(n, path.parent) for n in _materials.ply_texture_names(path)
-        ]
-        sources = [(f"'{p.name}'", p) for p in found if p is not None]
+        sources = [(f"'{p.name}'", p) for p in _ply_textures(path, root)]
     else:
         sources = []
     for label, source in sources:
@@ -304,10 +348,7 @@ def _dependencies(path: Path, ext: str, obj_materials: dict) -> list[Path]:
                 if isinstance(uri, str) and not uri.startswith("data:"):
                     found.append(path.parent / unquote(uri))
     elif ext == ".ply":
-        for name in _materials.ply_texture_names(path):
-            ref = _materials.resolve_reference(name, path.parent)
-            if ref is not None:
-                found.append(ref)
+        found += _ply_textures(path, None)
     return list(dict.fromkeys(found))
 
 
@@ -322,28 +363,39 @@ class FileGeometry:
 
 
 def read_file(
-    path: Path, *, max_pixels: int = _materials.DEFAULT_MAX_PIXELS, check_memory=None
+    path: Path,
+    *,
+    max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
+    check_memory=None,
+    root: Path | None = None,
 ) -> FileGeometry:
     """Read a model file through trimesh into the arrays it stores (no normal rules yet).
 
     ``check_memory(nbytes, what)``, when given, is called with what loading reads into
     memory (:func:`._materials.model_bytes`: the file and its glTF buffers, from sizes and
     the glTF's JSON) before anything is parsed, and raises to refuse it (the caller's
-    memory budget).
+    memory budget). ``root`` (a resolved folder) confines every file read: see
+    :func:`renderer.models.load_model`.
     """
     path = Path(path)
+    if root is not None and not _materials.inside(path, root):
+        raise ModelPathError(
+            f"model file '{path}' is outside '{root}' (the folder this load may read)", path=path
+        )
     ext = _check_path(path)
+    if ext in (".gltf", ".glb"):
+        _materials.check_gltf_references(path, root)  # a buffer outside: before anything
     if check_memory is not None:
         check_memory(_materials.model_bytes(path), f"model '{path}' (the file and its buffers)")
     obj_materials = {}
     if ext == ".obj":
         _check_obj_indices(path)
-        obj_materials = _materials.obj_materials(path)
+        obj_materials = _materials.obj_materials(path, root)
     elif ext in (".gltf", ".glb"):
-        _materials.warn_missing_gltf_images(path)
+        _materials.warn_missing_gltf_images(path, root)
         _check_gltf_extensions(path)
-    _check_textures(path, ext, obj_materials, max_pixels)
-    scene = _read_scene(path, ext, max_pixels)
+    _check_textures(path, ext, obj_materials, max_pixels, root)
+    scene = _read_scene(path, ext, max_pixels, root)
 
     parts: list[tuple[str, np.ndarray, Geometry]] = []
     skipped: list[str] = []
@@ -375,16 +427,17 @@ def load_file(
     max_pixels: int = _materials.DEFAULT_MAX_PIXELS,
     check_memory=None,
     dependencies: list[Path] | None = None,
+    root: Path | None = None,
 ) -> list[Mesh]:
     """Load a model file; see :func:`tonekit.renderer.models.load_model` for the rules.
 
     ``file_normals=False`` ignores normals stored in the file and computes them.
     ``default_crease`` is the crease angle for meshes without (used) normals when
     ``crease_angle`` is None. ``check_memory``: see :func:`read_file`. ``dependencies``,
-    a list, receives the other files read.
+    a list, receives the other files read. ``root``: see :func:`read_file`.
     """
     path = Path(path)
-    found = read_file(path, max_pixels=max_pixels, check_memory=check_memory)
+    found = read_file(path, max_pixels=max_pixels, check_memory=check_memory, root=root)
     if dependencies is not None:
         dependencies.extend(found.dependencies)
     meshes = [
