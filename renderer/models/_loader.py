@@ -375,7 +375,7 @@ def read_file(
     memory (:func:`._materials.model_bytes`: the file and its glTF buffers, from sizes and
     the glTF's JSON) before anything is parsed, and raises to refuse it (the caller's
     memory budget). ``root`` (a resolved folder) confines every file read: see
-    :func:`renderer.models.load_model`.
+    :func:`tonekit.renderer.models.load_model`.
     """
     path = Path(path)
     if root is not None and not _materials.inside(path, root):
