@@ -15,6 +15,7 @@ from pathlib import Path
 import click
 
 from tonekit import budget
+from tonekit.studio.hosts import StudioConfigError, allowed_hosts
 from tonekit.studio.workspace import Workspace
 from tonekit.three_cache import ThreeError, three_dir
 
@@ -33,8 +34,6 @@ def missing_modules() -> list[str]:
 
 def _check_allowed_hosts(ctx, param, values):
     """Each ``--allowed-host`` a host name or an IP address (a usage error otherwise)."""
-    from tonekit.studio.hosts import StudioConfigError, allowed_hosts
-
     try:
         allowed_hosts("127.0.0.1", values)
     except StudioConfigError as exc:

@@ -23,7 +23,7 @@ from tonekit import budget
 from tonekit.errors import BudgetError, user_error_types
 from tonekit.export import ExportError, export_scene
 from tonekit.generators import ParameterError
-from tonekit.presets import LIGHT_KEYS, PresetError
+from tonekit.presets import DATA_DIR, LIGHT_KEYS, PresetError
 from tonekit.renderer import LookError
 from tonekit.renderer.look import FIELD_RULES, LOOK_FIELDS, OUTLINE_FIELDS
 from tonekit.renderer.mesh import MeshError
@@ -154,8 +154,6 @@ def confine_paths(preset, *, workspace: Workspace, shipped: bool) -> None:
     name any file (``texture.file = "/home/me/.ssh/id_rsa.png"``), and the studio would
     send it back in a render or an export. A shipped preset's own files are tonekit's.
     """
-    from tonekit.presets import DATA_DIR
-
     allowed = [workspace.root, *([DATA_DIR.resolve()] if shipped else [])]
     for param, value, fix in (
         ("model", preset.model, "send a model"),

@@ -33,8 +33,6 @@ def load_workspace_preset(path: Path):
     """The preset file ``path`` of the workspace, loaded; a :class:`~tonekit.presets.
     PresetError` naming the file when it cannot be (too large, unreadable, not UTF-8,
     not TOML, nested too deep, invalid)."""
-    from tonekit.presets import PresetError, load_preset
-
     try:
         size = path.stat().st_size
     except OSError as exc:
