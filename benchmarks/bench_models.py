@@ -5,7 +5,7 @@ Run: ``.venv/bin/python benchmarks/bench_models.py [--repeats 15] [--model bunny
 Interleaved in one process, medians:
 
 - **the ASCII original through trimesh**: the model's original file in ``model_sources/``
-  read by :func:`renderer.models._loader.load_file` with the built-in's rules, what
+  read by :func:`tonekit.renderer.models._loader.load_file` with the built-in's rules, what
   ``load_model("builtin:NAME")`` did for every call before the shipped ``.npz`` and the
   cache (text parsing, then the vertex normals);
 - **first load**: ``load_model("builtin:NAME")`` with an empty cache (the ``.npz``, then the

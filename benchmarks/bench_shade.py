@@ -5,7 +5,7 @@ Run: ``.venv/bin/python benchmarks/bench_shade.py [--size 1920x1080] [--frames 4
 
 1. Writes a shot of passes once with tonekit's own renderer (Spot seen by an orbiting
    camera, ``render --aov`` EXRs with their camera) into a temporary folder.
-2. **Per frame**: the shading pass alone (:meth:`renderer.Renderer.shade` on passes in
+2. **Per frame**: the shading pass alone (:meth:`tonekit.renderer.Renderer.shade` on passes in
    memory, readback included) against the I/O floor of one frame (read the EXR, write
    the PNG, nothing shaded), interleaved over ``--repeats`` rounds, medians.
 3. **End to end**: frames/s of the whole sequence through ``tonekit.shading.run_jobs``

@@ -1,4 +1,4 @@
-"""Turning a noise field into tone (private helpers of :func:`generators.noise.noise`).
+"""Turning a noise field into tone (private helpers of :func:`tonekit.generators.noise.noise`).
 
 The texture thresholds rank-equalised noise against the tone x, then
 adjusts one threshold per column (and frame) so that the column's mean

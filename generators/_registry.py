@@ -1,8 +1,10 @@
 """The generator registry: typed, ranged, documented parameters.
 
-Every generator registers itself with :func:`register`. The registry is the
+Every generator registers itself with :func:`register` when its module is imported; the
+lookups here see the generators registered so far, and the package's (the catalog,
+:mod:`tonekit.generators._catalog`) import the module a name needs first. The registry is the
 single source for validation, for ``tonekit texture list`` (and its JSON,
-:func:`generators_json`) and for the per-generator ``--help``, so a parameter is
+:func:`tonekit.generators.generators_json`) and for the per-generator ``--help``, so a parameter is
 described exactly once: its :class:`~tonekit.core.params.Param` holds its kind, range,
 doc and default, and the function's signature takes the default from it
 (:func:`defaults_from`).
@@ -33,7 +35,6 @@ __all__ = [
     "check_values",
     "defaults_from",
     "generate",
-    "generators_json",
     "get",
     "names",
     "register",
@@ -110,10 +111,10 @@ class TamSpec:
     """How a generator makes a tonal art map (TAM) instead of a tone texture.
 
     ``build(shape, *, levels, rng, **params)`` places the marks once and
-    returns an art-map plan (see :mod:`generators.tam`); ``params`` is the
+    returns an art-map plan (see :mod:`tonekit.generators.tam`); ``params`` is the
     TAM's own schema (the level count ``levels`` and the detail arguments
-    are not in it: :func:`generators.make_tam` takes them directly, their
-    descriptors are :data:`generators.tam.TAM_ARGS`).
+    are not in it: :func:`tonekit.generators.make_tam` takes them directly, their
+    descriptors are :data:`tonekit.generators.tam.TAM_ARGS`).
     """
 
     build: Callable
@@ -248,7 +249,7 @@ def register_tam(name: str, *, params: Sequence[Param], summary: str):
     """Decorator that gives the registered generator ``name`` a TAM builder.
 
     The builder has the signature ``build(shape, *, levels, <params>, rng=None)``
-    and returns an art-map plan (:mod:`generators.tam`); the names in
+    and returns an art-map plan (:mod:`tonekit.generators.tam`); the names in
     ``params`` must match its other keyword arguments exactly and are written without
     defaults, as for :func:`register`. Register the generator itself first.
     """
@@ -290,19 +291,6 @@ def animated_names() -> list[str]:
 
 def all_generators() -> list[Generator]:
     return [_REGISTRY[n] for n in names()]
-
-
-def generators_json() -> list[dict]:
-    """Every generator and its parameter schema as JSON: what ``tonekit texture list
-    --json`` prints and ``tonekit studio`` serves at ``GET /api/generators``.
-
-    Examples
-    --------
-    >>> from tonekit import generators
-    >>> [g["name"] for g in generators_json()] == generators.names()
-    True
-    """
-    return [g.to_json() for g in all_generators()]
 
 
 def generate(name: str, shape, *, rng=None, frames: int | None = None, **params) -> np.ndarray:

@@ -7,10 +7,10 @@ each a program (shader files and define set), the textures it samples (a target 
 pass wrote, or an input such as the tone texture) and its uniforms. A uniform is a fixed
 :class:`Value`, a :class:`FromRule` (an output of a :class:`RuleCall`, evaluated for every
 frame from the :class:`FrameContext`: camera, bounds, lights, time; see
-:mod:`renderer.rules`), or a :class:`PerMesh` value (the mesh's own material or matrix).
+:mod:`tonekit.renderer.rules`), or a :class:`PerMesh` value (the mesh's own material or matrix).
 
-:func:`render_plan` builds the plan of :meth:`renderer.Renderer.render` from a look and
-the tone texture's shape, :func:`shade_plan` the plan of :meth:`renderer.Renderer.shade`;
+:func:`render_plan` builds the plan of :meth:`tonekit.renderer.Renderer.render` from a look and
+the tone texture's shape, :func:`shade_plan` the plan of :meth:`tonekit.renderer.Renderer.shade`;
 the renderer runs them (``Renderer._run``). The exports write a plan into ``look.json``
 (:meth:`Plan.to_data`) and each target runs it: ``look.js``, the GLSL README's recipe and
 the Blender script.
@@ -42,8 +42,8 @@ import numpy as np
 from . import rules as _rules
 from ._validate import LookError
 from .gpu import srgb_to_linear
-from .look import look_defines
-from .programs import UniformSpec
+from .look import FIELD, _outline_from, look_defines
+from .programs import UniformSpec, define_set
 from .sources import BY_DEFINE, X_SOURCE
 from .uniforms import OUTPUT_UNIFORMS, UNIFORMS, ToneShape
 
@@ -124,8 +124,8 @@ class PerMesh:
 
 @dataclass(frozen=True)
 class RuleCall:
-    """Rule ``rule`` of :data:`renderer.rules.RULES` with fixed ``args`` (the look's explicit
-    parameters; None = automatic), evaluated with the bounds of ``object``."""
+    """Rule ``rule`` of :data:`tonekit.renderer.rules.RULES` with fixed ``args`` (the look's
+    explicit parameters; None = automatic), evaluated with the bounds of ``object``."""
 
     rule: str
     args: Mapping = field(default_factory=dict)
@@ -454,7 +454,7 @@ def premultiplied_background(background) -> tuple[float, float, float, float]:
 
 
 def outline_uniforms(outline) -> dict[str, object]:
-    """The outline's uniforms (see :data:`renderer.uniforms.OUTPUT_UNIFORMS`)."""
+    """The outline's uniforms (see :data:`tonekit.renderer.uniforms.OUTPUT_UNIFORMS`)."""
     return {
         "u_outline_radius": int(math.ceil(outline.width)),
         "u_outline_r2": outline.width**2 + 1e-3,
@@ -504,7 +504,7 @@ _MESH_TEXTURES = {"u_tone": "tone", "u_base_texture": "material.base_texture"}
 @dataclass(frozen=True)
 class FrameSettings:
     """What a frame has once, whatever it draws: the ``background`` (sRGB, straight RGBA),
-    the colour target's MSAA ``samples``, the ``outline`` (an :class:`~renderer.Outline`,
+    the colour target's MSAA ``samples``, the ``outline`` (an :class:`~tonekit.renderer.Outline`,
     None for none; a scene's also follows the edges between objects) and the texels of a
     shadow map's side (``shadow_map_size``; a point light's six faces take a 3 x 2 map of
     tiles half that side; None: :func:`auto_shadow_map_size` of the frame). A look's own
@@ -517,8 +517,6 @@ class FrameSettings:
     shadow_map_size: int | None = None
 
     def __post_init__(self):
-        from .look import FIELD, _outline_from
-
         s = object.__setattr__
         s(self, "background", FIELD["background"].check(self.background, where="background"))
         s(self, "samples", FIELD["samples"].check(self.samples, where="samples"))
@@ -756,8 +754,6 @@ class _Builder:
 
 
 def _dset(defines: Mapping) -> frozenset:
-    from .programs import define_set
-
     return define_set(defines)
 
 
@@ -840,7 +836,7 @@ def render_plan(
     export: bool = False,
     shadows: tuple[ShadowSlot, ...] = (),
 ) -> Plan:
-    """The plan of :meth:`renderer.Renderer.render` for ``look`` and a tone texture of
+    """The plan of :meth:`tonekit.renderer.Renderer.render` for ``look`` and a tone texture of
     shape ``tone`` (its frames, or an art map's levels, rows and size): one object,
     ``model``, with the look's background, samples and outline.
 
@@ -889,7 +885,7 @@ def scene_plan(
     shadows: tuple[ShadowSlot, ...] = (),
 ) -> Plan:
     """The plan of a frame of several parts (:class:`PlanPart`: meshes with one look each,
-    in draw order) in one depth buffer: :meth:`renderer.Renderer.render_scene`'s.
+    in draw order) in one depth buffer: :meth:`tonekit.renderer.Renderer.render_scene`'s.
 
     Every part has its own programs, tone texture input (``tone.<name>``; ``tone`` for a
     single part) and rule calls. The frame's rules (camera, lights, depth and focus ranges,
@@ -1220,7 +1216,7 @@ def shade_plan(
     aovs: bool = True,
     passes: frozenset[str] = frozenset({"normal", "coverage", "depth"}),
 ) -> Plan:
-    """The plan of :meth:`renderer.Renderer.shade`: a full-screen pass over G-buffer
+    """The plan of :meth:`tonekit.renderer.Renderer.shade`: a full-screen pass over G-buffer
     ``passes`` (the names of those given: ``depth`` or ``position``, ``uv``, ``diffuse``,
     ``shadow``: the key light's visibility, which multiplies its term of x)
     writing the colour and the AOVs in the mesh pass's layout; without an outline it writes

@@ -1,4 +1,4 @@
-"""The offscreen X-Toon renderer: it runs render plans (:mod:`renderer.plan`).
+"""The offscreen X-Toon renderer: it runs render plans (:mod:`tonekit.renderer.plan`).
 
 :meth:`Renderer.render` and :meth:`Renderer.shade` build the plan of the frame (its passes,
 targets, programs and uniforms, some of them rules of the frame context) and run it in one
@@ -6,7 +6,7 @@ EGL context: each pass draws into its targets with its state; a multisampled tar
 resolved once per frame, only when a later pass samples it; the output and the AOV targets
 are read back once each, into the arrays the :class:`Frame` holds.
 
-The passes of a render (see :func:`renderer.plan.render_plan`): the AOV pass
+The passes of a render (see :func:`tonekit.renderer.plan.render_plan`): the AOV pass
 (single-sample, exact per pixel), the colour pass into a multisampled float target
 (``opaque``, ``naive``, ``front`` with its depth pre-pass, ``layered`` OIT), and the output
 pass: OIT resolve, outline from the AOVs, un-premultiply, sRGB.
@@ -21,17 +21,18 @@ from collections.abc import Sequence
 import moderngl
 import numpy as np
 
-from .camera import Camera, Light
+from .camera import DEFAULT_KEY_LIGHT, Camera, Light
 from .drawable import Drawable, batches
 from .errors import RendererError
 from .frame import Frame
-from .gbuffer import GBuffer
+from .gbuffer import GBuffer, missing_passes
 from .gpu import (
     LRU,
     GpuMesh,
     GpuTexture,
     Tracker,
     allocation_error,
+    check_size_limits,
     create_context,
     premultiplied_linear,
     srgb_to_linear,
@@ -64,10 +65,6 @@ from .rules import RuleError
 from .sources import MAX_LIGHTS
 from .tam import GpuArtMap, TonalArtMap
 from .uniforms import ToneShape
-
-#: The default key light, in camera axes (x right, y up, z toward the viewer): from the
-#: upper left, slightly in front. Presets without lights use the same one.
-DEFAULT_KEY_LIGHT = (-0.5, 0.7, 0.6)
 
 __all__ = [
     "DEFAULT_KEY_LIGHT",
@@ -170,9 +167,9 @@ def _in_context(method):
 def _check_scene(drawables, frame) -> tuple[list, FrameSettings]:
     """A scene's drawables (a non-empty list, unique names) and its frame settings."""
     if isinstance(drawables, Drawable) or not isinstance(drawables, Sequence):
-        raise RendererError("drawables must be a list of renderer.Drawable")
+        raise RendererError("drawables must be a list of tonekit.renderer.Drawable")
     if not drawables or not all(isinstance(d, Drawable) for d in drawables):
-        raise RendererError("drawables must be a non-empty list of renderer.Drawable")
+        raise RendererError("drawables must be a non-empty list of tonekit.renderer.Drawable")
     names = [d.name for d in drawables]
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
@@ -236,7 +233,6 @@ class Renderer:
         self._resolved: dict[tuple, object] = {}  # (name, Target) -> its resolve texture
         self._fbos: dict[tuple, moderngl.Framebuffer] = {}
         self._fullscreen: dict[tuple, moderngl.VertexArray] = {}
-        from .gpu import allocation_error, check_size_limits
 
         try:
             with self.ctx:
@@ -482,7 +478,7 @@ class Renderer:
         """Deferred X-Toon: shade G-buffer passes instead of a mesh; returns a :class:`Frame`.
 
         The same x and D functions as :meth:`render` (``xtoon.glsl``), a full-screen pass
-        over ``gbuffer`` (:class:`renderer.gbuffer.GBuffer`, world space, the renderer's
+        over ``gbuffer`` (:class:`tonekit.renderer.gbuffer.GBuffer`, world space, the renderer's
         size). ``camera`` is the camera the passes were rendered with. The passes are the
         front surface only, so ``look.alpha`` is ``opaque`` (alpha = coverage) or ``front``
         (alpha = tone alpha x coverage); ``naive`` and ``layered`` need the hidden
@@ -517,20 +513,22 @@ class Renderer:
         return self._read_frame(state, aovs=aovs)
 
     def _shade(self, gbuffer, tone_texture, *, camera, lights, look, time, bounds, aovs) -> dict:
-        from .gbuffer import missing_passes
-
         if not isinstance(gbuffer, GBuffer):
-            raise RendererError(f"gbuffer must be a renderer.GBuffer, got {type(gbuffer).__name__}")
+            raise RendererError(
+                f"gbuffer must be a tonekit.renderer.GBuffer, got {type(gbuffer).__name__}"
+            )
         if gbuffer.size != self.size:
             raise RendererError(
                 f"the passes are {gbuffer.size[0]}x{gbuffer.size[1]}, this renderer "
                 f"{self.size[0]}x{self.size[1]}: make the Renderer at the passes' size"
             )
         if not isinstance(camera, Camera):
-            raise RendererError(f"camera must be a renderer.Camera, got {type(camera).__name__}")
+            raise RendererError(
+                f"camera must be a tonekit.renderer.Camera, got {type(camera).__name__}"
+            )
         look = Look() if look is None else look
         if not isinstance(look, Look):
-            raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
+            raise RendererError(f"look must be a tonekit.renderer.Look, got {type(look).__name__}")
         if look.alpha in ("naive", "layered"):
             raise RendererError(
                 f"alpha {look.alpha!r} blends the hidden surfaces, which passes do not have "
@@ -542,7 +540,7 @@ class Renderer:
         tone = self._tone_for(look, tone_texture)
         lights = default_lights(camera) if lights is None else list(lights)
         if not lights or not all(isinstance(li, Light) for li in lights):
-            raise RendererError("lights must be a non-empty list of renderer.Light")
+            raise RendererError("lights must be a non-empty list of tonekit.renderer.Light")
         why = missing_passes(look, gbuffer, lights)
         if why is not None:
             raise RendererError(why)
@@ -635,7 +633,7 @@ class Renderer:
         meshes = _as_meshes(model)
         look = Look() if look is None else look
         if not isinstance(look, Look):
-            raise RendererError(f"look must be a renderer.Look, got {type(look).__name__}")
+            raise RendererError(f"look must be a tonekit.renderer.Look, got {type(look).__name__}")
         return self._draw_frame(
             [Drawable(tuple(meshes), tone_texture, look)],
             camera=camera,
@@ -658,16 +656,17 @@ class Renderer:
     ) -> Frame:
         """Render several objects, each with its own look and tone texture, in one frame.
 
-        ``drawables`` (:class:`renderer.drawable.Drawable`, world-space meshes) are drawn in
-        one depth buffer: each with its own programs, tone texture or art map and shape
-        abstraction; the frame's rules (depth and focus ranges, OIT depth, object-space
+        ``drawables`` (:class:`tonekit.renderer.drawable.Drawable`, world-space meshes) are
+        drawn in one depth buffer: each with its own programs, tone texture or art map and
+        shape abstraction; the frame's rules (depth and focus ranges, OIT depth, object-space
         pattern scale) read the scene's bounds, so one look means the same on every object.
         Drawables with an equal look and the same tone texture are one batch
-        (:func:`renderer.drawable.batches`). ``frame`` (:class:`renderer.plan.FrameSettings`):
-        background, MSAA samples, outline (between objects too), shadow map size; the
-        drawables' looks' own are not used. Lights with ``shadows`` cast them (at most four):
-        each light's term of x is multiplied by its visibility (see the x sources in
-        :mod:`renderer.sources`), D is unchanged. ``camera``: default, every object framed.
+        (:func:`tonekit.renderer.drawable.batches`). ``frame``
+        (:class:`tonekit.renderer.plan.FrameSettings`): background, MSAA samples, outline
+        (between objects too), shadow map size; the drawables' looks' own are not used.
+        Lights with ``shadows`` cast them (at most four): each light's term of x is
+        multiplied by its visibility (see the x sources in :mod:`tonekit.renderer.sources`),
+        D is unchanged. ``camera``: default, every object framed.
 
         The frame's AOVs add ``object`` (the drawable's ``object`` index, -1 where none) and
         ``shadow`` (the key light's visibility at the nearest surface: 1 lit, 0 blocked;
@@ -720,10 +719,12 @@ class Renderer:
         if camera is None:
             camera = Camera.frame(bounds, aspect=w / h)
         elif not isinstance(camera, Camera):
-            raise RendererError(f"camera must be a renderer.Camera, got {type(camera).__name__}")
+            raise RendererError(
+                f"camera must be a tonekit.renderer.Camera, got {type(camera).__name__}"
+            )
         lights = default_lights(camera) if lights is None else list(lights)
         if not lights or not all(isinstance(li, Light) for li in lights):
-            raise RendererError("lights must be a non-empty list of renderer.Light")
+            raise RendererError("lights must be a non-empty list of tonekit.renderer.Light")
         for d in drawables:
             if "u_light_count" in d.look.sources[0].uniforms and len(lights) > MAX_LIGHTS:
                 raise RendererError(

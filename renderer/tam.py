@@ -6,7 +6,7 @@ detail row (``V`` rows, row 0 full detail, D picks and blends the two nearest), 
 image of marks sampled at the surface's own pattern coordinate. Its mip chain is
 *drawn*, not filtered (Praun et al. 2001): level ``m`` of the chain has the same stroke
 width in texels at half the resolution, so strokes keep their width in pixels as a
-surface recedes. ``generators.make_art_maps`` makes such a chain; a plain
+surface recedes. ``tonekit.generators.make_art_maps`` makes such a chain; a plain
 ``(L, H, W, 4)`` TAM is a one-row map whose coarser mips the GPU filters.
 
 On the GPU it is one ``sampler2DArray`` (layer ``v * L + k``) whose mip levels are the
@@ -22,6 +22,7 @@ import moderngl
 import numpy as np
 
 from .errors import RendererError
+from .gpu import srgb_to_linear
 
 
 class TonalArtMap:
@@ -89,8 +90,6 @@ class TonalArtMap:
 
     def level_darkness(self) -> np.ndarray:
         """(V, L) mean darkness (1 - mean luminance over alpha-composited white) per image."""
-        from .gpu import srgb_to_linear
-
         a = self.mips[0]
         lum = srgb_to_linear(a[..., :3].astype(np.float64)) @ np.array([0.2126, 0.7152, 0.0722])
         over = lum * a[..., 3] + (1.0 - a[..., 3])

@@ -1,13 +1,13 @@
 """Models loaded once per process and file version.
 
-:func:`renderer.models.load_model` keeps what it loaded, keyed by the spec and the options
+:func:`tonekit.renderer.models.load_model` keeps what it loaded, keyed by the spec and the options
 that change the result. A built-in is loaded once. A file is loaded again when it, or a
 file it reads (MTL library, texture, glTF buffer), has changed: each is compared by path,
 size and modification time (nanoseconds) on every call, which costs a few ``stat`` calls.
 A load that warned (a missing texture, say) is not kept, so it warns again next time.
 
 Callers cannot corrupt the kept model: every array of a kept mesh is read-only, and
-every call returns new :class:`~renderer.mesh.Mesh` objects (shallow copies), so
+every call returns new :class:`~tonekit.renderer.mesh.Mesh` objects (shallow copies), so
 reassigning a field of a returned mesh changes only that mesh. A caller that wants to
 edit arrays in place copies them first (``mesh.positions.copy()``).
 """

@@ -1,4 +1,4 @@
-"""One geometry's plain arrays to a :class:`renderer.mesh.Mesh`: the loaders' common half.
+"""One geometry's plain arrays to a :class:`tonekit.renderer.mesh.Mesh`: the loaders' common half.
 
 A file loader (trimesh, :mod:`._loader`) and the shipped built-ins (binary ``.npz``,
 :mod:`._builtins`) both read a model into a :class:`Geometry`, the arrays exactly as the
@@ -27,7 +27,7 @@ class Geometry:
     ``positions`` (N, 3) float64, ``faces`` (M, 3) int64 into them; per vertex ``uvs``
     (N, 2), ``colors`` (N, 4) RGBA in [0, 1] (sRGB) and the file's ``normals`` (N, 3),
     each or None; ``face_colors`` (M, 4) or None; ``texture`` (H, W, 4) float32 or None;
-    ``base_color`` RGBA (4,) float64; ``material`` the file's material name ("" for none).
+    ``base_color`` RGBA (4,) float64; ``material`` the file's material name ("" if none).
     """
 
     positions: np.ndarray

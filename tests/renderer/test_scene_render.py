@@ -181,7 +181,7 @@ def test_bad_drawables_are_refused_by_name(r):
         r.render_scene([_d(sphere, RED, name="a"), _d(sphere, GREEN, name="a")])
     with pytest.raises(RendererError, match="non-empty list"):
         r.render_scene([])
-    with pytest.raises(RendererError, match="look must be a renderer.Look"):
+    with pytest.raises(RendererError, match="look must be a tonekit.renderer.Look"):
         Drawable((sphere,), solid_tone(RED), "look")
 
 

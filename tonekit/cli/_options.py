@@ -1,10 +1,93 @@
-"""Option parsing shared by the sub-commands: sizes, vectors, ``--set key=value``."""
+"""Options shared by the sub-commands: sizes, vectors, ``--set key=value``, ``-q``,
+``--max-memory``, and :class:`Params`, the read-once view of what click parsed that a
+command builds its typed request from."""
 
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import click
+
+from tonekit import budget
+from tonekit.core.params import Param, ParamError
+
+from ._common import QUIET_ENV
+
+
+class Params(Mapping[str, Any]):
+    """The values click parsed for a command, read (never removed) by the builders of its
+    typed request; :meth:`check_all_read` says which option no builder read (a bug: an
+    option that does nothing).
+
+    Examples
+    --------
+    >>> p = Params({"size": (64, 64), "quiet": False})
+    >>> p["size"]
+    (64, 64)
+    >>> p.check_all_read()
+    Traceback (most recent call last):
+    ...
+    AssertionError: options no request reads: quiet
+    """
+
+    def __init__(self, values: Mapping[str, Any]):
+        self._values = dict(values)
+        self._read: set[str] = set()
+
+    def __getitem__(self, key: str) -> Any:
+        value = self._values[key]
+        self._read.add(key)
+        return value
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def check_all_read(self) -> None:
+        unread = sorted(set(self._values) - self._read)
+        assert not unread, f"options no request reads: {', '.join(unread)}"
+
+
+class DescriptorType(click.ParamType):
+    """A command-line value parsed and checked by its parameter descriptor
+    (:meth:`tonekit.core.params.Param.parse`): the camera table's options, the Look
+    table's numbers and colours. A refused value is a usage error that says what the
+    parameter takes and echoes the text as typed.
+
+    ``auto``: what an automatic parameter's ``auto`` parses to (None would read as "not
+    given"; the Look's data form writes ``"auto"``).
+
+    Examples
+    --------
+    >>> fov = Param("fov", "float", 40.0, "field of view", low=1.0, high=179.0)
+    >>> DescriptorType(fov).convert("30", None, None)
+    30.0
+    >>> DescriptorType(fov).convert("200", None, None)
+    Traceback (most recent call last):
+    ...
+    click.exceptions.BadParameter: expected a number in [1, 179], got '200'
+    """
+
+    def __init__(self, descriptor: Param, *, auto=None):
+        self.descriptor = descriptor
+        self.auto = auto
+        d = descriptor
+        self.name = ",".join(d.items).upper() if d.items else d.kind
+
+    def convert(self, value, param, ctx):
+        if not isinstance(value, str):
+            return value
+        d = self.descriptor
+        try:
+            parsed = d.parse(value)
+        except ParamError:
+            forms = f" ({d.describe_range()})" if d.kind == "color" else ""
+            self.fail(f"expected {d.expected()}{forms}, got {value!r}", param, ctx)
+        return self.auto if parsed is None and d.auto else parsed
 
 
 class SizeType(click.ParamType):
@@ -86,7 +169,7 @@ def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
 
 def parse_generator_sets(gen, assignments, option: str = "--set") -> dict:
     """Parse repeated ``--set key=value`` through a schema with ``param(name)``: a
-    generator's, or its tonal art map's (``generators.get(name).tam``)."""
+    generator's, or its tonal art map's (``tonekit.generators.get(name).tam``)."""
     params = {}
     for text in assignments:
         key, value = split_assignment(text, option)
@@ -106,3 +189,21 @@ PASSES_MAP_OPTION = click.option(
 
 SIZE = SizeType()
 VECTOR3 = VectorType(3)
+
+
+quiet_option = click.option(
+    "-q",
+    "--quiet",
+    is_flag=True,
+    help="No progress bar (bars are drawn only when stderr is a terminal; "
+    f"{QUIET_ENV}=1 also silences them).",
+)
+
+max_memory_option = click.option(
+    "--max-memory",
+    "max_memory",
+    metavar="SIZE",
+    default=None,
+    help="Memory budget for the work, e.g. 8G or 512M; refused before allocating when over "
+    f"(default: ${budget.ENV_VAR}, else {budget.format_bytes(budget.DEFAULT_MAX_MEMORY)}).",
+)

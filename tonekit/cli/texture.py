@@ -12,6 +12,7 @@ relaxation iterations of ``stipple``, one tick per generator for ``sheet``); ``-
 
 from __future__ import annotations
 
+import importlib
 import json
 from pathlib import Path
 
@@ -22,41 +23,34 @@ from rich.table import Table
 
 from tonekit import budget, generators, io
 from tonekit.core.params import unknown
-from tonekit.generators._registry import generators_json
 from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress
 
-from ._common import (
-    OneLineCommand,
-    OneLineGroup,
+from ._common import OneLineCommand, OneLineGroup, option_errors
+from ._options import (
+    SIZE,
     max_memory_option,
-    option_errors,
+    parse_generator_sets,
     quiet_option,
+    split_assignment,
 )
-from ._options import SIZE, parse_generator_sets, split_assignment
+from ._texture_options import (
+    OPTION_NAMES,
+    sequence_extensions,
+    single_extensions,
+    tam_extensions,
+)
 
 _RESERVED = ("list", "sheet")
-
-#: Library parameter names -> the options of ``tonekit texture NAME``.
-_OPTION_NAMES = {
-    "path": "-o/--output",
-    "frames": "--frames",
-    "fps": "--fps",
-    "bit_depth": "--bit-depth",
-    "shape": "--size",
-    "levels": "--tam",
-    "detail_rows": "--detail-rows",
-}
-
-
-def tam_extensions() -> list[str]:
-    """Extensions ``-o`` accepts with ``--tam`` (one subimage a level)."""
-    return list(io.TAM_EXTENSIONS)
+#: Sub-commands in modules of their own, imported when named (``sheet`` brings OpenCV for
+#: its labels): name -> (module, attribute).
+_SUBCOMMANDS = {"sheet": ("tonekit.cli.texture_sheet", "sheet")}
 
 
 def parse_tam_sets(gen, assignments, option: str = "--set") -> dict:
-    """Parse ``--set key=value`` for a generator's TAM through its :class:`~generators.TamSpec`."""
+    """Parse ``--set key=value`` for a generator's TAM through its
+    :class:`~tonekit.generators.TamSpec`."""
     params = {}
     for text in assignments:
         key, value = split_assignment(text, option)
@@ -92,16 +86,6 @@ def _check_tam_options(name: str, tam, detail_rows, frames, output) -> None:
             f"-o/--output: a TAM (--tam) is written as {', '.join(tam_extensions())} "
             f"(one subimage a level), got '{output}'"
         )
-
-
-def single_extensions() -> list[str]:
-    """Extensions ``-o`` accepts for one texture (whatever :mod:`tonekit.io` writes)."""
-    return list(io.WRITE_FORMATS)
-
-
-def sequence_extensions() -> list[str]:
-    """Extensions ``-o`` accepts with ``--frames``."""
-    return [e for e, f in io.WRITE_FORMATS.items() if f.multi] + [".mp4"]
 
 
 def detail_at_bottom(texture: np.ndarray) -> np.ndarray:
@@ -261,7 +245,7 @@ def _generator_command(name: str) -> click.Command:
         depth = int(bit_depth) if bit_depth in ("8", "16") else bit_depth
         desc = f"{name} {w}x{h}" + (f", {frames} frames" if frames else "")
         with (
-            option_errors(_OPTION_NAMES),
+            option_errors(OPTION_NAMES),
             progress(total=None, desc=desc, quiet=quiet) as bar,
             outs.commit(),
         ):
@@ -299,7 +283,7 @@ def _write_tam(gen, size, seed, sets, levels, detail_rows, bit_depth, detail_at,
         )
     budget.check_memory(need, what=what, limit=limit)
     depth = int(bit_depth) if bit_depth in ("8", "16") else bit_depth
-    with option_errors(_OPTION_NAMES), outs.commit():
+    with option_errors(OPTION_NAMES), outs.commit():
         if detail_rows is None:
             data = generators.make_tam(gen.name, (h, w), levels=levels, rng=seed, **params)
             if detail_at == "bottom":
@@ -332,6 +316,11 @@ class _TextureGroup(OneLineGroup):
     def get_command(self, ctx, name):
         if name in self.commands:
             return self.commands[name]
+        if name in _SUBCOMMANDS:
+            module, attr = _SUBCOMMANDS[name]
+            command = getattr(importlib.import_module(module), attr)
+            self.add_command(command, name=name)
+            return command
         if name in generators.names():
             return _generator_command(name)
         return None
@@ -354,7 +343,7 @@ def texture():
 def list_generators(as_json):
     """List the generators and their parameters."""
     if as_json:
-        click.echo(json.dumps(generators_json(), indent=2))
+        click.echo(json.dumps(generators.generators_json(), indent=2))
         return
     gens = generators.all_generators()
     table = Table(title="tonekit generators", show_lines=True)
@@ -375,46 +364,3 @@ def list_generators(as_json):
         markup=False,
         highlight=False,
     )
-
-
-@texture.command("sheet")
-@click.option(
-    "--size",
-    type=SIZE,
-    default="256x128",
-    show_default=True,
-    help="Size of each texture WIDTHxHEIGHT.",
-)
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
-@click.option("--columns", type=click.IntRange(min=1, max=16), default=4, show_default=True)
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(dir_okay=False),
-    required=True,
-    help=f"Output image: {' '.join(single_extensions())} (.png recommended).",
-)
-@max_memory_option
-@quiet_option
-def sheet(size, seed, columns, output, max_memory, quiet):
-    """Write a labelled contact sheet of every generator at its defaults, then TAM levels.
-
-    Below the grid, one row per generator with a TAM shows its 6 levels (L0 lightest).
-    """
-    from tonekit.sheet import generator_sheet, sheet_bytes
-
-    outs = Outputs()
-    target = outs.add(output, option="-o/--output", formats=single_extensions())
-    w, h = size
-    budget.check_memory(
-        sheet_bytes(
-            len(generators.names()), shape=(h, w), columns=columns, tams=len(generators.tam_names())
-        ),
-        what=f"contact sheet of {len(generators.names())} textures of {w}x{h}",
-        limit=max_memory,
-    )
-    with option_errors(_OPTION_NAMES), outs.commit():
-        image = generator_sheet(shape=(h, w), seed=seed, columns=columns, quiet=quiet)
-        io.write_image(outs.stage(target), image)
-    n_tams = len(generators.tam_names())
-    click.echo(f"wrote {output} ({len(generators.names())} generators, {n_tams} TAM rows)")

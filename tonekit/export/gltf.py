@@ -18,6 +18,7 @@ import json
 import struct
 
 import numpy as np
+from PIL import Image
 
 from tonekit.renderer.gpu import srgb_to_linear
 
@@ -29,8 +30,6 @@ SMOOTH_NORMAL = "_SMOOTH_NORMAL"
 
 def _png_bytes(rgba: np.ndarray) -> bytes:
     """8-bit sRGB PNG of a float (H, W, 4) sRGB image (row 0 = top), clipped, not wrapped."""
-    from PIL import Image
-
     img = np.clip(np.rint(np.asarray(rgba, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
     buf = _io.BytesIO()
     Image.fromarray(img, mode="RGBA").save(buf, format="PNG", optimize=False)
@@ -73,7 +72,7 @@ class _Builder:
 
 
 def glb_bytes(meshes, *, smooth_normals: list[np.ndarray] | None = None) -> bytes:
-    """The meshes (a list of :class:`renderer.Mesh`) as one ``.glb`` file's bytes.
+    """The meshes (a list of :class:`tonekit.renderer.Mesh`) as one ``.glb`` file's bytes.
 
     ``smooth_normals`` (one (N, 3) array per mesh) are written as ``_SMOOTH_NORMAL``.
     Deterministic: the same meshes give the same bytes.

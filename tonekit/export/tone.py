@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from tonekit import io
 from tonekit.renderer.gpu import premultiplied_linear
 from tonekit.renderer.tam import TonalArtMap
 from tonekit.renderer.uniforms import ToneShape
@@ -29,7 +30,7 @@ def is_animated(texture) -> bool:
 
 
 def tone_shape(texture) -> ToneShape:
-    """What the render plan (:func:`renderer.plan.render_plan`) needs of the texture."""
+    """What the render plan (:func:`tonekit.renderer.plan.render_plan`) needs of the texture."""
     if is_art_map(texture):
         return ToneShape(tam=(texture.levels, texture.rows), tam_size=texture.size)
     return ToneShape(frames=texture.shape[0] if is_animated(texture) else 1)
@@ -95,8 +96,6 @@ def tone_entry(texture) -> dict:
 
 def write_tone(texture, dest) -> None:
     """Write the texture's files (see :func:`tone_entry`) into ``dest``."""
-    from tonekit import io
-
     if not is_art_map(texture):
         image = texture.reshape(-1, *texture.shape[-2:]) if is_animated(texture) else texture
         io.write_image(dest / TONE_FILE, image)

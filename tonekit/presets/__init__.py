@@ -12,21 +12,7 @@ by key; errors are :class:`PresetError` naming the key by its table path
 (``look.detail_source``) with the closest valid key for a typo.
 """
 
-from ._errors import PresetError
-from ._preset_schema import LIGHT_KEYS, PRESET_SCHEMA
-from .preset import DATA_DIR, Preset, RenderSettings, load_preset, preset_names, preset_path
-from .resolved import drop_none, resolved_toml
+import lazy_loader as _lazy
 
-__all__ = [
-    "DATA_DIR",
-    "LIGHT_KEYS",
-    "PRESET_SCHEMA",
-    "Preset",
-    "PresetError",
-    "RenderSettings",
-    "drop_none",
-    "load_preset",
-    "preset_names",
-    "preset_path",
-    "resolved_toml",
-]
+# The names of __init__.pyi, each imported when first used.
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

@@ -5,7 +5,7 @@ A preset is data only. It is read with :mod:`tomllib` through tonekit's guarded 
 executed), checked against :data:`~tonekit.presets._preset_schema.PRESET_SCHEMA`,
 its generator parameters against the generator registry and its ``[look]`` against
 the renderer's Look table. Each value is checked once, when the preset is built (or
-overridden): the :class:`renderer.Look` made then is the one every render uses. Every
+overridden): the :class:`tonekit.renderer.Look` made then is the one every render uses. Every
 problem is a :class:`PresetError` naming the file and the key by its table path.
 """
 
@@ -20,7 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from tonekit import tomlfile
+from tonekit import budget, generators, io, renderer, tomlfile
+from tonekit.renderer.errors import RendererError
+from tonekit.renderer.look import Look, LookError
 from tonekit.schema import check_table, unknown
 
 from ._errors import PresetError
@@ -59,8 +61,8 @@ class RenderSettings:
     """
 
     texture: np.ndarray
-    look: Any  # renderer.Look
-    lights: tuple[tuple[Any, ...], ...]  # per frame, tuple of renderer.Light
+    look: Any  # tonekit.renderer.Look
+    lights: tuple[tuple[Any, ...], ...]  # per frame, tuple of tonekit.renderer.Light
     times: tuple[float, ...]
     fps: float
 
@@ -84,7 +86,7 @@ class Preset:
     summary, figure, description, model, up_axis, crease : the ``[preset]`` table
         (``model`` is resolved relative to the preset file unless it is ``builtin:``).
     texture, light_specs, animation : the validated tables (read-only).
-    look_spec : the look in data form (:meth:`renderer.Look.to_data`), read-only.
+    look_spec : the look in data form (:meth:`tonekit.renderer.Look.to_data`), read-only.
     source : the TOML text.
 
     Examples
@@ -110,7 +112,7 @@ class Preset:
     animation: Mapping[str, Any]
     source: str = field(repr=False)
     raw: Mapping[str, Any] = field(repr=False, compare=False)
-    look_obj: Any = field(repr=False, compare=False, default=None)  # the renderer.Look
+    look_obj: Any = field(repr=False, compare=False, default=None)  # the tonekit.renderer.Look
 
     # ---------------------------------------------------------------- building
     @classmethod
@@ -205,28 +207,18 @@ class Preset:
         texture is estimated first and refused (:class:`tonekit.budget.BudgetError`) when
         it would not fit ``max_memory`` (default: :func:`tonekit.budget.max_memory`).
         """
-        from tonekit import generators
-
         t = self.texture
         if t["file"] is not None:
-            from tonekit import io
-
             if self.look_obj.pattern_space != "tone":  # a TAM file: one subimage a level
-                from tonekit.renderer import TonalArtMap
-
-                return TonalArtMap(io.load_tam(t["file"], detail_at=t["detail_at"]))
+                return renderer.TonalArtMap(io.load_tam(t["file"], detail_at=t["detail_at"]))
             if t["frames"] > 0 or Path(t["file"]).suffix.lower() in SEQUENCE_EXTENSIONS:
                 seq = io.load_tone_sequence(t["file"], detail_at=t["detail_at"])
                 return seq if len(seq) > 1 else seq[0]  # a one-frame GIF is a still
             return io.load_tone_texture(t["file"], detail_at=t["detail_at"])
-        from tonekit import budget
-
         shape = tuple(t["shape"]) if shape is None else tuple(shape)
         rng = t["seed"] if seed is None else seed
         frames = t["frames"] or None
         if self.look_obj.pattern_space != "tone":  # a tonal art map with its drawn mips
-            from tonekit.renderer import TonalArtMap
-
             levels = t["tam_levels"] * t["detail_rows"]
             budget.check_memory(
                 budget.texture_bytes(shape, levels=levels) * 2,  # the mip chain, and copies
@@ -242,7 +234,7 @@ class Preset:
                 rng=rng,
                 **_thaw(t["params"]),
             )
-            return TonalArtMap(maps)
+            return renderer.TonalArtMap(maps)
         budget.check_memory(
             budget.texture_bytes(shape, frames=frames),
             what=f"{self._where()}: texture {t['generator']} "
@@ -253,18 +245,17 @@ class Preset:
         return generators.generate(t["generator"], shape, rng=rng, frames=frames, **params)
 
     def look(self, **changes):
-        """The :class:`renderer.Look` (``changes`` replace fields, e.g. ``alpha="front"``)."""
+        """The :class:`tonekit.renderer.Look` (``changes`` replace fields, e.g.
+        ``alpha="front"``)."""
         if not changes:
             return self.look_obj
-        from tonekit.renderer import RendererError
-
         try:
             return self.look_obj.replace(**changes)
         except RendererError as exc:
             raise PresetError(f"{self._where()}: look: {exc}") from None
 
     def model_options(self) -> dict:
-        """Keyword arguments of :func:`renderer.load_model` for this preset's model."""
+        """Keyword arguments of :func:`tonekit.renderer.load_model` for this preset's model."""
         return {"up_axis": self.up_axis, "crease_angle": self.crease}
 
     def lights(self, frame: int = 0, *, camera=None, bounds=None) -> list:
@@ -348,9 +339,6 @@ def _flatten(changes: Mapping, prefix: str = ""):
 def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False) -> dict:
     """The ``[texture]`` table checked; with ``tam`` (a look in a pattern space) the
     generator must make a tonal art map and its parameters are the TAM's."""
-    from tonekit import generators
-    from tonekit.generators import ParameterError
-
     if (t["generator"] is None) == (t["file"] is None):
         raise PresetError(f"{where}: texture: give exactly one of 'generator' or 'file'")
     if t["file"] is not None:
@@ -378,21 +366,19 @@ def _check_texture(t: dict, where: str, path: Path | None, *, tam: bool = False)
     schema = gen.tam if tam else gen
     try:
         t["params"] = schema.validate(t["params"])
-    except ParameterError as exc:  # names the parameter: an unknown one, or a bad value
+    except generators.ParameterError as exc:  # names the parameter: an unknown one, or a bad value
         key = "texture.params" + (f".{exc.name}" if exc.name else "")
         raise PresetError(f"{where}: {key}: {exc.reason}", key=key, reason=exc.reason) from None
     if t["frames"] > 0 and not gen.animated:
         raise PresetError(
             f"{where}: texture.frames: generator {name!r} is not animated "
-            f"(animated: {', '.join(generators._registry.animated_names()) or 'none'})"
+            f"(animated: {', '.join(generators.animated_names()) or 'none'})"
         )
     return t
 
 
 def _make_look(data: dict, where: str):
-    """The renderer.Look of a ``[look]`` table: the Look table checks every key, once."""
-    from tonekit.renderer import Look, LookError
-
+    """The tonekit.renderer.Look of a ``[look]`` table: the Look table checks every key, once."""
     try:
         return Look.from_data(data)
     except LookError as exc:

@@ -79,7 +79,7 @@ OBJECT_KEYS = {
     ),
     "casts_shadows": Key("bool", True, "drawn into the shadow maps"),
     "receives_shadows": Key("bool", True, "its x takes the lights' visibility"),
-    "look": Key("free", {}, "overrides of the preset's [look] (renderer.look.LOOK_FIELDS)"),
+    "look": Key("free", {}, "overrides of the preset's [look] (tonekit.renderer.look.LOOK_FIELDS)"),
     "materials": Key(
         "free",
         {},

@@ -1,7 +1,7 @@
 """Textures in the studio: previews (PNG), downloads (PNG, TAM TIFF) and their QA.
 
-A texture is made by the generator registry (:func:`generators.generate`,
-:func:`generators.make_tam`) after the memory budget (:mod:`tonekit.budget`) says it fits,
+A texture is made by the generator registry (:func:`tonekit.generators.generate`,
+:func:`tonekit.generators.make_tam`) after the memory budget (:mod:`tonekit.budget`) says it fits,
 and kept in a small cache keyed by the whole request, so the QA of the texture on screen
 does not make it again. Previews are encoded in memory (8-bit by :func:`tonekit.io.to_uint`,
 the file boundary's rounding rule); downloads are written by :mod:`tonekit.io`, the same
@@ -26,8 +26,13 @@ from pathlib import Path
 
 import numpy as np
 
+from tonekit import budget, generators, io
+from tonekit.analysis.texture_qa import TEXTURE_METRICS, texture_report, texture_verdicts
+from tonekit.generators import ParameterError
+
 from .errors import too_large
 from .inputs import TextureRequest, parameter_error
+from .jobs import interruptible
 
 #: Textures kept (the preview on screen, its defaults for the claims, a few recent ones),
 #: and the most memory they may hold together: a 256 x 128 preview is 0.5 MiB, a 4 Mpx one
@@ -65,9 +70,7 @@ class _Cache:
 
 def png_bytes(image: np.ndarray) -> bytes:
     """8-bit RGBA PNG of an ``(H, W, 4)`` float image (fast compression: it is a preview)."""
-    from tonekit.io import png_bytes as encode
-
-    return encode(image)
+    return io.png_bytes(image)
 
 
 def tam_strip(levels: np.ndarray) -> np.ndarray:
@@ -112,8 +115,6 @@ class Textures:
     # ------------------------------------------------------------------ making
     def check_budget(self, req: TextureRequest) -> None:
         """413 when the texture would not fit the memory budget (before any work)."""
-        from tonekit import budget
-
         levels = req.tam_levels
         try:
             budget.check_memory(
@@ -127,25 +128,23 @@ class Textures:
 
     def make(self, req: TextureRequest) -> np.ndarray:
         """The texture ``(H, W, 4)`` (a TAM: ``(L, H, W, 4)``), cached. Runs in a worker."""
-        from tonekit import generators
-        from tonekit.generators import ParameterError
-
         key = req.key()
         hit = self._cache.get(key)
         if hit is not None:
             return hit
         self.check_budget(req)
         try:
-            if req.tam_levels is None:
-                tex = req.generator(req.shape, rng=req.seed, **req.params)
-            else:
-                tex = generators.make_tam(
-                    req.generator.name,
-                    req.shape,
-                    levels=req.tam_levels,
-                    rng=req.seed,
-                    **req.params,
-                )
+            with interruptible():  # pure computation: a client that left stops it
+                if req.tam_levels is None:
+                    tex = req.generator(req.shape, rng=req.seed, **req.params)
+                else:
+                    tex = generators.make_tam(
+                        req.generator.name,
+                        req.shape,
+                        levels=req.tam_levels,
+                        rng=req.seed,
+                        **req.params,
+                    )
         except ParameterError as exc:  # a rule across parameters, checked by the generator
             raise parameter_error(exc, sent=req.params) from None
         tex.setflags(write=False)  # shared by the cache: nobody may change it in place
@@ -173,9 +172,9 @@ class Textures:
         return axes if req.params.get("wrap", default) else ""
 
     def _verdicts(self, req: TextureRequest):
-        from tonekit.analysis.texture_qa import texture_report, texture_verdicts
-
-        report = texture_report(self._measured(req))
+        measured = self._measured(req)
+        with interruptible():
+            report = texture_report(measured)
         return report, texture_verdicts(report, tileable=self._tiles(req))
 
     def claims(self, req: TextureRequest) -> set[str]:
@@ -195,8 +194,6 @@ class Textures:
         """The QA of the texture (a TAM: its levels side by side, as x picks them): every
         metric with its unit and meaning, every verdict, and a warning for each claimed
         property that does not hold."""
-        from tonekit.analysis.texture_qa import TEXTURE_METRICS
-
         report, verdicts = self._verdicts(req)
         claimed = self.claims(req)
         metrics = [
@@ -232,8 +229,6 @@ class Textures:
     def download(self, req: TextureRequest, *, fmt: str, scratch: Path) -> tuple[bytes, str]:
         """``(bytes, file name)`` of the texture as ``tonekit texture`` writes it: ``png``
         (8-bit sRGB), or ``tam_tiff`` (one subimage a level, lightest first)."""
-        from tonekit import io
-
         tex = self.make(req)
         w, h = req.size
         stem = f"{req.generator.name}_{w}x{h}_seed{req.seed}"
