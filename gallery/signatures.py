@@ -610,7 +610,7 @@ def receiver_shadows(
 
     The shadow is found from the scene's geometry, not from the renderer: each pixel's
     surface point (depth AOV) casts a ray toward the key light (directional) against the
-    triangles of every object that casts shadows (:func:`gallery.geometry.occluded_toward`,
+    triangles of every object that casts shadows (:func:`tonekit.gallery.geometry.occluded_toward`,
     ``eps`` times the scene's diagonal of slack). Only points the light faces
     (n . l > ``min_light`` with the mesh's own normal: there the unblocked tone is well
     above the unlit band) count, away from silhouettes (``rim`` px) and from the shadow's

@@ -92,7 +92,7 @@ class GBuffer:
     coverage : (H, W) in [0, 1], or None (then: 1 where the normal is non-zero).
     shadow : (H, W) the key light's visibility in [0, 1] (1 lit, 0 blocked: another
         renderer's shadow pass), or None; it multiplies the key light's term of x as a
-        shadow map's visibility does (the x sources in :mod:`renderer.sources`).
+        shadow map's visibility does (the x sources in :mod:`tonekit.renderer.sources`).
 
     Examples
     --------

@@ -123,7 +123,7 @@ class SceneRender:
     """The ``[render]`` table: ``size`` (width, height), ``background`` (sRGB straight
     RGBA), ``samples``, ``time`` (tone-texture time of frame 0), ``outline`` (a table of the
     Look's outline fields, or None), ``shadow_map_size`` (None: automatic, see
-    :func:`renderer.plan.auto_shadow_map_size`)."""
+    :func:`tonekit.renderer.plan.auto_shadow_map_size`)."""
 
     size: tuple[int, int] = (512, 512)
     background: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
