@@ -339,3 +339,17 @@ def test_overrides_are_checked_like_the_file():
     with pytest.raises(SceneError, match="render.size"):
         s.override({"render.size": [64]})
     assert s.override({"animation.frames": 5}).frames == 5
+
+
+def test_an_override_reaches_an_entry_of_an_array_by_its_number():
+    s = scene()
+    t = s.override({"objects.1.preset": "hologram", "lights.0.shadows": False})
+    assert [o.preset.name for o in t.objects] == [s.objects[0].preset.name, "hologram"]
+    assert t.light_specs[0]["shadows"] is False
+    assert s.objects[1].preset.name != "hologram"  # the original is unchanged
+    with pytest.raises(SceneError, match=r"'objects.5.preset': expected an entry 0 to 1"):
+        s.override({"objects.5.preset": "hologram"})
+    with pytest.raises(SceneError, match=r"'objects.x.preset': expected an entry"):
+        s.override({"objects.x.preset": "hologram"})
+    with pytest.raises(SceneError, match=r"objects\[1\].preset.*hologra"):
+        s.override({"objects.1.preset": "hologra"})
