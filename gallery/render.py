@@ -16,6 +16,8 @@ from tonekit.renderer.models import load_model
 from tonekit import io
 from tonekit.passes import camera_from_json, read_passes, to_gbuffer
 from tonekit.presets import Preset, RenderSettings, load_preset
+from tonekit.scenes import SceneError as WorldError
+from tonekit.scenes import load_scene_file
 from tonekit.shading import renderer_for
 
 from .scene import RenderSpec, Scene, SceneError
@@ -164,9 +166,6 @@ def beauty_frame(prepared: Prepared, name: str):
 def world_file(scene: Scene, spec: RenderSpec, control=None, *, size=None):
     """The scene file of a world's render (:class:`tonekit.scenes.SceneFile`): the figure's
     overrides, the render's, the control's (dotted keys of the scene file), at ``size``."""
-    from tonekit.scenes import SceneError as WorldError
-    from tonekit.scenes import load_scene_file
-
     changes = [scene.overrides, spec.overrides]
     changes += [] if control is None else control.overrides_for(spec.name)
     try:

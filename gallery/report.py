@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
 
+import cv2
 import numpy as np
 
 from tonekit import io
@@ -189,7 +190,6 @@ def showcase_frame(texture: np.ndarray) -> int:
 def world_sheet(loaded, width: int = 256) -> np.ndarray:
     """The textures of a scene's objects, one above the other in ``[[objects]]`` order, each
     ``width`` wide (an art map as :func:`tam_sheet`, an animated texture's first frame)."""
-    import cv2
 
     rows = []
     for obj in loaded.objects:

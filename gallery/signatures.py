@@ -624,8 +624,6 @@ def receiver_shadows(
     not one shared dark tone) and ``lit_error_NAME`` (the unblocked pixels against the
     unlit band: the drop is where the geometry blocks the light, not everywhere).
     """
-    from tonekit.presets import load_preset
-
     rendered = renders[render]
     loaded, world = rendered.extra["loaded"], rendered.extra["world"]
     frame, camera = rendered.frame, rendered.camera
