@@ -622,7 +622,9 @@ def receiver_shadows(
     (the shadowed pixels against that texture's unlit band), ``other_error_NAME`` (the
     same against the nearest of the *other* receivers' unlit bands: it is its own band,
     not one shared dark tone) and ``lit_error_NAME`` (the unblocked pixels against the
-    unlit band: the drop is where the geometry blocks the light, not everywhere).
+    unlit band: the drop is where the geometry blocks the light, not everywhere); and
+    ``shadow_agreement``, the share of the measured pixels (every receiver) where the
+    renderer's ``shadow`` AOV (< 0.5) says what the rays say.
     """
     rendered = renders[render]
     loaded, world = rendered.extra["loaded"], rendered.extra["world"]
@@ -653,6 +655,12 @@ def receiver_shadows(
     )
     kernel = np.ones((2 * edge + 1, 2 * edge + 1), np.uint8)
     out = {}
+    # the renderer's own shadow AOV against the rays, off the shadow's edges
+    sure = cv2.erode((facing & blocked).astype(np.uint8), kernel).astype(bool)
+    sure |= cv2.erode((facing & ~blocked).astype(np.uint8), kernel).astype(bool)
+    sure &= interior(on, rim) & (frame.aovs["object"] >= 0)
+    agree = (frame.aovs["shadow"][sure] < 0.5) == blocked[sure]
+    out["shadow_agreement"] = float(agree.mean()) if sure.any() else float("nan")
     for name, tex in textures.items():
         k = names.index(name)
         mine = interior(on & (frame.aovs["object"] == k), rim) & facing
