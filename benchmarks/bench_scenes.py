@@ -14,6 +14,8 @@ other jobs share (wall times there swing by 30 % between runs).
    medians against no shadows (issue 17's target: <= 1.3 on llvmpipe). A frame is
    ``Renderer.draw_scene(..., finish=True)``: every GPU pass, no read-back; also reported
    with the read-back of a frame's colour (``render_scene(aovs=False)``).
+   1b. The same for the gallery's scene as shipped (``gallery/scenes/worlds/spot_bunny.toml``:
+   Spot, the bunny and a ground, three looks), its light's shadows on and off.
 2. **Objects**: 1, 10 and 100 copies of Spot on a grid, framed by one camera, sharing one
    look and tone texture (one batch) or each with its own tone texture (one batch each),
    interleaved; milliseconds per frame and per added object, and the ratio to one object.
@@ -164,6 +166,34 @@ def shadows(r: Renderer, size: int, repeats: int) -> None:
     print("target: <= 1.3 (issue 17, llvmpipe)")
 
 
+def shipped_scene(r: Renderer, repeats: int) -> None:
+    """The gallery's scene (Spot, the bunny and a ground, three looks, one light) with and
+    without its light's shadows: a scene's frame as shipped, at the renderer's size."""
+    from tonekit.scenes import load_scene_file
+
+    path = Path(__file__).resolve().parents[1] / "gallery/scenes/worlds/spot_bunny.toml"
+    size = list(r.size)
+    lit = load_scene_file(path).override({"render.size": size}).load()
+    plain = load_scene_file(path).override({"render.size": size, "lights.0.shadows": False})
+    plain = plain.load()
+
+    def frame(loaded):
+        kw = dict(camera=loaded.camera, lights=loaded.lights(0), frame=loaded.frame)
+        return lambda: r.draw_scene(list(loaded.drawables), aovs=False, finish=True, **kw)
+
+    cases = {"no shadows": frame(plain), "shadows": frame(lit)}
+    wall = _interleaved(cases, repeats)
+    cpu = _interleaved(cases, repeats, cpu=True)
+    print(f"\n## 1b. The shipped scene {path.name} ({size[0]}x{size[1]}, three looks, MSAA 4)")
+    print("| frame | wall ms | ratio | CPU ms (all threads) | ratio |")
+    print("|---|---|---|---|---|")
+    for name in cases:
+        print(
+            f"| {name} | {wall[name]:.1f} | {wall[name] / wall['no shadows']:.2f} | "
+            f"{cpu[name]:.1f} | {cpu[name] / cpu['no shadows']:.2f} |"
+        )
+
+
 def _box():
     from tonekit.renderer import Mesh
 
@@ -264,6 +294,7 @@ def main(argv=None) -> None:
             "read the ratios)"
         )
         shadows(r, args.size, args.repeats)
+        shipped_scene(r, args.repeats)
         objects(r, max(5, args.repeats // 2))
         objects(r, max(5, args.repeats // 2), model="box")  # the draws' own cost
 
