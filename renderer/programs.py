@@ -23,6 +23,13 @@ import numpy as np
 
 from .errors import ShaderError
 from .preprocess import ShaderSource, parse_log, preprocess
+from .uniforms import OUTPUT_UNIFORMS, UNIFORMS
+
+#: Uniforms declared as arrays: the driver may trim one to the elements a program uses, down
+#: to one (a scene's second shadow light, unread by a key-light-only tone).
+_ARRAYS = frozenset(
+    name for table in (UNIFORMS, OUTPUT_UNIFORMS) for name, u in table.items() if "[" in u.glsl
+)
 
 DefineSet = frozenset  # frozenset[tuple[str, object]]
 
@@ -115,7 +122,7 @@ class Program:
         for name, value in values.items():
             if name not in self.active:
                 continue  # optional, declared as such, and not used by this define set
-            write_uniform(self.mglo[name], value)
+            write_uniform(self.mglo[name], value, array=name in _ARRAYS)
 
     def release(self) -> None:
         if not self._released:
@@ -123,8 +130,9 @@ class Program:
             self.mglo.release()
 
 
-def write_uniform(uniform: moderngl.Uniform, value) -> None:
-    """Write a Python/NumPy value; matrices are given row-major (NumPy) and sent column-major."""
+def write_uniform(uniform: moderngl.Uniform, value, *, array: bool = False) -> None:
+    """Write a Python/NumPy value; matrices are given row-major (NumPy) and sent column-major.
+    ``array``: the uniform is declared as an array (its active length may be 1)."""
     fmt = uniform.fmt or ""
     if fmt.endswith("i") or fmt.endswith("I") or fmt.endswith("?"):
         arr = np.asarray(value, dtype=np.int64).astype(np.int32)
@@ -140,7 +148,7 @@ def write_uniform(uniform: moderngl.Uniform, value) -> None:
         # Arrays may be given shorter than declared (unused lights): pad with zeros.
         flat = np.concatenate([flat, np.zeros(count - flat.size, dtype=flat.dtype)])
     elif flat.size > count:
-        if uniform.array_length == 1:
+        if uniform.array_length == 1 and not array:
             raise ShaderError(f"uniform value of {flat.size} numbers for a {dim}-vector")
         flat = flat[:count]  # the driver trimmed the array to the elements the shader uses
     uniform.write(np.ascontiguousarray(flat).tobytes())

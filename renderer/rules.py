@@ -466,8 +466,6 @@ RULES: dict[str, Rule] = {
         _rule("pattern_scale", pattern_scale_rule, {"camera", "bounds", "size"},
               ("u_pattern_scale",), ("space", "scale", "tam_size")),
         _rule("tone_frames", tone_frames_rule, {"time"}, ("u_tone_frames",), ("frames",)),
-        # Not yet run by look.js or the Blender script: the scene exports turn it on.
-        _rule("shadows", shadows_rule, {"lights", "bounds"}, _SHADOW_UNIFORMS, ("slots",),
-              exported=False),
+        _rule("shadows", shadows_rule, {"lights", "bounds"}, _SHADOW_UNIFORMS, ("slots",)),
     )
 }  # fmt: skip

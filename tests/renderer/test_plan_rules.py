@@ -42,10 +42,11 @@ def random_context(rng: np.random.Generator) -> FrameContext:
                     far=far)  # fmt: skip
     lights = []
     for _ in range(int(rng.integers(1, 5))):
+        shadow = {"shadows": bool(rng.random() < 0.7), "shadow_softness": rng.uniform(0, 4)}
         if rng.random() < 0.5:
-            lights.append(Light.directional(rng.normal(size=3), rng.uniform(0.1, 2)))
+            lights.append(Light.directional(rng.normal(size=3), rng.uniform(0.1, 2), **shadow))
         else:
-            lights.append(Light.point(rng.normal(scale=4, size=3), rng.uniform(0.1, 2)))
+            lights.append(Light.point(rng.normal(scale=4, size=3), rng.uniform(0.1, 2), **shadow))
     if rng.random() < 0.3:  # only point lights: Eq. 2's n is their summed intensity
         lights = [Light.point(rng.normal(scale=4, size=3)) for _ in range(3)]
     size = (int(rng.integers(16, 1024)), int(rng.integers(16, 1024)))
@@ -67,7 +68,8 @@ def js_context(ctx: FrameContext) -> dict:
         "proj": cam.projection_matrix(w / h).tolist(),
         "bounds": ctx.bounds.tolist(),
         "lights": [
-            {"kind": li.kind, "vector": list(li.vector), "intensity": li.intensity}
+            {"kind": li.kind, "vector": list(li.vector), "intensity": li.intensity,
+             "shadows": li.shadows, "shadow_softness": li.shadow_softness}
             for li in ctx.lights
         ],  # fmt: skip
         "time": ctx.time,
@@ -96,6 +98,10 @@ def rule_args(rng: np.random.Generator, name: str, ctx: FrameContext) -> dict:
         return {"space": space, "scale": scale, "tam_size": (256, 128 * int(rng.integers(1, 3)))}
     if name == "tone_frames":
         return {"frames": int(rng.integers(1, 30))}
+    if name == "shadows":  # the slots of the lights that cast shadows, as the plan gives them
+        sizes = (64, 512, 2048, 8192)
+        return {"slots": [[i, int(rng.choice(sizes))] for i, li in enumerate(ctx.lights)
+                          if li.shadows]}  # fmt: skip
     return {}
 
 

@@ -1,7 +1,9 @@
-"""Take a look out of tonekit: three.js, plain GLSL and Blender exports.
+"""Take a look, or a scene, out of tonekit: three.js, plain GLSL and Blender exports.
 
 :func:`export_look` (the ``tonekit export`` command and the studio call it) writes a
-folder with the look for one target:
+folder with the look for one target; :func:`export_scene_file` (``tonekit export
+SCENE.toml``) a scene's, every object with its own look, transform and the shadow passes
+of the plan (:mod:`tonekit.export.content`):
 
 - every target: ``look.json`` (every uniform with its value and meaning, the define set,
   the tone texture's conventions, the passes), ``scene.json`` (size, camera, lights),
@@ -32,7 +34,7 @@ from pathlib import Path
 from tonekit.errors import OutputError
 from tonekit.io._atomic import deferred_signals, discard_temp_dir, forget_temp_dir, make_temp_dir
 
-from .support import TARGETS, ExportError, check_look
+from .support import TARGETS, ExportError, check_content
 
 __all__ = [
     "TARGETS",
@@ -42,6 +44,7 @@ __all__ = [
     "check_export_dest",
     "export_look",
     "export_scene",
+    "export_scene_file",
 ]
 
 _WRITERS = {
@@ -211,6 +214,21 @@ def _write_manifest(folder: Path, target: str) -> list[str]:
 
 
 def _scene_inputs(scene) -> dict[str, object]:
+    """The files an export reads (they may not lie inside its folder), by their key."""
+    from tonekit.scenes import LoadedScene
+
+    if isinstance(scene, LoadedScene):
+        spec = scene.spec
+        out: dict[str, object] = {"SCENE": spec.path}
+        for obj in spec.objects:
+            key = f"objects[{obj.index}]"
+            out[f"{key}.model"] = obj.model
+            presets = [(f"{key}.preset", obj.preset)]
+            presets += [(f"{key}.materials.{m.name}.preset", m.preset) for m in obj.materials]
+            for where, preset in presets:
+                out[where] = getattr(preset, "path", None)
+                out[f"{where} (texture.file)"] = preset.texture.get("file")
+        return out
     preset = scene.preset
     return {
         "model": scene.model,
@@ -222,7 +240,9 @@ def _scene_inputs(scene) -> dict[str, object]:
 def export_scene(
     scene, dest, *, target: str, three_url: str | None = None, bundle_three: bool = False
 ) -> Path:
-    """Write the export of a :class:`tonekit.scene.Scene` for ``target`` into ``dest``.
+    """Write the export of a :class:`tonekit.scene.Scene` (a preset on a model) or a
+    :class:`tonekit.scenes.LoadedScene` (a scene file's objects, loaded) for ``target``
+    into ``dest``.
 
     ``three_url`` / ``bundle_three`` (three.js only): where the page's import map finds
     three.js (default: the pinned npm package on a CDN), or copy the cached npm install
@@ -239,8 +259,11 @@ def export_scene(
     """
     if target not in _WRITERS:
         raise ExportError("target", f"expected one of {', '.join(_WRITERS)}, got {target!r}")
+    from .content import content_of
+
     writer = _writer(target)  # importing the Blender writer registers its reach
-    check_look(scene.settings.look, target)
+    content = content_of(scene)
+    check_content(content, target)
     if target != "threejs" and (three_url is not None or bundle_three):
         raise ExportError("--three-url/--bundle-three", f"apply to --target threejs, not {target}")
     dest = check_export_dest(dest, inputs=_scene_inputs(scene))
@@ -249,7 +272,7 @@ def export_scene(
         kwargs = (
             {"three_url": three_url, "bundle_three": bundle_three} if target == "threejs" else {}
         )
-        writer(scene, tmp, **kwargs)
+        writer(content, tmp, **kwargs)
         kept = _kept_files(dest, _write_manifest(tmp, target))
         with deferred_signals():
             _swap_in(tmp, dest, kept)
@@ -295,3 +318,53 @@ def export_look(
         chosen = chosen.override(changes)
     scene = load_scene(chosen, model=model, size=size, camera=camera, **view)
     return export_scene(scene, dest, target=target, three_url=three_url, bundle_three=bundle_three)
+
+
+def export_scene_file(
+    scene,
+    dest,
+    *,
+    target: str,
+    size=None,
+    changes: dict | None = None,
+    three_url: str | None = None,
+    bundle_three: bool = False,
+    max_memory=None,
+    **view,
+) -> Path:
+    """Export a scene file (a path, or a :class:`tonekit.scenes.SceneFile`) for ``target``:
+    every object with its own look (program, tone texture or art map, transform), the
+    shadow passes of its plan, seen as ``tonekit render SCENE.toml`` sees it (``size``,
+    ``changes``: :meth:`SceneFile.override` keys, camera options in ``view``: eye, target,
+    up, fov, near, far, view). See :func:`export_scene`.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from tonekit.scenes import SceneFile
+    >>> scene = SceneFile.from_text('''
+    ... [[objects]]
+    ... name = "ball"
+    ... model = "builtin:sphere"
+    ... preset = "classic_toon"
+    ... [[objects]]
+    ... name = "ground"
+    ... model = "builtin:plane"
+    ... rotate_deg = [-90.0, 0.0, 0.0]
+    ... [[lights]]
+    ... direction = [0.3, 1.0, 0.2]
+    ... shadows = true
+    ... ''')
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "web"
+    >>> export_scene_file(scene, out, target="glsl", size=(64, 48)).name
+    'web'
+    >>> sorted(p.name for p in (out / "glsl" / "330").iterdir() if p.suffix == ".frag")
+    ['look.ball.frag', 'look.ground.frag', 'output.frag', 'shadow.frag']
+    """
+    from tonekit.scenes import SceneFile, load_scene_file
+
+    spec = scene if isinstance(scene, SceneFile) else load_scene_file(scene)
+    if changes:
+        spec = spec.override(changes)
+    loaded = spec.load(size=size, max_memory=max_memory, **view)
+    return export_scene(loaded, dest, target=target, three_url=three_url, bundle_three=bundle_three)

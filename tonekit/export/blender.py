@@ -21,6 +21,7 @@ import tonekit
 from tonekit.passes import blender_script_text
 
 from .bundle import readme_text, write_common
+from .content import Content, content_of
 from .support import ExportError, Target, register
 
 SCRIPT = "tonekit_xtoon.py"
@@ -42,6 +43,14 @@ REASONS = {
     "not expose; export a tone-space look",
     "outline": "outlines come from tonekit's AOV pass and composite; use Blender's Line "
     "Art or Freestyle",
+    "shadows": "X-Toon's shadow is a drop in the tone x by each light's visibility (x = "
+    "max(n.l, 0) v: the receiver's own unlit band), and no shader node gives a light's "
+    "visibility: Cycles computes shadows only inside the lighting of a BSDF, which the "
+    "look's emission does not use, and has neither Shader to RGB nor a ray-cast node "
+    "(Blender 5.0.1's shader nodes, checked through bpy; Ambient Occlusion looks along the "
+    "normal, not toward a light); EEVEE's Shader to RGB of a Diffuse BSDF gives "
+    "max(n.l, 0) v summed over every light, from which one light's v cannot be taken apart, "
+    "and Cycles would still differ. Set shadows = false on the lights to export the looks",
 }
 
 #: The reach of the Blender target: every Look field, and the values the nodes reproduce.
@@ -81,15 +90,16 @@ TARGET = Target(
         "alpha": (("naive", "layered"), REASONS["alpha"]),
         "pattern_space": (("uv", "object", "screen"), REASONS["pattern_space"]),
         "outline": ("any", REASONS["outline"]),
+        "shadows": ((True,), REASONS["shadows"]),  # a scene's lights (support.check_content)
     },
 )
 register(TARGET)
 
 
-def _check_background(look) -> None:
+def _check_background(background) -> None:
     """A world colour is opaque and a transparent film shows nothing of it: only a
     background alpha of 0 or 1 has a Blender equivalent without a compositor set-up."""
-    alpha = look.background[3]
+    alpha = background[3]
     if alpha not in (0.0, 1.0):
         raise ExportError(
             "look.background",
@@ -119,17 +129,24 @@ def script_text() -> str:
 
 def write_blender(scene, dest) -> None:
     """Write the Blender target into ``dest`` (a fresh folder): the common files and
-    ``tonekit_xtoon.py``.
+    ``tonekit_xtoon.py`` (a scene's: a node group and material per part, each object's
+    meshes given their part's).
 
     Raises
     ------
     ExportError
         A background alpha strictly between 0 and 1 (every other field is checked by
-        :func:`tonekit.export.support.check_look` against :data:`TARGET`).
+        :func:`tonekit.export.support.check_content` against :data:`TARGET`).
     """
-    _check_background(scene.settings.look)
-    readme = readme_text("blender", scene, script=SCRIPT)
-    write_common(scene, dest, readme=readme)
-    text = script_text().replace("@PRESET@", scene.preset.name)
+    content = scene if isinstance(scene, Content) else content_of(scene)
+    try:
+        _check_background(content.frame.background)
+    except ExportError as exc:
+        if content.kind == "look":
+            raise
+        raise ExportError("render.background", exc.reason) from None
+    readme = readme_text("blender", content, script=SCRIPT)
+    write_common(content, dest, readme=readme)
+    text = script_text().replace("@PRESET@", content.name)
     (dest / SCRIPT).write_text(text)
     (dest / PASSES_SCRIPT).write_text(blender_script_text())  # Blender -> tonekit shade

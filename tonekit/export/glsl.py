@@ -1,7 +1,8 @@
 """Self-contained GLSL of a look: the renderer's own shader files, includes resolved.
 
 The exported shaders are not a second copy of the X-Toon formulas: they are the programs
-of the look's render plan (:func:`tonekit.export.bundle.export_plan`):
+of the export's render plan (:attr:`tonekit.export.content.Content.plan`; a scene's: each
+part's own, and the shadow passes' depth program):
 ``renderer/shaders/xtoon.vert/frag.glsl`` and the output pass, ``composite.frag.glsl``,
 run through the renderer's preprocessor with each draw's define set (the mesh programs
 with three export switches, :data:`renderer.plan.EXPORT_DEFINES`). Every ``#ifdef``
@@ -14,18 +15,21 @@ from __future__ import annotations
 from tonekit.renderer.plan import EXPORT_DEFINES, Plan
 from tonekit.renderer.preprocess import preprocess
 
-from .bundle import PROGRAM_PATH, export_plan, readme_text, write_common
+from .bundle import PROGRAM_PATH, program_file, readme_text, write_common
+from .content import Content, content_of
 
 __all__ = ["DIALECTS", "EXPORT_DEFINES", "program_sources", "write_glsl", "write_shaders"]
 
 #: The dialects: folder name -> #version line.
 DIALECTS = {"330": "#version 330 core", "es300": "#version 300 es"}
-#: GLSL ES has no default float precision in fragment shaders, nor for array samplers.
+#: GLSL ES has no default float precision in fragment shaders, nor for array and shadow
+#: samplers.
 _ES_PRECISION = (
     "precision highp float;",
     "precision highp int;",
     "precision highp sampler2D;",
     "precision highp sampler2DArray;",
+    "precision highp sampler2DShadow;",
 )
 
 _HEADER = {
@@ -49,6 +53,11 @@ _HEADER = {
         "// the AOV targets u_aov_a, u_aov_b), writes straight sRGB. Draw 3 vertices with no",
         "// vertex buffer (the triangle comes from gl_VertexID). Uniforms: look.json plan.",
     ),
+    "shadow": (
+        "// tonekit shadow pass, exported from renderer/shaders/{src}: the casters' vertex",
+        "// positions into a light's shadow map (depth only; u_view_proj: the view's element",
+        "// of u_shadow_matrices, look.json plan). The look programs sample the map.",
+    ),
 }
 
 
@@ -61,10 +70,11 @@ def _dialect(text: str, dialect: str, header: tuple[str, ...]) -> str:
     return "\n".join(out + lines[1:]) + "\n"
 
 
-def program_sources(plan: Plan, dialect: str) -> dict[str, str]:
+def program_sources(plan: Plan, dialect: str, *, file_of=None) -> dict[str, str]:
     """``{exported file name: GLSL}`` for every program of a render plan (one per program
-    name: ``look``, ``output`` and, as the look needs them, ``depth`` and ``aov``), in
-    ``dialect`` (a key of :data:`DIALECTS`).
+    name: ``look``, ``output`` and, as the look needs them, ``depth``, ``aov`` and
+    ``shadow``; a scene's ``<pass>.<part>``), in ``dialect`` (a key of :data:`DIALECTS`).
+    ``file_of(program)``: its file stem (default: its name).
 
     Examples
     --------
@@ -80,25 +90,30 @@ def program_sources(plan: Plan, dialect: str) -> dict[str, str]:
         raise ValueError(f"dialect: expected one of {', '.join(DIALECTS)}, got {dialect!r}")
     out = {}
     for name, draw in plan.programs().items():
+        stem = file_of(name) if file_of is not None else name
         for stage, src in (("vert", draw.vertex), ("frag", draw.fragment)):
             text = preprocess(src, defines=dict(draw.defines)).text
-            header = tuple(line.format(src=src) for line in _HEADER[name])
-            out[f"{name}.{stage}"] = _dialect(text, dialect, header)
+            header = tuple(line.format(src=src) for line in _HEADER[name.partition(".")[0]])
+            out[f"{stem}.{stage}"] = _dialect(text, dialect, header)
     return out
 
 
 def write_glsl(scene, dest) -> None:
     """The plain GLSL target: the common files and ``glsl/<dialect>/`` for each dialect."""
-    write_common(scene, dest, readme=readme_text("glsl", scene))
-    write_shaders(scene, dest, DIALECTS)
+    content = scene if isinstance(scene, Content) else content_of(scene)
+    write_common(content, dest, readme=readme_text("glsl", content))
+    write_shaders(content, dest, DIALECTS)
 
 
 def write_shaders(scene, dest, dialects) -> None:
-    """``glsl/<dialect>/<program>.{vert,frag}`` for every program of the scene's plan."""
-    plan = export_plan(scene)
+    """``glsl/<dialect>/<program>.{vert,frag}`` for every program of the export's plan."""
+    content = scene if isinstance(scene, Content) else content_of(scene)
     for dialect in dialects:
-        for name, text in program_sources(plan, dialect).items():
-            program, stage = name.split(".")
+        sources = program_sources(
+            content.plan, dialect, file_of=lambda name: program_file(content, name)
+        )
+        for name, text in sources.items():
+            program, stage = name.rsplit(".", 1)
             path = dest / PROGRAM_PATH.format(dialect=dialect, program=program, stage=stage)
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text)

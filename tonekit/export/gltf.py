@@ -7,8 +7,10 @@ same primitive, and the smoothed normals of shape abstraction as a custom attrib
 
 Conventions (glTF's): TEXCOORD_0 has v running down the image (tonekit's v runs up, so
 v is written as 1 - v); COLOR_0 is linear (tonekit's vertex colours are sRGB); the
-base-colour factor is linear, the texture sRGB. Every mesh is one node with no transform:
-the vertices are in tonekit's world space, so the model matrix is the identity.
+base-colour factor is linear, the texture sRGB. A one-look export's model has one node a mesh,
+with no transform (its vertices are in tonekit's world space, the model matrix is the
+identity); a scene's has a node an object, with its transform, over a node a mesh
+(:func:`scene_glb_bytes`).
 """
 
 from __future__ import annotations
@@ -72,65 +74,64 @@ class _Builder:
         return self._view(png, None)
 
 
-def glb_bytes(meshes, *, smooth_normals: list[np.ndarray] | None = None) -> bytes:
-    """The meshes (a list of :class:`renderer.Mesh`) as one ``.glb`` file's bytes.
+def _mesh(b: _Builder, doc: dict, mesh, smooth: np.ndarray | None) -> int:
+    """Write one mesh (its primitive, material and base-colour texture) into ``doc``'s
+    lists; returns its glTF mesh index."""
+    attrs = {
+        "POSITION": b.accessor(mesh.positions, "VEC3"),
+        "NORMAL": b.accessor(mesh.normals, "VEC3"),
+    }
+    if mesh.uvs is not None:
+        uv = mesh.uvs.astype(np.float64).copy()
+        uv[:, 1] = 1.0 - uv[:, 1]
+        attrs["TEXCOORD_0"] = b.accessor(uv, "VEC2")
+    if mesh.colors is not None:
+        c = mesh.colors.astype(np.float64)
+        lin = np.concatenate([srgb_to_linear(c[:, :3]), c[:, 3:]], axis=1)
+        attrs["COLOR_0"] = b.accessor(lin, "VEC4")
+    if smooth is not None:
+        attrs[SMOOTH_NORMAL] = b.accessor(smooth, "VEC3")
+    bc = np.asarray(mesh.base_color, dtype=np.float64)
+    pbr: dict = {
+        "baseColorFactor": [*(float(v) for v in srgb_to_linear(bc[:3])), float(bc[3])],
+        "metallicFactor": 0.0,
+        "roughnessFactor": 1.0,
+    }
+    if mesh.texture is not None:
+        doc["images"].append({"bufferView": b.image(_png_bytes(mesh.texture)), "mimeType": "image/png"})
+        doc["textures"].append({"source": len(doc["images"]) - 1, "sampler": 0})
+        pbr["baseColorTexture"] = {"index": len(doc["textures"]) - 1}
+    material = {
+        "name": f"{mesh.name} (tonekit look)",
+        "pbrMetallicRoughness": pbr,
+        "extensions": {"KHR_materials_unlit": {}},
+    }
+    if bc[3] < 1.0 or (mesh.texture is not None and (mesh.texture[..., 3] < 1.0).any()):
+        material["alphaMode"] = "BLEND"
+    doc["materials"].append(material)
+    prim = {
+        "attributes": attrs,
+        "indices": b.accessor(mesh.indices.reshape(-1), "SCALAR", indices=True),
+        "material": len(doc["materials"]) - 1,
+        "mode": 4,
+    }
+    doc["meshes"].append({"name": mesh.name, "primitives": [prim]})
+    return len(doc["meshes"]) - 1
 
-    ``smooth_normals`` (one (N, 3) array per mesh) are written as ``_SMOOTH_NORMAL``.
-    Deterministic: the same meshes give the same bytes.
-    """
-    b = _Builder()
-    gl_meshes, nodes, materials, textures, images = [], [], [], [], []
-    for i, mesh in enumerate(meshes):
-        attrs = {
-            "POSITION": b.accessor(mesh.positions, "VEC3"),
-            "NORMAL": b.accessor(mesh.normals, "VEC3"),
-        }
-        if mesh.uvs is not None:
-            uv = mesh.uvs.astype(np.float64).copy()
-            uv[:, 1] = 1.0 - uv[:, 1]
-            attrs["TEXCOORD_0"] = b.accessor(uv, "VEC2")
-        if mesh.colors is not None:
-            c = mesh.colors.astype(np.float64)
-            lin = np.concatenate([srgb_to_linear(c[:, :3]), c[:, 3:]], axis=1)
-            attrs["COLOR_0"] = b.accessor(lin, "VEC4")
-        if smooth_normals is not None:
-            attrs[SMOOTH_NORMAL] = b.accessor(smooth_normals[i], "VEC3")
-        bc = np.asarray(mesh.base_color, dtype=np.float64)
-        pbr: dict = {
-            "baseColorFactor": [*(float(v) for v in srgb_to_linear(bc[:3])), float(bc[3])],
-            "metallicFactor": 0.0,
-            "roughnessFactor": 1.0,
-        }
-        if mesh.texture is not None:
-            images.append(
-                {"bufferView": b.image(_png_bytes(mesh.texture)), "mimeType": "image/png"}
-            )
-            textures.append({"source": len(images) - 1, "sampler": 0})
-            pbr["baseColorTexture"] = {"index": len(textures) - 1}
-        material = {
-            "name": f"{mesh.name} (tonekit look)",
-            "pbrMetallicRoughness": pbr,
-            "extensions": {"KHR_materials_unlit": {}},
-        }
-        if bc[3] < 1.0 or (mesh.texture is not None and (mesh.texture[..., 3] < 1.0).any()):
-            material["alphaMode"] = "BLEND"
-        materials.append(material)
-        prim = {
-            "attributes": attrs,
-            "indices": b.accessor(mesh.indices.reshape(-1), "SCALAR", indices=True),
-            "material": len(materials) - 1,
-            "mode": 4,
-        }
-        gl_meshes.append({"name": mesh.name, "primitives": [prim]})
-        nodes.append({"name": mesh.name, "mesh": len(gl_meshes) - 1})
-    doc: dict = {
+
+def _document() -> dict:
+    return {"nodes": [], "meshes": [], "materials": [], "textures": [], "images": []}
+
+
+def _finish(b: _Builder, doc: dict, roots: list[int]) -> bytes:
+    """The ``.glb`` bytes of ``doc`` (scene: the ``roots`` nodes)."""
+    images, textures = doc.pop("images"), doc.pop("textures")
+    doc = {
         "asset": {"version": "2.0", "generator": "tonekit export"},
         "extensionsUsed": ["KHR_materials_unlit"],
         "scene": 0,
-        "scenes": [{"nodes": list(range(len(nodes)))}],
-        "nodes": nodes,
-        "meshes": gl_meshes,
-        "materials": materials,
+        "scenes": [{"nodes": roots}],
+        **doc,
         "accessors": b.accessors,
         "bufferViews": b.views,
         "buffers": [{"byteLength": 0}],
@@ -154,6 +155,70 @@ def glb_bytes(meshes, *, smooth_normals: list[np.ndarray] | None = None) -> byte
             bytes(b.blob),
         ]
     )
+
+
+def glb_bytes(meshes, *, smooth_normals: list[np.ndarray] | None = None) -> bytes:
+    """The meshes (a list of :class:`renderer.Mesh`) as one ``.glb`` file's bytes: one node
+    a mesh, with no transform.
+
+    ``smooth_normals`` (one (N, 3) array per mesh) are written as ``_SMOOTH_NORMAL``.
+    Deterministic: the same meshes give the same bytes.
+    """
+    b, doc = _Builder(), _document()
+    for i, mesh in enumerate(meshes):
+        smooth = smooth_normals[i] if smooth_normals is not None else None
+        doc["nodes"].append({"name": mesh.name, "mesh": _mesh(b, doc, mesh, smooth)})
+    return _finish(b, doc, list(range(len(doc["nodes"]))))
+
+
+def _column_major(m: np.ndarray) -> list[float]:
+    return [float(v) for v in np.asarray(m, dtype=np.float64).T.reshape(-1)]
+
+
+def scene_glb_bytes(objects, *, smooth_normals=None) -> bytes:
+    """A scene's objects (:class:`tonekit.export.content.ExportObject`) as ``.glb`` bytes.
+
+    Each object is a node with its transform (``matrix``) and the extras
+    ``{"tonekit": {"object", "name", "casts_shadows", "receives_shadows"}}``; each of its
+    meshes a child node named ``OBJECT/MESH`` with the extras ``{"tonekit": {"part",
+    "object", "casts_shadows"}}`` (the part of the render plan that draws it). A mesh shared by several
+    objects (one model placed twice) is written once. ``smooth_normals``: ``(mesh, part)``
+    -> its ``_SMOOTH_NORMAL`` array (shape ``smooth``). Deterministic.
+    """
+    b, doc = _Builder(), _document()
+    written: dict[tuple, int] = {}
+    roots = []
+    for obj in objects:
+        children = []
+        for mesh, part in obj.meshes:
+            smooth = (smooth_normals or {}).get((id(mesh), part))
+            key = (id(mesh), None if smooth is None else part)
+            if key not in written:
+                written[key] = _mesh(b, doc, mesh, smooth)
+            doc["nodes"].append({
+                "name": f"{obj.name}/{mesh.name}",
+                "mesh": written[key],
+                "extras": {"tonekit": {"part": part, "object": int(obj.index),
+                                       "casts_shadows": bool(obj.casts_shadows)}},
+            })  # fmt: skip
+            children.append(len(doc["nodes"]) - 1)
+        node = {
+            "name": obj.name,
+            "children": children,
+            "extras": {
+                "tonekit": {
+                    "object": int(obj.index),
+                    "name": obj.name,
+                    "casts_shadows": bool(obj.casts_shadows),
+                    "receives_shadows": bool(obj.receives_shadows),
+                }
+            },
+        }
+        if not np.allclose(obj.transform, np.eye(4), rtol=0, atol=0):
+            node["matrix"] = _column_major(obj.transform)
+        doc["nodes"].append(node)
+        roots.append(len(doc["nodes"]) - 1)
+    return _finish(b, doc, roots)
 
 
 def read_glb(data: bytes) -> tuple[dict, bytes]:

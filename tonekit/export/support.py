@@ -6,6 +6,11 @@ exported shader itself, so the GLSL-based targets export it with no code of thei
 A field that changes the render passes (transparency, outline, sampling...) means work
 for each target: a target lists the ones it handles and the values it can reproduce, and
 any other non-default value is refused, by name, with the reason.
+
+A scene (:func:`check_content`) is checked look by look, each named by its key in the scene
+file (``objects[1].look.alpha``); what a frame has once (background, samples, outline) is
+checked as ``render.*``, and a light that casts shadows as ``lights[i].shadows`` where the
+target refuses ``shadows``.
 """
 
 from __future__ import annotations
@@ -36,7 +41,8 @@ class Target:
     ``shader_fields``: the target runs the exported GLSL, so every :func:`shader_field`
     is expressed. ``handles``: field -> the values it reproduces (``None``: any value).
     ``refuse``: field -> (values, reason) refused although the field is handled, e.g.
-    the pattern spaces.
+    the pattern spaces; the key ``shadows`` (with the values ``(True,)``) refuses a scene's
+    lights that cast shadows.
     """
 
     name: str
@@ -64,12 +70,21 @@ def register(target: Target) -> None:
     TARGETS[target.name] = target
 
 
-def check_look(look, target_name: str) -> None:
-    """Raise :class:`ExportError` for the first Look field ``target_name`` cannot express."""
+#: What a scene's frame has once, whatever its objects' looks say (``[render]``).
+FRAME_FIELDS = ("background", "samples", "outline")
+
+
+def check_look(look, target_name: str, *, prefix: str = "look", fields=None) -> None:
+    """Raise :class:`ExportError` for the first Look field ``target_name`` cannot express.
+
+    ``prefix``: where the look is written (the error's key is ``<prefix>.<field>``);
+    ``fields``: the names of the fields to check (default every field)."""
     target = TARGETS[target_name]
     for f in LOOK_FIELDS:
+        if fields is not None and f.name not in fields:
+            continue
         value = getattr(look, f.name)
-        key = f"look.{f.name}"
+        key = f"{prefix}.{f.name}"
         if f.name in target.refuse:
             values, reason = target.refuse[f.name]
             if (values == "any" and value is not None) or (values != "any" and value in values):
@@ -93,6 +108,27 @@ def check_look(look, target_name: str) -> None:
                 f"{_show(value)} cannot be exported to {target.name}: the target does not "
                 "express this field (only its default)",
             )
+
+
+def check_content(content, target_name: str) -> None:
+    """Raise :class:`ExportError` for the first thing of an export
+    (:class:`tonekit.export.content.Content`) ``target_name`` cannot express: the look of a
+    one-look export; a scene's looks (each by its key), its frame and its shadows."""
+    if content.kind == "look":
+        check_look(content.parts[0].look, target_name)
+        return
+    refused = TARGETS[target_name].refuse.get("shadows")
+    if refused is not None:
+        for i, light in enumerate(content.lights):
+            if light.shadows:
+                raise ExportError(
+                    f"lights[{i}].shadows",
+                    f"true cannot be exported to {target_name}: {refused[1]}",
+                )
+    check_look(content.frame, target_name, prefix="render", fields=FRAME_FIELDS)
+    own = tuple(f.name for f in LOOK_FIELDS if f.name not in FRAME_FIELDS)
+    for part in content.parts:
+        check_look(part.look, target_name, prefix=part.key, fields=own)
 
 
 def _show(value) -> str:

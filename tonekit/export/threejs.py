@@ -20,6 +20,7 @@ from pathlib import Path
 from tonekit import three_cache
 
 from .bundle import readme_text, write_common
+from .content import Content, content_of
 from .glsl import write_shaders
 
 TEMPLATES = Path(__file__).with_name("templates")
@@ -47,9 +48,12 @@ def write_threejs(scene, dest, *, three_url: str | None = None, bundle_three: bo
             "`--bundle-three` for a folder that works offline, or `--three-url URL` to point "
             "elsewhere."
         )
-    readme = readme_text("threejs", scene, three_note=note, three_version=three_cache.THREE_VERSION)
-    write_common(scene, dest, readme=readme)
-    write_shaders(scene, dest, ("es300",))
+    content = scene if isinstance(scene, Content) else content_of(scene)
+    readme = readme_text(
+        "threejs", content, three_note=note, three_version=three_cache.THREE_VERSION
+    )
+    write_common(content, dest, readme=readme)
+    write_shaders(content, dest, ("es300",))
     shutil.copyfile(TEMPLATES / "look.js", dest / "look.js")
     page = (TEMPLATES / "index.html").read_text()
     imports = json.dumps(three_cache.import_map(url), indent=2)

@@ -6,6 +6,9 @@ image per level of its drawn mip chain with the layers (layer ``v * L + k``: det
 ``v``, tone level ``k``) stacked top to bottom, for people and engines, and ``tam.bin``, the
 map exactly as tonekit's renderer uploads it (premultiplied linear RGBA, half floats, mip
 by mip), which the three.js page and the GLSL check upload as it is.
+
+A scene's parts each have their own: the same files with the part's stem,
+``tone.<stem>.png``, ``tam.<stem>.bin`` and ``tam.<stem>_mip<m>.png`` (:func:`tone_files`).
 """
 
 from __future__ import annotations
@@ -40,15 +43,30 @@ def _layers(mip: np.ndarray) -> np.ndarray:
     return mip.reshape(-1, *mip.shape[2:])
 
 
-def tone_entry(texture) -> dict:
-    """The ``tone`` entry of look.json: the files and their conventions."""
+def tone_files(stem: str = "") -> dict[str, str]:
+    """The names of a tone texture's files: ``tone`` (the (x, D) image), ``tam`` (an art
+    map's data) and ``mip`` (its mip images, with ``{m}`` for the level); ``stem`` is a
+    scene part's (``""``: a one-look export's plain names).
+
+    >>> tone_files()["tone"], tone_files("ground")["mip"].format(m=1)
+    ('tone.png', 'tam.ground_mip1.png')
+    """
+    if not stem:
+        return {"tone": TONE_FILE, "tam": TAM_DATA, "mip": "tam_mip{m}.png"}
+    return {"tone": f"tone.{stem}.png", "tam": f"tam.{stem}.bin", "mip": f"tam.{stem}_mip{{m}}.png"}
+
+
+def tone_entry(texture, stem: str = "") -> dict:
+    """The ``tone`` entry of look.json: the files (:func:`tone_files` of ``stem``) and
+    their conventions."""
+    files = tone_files(stem)
     if is_art_map(texture):
         mips, offset = [], 0
         for m, mip in enumerate(texture.mips):
             layers = _layers(mip)
             nbytes = layers.size * 2
             mips.append({
-                "file": f"tam_mip{m}.png",
+                "file": files["mip"].format(m=m),
                 "width": int(layers.shape[2]),
                 "height": int(layers.shape[1]),
                 "offset": offset,
@@ -64,7 +82,7 @@ def tone_entry(texture) -> dict:
             "width": w,
             "height": h,
             "mips": mips,
-            "data": TAM_DATA,
+            "data": files["tam"],
             "layout": "a sampler2DArray: layer v * levels + k is tone level k (lightest "
             "first) of detail row v (row 0 = full detail); each tam_mip<m>.png holds mip "
             "level m of every layer, stacked top to bottom in layer order. The mip chain is "
@@ -79,7 +97,7 @@ def tone_entry(texture) -> dict:
     h, w = texture.shape[-3], texture.shape[-2]
     return {
         "kind": "xtoon",
-        "file": TONE_FILE,
+        "file": files["tone"],
         "width": int(w),
         "height": int(h),
         "frames": int(frames),
@@ -93,16 +111,19 @@ def tone_entry(texture) -> dict:
     }
 
 
-def write_tone(texture, dest) -> None:
+def write_tone(texture, dest, stem: str = "") -> None:
     """Write the texture's files (see :func:`tone_entry`) into ``dest``."""
     from tonekit import io
 
+    files = tone_files(stem)
     if not is_art_map(texture):
         image = texture.reshape(-1, *texture.shape[-2:]) if is_animated(texture) else texture
-        io.write_image(dest / TONE_FILE, image)
+        io.write_image(dest / files["tone"], image)
         return
-    with open(dest / TAM_DATA, "wb") as f:
+    with open(dest / files["tam"], "wb") as f:
         for m, mip in enumerate(texture.mips):
             layers = _layers(mip)
-            io.write_image(dest / f"tam_mip{m}.png", layers.reshape(-1, *layers.shape[2:]))
+            io.write_image(
+                dest / files["mip"].format(m=m), layers.reshape(-1, *layers.shape[2:])
+            )
             f.write(premultiplied_linear(layers).astype("<f2").tobytes())

@@ -107,3 +107,104 @@ def record(path, name: str, stats: dict) -> None:
     data = json.loads(path.read_text()) if path.exists() else {}
     data[name] = stats
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+# ------------------------------------------------------------------------------ scenes
+#: name -> scene file text: the scenes the export checks run (each object its own look).
+SCENES = {
+    # Spot (X-Toon depth LOD), the bunny (object-space hatching, a tonal art map) and a cel
+    # ground, moved, turned and scaled; a directional key light casting shadows.
+    "spot_bunny": """
+[scene]
+summary = "Spot and the bunny on a ground, each with its own look, casting shadows"
+[camera]
+eye = [-1.5, 2.4, -4.5]
+target = [0.0, 0.35, 0.0]
+[[objects]]
+name = "spot"
+model = "builtin:spot"
+preset = "xtoon_lod"
+translate = [-0.8, 0.737, 0.4]
+rotate_deg = [0.0, 20.0, 0.0]
+[[objects]]
+name = "bunny"
+model = "builtin:bunny"
+preset = "hatching_tam"
+translate = [0.9, -0.2, -0.3]
+rotate_deg = [0.0, 160.0, 0.0]
+scale = 6.0
+[[objects]]
+name = "ground"
+model = "builtin:plane"
+preset = "classic_toon"
+rotate_deg = [-90.0, 0.0, 0.0]
+scale = 3.0
+[[lights]]
+direction = [0.9, 1.1, -0.5]
+shadows = true
+[render]
+size = [256, 256]
+shadow_map_size = 1024
+""",
+    # A point light's cube-face shadows and a directional one's, both lights summed by one
+    # object's tone (lambert_sum); a dissolving sphere (alpha front) over a naive one.
+    "point_front": """
+[scene]
+summary = "two shadow-casting lights, alpha front and naive across objects"
+[camera]
+eye = [0.0, 2.4, 4.2]
+target = [0.0, 0.4, 0.0]
+[[objects]]
+name = "ball"
+model = "builtin:sphere"
+preset = "dissolve"
+translate = [-0.7, 0.6, 0.0]
+scale = 0.5
+[[objects]]
+name = "torus"
+model = "builtin:torus"
+preset = "half_transparent"
+translate = [0.8, 0.5, 0.2]
+rotate_deg = [60.0, 0.0, 0.0]
+scale = 0.6
+[objects.look]
+alpha = "naive"
+[[objects]]
+name = "ground"
+model = "builtin:plane"
+preset = "classic_toon"
+rotate_deg = [-90.0, 0.0, 0.0]
+scale = 2.2
+[objects.look]
+x_source = "lambert_sum"
+[[lights]]
+kind = "point"
+position = [0.3, 2.2, 0.8]
+space = "world"
+shadows = true
+[[lights]]
+direction = [0.8, 1.0, -0.3]
+intensity = 0.5
+shadows = true
+[render]
+size = [256, 192]
+shadow_map_size = 1024
+time = 6.0
+""",
+}
+
+
+def loaded_scene(name: str, size=None):
+    """The scene ``name`` of :data:`SCENES`, loaded."""
+    from tonekit.scenes import SceneFile
+
+    return SceneFile.from_text(SCENES[name]).load(size=size)
+
+
+def scene_reference(loaded) -> tuple[np.ndarray, np.ndarray]:
+    """tonekit's render of a loaded scene: (H, W, 4) sRGB straight colour, (H, W) coverage."""
+    from tonekit.renderer import Renderer
+
+    with Renderer(size=loaded.size) as r:
+        f = loaded.render(r, aovs=True)
+    return f.color, f.aovs["coverage"] > 0.5

@@ -600,3 +600,110 @@ def test_blender_x_and_D_of_every_source_are_tonekits_aovs(tmp_path):
     for name, err in worst.items():
         for aov, (mean, p99) in err.items():
             assert mean <= 5e-4 and p99 <= 5e-3, (name, aov, mean, p99)
+
+
+# ----------------------------------------------------------------------------- scenes
+#: Spot (depth LOD), a back-lit ball and a cel ground, each moved and turned: what the
+#: Blender target draws of a scene (no shadows, no art map: it refuses both).
+BLENDER_SCENE = """
+[camera]
+eye = [-1.5, 2.4, -4.5]
+target = [0.0, 0.35, 0.0]
+[[objects]]
+name = "spot"
+model = "builtin:spot"
+preset = "xtoon_lod"
+translate = [-0.4, 0.737, 0.2]
+rotate_deg = [0.0, 20.0, 0.0]
+[[objects]]
+name = "ball"
+model = "builtin:sphere"
+preset = "xtoon_backlight"
+translate = [0.9, 0.45, -0.4]
+scale = 0.45
+[[objects]]
+name = "ground"
+model = "builtin:plane"
+preset = "classic_toon"
+rotate_deg = [-90.0, 0.0, 0.0]
+scale = 3.0
+[[lights]]
+direction = [0.9, 1.1, -0.5]
+[render]
+size = [256, 256]
+"""
+def test_a_scenes_shadows_are_refused_by_name_saying_why(tmp_path):
+    from export_helpers import loaded_scene
+
+    with pytest.raises(ExportError) as info:
+        export_scene(loaded_scene("point_front", size=(32, 24)), tmp_path / "b", target="blender")
+    assert info.value.key == "lights[0].shadows"
+    assert "visibility" in info.value.reason and "Shader to RGB" in info.value.reason
+    assert not (tmp_path / "b").exists()
+
+
+def test_a_scenes_looks_are_refused_by_their_key(tmp_path):
+    from tonekit.scenes import SceneFile
+
+    scene = SceneFile.from_text("""
+[[objects]]
+name = "ball"
+model = "builtin:sphere"
+[[objects]]
+name = "ring"
+model = "builtin:torus"
+preset = "hologram"
+[objects.look]
+alpha = "layered"
+""").load(size=(32, 24))
+    with pytest.raises(ExportError) as info:
+        export_scene(scene, tmp_path / "b", target="blender")
+    assert info.value.key == "objects[1].look.alpha"
+
+
+def test_a_scene_export_has_a_look_per_part(tmp_path, xtoon):
+    from tonekit.scenes import SceneFile
+
+    loaded = SceneFile.from_text(BLENDER_SCENE).load(size=(32, 32))
+    out = export_scene(loaded, tmp_path / "b", target="blender")
+    look = json.loads((out / "look.json").read_text())
+    looks = xtoon["part_looks"](look)
+    assert set(looks) == {"spot", "ball", "ground"} == set(look["parts"])
+    for name, part_look in looks.items():
+        assert xtoon["group_name"](part_look) == f"tonekit X-Toon {name}"
+        assert (out / part_look["tone"].get("file", part_look["tone"].get("data"))).is_file()
+        inputs = dict((n, v) for n, _, v in xtoon["look_inputs"](part_look))
+        assert inputs  # the group's inputs: the part's own values
+    # the shape's bounds rule reads the part's own bounds, the depth range the scene's
+    ctx = xtoon["run_context"](looks["spot"])
+    np.testing.assert_allclose(ctx.objects["spot"], look["parts"]["spot"]["bounds"])
+    np.testing.assert_allclose(ctx.bounds, look["context"]["bounds"])
+
+
+@pytest.mark.blender
+@pytest.mark.gl
+@pytest.mark.slow
+def test_a_scene_in_cycles_has_each_objects_look_and_matches_tonekit(tmp_path):
+    """Spot (depth LOD) and a cel ground, each with its own material and node group, moved
+    and turned by their glTF nodes: Cycles against tonekit render (shadows off: refused)."""
+    from tonekit import io
+
+    from tonekit.scenes import SceneFile
+
+    loaded = SceneFile.from_text(BLENDER_SCENE).load()
+    out = export_scene(loaded, tmp_path / "scene", target="blender")
+    png = tmp_path / "blender.png"
+    log = _run_blender(out / SCRIPT, "--import", str(out / "model.glb"), "--camera",
+                       str(out / "scene.json"), "--render", str(png), "--samples",
+                       str(SAMPLES))  # fmt: skip
+    assert "3 node groups" in log, log[-2000:]
+    from export_helpers import scene_reference
+
+    ref, coverage = scene_reference(loaded)
+    image = io.read_image(png)
+    stats = difference(image, ref, _interior(coverage))
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    side_by_side(ARTIFACTS / "blender-scene.png", ref, image,
+                 np.clip(np.abs(seen(image) - seen(ref)) * 8.0, 0.0, 1.0))  # fmt: skip
+    record(ARTIFACTS / "blender.json", "scene_spot_ball_ground", stats)
+    assert stats["mean"] <= MEAN_MAX, stats

@@ -75,7 +75,8 @@ def test_scene_json_is_the_render_camera_and_lights(blend_export, blend_scene):
     assert scene["camera"]["fov"] == cam.fov
     key = blend_scene.settings.lights[0][0]
     assert scene["lights"][0] == {"kind": key.kind, "vector": list(key.vector),
-                                  "intensity": key.intensity}  # fmt: skip
+                                  "intensity": key.intensity, "shadows": False,
+                                  "shadow_softness": key.shadow_softness}  # fmt: skip
 
 
 def test_an_export_is_the_same_bytes_twice(tmp_path, blend_scene):

@@ -60,18 +60,26 @@ def perspective(fov_deg, aspect, near, far) -> np.ndarray:
 
 
 def set_uniform(prog, name, value, gl_type: str) -> None:
+    """Set a uniform from look.json's value (matrices row by row; an array may be longer
+    than the active one, which the driver trims to the elements the program reads)."""
     if name not in prog:
         return
+    u = prog[name]
     if gl_type.startswith("mat"):
-        prog[name].write(np.asarray(value, dtype="f4").T.tobytes())  # rows -> columns
+        arr = np.swapaxes(np.asarray(value, dtype="f4"), -1, -2)  # rows -> columns
+        if "[" in gl_type:
+            out = np.zeros((u.array_length, *arr.shape[1:]), dtype="f4")
+            out[: min(len(arr), u.array_length)] = arr[: u.array_length]
+            arr = out
+        u.write(np.ascontiguousarray(arr).tobytes())
     elif gl_type == "int":
-        prog[name].value = int(value)
+        u.value = int(value)
     elif "[" in gl_type:
-        arr = np.zeros((prog[name].array_length, *np.shape(value)[1:]), dtype="f4")
-        arr[: len(value)] = value
-        prog[name].write(arr.tobytes())
+        arr = np.zeros((u.array_length, *np.shape(value)[1:]), dtype="f4")
+        arr[: min(len(value), u.array_length)] = np.asarray(value)[: u.array_length]
+        u.write(arr.tobytes())
     else:
-        prog[name].value = tuple(value) if isinstance(value, list) else float(value)
+        u.value = tuple(value) if isinstance(value, list) else float(value)
 
 
 def png_texture(ctx, data: bytes, *, mipmaps: bool):
@@ -133,43 +141,93 @@ def art_map_texture(ctx, entry: dict, data: bytes):
     return tex
 
 
+def _node_matrix(node: dict) -> np.ndarray:
+    if "matrix" in node:
+        return np.asarray(node["matrix"], dtype=np.float64).reshape(4, 4).T  # column-major
+    return np.eye(4)
+
+
 def upload_model(ctx, doc: dict, blob: bytes, inputs: dict) -> list[dict]:
-    """Each glTF mesh as vertex buffers named by the program input they feed (look.json's
-    ``attributes``), an index buffer, its base-colour texture and factor."""
+    """Each glTF mesh node as vertex buffers named by the program input they feed (look.json's
+    ``attributes``), an index buffer, its base-colour texture and factor, its node's world
+    matrix and the tonekit extras of the node (its part) and its parent (its object)."""
+    uploaded: dict[int, dict] = {}
     meshes = []
-    for mesh in doc["meshes"]:
-        prim = mesh["primitives"][0]
-        pbr = doc["materials"][prim["material"]]["pbrMetallicRoughness"]
-        buffers = {}
-        for gltf_name, index in prim["attributes"].items():
-            arr = accessor_array(doc, blob, index)
-            buffers[inputs[gltf_name]] = (ctx.buffer(arr.tobytes()), f"{arr.shape[1]}f")
-        if "COLOR_0" not in prim["attributes"]:  # white, as tonekit multiplies with white
-            n = doc["accessors"][prim["attributes"]["POSITION"]]["count"]
-            buffers["in_color"] = (ctx.buffer(np.ones((n, 4), "f4").tobytes()), "4f")
-        if "baseColorTexture" in pbr:
-            image = doc["images"][doc["textures"][pbr["baseColorTexture"]["index"]]["source"]]
-            view = doc["bufferViews"][image["bufferView"]]
-            data = blob[view["byteOffset"] : view["byteOffset"] + view["byteLength"]]
-            base = png_texture(ctx, data, mipmaps=True)
-        else:
-            base = ctx.texture((1, 1), 4, bytes([255] * 4))
-        meshes.append({
-            "buffers": buffers,
-            "indices": ctx.buffer(accessor_array(doc, blob, prim["indices"]).tobytes()),
-            "base": base,
-            "factor": tuple(pbr["baseColorFactor"]),
-        })  # fmt: skip
+
+    def visit(index: int, parent: np.ndarray, owner: dict) -> None:
+        node = doc["nodes"][index]
+        world = parent @ _node_matrix(node)
+        extras = node.get("extras", {}).get("tonekit", {})
+        if "mesh" in node:
+            if node["mesh"] not in uploaded:
+                uploaded[node["mesh"]] = _upload_mesh(ctx, doc, blob, inputs, node["mesh"])
+            meshes.append({**uploaded[node["mesh"]], "world": world,
+                           "part": extras.get("part", "model"), "object": owner})  # fmt: skip
+        for child in node.get("children", []):
+            visit(child, world, extras if "casts_shadows" in extras else owner)
+
+    for root in doc["scenes"][doc["scene"]]["nodes"]:
+        visit(root, np.eye(4), {"object": 0, "casts_shadows": True})
     return meshes
 
 
-def draw_meshes(ctx, prog, meshes, base_unit) -> None:
+def _upload_mesh(ctx, doc: dict, blob: bytes, inputs: dict, index: int) -> dict:
+    prim = doc["meshes"][index]["primitives"][0]
+    pbr = doc["materials"][prim["material"]]["pbrMetallicRoughness"]
+    buffers = {}
+    for gltf_name, acc in prim["attributes"].items():
+        arr = accessor_array(doc, blob, acc)
+        buffers[inputs[gltf_name]] = (ctx.buffer(arr.tobytes()), f"{arr.shape[1]}f")
+    if "COLOR_0" not in prim["attributes"]:  # white, as tonekit multiplies with white
+        n = doc["accessors"][prim["attributes"]["POSITION"]]["count"]
+        buffers["in_color"] = (ctx.buffer(np.ones((n, 4), "f4").tobytes()), "4f")
+    if "baseColorTexture" in pbr:
+        image = doc["images"][doc["textures"][pbr["baseColorTexture"]["index"]]["source"]]
+        view = doc["bufferViews"][image["bufferView"]]
+        data = blob[view["byteOffset"] : view["byteOffset"] + view["byteLength"]]
+        base = png_texture(ctx, data, mipmaps=True)
+    else:
+        base = ctx.texture((1, 1), 4, bytes([255] * 4))
+    return {
+        "buffers": buffers,
+        "indices": ctx.buffer(accessor_array(doc, blob, prim["indices"]).tobytes()),
+        "base": base,
+        "factor": tuple(pbr["baseColorFactor"]),
+    }
+
+
+def geometry(meshes: list[dict], name: str) -> list[dict]:
+    """The meshes a draw's ``geometry`` names: every mesh (``model``), a scene part's, or
+    the shadow casters'."""
+    if name == "casters":
+        return [m for m in meshes if m["object"].get("casts_shadows", True)]
+    if name == "model":
+        return meshes
+    return [m for m in meshes if m["part"] == name]
+
+
+def per_mesh_value(m: dict, what: str):
+    """A per-mesh uniform: the node's world matrix, its normal matrix, the material's
+    colour, the object's index."""
+    if what == "model_matrix":
+        return m["world"]
+    if what == "normal_matrix":
+        return np.linalg.inv(m["world"][:3, :3]).T
+    if what == "base_color":
+        return list(m["factor"])
+    return float(m["object"].get("object", 0))
+
+
+def draw_meshes(ctx, prog, meshes, draw: dict, base_unit) -> None:
+    per_mesh = {k: (u["per_mesh"], u["type"]) for k, u in draw["uniforms"].items()
+                if "per_mesh" in u}  # fmt: skip
     for m in meshes:
+        for name, (what, gl_type) in per_mesh.items():
+            set_uniform(prog, name, per_mesh_value(m, what), gl_type)
         content = [(b, f, name) for name, (b, f) in m["buffers"].items() if name in prog]
         vao = ctx.vertex_array(prog, content, index_buffer=m["indices"], index_element_size=4)
         if base_unit is not None and "u_base_texture" in prog:
             m["base"].use(base_unit)
-            prog["u_base_color"].value = m["factor"]
         vao.render(moderngl.TRIANGLES)
         vao.release()
 
@@ -182,13 +240,20 @@ _FACTORS = {
 }
 
 
+def tone_entries(look: dict) -> dict[str, dict]:
+    """Tone input -> its look.json entry: ``tone`` (a one-look export), ``tone.<part>``."""
+    if look["kind"] == "scene":
+        return {p["tone_input"]: p["tone"] for p in look["parts"].values()}
+    return {"tone": look["tone"]}
+
+
 def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
     """The frame as an engine following README.md would draw it: run look.json's plan with
-    plain moderngl code; (H, W, 4) float sRGB."""
+    plain moderngl code; (H, W, 4) float sRGB. The camera rule is computed here from
+    scene.json's camera; every other rule's value is look.json's ``rule_values``."""
     look = json.loads((folder / "look.json").read_text())
     scene = json.loads((folder / "scene.json").read_text())
     plan = look["plan"]
-    src = {p.name: p.read_text() for p in (folder / "glsl" / dialect).iterdir()}
     w, h = scene["size"]
     c = scene["camera"]
     view = look_at(c["eye"], c["target"], c["up"])
@@ -199,30 +264,46 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
         "u_forward": list(np.subtract(c["target"], c["eye"]) / np.linalg.norm(
             np.subtract(c["target"], c["eye"]))),
     }  # fmt: skip
+
+    def rule_value(u: dict):
+        if plan["rules"][u["rule"]]["rule"] == "camera":
+            value = camera[u["output"]]
+        else:
+            value = look["rule_values"][u["rule"]][u["output"]]
+        return value if "index" not in u else value[u["index"]]
+
     ctx = moderngl.create_standalone_context(backend="egl")
     try:
-        progs = {
-            name: ctx.program(
-                vertex_shader=src[f"{name}.vert"], fragment_shader=src[f"{name}.frag"]
-            )
-            for name in plan["programs"]
-        }
-        entry = look["tone"]
-        if entry["kind"] == "art_map":
-            tone = art_map_texture(ctx, entry, (folder / entry["data"]).read_bytes())
-        else:
-            tone = png_texture(ctx, (folder / entry["file"]).read_bytes(), mipmaps=False)
+        progs = {}
+        for name, spec in plan["programs"].items():
+            path = spec["files"].replace("<dialect>", dialect)
+            vert, frag = (folder / path.replace("vert|frag", s) for s in ("vert", "frag"))
+            progs[name] = ctx.program(vertex_shader=vert.read_text(),
+                                      fragment_shader=frag.read_text())  # fmt: skip
+        tones = {}
+        for res, entry in tone_entries(look).items():
+            if entry["kind"] == "art_map":
+                tones[res] = art_map_texture(ctx, entry, (folder / entry["data"]).read_bytes())
+            else:
+                data = (folder / entry["file"]).read_bytes()
+                tones[res] = png_texture(ctx, data, mipmaps=False)
         doc, blob = read_glb((folder / scene["model"]).read_bytes())
         meshes = upload_model(ctx, doc, blob, {v: k for k, v in look["attributes"].items()})
         gl = {}  # target -> texture or renderbuffer
         for name, t in plan["targets"].items():
             ms = t["samples"] if t["samples"] > 1 else 0
-            if t["kind"] == "depth":
-                gl[name] = ctx.depth_renderbuffer((w, h), samples=ms)
+            size = tuple(t.get("size") or (w, h))
+            if t["kind"] == "shadow":  # a shadow map: compared, bilinear, clamped
+                gl[name] = ctx.depth_texture(size)
+                gl[name].compare_func = "<="
+                gl[name].filter = (moderngl.LINEAR, moderngl.LINEAR)
+                gl[name].repeat_x = gl[name].repeat_y = False
+            elif t["kind"] == "depth":
+                gl[name] = ctx.depth_renderbuffer(size, samples=ms)
             elif ms:
-                gl[name] = ctx.renderbuffer((w, h), 4, samples=ms, dtype="f4")
+                gl[name] = ctx.renderbuffer(size, 4, samples=ms, dtype="f4")
             else:
-                gl[name] = ctx.texture((w, h), t["components"], dtype="f4")
+                gl[name] = ctx.texture(size, t["components"], dtype="f4")
         resolved = {}
 
         def sampled(name):  # a multisampled target is resolved once, when first sampled
@@ -236,13 +317,22 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
         for p in plan["passes"]:
             st = p["state"]
             depth = gl[p["depth"]] if p["depth"] else None
-            fbo = ctx.framebuffer([gl[t] for t in p["targets"]], depth)
+            colors = [gl[t] for t in p["targets"]]
+            fbo = ctx.framebuffer(colors, depth)
             fbo.use()
-            if st["clear_color"] is not None or st["clear_depth"] is not None:
+            if st["clear_color"] is not None and st["clear_depth"] is None and depth is not None:
+                only = ctx.framebuffer(colors)  # colour only: the depth holds earlier passes'
+                only.clear(*st["clear_color"])
+            elif st["clear_color"] is not None or st["clear_depth"] is not None:
                 fbo.clear(*(st["clear_color"] or (0, 0, 0, 0)), depth=st["clear_depth"] or 1.0)
-            if not st["color_write"]:  # no colour writes: the depth buffer alone
+            if st["clear_color"] is not None:  # a target with its own clear value
+                for t in p["targets"]:
+                    if plan["targets"][t].get("clear") is not None:
+                        ctx.framebuffer([gl[t]]).clear(*plan["targets"][t]["clear"])
+            if not st["color_write"] or not colors:  # no colour writes: the depth buffer alone
                 fbo = ctx.framebuffer(depth_attachment=depth)
             fbo.depth_mask = st["depth_write"]
+            fbo.viewport = tuple(st["viewport"]) if st.get("viewport") else (0, 0, *fbo.size)
             fbo.use()  # moderngl applies a framebuffer's masks when it is bound
             ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
             if st["depth_test"]:
@@ -254,31 +344,24 @@ def draw_export(folder: Path, dialect: str = "330") -> np.ndarray:
             for d in p["draws"]:
                 prog = progs[d["program"]]
                 for name, u in d["uniforms"].items():
-                    if u.get("per_mesh") in ("model_matrix", "normal_matrix"):
-                        # model.glb's nodes have no transform (its vertices are world space)
-                        set_uniform(prog, name, np.eye(4 if u["type"] == "mat4" else 3), u["type"])
-                        continue
                     if "per_mesh" in u:
-                        continue  # the base colour: draw_meshes sets each mesh's own
-                    value = (
-                        camera[name]
-                        if u.get("rule") == "camera"
-                        else (u["value"] if "value" in u else look["uniforms"][name]["value"])
-                    )
-                    set_uniform(prog, name, value, u["type"])
+                        continue  # draw_meshes sets each mesh's own
+                    set_uniform(prog, name, u["value"] if "value" in u else rule_value(u),
+                                u["type"])  # fmt: skip
                 units = {}
                 for unit, (name, res) in enumerate(d["textures"].items()):
                     units[res] = unit
                     if name in prog:
                         prog[name].value = unit
-                    if res == "tone":
-                        tone.use(unit)
+                    if res in tones:
+                        tones[res].use(unit)
                     elif res != "material.base_texture":
                         sampled(res).use(unit)
                 if d["geometry"] == "fullscreen":
                     ctx.vertex_array(prog, []).render(moderngl.TRIANGLES, vertices=3)
                 else:
-                    draw_meshes(ctx, prog, meshes, units.get("material.base_texture"))
+                    draw_meshes(ctx, prog, geometry(meshes, d["geometry"]), d,
+                                units.get("material.base_texture"))  # fmt: skip
             fbo.depth_mask = True
         ofbo = ctx.framebuffer([gl[plan["output"]]])
         img = np.frombuffer(ofbo.read(components=4, dtype="f4"), "f4").reshape(h, w, 4)
@@ -353,4 +436,64 @@ def test_330_drawn_with_plain_moderngl_matches_tonekit_render(exported, name):
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     side_by_side(ARTIFACTS / f"glsl_{name}.png", image, ref)
     record(ARTIFACTS / "glsl_stats.json", name, stats)
+    assert stats["mean"] <= MEAN_MAX and stats["p99"] <= P99_MAX, stats
+
+
+# ---------------------------------------------------------------------------- scenes
+@pytest.fixture(scope="module")
+def exported_scenes(tmp_path_factory):
+    """scene name -> (export folder, loaded scene)."""
+    from export_helpers import SCENES, loaded_scene
+
+    root = tmp_path_factory.mktemp("glsl_scenes")
+    out = {}
+    for name in SCENES:
+        loaded = loaded_scene(name)
+        out[name] = (export_scene(loaded, root / name, target="glsl"), loaded)
+    return out
+
+
+def test_a_scene_lists_its_shadow_programs_with_the_others(exported_scenes):
+    folder, loaded = exported_scenes["point_front"]
+    look = json.loads((folder / "look.json").read_text())
+    programs = look["plan"]["programs"]
+    assert "shadow" in programs
+    assert {f"look.{o.spec.name}" for o in loaded.objects} <= set(programs)
+    for name, spec in programs.items():
+        for stage in ("vert", "frag"):
+            for dialect in ("330", "es300"):
+                path = folder / spec["files"].replace("<dialect>", dialect).replace(
+                    "vert|frag", stage
+                )
+                text = path.read_text()
+                assert text.splitlines()[0].startswith("#version") and "#include" not in text
+    shadow_passes = [p for p in look["plan"]["passes"] if p["draws"][0]["program"] == "shadow"]
+    assert len(shadow_passes) == 6 + 1  # the point light's cube faces, the directional map
+    assert all(p["draws"][0]["geometry"] == "casters" for p in shadow_passes)
+    assert look["plan"]["targets"]["shadow0"]["kind"] == "shadow"
+
+
+@pytest.mark.skipif(shutil.which("glslangValidator") is None, reason="glslang-tools missing")
+def test_a_scenes_es300_programs_compile_with_glslang(exported_scenes):
+    for folder, _ in exported_scenes.values():
+        files = sorted(str(p) for p in (folder / "glsl" / "es300").iterdir())
+        proc = subprocess.run(["glslangValidator", *files], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["spot_bunny", "point_front"])
+def test_a_scene_drawn_with_plain_moderngl_matches_tonekit_render(exported_scenes, name):
+    """Every object with its own programs, tone texture or art map and transform, the
+    shadow maps written by the shadow passes and sampled by the look programs: the plan
+    run by plain moderngl code from look.json, scene.json and model.glb alone."""
+    from export_helpers import scene_reference
+
+    folder, loaded = exported_scenes[name]
+    ref, coverage = scene_reference(loaded)
+    image = draw_export(folder)
+    stats = difference(image, ref, interior(coverage))
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    side_by_side(ARTIFACTS / f"glsl_scene_{name}.png", image, ref)
+    record(ARTIFACTS / "glsl_stats.json", f"scene_{name}", stats)
     assert stats["mean"] <= MEAN_MAX and stats["p99"] <= P99_MAX, stats

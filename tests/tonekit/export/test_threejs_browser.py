@@ -304,3 +304,59 @@ def test_interactive_page_redraws_when_the_key_light_moves(browser, exported):
     up = np.cross(right, f)
     # the light followed the pointer to the lower right of the view
     assert key @ right > 0 and key @ up < 0, (key, right, up)
+
+
+# ----------------------------------------------------------------------------- scenes
+@pytest.fixture(scope="module")
+def exported_scenes(served):
+    """scene name -> (loaded scene, page URL): each export checks' scene, for three.js."""
+    from export_helpers import SCENES, loaded_scene
+
+    from tonekit.export import export_scene
+
+    root, base = served
+    out = {}
+    for name in SCENES:
+        loaded = loaded_scene(name)
+        export_scene(loaded, root / f"scene_{name}", target="threejs", bundle_three=True)
+        out[name] = (loaded, f"{base}/scene_{name}/index.html")
+    return out
+
+
+@pytest.mark.parametrize("name", ["spot_bunny", "point_front"])
+def test_a_scene_in_chromium_matches_tonekit_render(browser, exported_scenes, name):
+    """Every object with its own material (program, tone texture or art map, transform),
+    the plan's shadow passes writing the shadow maps that the next passes sample, their
+    uniforms the plan's rules evaluated live by look.js from three.js's lights and the
+    meshes' bounds: the page draws tonekit's frame of the scene."""
+    from export_helpers import scene_reference
+
+    loaded, url = exported_scenes[name]
+    page, log = preview.open_page(browser, url, loaded.size)
+    try:
+        assert page.title() == "tonekit:ready", page.inner_text("body")
+        assert not log.errors, log.errors
+        image = preview.canvas_image(page)
+        live = page.evaluate("""() => {
+            const look = window.tonekit.look;
+            return { results: look.lastResults, parts: look.parts,
+                     meshes: look.meshes.map((m) => m.userData.tonekitPart) };
+        }""")
+    finally:
+        page.close()
+    ref, coverage = scene_reference(loaded)
+    stats = difference(image, ref, interior(coverage))
+    side_by_side(ARTIFACTS / f"threejs_scene_{name}.png", image, ref)
+    record(ARTIFACTS / "threejs_stats.json", f"scene_{name}", stats)
+    # the shadow views look.js computed are tonekit's, from three.js's own lights and bounds
+    from tonekit.export.content import content_of
+
+    content = content_of(loaded)
+    want = content.rule_values()
+    for key in ("shadows", "camera"):
+        for uniform, value in want[key].items():
+            np.testing.assert_allclose(live["results"][key][uniform], value, rtol=1e-4,
+                                       atol=1e-5, err_msg=f"{key}.{uniform}")  # fmt: skip
+    assert set(live["parts"]) == {p.name for p in content.parts}
+    assert len(live["meshes"]) == sum(len(o.meshes) for o in content.objects)
+    assert stats["mean"] <= MEAN_MAX and stats["p99"] <= P99_MAX, stats

@@ -15,6 +15,12 @@
 //   look.apply(gltf.scene);                      // X-Toon materials on every mesh
 //   look.render(renderer, scene, camera);        // the plan: linear targets, then sRGB
 //
+// A scene's export (look.json kind "scene") has a part per look: each mesh of model.glb
+// names its part in its node's extras (userData.tonekit.part), and each of the plan's draws
+// is drawn over its part's meshes (or the shadow casters', or one full-screen triangle),
+// with the part's own programs and tone texture; the shadow passes write the lights'
+// shadow maps, which the later passes sample.
+//
 // The colour pass writes premultiplied linear colour into a half-float multisampled
 // target cleared to the background; the output pass (straight sRGB) draws into the
 // canvas. In an EffectComposer pipeline use materialFor(mesh) and an output pass of your
@@ -118,6 +124,108 @@ export function focusParams(ctx, { focus = null, z_min = null, r = 4.0 } = {}) {
   return { focus, z_min, r };
 }
 
+// ---- shadow maps (renderer/rules.py: directional_shadow, point_shadow, shadows_rule)
+const SHADOW_OFFSET_TEXELS = 0.75;
+const SHADOW_DEPTH_BIAS_TEXELS = 0.25;
+const CUBE_FACES = [
+  [[1, 0, 0], [0, 1, 0]],
+  [[-1, 0, 0], [0, 1, 0]],
+  [[0, 1, 0], [0, 0, 1]],
+  [[0, -1, 0], [0, 0, 1]],
+  [[0, 0, 1], [0, 1, 0]],
+  [[0, 0, -1], [0, 1, 0]],
+];
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const unit = (a) => {
+  const n = norm(a);
+  return a.map((c) => c / n);
+};
+const ptp = (v) => Math.max(...v) - Math.min(...v);
+const boundsRadius = (b) => norm(sub(b[1], b[0])) / 2;
+
+function boundsCorners(b) {
+  const out = [];
+  for (const x of [b[0][0], b[1][0]])
+    for (const y of [b[0][1], b[1][1]]) for (const z of [b[0][2], b[1][2]]) out.push([x, y, z]);
+  return out;
+}
+
+// World -> view of an eye looking along forward (down -z), row-major.
+function lookAtMatrix(eye, forward, up) {
+  const f = unit(forward);
+  const s = unit(cross(f, up));
+  const u = cross(s, f);
+  return [
+    [...s, -dot(s, eye)],
+    [...u, -dot(u, eye)],
+    [-f[0], -f[1], -f[2], dot(f, eye)],
+    [0, 0, 0, 1],
+  ];
+}
+
+function orthographic(l, r, b, t, n, f) {
+  return [
+    [2 / (r - l), 0, 0, -(r + l) / (r - l)],
+    [0, 2 / (t - b), 0, -(t + b) / (t - b)],
+    [0, 0, -2 / (f - n), -(f + n) / (f - n)],
+    [0, 0, 0, 1],
+  ];
+}
+
+function perspective(tanHalf, n, f) {
+  return [
+    [1 / tanHalf, 0, 0, 0],
+    [0, 1 / tanHalf, 0, 0],
+    [0, 0, (f + n) / (n - f), (2 * f * n) / (n - f)],
+    [0, 0, -1, 0],
+  ];
+}
+
+const filterReach = (softness) => softness + 1;
+const softnessOf = (light) => light.shadow_softness ?? 1;
+
+function directionalShadow(light, bounds, size) {
+  const f = light.vector.map((c) => -c); // from the light toward the scene
+  const up = Math.abs(f[1]) < 0.99 ? [0, 1, 0] : [1, 0, 0];
+  const c = centre(bounds);
+  const view = lookAtMatrix(c, f, up);
+  const corners = boundsCorners(bounds).map((p) => sub(p, c));
+  const x = corners.map((p) => dot(p, view[0]));
+  const y = corners.map((p) => dot(p, view[1]));
+  const depth = corners.map((p) => dot(p, f));
+  const extent = Math.max(ptp(x), ptp(y), boundsRadius(bounds) * 1e-3, 1e-9);
+  const k = filterReach(softnessOf(light)) + 2;
+  const half = (0.5 * extent) / (1 - (2 * k) / size);
+  const cx = (Math.max(...x) + Math.min(...x)) / 2;
+  const cy = (Math.max(...y) + Math.min(...y)) / 2;
+  const pad = 0.01 * Math.max(ptp(depth), extent) + 1e-6;
+  const near = Math.min(...depth) - pad;
+  const far = Math.max(...depth) + pad;
+  const proj = orthographic(cx - half, cx + half, cy - half, cy + half, near, far);
+  const texel = (2 * half) / size;
+  const bias = (SHADOW_DEPTH_BIAS_TEXELS * texel) / (far - near);
+  return [[matmul(proj, view)], [texel, SHADOW_OFFSET_TEXELS, bias, softnessOf(light)]];
+}
+
+function pointShadow(light, bounds, size) {
+  const pos = light.vector;
+  const radius = Math.max(boundsRadius(bounds), 1e-9);
+  const clipped = pos.map((v, i) => Math.min(Math.max(v, bounds[0][i]), bounds[1][i]));
+  const nearest = norm(sub(pos, clipped)); // 0 inside the box
+  const farthest = Math.max(...boundsCorners(bounds).map((p) => norm(sub(p, pos))));
+  const near = Math.max(0.5 * nearest, 1e-2 * radius);
+  const far = Math.max(farthest * 1.01, near * 1.01 + 1e-6);
+  const guard = Math.ceil(filterReach(softnessOf(light))) + 1;
+  const tanHalf = size / (size - 2 * guard);
+  const proj = perspective(tanHalf, near, far);
+  const views = CUBE_FACES.map(([axis, up]) => matmul(proj, lookAtMatrix(pos, axis, up)));
+  const texel = (2 * tanHalf) / size;
+  const mid = Math.max(norm(sub(centre(bounds), pos)), near);
+  const slope = (far * near) / ((far - near) * mid * mid);
+  const bias = SHADOW_DEPTH_BIAS_TEXELS * texel * mid * slope;
+  return [views, [texel, SHADOW_OFFSET_TEXELS, bias, softnessOf(light)]];
+}
+
 export const RULES = {
   camera: (ctx) => ({
     u_view_proj: matmul(ctx.proj, ctx.view),
@@ -174,6 +282,19 @@ export const RULES = {
     const m = (k) => ((k % frames) + frames) % frames;
     return { u_tone_frames: [m(f0), m(f0 + 1), ctx.time - f0] };
   },
+  shadows: (ctx, { slots }) => {
+    const out = { u_shadow_matrices: [], u_shadow_params: [], u_shadow_lights: [], u_shadow_intensity: [] };
+    for (const [index, size] of slots) {
+      const light = ctx.lights[index];
+      const shadow = light.kind === "directional" ? directionalShadow : pointShadow;
+      const [views, params] = shadow(light, ctx.bounds, size);
+      out.u_shadow_matrices.push(...views);
+      out.u_shadow_params.push(params);
+      out.u_shadow_lights.push(lightVec4(light));
+      out.u_shadow_intensity.push(light.intensity);
+    }
+    return out;
+  },
 };
 
 // tonekit's automatic clip planes for a camera at eye looking at target: the whole of the
@@ -208,36 +329,40 @@ export function frameContext(THREE, camera, bounds, lights, time, size) {
   };
 }
 
-// Every rule call of a plan on a context: call id -> {uniform: value}.
-export function evaluateRules(plan, ctx) {
+// Every rule call of a plan on a context: call id -> {uniform: value}. objects: object name
+// -> bounds, for the calls on another object than the context's (a scene part's own).
+export function evaluateRules(plan, ctx, objects = null) {
   const out = {};
   for (const [key, call] of Object.entries(plan.rules)) {
     const rule = RULES[call.rule];
     if (!rule) throw new Error(`tonekit look: look.json's plan uses rule ${call.rule}, unknown here`);
-    out[key] = rule(ctx, call.args);
+    const own = objects && call.object in objects ? { ...ctx, bounds: objects[call.object] } : ctx;
+    out[key] = rule(own, call.args);
   }
   return out;
 }
 
 // ------------------------------------------------------------------- three.js values
-function uniformValue(THREE, type, value, maxLights) {
+// A uniform's three.js value from look.json's (matrices row by row). An array is padded
+// to its declared length (type "vec4[MAX_LIGHTS]": the define of the draw).
+function uniformValue(THREE, type, value, defines = {}) {
+  const array = /^(\w+)\[(\w+)\]$/.exec(type);
+  if (array) {
+    const [, item, size] = array;
+    const length = Number.isFinite(Number(size)) ? Number(size) : defines[size] ?? value.length;
+    const out = value.map((v) => uniformValue(THREE, item, v));
+    while (out.length < length) out.push(uniformValue(THREE, item, ZERO[item]));
+    return out;
+  }
   if (type === "mat4") return new THREE.Matrix4().set(...value.flat());
   if (type === "mat3") return new THREE.Matrix3().set(...value.flat());
   if (type === "vec2") return new THREE.Vector2(...value);
   if (type === "vec3") return new THREE.Vector3(...value);
   if (type === "vec4") return new THREE.Vector4(...value);
-  if (type.startsWith("vec4[")) {
-    const out = value.map((v) => new THREE.Vector4(...v));
-    while (out.length < maxLights) out.push(new THREE.Vector4());
-    return out;
-  }
-  if (type.startsWith("float[")) {
-    const out = value.slice();
-    while (out.length < maxLights) out.push(0);
-    return out;
-  }
   return value;
 }
+const IDENTITY4 = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
+const ZERO = { float: 0, int: 0, vec2: [0, 0], vec3: [0, 0, 0], vec4: [0, 0, 0, 0], mat4: IDENTITY4 };
 
 // The light uniforms of a list of lights ({kind, vector, intensity}, world space; the
 // first is the key light): the "lights" rule.
@@ -248,21 +373,29 @@ export function lightUniforms(lights) {
 export async function loadLook(THREE, { baseUrl = new URL(".", import.meta.url).href } = {}) {
   const url = (p) => new URL(p, baseUrl).href;
   const data = await (await fetch(url("look.json"))).json();
-  if (data.format !== 2) throw new Error(`tonekit look: look.json format ${data.format}, expected 2`);
+  if (data.format !== 3) throw new Error(`tonekit look: look.json format ${data.format}, expected 3`);
   const programs = {};
-  for (const name of Object.keys(data.plan.programs)) {
+  for (const [name, spec] of Object.entries(data.plan.programs)) {
     const [vert, frag] = await Promise.all(
       ["vert", "frag"].map(async (stage) => {
-        const r = await fetch(url(`glsl/es300/${name}.${stage}`));
-        if (!r.ok) throw new Error(`tonekit look: cannot load glsl/es300/${name}.${stage} (${r.status})`);
+        const file = spec.files.replace("<dialect>", "es300").replace("vert|frag", stage);
+        const r = await fetch(url(file));
+        if (!r.ok) throw new Error(`tonekit look: cannot load ${file} (${r.status})`);
         return stripVersion(await r.text());
       }),
     );
     programs[name] = { vert, frag };
   }
-  const tone =
-    data.tone.kind === "art_map" ? await loadArtMap(THREE, data.tone, url) : await loadTone(THREE, data.tone, url);
-  return new TonekitLook(THREE, data, programs, tone);
+  const tones = {};
+  for (const [input, entry] of Object.entries(toneEntries(data)))
+    tones[input] = entry.kind === "art_map" ? await loadArtMap(THREE, entry, url) : await loadTone(THREE, entry, url);
+  return new TonekitLook(THREE, data, programs, tones);
+}
+
+// Tone input of the plan -> its look.json entry: "tone" (one look), "tone.<part>" (a scene).
+export function toneEntries(data) {
+  if (data.kind !== "scene") return { tone: data.tone };
+  return Object.fromEntries(Object.values(data.parts).map((p) => [p.tone_input, p.tone]));
 }
 
 async function loadTone(THREE, entry, url) {
@@ -323,17 +456,20 @@ function uploadDrawnMips(renderer, tex) {
 }
 
 // --------------------------------------------------------------------- the plan runner
+// The part a mesh is drawn by: its node's extras (a scene's model.glb), else the one part.
+const ONE_PART = "model";
+
 export class TonekitLook {
-  constructor(THREE, data, programs, tone) {
+  constructor(THREE, data, programs, tones) {
     this.THREE = THREE;
     this.data = data;
     this.plan = data.plan;
     this.programs = programs;
-    this.tone = tone;
+    this.tones = tones;
+    this.tone = tones.tone ?? Object.values(tones)[0]; // a one-look export's tone texture
     this.lights = data.context.lights.map((l) => ({ ...l, vector: l.vector.slice() }));
     this.time = data.context.time;
     this.lastContext = null;
-    this.maxLights = data.defines.MAX_LIGHTS ?? 1;
     this.white = new THREE.DataTexture(new Uint8Array([255, 255, 255, 255]), 1, 1);
     this.white.needsUpdate = true;
     this.meshes = [];
@@ -345,7 +481,7 @@ export class TonekitLook {
       p.draws.map((d) => {
         const out = {};
         for (const [name, u] of Object.entries(d.uniforms)) {
-          if ("value" in u) out[name] = { value: uniformValue(THREE, u.type, u.value, this.maxLights) };
+          if ("value" in u) out[name] = { value: uniformValue(THREE, u.type, u.value, d.defines) };
           else if ("rule" in u) out[name] = { value: null };
         }
         for (const name of Object.keys(d.textures)) out[name] = { value: null };
@@ -367,11 +503,23 @@ export class TonekitLook {
       }),
     );
     this.screenCamera = new THREE.OrthographicCamera();
-    this.colorPass = this.plan.passes.findIndex((p) => p.name === "color");
+    // The colour pass's draw of each part (materialFor).
+    this.colorDraw = {};
+    this.plan.passes.forEach((p, pi) =>
+      p.draws.forEach((d, di) => {
+        const base = d.program.split(".")[0];
+        if (base === "look" && !(d.geometry in this.colorDraw)) this.colorDraw[d.geometry] = [pi, di];
+      }),
+    );
   }
 
   has(name) {
     return this.drawUniforms.some((ds) => ds.some((u) => name in u));
+  }
+
+  // The parts of the look: "model" for one look, a scene's part names.
+  get parts() {
+    return this.data.kind === "scene" ? Object.keys(this.data.parts) : [ONE_PART];
   }
 
   // Lights in scene.json's form; the first is the key light. Used from the next frame on.
@@ -396,7 +544,7 @@ export class TonekitLook {
       side: st.cull === "back" ? THREE.FrontSide : st.cull === "front" ? THREE.BackSide : THREE.DoubleSide,
       depthTest: st.depth_test !== null,
       depthWrite: st.depth_write,
-      colorWrite: st.color_write,
+      colorWrite: st.color_write && pass.targets.length > 0,
     });
     m.depthFunc = st.depth_test === "lequal" ? THREE.LessEqualDepth : THREE.LessDepth;
     if (st.blend) {
@@ -415,7 +563,8 @@ export class TonekitLook {
 
   // The colour pass's material of a mesh (after apply()).
   materialFor(mesh) {
-    return mesh.userData.tonekit[this.colorPass][0];
+    const [pi, di] = this.colorDraw[mesh.userData.tonekitPart];
+    return mesh.userData.tonekitMaterials[pi][di];
   }
 
   _prepare(mesh) {
@@ -431,7 +580,8 @@ export class TonekitLook {
     }
   }
 
-  // Per-mesh uniforms: the model matrix and its normal matrix, the material's colour.
+  // Per-mesh uniforms: the model matrix and its normal matrix, the material's colour, the
+  // object's index.
   _perMesh(mesh, draw) {
     const THREE = this.THREE;
     const src = mesh.material || {};
@@ -442,7 +592,7 @@ export class TonekitLook {
       else if (u.per_mesh === "base_color") {
         const c = src.color ? src.color : new THREE.Color(1, 1, 1);
         out[name] = { value: new THREE.Vector4(c.r, c.g, c.b, src.opacity ?? 1) };
-      }
+      } else if (u.per_mesh === "object_index") out[name] = { value: mesh.userData.tonekitObject };
     }
     for (const [name, res] of Object.entries(draw.textures))
       if (res === "material.base_texture") out[name] = { value: src.map || this.white };
@@ -457,33 +607,55 @@ export class TonekitLook {
     };
   }
 
+  // Whether a draw's geometry holds a mesh: every mesh of the look ("model"), the shadow
+  // casters ("casters"), or a part's meshes.
+  _draws(geometry, mesh) {
+    if (geometry === "casters") return mesh.userData.tonekitCasts;
+    if (geometry === ONE_PART) return true;
+    return mesh.userData.tonekitPart === geometry;
+  }
+
   // Put the look on every mesh under object (in traversal order, like tonekit's draw order).
-  apply(object) {
+  // A mesh's part is its node's extras (userData.tonekit.part, a scene's model.glb), else
+  // `part` (a scene's part name for meshes of your own; default the only part).
+  apply(object, { part = null } = {}) {
     const meshes = [];
     object.traverse((o) => {
       if (o.isMesh) meshes.push(o);
     });
+    const known = this.parts;
     meshes.forEach((mesh, i) => {
+      const tag = mesh.userData.tonekit ?? {};
+      const own = tag.part ?? part ?? (known.length === 1 ? known[0] : null);
+      if (!known.includes(own))
+        throw new Error(`tonekit look: mesh ${mesh.name || i}: part ${own} is not one of ${known.join(", ")}`);
+      mesh.userData.tonekitPart = own;
+      mesh.userData.tonekitObject = tag.object ?? 0;
+      mesh.userData.tonekitCasts = tag.casts_shadows ?? true;
       this._prepare(mesh);
-      mesh.userData.tonekit = this.plan.passes.map((p, pi) =>
+      mesh.userData.tonekitMaterials = this.plan.passes.map((p, pi) =>
         p.draws.map((d, di) =>
-          d.geometry === "fullscreen" ? null : this._material(p, d, this.drawUniforms[pi][di], this._perMesh(mesh, d)),
+          d.geometry === "fullscreen" || !this._draws(d.geometry, mesh)
+            ? null
+            : this._material(p, d, this.drawUniforms[pi][di], this._perMesh(mesh, d)),
         ),
       );
       mesh.material = this.materialFor(mesh);
-      mesh.renderOrder = i; // draw order matters to alpha 'naive'
+      mesh.renderOrder = this.meshes.length + i; // draw order matters to alpha 'naive'
+      mesh.frustumCulled = false; // a shadow caster out of the camera's view still casts
       this._track(mesh);
     });
     this.meshes.push(...meshes);
     return meshes.length;
   }
 
-  // The world bounds ([min, max]) of the meshes the look is on, as tonekit's: every vertex
-  // in world space (recomputed when a mesh moves).
-  bounds() {
+  // The world bounds ([min, max]) of meshes, as tonekit's: every vertex in world space
+  // (recomputed when a mesh moves). Default every mesh the look is on; a part's name: its.
+  bounds(part = null) {
     const THREE = this.THREE;
     const box = new THREE.Box3();
     for (const mesh of this.meshes) {
+      if (part !== null && mesh.userData.tonekitPart !== part) continue;
       mesh.updateWorldMatrix(true, false);
       const key = mesh.matrixWorld.elements.join(",") + mesh.geometry.uuid;
       if (mesh.userData.tonekitBoundsKey !== key) {
@@ -509,41 +681,55 @@ export class TonekitLook {
   // Once per renderer, before the first draw (render() calls it): a tonal art map's drawn
   // mip levels go to the GPU through the renderer's context.
   init(renderer) {
-    if (this.tone.drawnMips && this.initialised !== renderer) uploadDrawnMips(renderer, this.tone);
+    if (this.initialised !== renderer)
+      for (const tone of Object.values(this.tones)) if (tone.drawnMips) uploadDrawnMips(renderer, tone);
     this.initialised = renderer;
   }
 
-  // The render target of a pass's colour targets (null: the canvas, for the plan's output).
+  // The render target of a pass's colour and depth targets (null: the canvas, for the
+  // plan's output). A pass with no colour target draws into its depth target alone (a
+  // shadow map: a depth texture compared when sampled, its own size).
   _target(pass, size) {
     const THREE = this.THREE;
     if (pass.targets.length === 1 && pass.targets[0] === this.plan.output) return null;
-    const key = pass.targets.join("+");
+    const key = pass.targets.length ? pass.targets.join("+") : `depth:${pass.depth}`;
+    const depth = pass.depth ? this.plan.targets[pass.depth] : null;
+    const own = depth && depth.kind === "shadow" && !pass.targets.length ? depth.size : null;
+    const [w, h] = own ?? [size.x, size.y];
     let rt = this.renderTargets.get(key);
-    if (rt && (rt.width !== size.x || rt.height !== size.y)) {
+    if (rt && (rt.width !== w || rt.height !== h)) {
       rt.dispose();
       rt = null;
     }
     if (!rt) {
-      const spec = this.plan.targets[pass.targets[0]];
-      const depth = pass.depth ? this.plan.targets[pass.depth] : null;
-      rt = new THREE.WebGLRenderTarget(size.x, size.y, {
-        type: spec.samples > 1 ? THREE.HalfFloatType : THREE.FloatType,
-        samples: spec.samples > 1 ? spec.samples : 0,
-        count: pass.targets.length,
-        depthBuffer: depth !== null,
-        minFilter: THREE.NearestFilter,
-        magFilter: THREE.NearestFilter,
-      });
+      if (own) {
+        const map = new THREE.DepthTexture(w, h, THREE.UnsignedIntType);
+        map.compareFunction = THREE.LessEqualCompare; // sampler2DShadow: compared, bilinear
+        map.minFilter = map.magFilter = THREE.LinearFilter;
+        rt = new THREE.WebGLRenderTarget(w, h, { depthBuffer: true, depthTexture: map, type: THREE.UnsignedByteType });
+        this.where.set(pass.depth, [key, "depth"]);
+      } else {
+        const spec = this.plan.targets[pass.targets[0]];
+        rt = new THREE.WebGLRenderTarget(w, h, {
+          type: spec.samples > 1 ? THREE.HalfFloatType : THREE.FloatType,
+          samples: spec.samples > 1 ? spec.samples : 0,
+          count: pass.targets.length,
+          depthBuffer: depth !== null,
+          minFilter: THREE.NearestFilter,
+          magFilter: THREE.NearestFilter,
+        });
+        pass.targets.forEach((t, i) => this.where.set(t, [key, i]));
+      }
       this.renderTargets.set(key, rt);
-      pass.targets.forEach((t, i) => this.where.set(t, [key, i]));
     }
     return rt;
   }
 
   _texture(res) {
-    if (res === "tone") return this.tone;
+    if (res in this.tones) return this.tones[res];
     const [key, i] = this.where.get(res);
-    return this.renderTargets.get(key).textures[i]; // three.js resolves multisampling
+    const rt = this.renderTargets.get(key);
+    return i === "depth" ? rt.depthTexture : rt.textures[i]; // three.js resolves multisampling
   }
 
   // Draw one frame: the plan's passes, the last into the canvas.
@@ -552,42 +738,65 @@ export class TonekitLook {
     this.init(renderer);
     const size = renderer.getDrawingBufferSize(new THREE.Vector2());
     const ctx = frameContext(THREE, camera, this.bounds(), this.lights, this.time, [size.x, size.y]);
-    const results = evaluateRules(this.plan, ctx);
+    const objects = {};
+    if (this.data.kind === "scene") for (const part of this.parts) objects[part] = this.bounds(part);
+    const results = evaluateRules(this.plan, ctx, objects);
     this.lastContext = ctx;
     this.lastResults = results;
     const oldColor = renderer.getClearColor(new THREE.Color());
     const oldAlpha = renderer.getClearAlpha();
     const oldTarget = renderer.getRenderTarget();
     const autoClear = renderer.autoClear;
+    const visible = this.meshes.map((m) => m.visible);
     renderer.autoClear = false;
     // three.js premultiplies the clear colour itself when the canvas is premultiplied: give
     // it straight colour then.
-    const premultiplied = renderer.getContext().getContextAttributes().premultipliedAlpha;
+    const gl = renderer.getContext();
+    const premultiplied = gl.getContextAttributes().premultipliedAlpha;
     this.plan.passes.forEach((pass, pi) => {
       const rt = this._target(pass, size);
-      renderer.setRenderTarget(rt);
       const st = pass.state;
+      if (rt) {
+        const [x, y, w, h] = st.viewport ?? [0, 0, rt.width, rt.height];
+        rt.viewport.set(x, y, w, h); // a point light's cube face: its tile of the map
+      }
+      renderer.setRenderTarget(rt);
       if (st.clear_color !== null || st.clear_depth !== null) {
         const [r, gr, b, a] = st.clear_color ?? [0, 0, 0, 0];
         const k = premultiplied ? (a > 0 ? 1 / a : 0) : 1;
         renderer.setClearColor(new THREE.Color().setRGB(r * k, gr * k, b * k, THREE.LinearSRGBColorSpace), a);
-        renderer.clear(true, st.clear_depth !== null, false);
+        renderer.clear(st.clear_color !== null && pass.targets.length > 0, st.clear_depth !== null, false);
+        if (st.clear_color !== null)
+          pass.targets.forEach((t, i) => {
+            const own = this.plan.targets[t].clear; // a target with its own clear value
+            if (own) gl.clearBufferfv(gl.COLOR, i, own);
+          });
       }
       pass.draws.forEach((d, di) => {
         const u = this.drawUniforms[pi][di];
         for (const [name, src] of Object.entries(d.uniforms))
-          if ("rule" in src) u[name].value = uniformValue(THREE, src.type, results[src.rule][src.output], this.maxLights);
+          if ("rule" in src) {
+            const value = results[src.rule][src.output];
+            u[name].value = uniformValue(THREE, src.type, "index" in src ? value[src.index] : value, d.defines);
+          }
         for (const [name, res] of Object.entries(d.textures))
           if (res !== "material.base_texture") u[name].value = this._texture(res);
         if (d.geometry === "fullscreen") {
           renderer.render(this.fullscreen[pi][di], this.screenCamera);
           return;
         }
-        for (const mesh of this.meshes) mesh.material = mesh.userData.tonekit[pi][di];
+        this.meshes.forEach((mesh, i) => {
+          const m = mesh.userData.tonekitMaterials[pi][di];
+          mesh.visible = visible[i] && m !== null; // the draw's geometry only
+          if (m) mesh.material = m;
+        });
         renderer.render(scene, camera);
       });
     });
-    for (const mesh of this.meshes) mesh.material = this.materialFor(mesh);
+    this.meshes.forEach((mesh, i) => {
+      mesh.visible = visible[i];
+      mesh.material = this.materialFor(mesh);
+    });
     renderer.setRenderTarget(oldTarget);
     renderer.autoClear = autoClear;
     renderer.setClearColor(oldColor, oldAlpha);
@@ -596,7 +805,7 @@ export class TonekitLook {
   dispose() {
     for (const m of this.materials) m.dispose();
     this.triangle.dispose();
-    this.tone.dispose();
+    for (const tone of Object.values(this.tones)) tone.dispose();
     this.white.dispose();
     for (const rt of this.renderTargets.values()) rt.dispose();
   }
