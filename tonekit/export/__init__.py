@@ -330,13 +330,15 @@ def export_scene_file(
     three_url: str | None = None,
     bundle_three: bool = False,
     max_memory=None,
-    **view,
+    time: float = 0.0,
+    camera: dict | None = None,
 ) -> Path:
     """Export a scene file (a path, or a :class:`tonekit.scenes.SceneFile`) for ``target``:
     every object with its own look (program, tone texture or art map, transform), the
     shadow passes of its plan, seen as ``tonekit render SCENE.toml`` sees it (``size``,
-    ``changes``: :meth:`SceneFile.override` keys, camera options in ``view``: eye, target,
-    up, fov, near, far, view). See :func:`export_scene`.
+    ``changes``: :meth:`SceneFile.override` keys, ``time`` added to the tone-texture time,
+    ``camera``: camera options that replace the scene's, eye, target, up, fov, near, far,
+    view). See :func:`export_scene`.
 
     Examples
     --------
@@ -366,5 +368,6 @@ def export_scene_file(
     spec = scene if isinstance(scene, SceneFile) else load_scene_file(scene)
     if changes:
         spec = spec.override(changes)
-    loaded = spec.load(size=size, max_memory=max_memory, **view)
+    view = {k: v for k, v in (camera or {}).items() if v is not None}
+    loaded = spec.load(size=size, max_memory=max_memory, time=time, **view)
     return export_scene(loaded, dest, target=target, three_url=three_url, bundle_three=bundle_three)

@@ -258,3 +258,142 @@ def test_the_readme_of_a_bundled_three_export_says_it_is_bundled(tmp_path, blend
     assert "Re-export with `--bundle-three`" in plain and three_cache.THREE_CDN_URL in plain
     for text in (readme, plain):
         assert "python3 -m http.server --directory . 8000" in text
+
+
+# ----------------------------------------------------------------------------- scenes
+@pytest.fixture(scope="module")
+def scene_export(tmp_path_factory):
+    """(export folder, loaded scene) of the scene 'spot_bunny' for GLSL, at a small size."""
+    from export_helpers import loaded_scene
+
+    loaded = loaded_scene("spot_bunny", size=(64, 64))
+    return export_scene(loaded, tmp_path_factory.mktemp("s") / "out", target="glsl"), loaded
+
+
+def test_a_scenes_look_json_has_its_parts_and_objects(scene_export):
+    from tonekit.export.bundle import FORMAT_VERSION
+
+    folder, loaded = scene_export
+    look = json.loads((folder / "look.json").read_text())
+    assert look["format"] == FORMAT_VERSION == 3 and look["kind"] == "scene"
+    assert "tone" not in look and "look" not in look  # per part
+    assert [o["name"] for o in look["objects"]] == ["spot", "bunny", "ground"]
+    for obj, spec in zip(look["objects"], loaded.spec.objects, strict=True):
+        np.testing.assert_allclose(obj["transform"], spec.transform)
+    parts = look["parts"]
+    assert set(parts) == {"spot", "bunny", "ground"}
+    assert parts["bunny"]["tone"]["kind"] == "art_map"  # hatching_tam: its own art map
+    assert parts["spot"]["defines"]["D_SOURCE_DEPTH"] is None
+    assert parts["ground"]["look"] == loaded.objects[2].parts[0].look.to_data()
+    for part in parts.values():
+        tone = part["tone"]
+        assert (folder / tone.get("file", tone.get("data", ""))).is_file()
+        assert part["tone_input"] == f"tone.{next(k for k, v in parts.items() if v is part)}"
+    # every FromRule of the plan has its value at the exported frame
+    for p in look["plan"]["passes"]:
+        for d in p["draws"]:
+            for u in d["uniforms"].values():
+                if "rule" in u:
+                    assert u["output"] in look["rule_values"][u["rule"]]
+    # a uniform whose draws differ lists each draw's value (the shape of each object...)
+    assert "values" in look["uniforms"]["u_view_proj"]  # the camera's and the shadow view's
+    assert look["frame"]["background"] == list(loaded.frame.background)
+
+
+def test_a_scenes_glb_has_a_node_an_object_with_its_transform_over_its_meshes(scene_export):
+    folder, loaded = scene_export
+    doc, blob = read_glb((folder / "model.glb").read_bytes())
+    roots = [doc["nodes"][i] for i in doc["scenes"][0]["nodes"]]
+    assert [n["name"] for n in roots] == [o.spec.name for o in loaded.objects]
+    for node, obj in zip(roots, loaded.objects, strict=True):
+        matrix = np.asarray(node["matrix"]).reshape(4, 4).T
+        np.testing.assert_allclose(matrix, obj.transform, atol=1e-12)
+        assert node["extras"]["tonekit"]["object"] == obj.spec.index
+        for child, mesh in zip(node["children"], obj.model_meshes, strict=True):
+            mnode = doc["nodes"][child]
+            assert mnode["extras"]["tonekit"]["part"] == obj.spec.name
+            attrs = doc["meshes"][mnode["mesh"]]["primitives"][0]["attributes"]
+            # model space: the object's transform is the node's, not baked in
+            np.testing.assert_array_equal(accessor_array(doc, blob, attrs["POSITION"]),
+                                          mesh.positions)  # fmt: skip
+
+
+def test_a_scene_export_is_the_same_bytes_twice(tmp_path, scene_export):
+    _, loaded = scene_export
+    a = export_scene(loaded, tmp_path / "a", target="threejs", bundle_three=False)
+    b = export_scene(loaded, tmp_path / "b", target="threejs", bundle_three=False)
+    for path in sorted(p for p in a.rglob("*") if p.is_file()):
+        assert path.read_bytes() == (b / path.relative_to(a)).read_bytes(), path
+
+
+def test_objects_sharing_a_look_share_a_part_and_a_model_one_mesh(tmp_path):
+    from tonekit.scenes import SceneFile
+
+    text = "\n".join(f"""
+[[objects]]
+name = "ball{i}"
+model = "builtin:sphere"
+preset = "classic_toon"
+translate = [{2.5 * i}, 0.0, 0.0]""" for i in range(3))
+    loaded = SceneFile.from_text(text).load(size=(48, 32))
+    out = export_scene(loaded, tmp_path / "o", target="glsl")
+    look = json.loads((out / "look.json").read_text())
+    assert list(look["parts"]) == ["ball0"] and look["parts"]["ball0"]["objects"] == [0, 1, 2]
+    doc, _ = read_glb((out / "model.glb").read_bytes())
+    assert len(doc["meshes"]) == 1 and len(doc["nodes"]) == 6  # 3 objects over 1 mesh
+
+
+def test_cli_exports_a_scene_file(tmp_path):
+    import textwrap
+
+    from export_helpers import SCENES
+
+    path = tmp_path / "scene.toml"
+    path.write_text(textwrap.dedent(SCENES["point_front"]))
+    out = tmp_path / "web"
+    res = CliRunner().invoke(cli, ["export", str(path), "--target", "threejs", "-o", str(out),
+                                   "--size", "40x30"])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    assert "scene of 3 object(s)" in res.output
+    assert json.loads((out / "scene.json").read_text())["size"] == [40, 30]
+    assert (out / "look.js").is_file() and (out / "glsl" / "es300" / "shadow.frag").is_file()
+
+
+@pytest.mark.parametrize(
+    ("args", "code", "message"),
+    [
+        (["--preset", "hologram"], 2, "--preset: a scene's objects name their presets"),
+        (["--alpha", "front"], 2, "--alpha: sets one look or texture"),
+        (["--target", "blender"], 1, "lights[0].shadows: true cannot be exported to blender"),
+    ],
+)
+def test_cli_scene_export_errors_are_one_line(tmp_path, args, code, message):
+    import textwrap
+
+    from export_helpers import SCENES
+
+    path = tmp_path / "scene.toml"
+    path.write_text(textwrap.dedent(SCENES["point_front"]))
+    target = [] if "--target" in args else ["--target", "glsl"]
+    res = CliRunner().invoke(cli, ["export", str(path), *target, *args, "-o",
+                                   str(tmp_path / "o")])  # fmt: skip
+    assert res.exit_code == code, res.output
+    assert message in res.output and len(res.output.strip().splitlines()) == 1, res.output
+    assert "Traceback" not in res.output
+
+
+def test_a_scene_file_inside_the_output_folder_is_refused(tmp_path):
+    import textwrap
+
+    from export_helpers import SCENES
+
+    out = tmp_path / "web"
+    first = tmp_path / "scene.toml"
+    first.write_text(textwrap.dedent(SCENES["point_front"]))
+    args = ["--target", "glsl", "--size", "24x16", "-o", str(out)]
+    assert CliRunner().invoke(cli, ["export", str(first), *args]).exit_code == 0
+    path = out / "scene.toml"  # an earlier export's folder, with the scene moved into it
+    first.rename(path)
+    res = CliRunner().invoke(cli, ["export", str(path), *args])
+    assert res.exit_code == 1 and "SCENE" in res.output and "inside the output" in res.output
+    assert path.is_file()
