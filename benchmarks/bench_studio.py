@@ -13,7 +13,7 @@ budget (p95 <= 150 ms). Exits 0; ``--strict`` exits 1 when a generator is over b
 
 Then the look render (issue 19): ``POST /api/look/render`` (``--render-preset`` hologram on
 builtin:bunny, 474 x 552) to the same server, interleaved with the same render in this
-process (a warm :class:`~renderer.Renderer`, the scene built once: the GL work and the
+process (a warm :class:`~tonekit.renderer.Renderer`, the scene built once: the GL work and the
 readback of the colour, ``render_scene``), ``--render-repeats`` rounds, medians; target: the
 request at most 1.5 times the in-process render. Also printed, in the same rounds: the
 in-process render plus building the scene and encoding the PNG (what the server does

@@ -1,4 +1,4 @@
-"""Lattice noise kernels behind :mod:`generators.noise` (private).
+"""Lattice noise kernels behind :mod:`tonekit.generators.noise` (private).
 
 One :class:`_Octave` evaluates one octave of one noise kind on a pixel grid
 and returns a *signed* layer in [-1, 1] for a loop phase ``t`` in [0, 1).

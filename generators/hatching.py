@@ -38,7 +38,7 @@ by s (Fig. 17: far parts transparent), ``none`` leaves every row alike.
 :func:`hatching_tam` makes the same kind of strokes as a tonal art map for
 pattern-space shading, ``(L, H, W, 4)``, level 0 the lightest, tileable in
 both axes, placed together with its drawn mip levels (Praun et al.: strokes
-keep their width in texels at every mip); see :mod:`generators.tam`.
+keep their width in texels at every mip); see :mod:`tonekit.generators.tam`.
 """
 
 from __future__ import annotations
@@ -740,7 +740,7 @@ def hatching_tam(
     is below ``cross_threshold`` add strokes at ``angle + cross_angle``
     (cross-hatching). Strokes wrap around both edges, so every level tiles.
     The strokes are placed together with the TAM's coarser mip levels
-    (:func:`generators.make_art_maps`), which is why this image is also mip 0
+    (:func:`tonekit.generators.make_art_maps`), which is why this image is also mip 0
     of that chain.
 
     Parameters
@@ -749,7 +749,7 @@ def hatching_tam(
         ``(H, W)`` of each level, at least 8 a side. Even sides that halve
         down to 16 give the art map its mip levels.
     levels : int
-        Number of tone levels ``L`` (:data:`generators.tam.TAM_LEVELS`), lightest first.
+        Number of tone levels ``L`` (:data:`tonekit.generators.tam.TAM_LEVELS`), lightest first.
     width, length : float
         Stroke width and length in texels (length +-25 % per stroke, and at
         most the tile's shorter side).

@@ -4,7 +4,7 @@ Run: ``.venv/bin/python scripts/build_shipped_models.py [--check]``
 
 Each built-in ``spot``, ``bunny``, ``suzanne`` is read from its original file in
 ``model_sources/`` (in the repository, not installed) through trimesh, exactly as a
-user's file is read (:func:`renderer.models._loader.read_file`), and its arrays go to
+user's file is read (:func:`tonekit.renderer.models._loader.read_file`), and its arrays go to
 ``renderer/models/data/NAME.npz``: positions, faces, UVs, colours and the file's normals
 as stored, each in the smallest dtype that holds every value exactly (float32 when no
 value changes, else float64; faces uint16 or uint32), the base colour, the texture's

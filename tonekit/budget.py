@@ -27,6 +27,9 @@ import os
 import re
 from collections.abc import Sequence
 
+import numpy as np
+
+from tonekit import renderer
 from tonekit.errors import BudgetError
 
 __all__ = [
@@ -112,13 +115,8 @@ def max_memory(value: int | str | None = None) -> int:
 
 def _positive_int(value, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        try:
-            import numpy as np
-
-            if isinstance(value, np.integer) and value >= 1:
-                return int(value)
-        except ImportError:  # pragma: no cover - numpy is a dependency
-            pass
+        if isinstance(value, np.integer) and value >= 1:
+            return int(value)
         raise BudgetError(f"{name}: expected an integer >= 1, got {value!r}")
     return value
 
@@ -156,7 +154,7 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
     """Bytes a render of ``size = (width, height)`` needs: GL targets, read-back, kept frames.
 
     The GL targets and one frame's read-back come from
-    :func:`renderer.gpu.render_target_bytes` (the renderer's own estimate, so the two
+    :func:`tonekit.renderer.gpu.render_target_bytes` (the renderer's own estimate, so the two
     cannot drift apart); an animation of ``frames`` frames also keeps each colour
     image (RGBA float32) until the sequence is written, and the stacked copy written.
 
@@ -167,23 +165,20 @@ def render_bytes(size, *, samples: int = 4, frames: int = 1, aovs: bool = True) 
     >>> render_bytes((8192, 8192)) > DEFAULT_MAX_MEMORY
     True
     """
-    from tonekit.renderer.errors import RendererError
-    from tonekit.renderer.gpu import render_target_bytes
-
     if not isinstance(size, Sequence) or isinstance(size, str) or len(size) != 2:
         raise BudgetError(f"size: expected (width, height), got {size!r}")
     w, h = _positive_int(size[0], "size"), _positive_int(size[1], "size")
     f = _positive_int(frames, "frames")
     try:
-        base = render_target_bytes((w, h), samples=samples, aovs=aovs)
-    except RendererError as exc:
+        base = renderer.render_target_bytes((w, h), samples=samples, aovs=aovs)
+    except renderer.RendererError as exc:
         raise BudgetError(str(exc)) from None
     kept = 0 if f == 1 else 2 * f * w * h * 16
     return base + kept
 
 
 #: Bytes per pixel shading holds besides the decoded channels and the render: the passes
-#: stacked, the world-space normal and position, the :class:`renderer.GBuffer`'s copies,
+#: stacked, the world-space normal and position, the :class:`tonekit.renderer.GBuffer`'s copies,
 #: the rebuilt positions and the filled depth (measured: a 4096 x 4096, 3-channel EXR
 #: shaded at a peak of 3.8 GB, 216 bytes a pixel with the render; this with
 #: :func:`render_bytes` is 30 % above it).
@@ -198,12 +193,13 @@ def passes_bytes(size, *, channels: int, aovs: bool = True) -> int:
     arrays made from it: twice the channels) and the shading (the channels, kept, with
     :data:`SHADE_BYTES_PER_PIXEL` and the render of the frame, :func:`render_bytes` at
     one sample). A file's size on disk says nothing: a 4096 x 4096 EXR of 32 zero
-    channels is 2 MB compressed and 2 GiB decoded (it peaked at 5.6 GB; this says 8 GiB).
+    channels is 2 MB compressed and 2 GiB decoded (it peaked at 5.6 GB, 5.2 GiB; this says
+    5.4 GiB).
 
     Examples
     --------
     >>> round(passes_bytes((4096, 4096), channels=32) / 2**30, 1)  # GiB
-    8.0
+    5.4
     """
     if not isinstance(size, Sequence) or isinstance(size, str) or len(size) != 2:
         raise BudgetError(f"size: expected (width, height), got {size!r}")

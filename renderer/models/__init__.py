@@ -1,11 +1,13 @@
 """Mesh loading and built-in models: files and ``builtin:NAME`` specs to lists of Mesh.
 
-Pure NumPy + trimesh; no GL. A *model* is a ``list[Mesh]``, one Mesh per
-sub-mesh / material (see :mod:`renderer.mesh`).
+Pure NumPy + trimesh, for model files only (the built-ins are procedural or shipped as
+NumPy arrays: a ``builtin:`` model does not import trimesh); no GL. A *model* is a
+``list[Mesh]``, one Mesh per sub-mesh / material (see :mod:`tonekit.renderer.mesh`).
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from pathlib import Path
 
@@ -14,8 +16,8 @@ import numpy as np
 from ..mesh import Mesh
 from ._builtins import PREFIX, builtin_name, builtin_names, builtin_view, load_builtin
 from ._cache import cache_info, cache_key_path, cached, clear_cache
-from ._errors import ModelError, ModelWarning
-from ._loader import SUPPORTED_EXTENSIONS, load_file
+from ._errors import ModelError, ModelPathError, ModelWarning, collect_warnings
+from ._formats import SUPPORTED_EXTENSIONS
 from ._materials import DEFAULT_MAX_PIXELS
 from ._normals import DEFAULT_CREASE_ANGLE, smoothed_vertex_normals
 
@@ -25,14 +27,20 @@ __all__ = [
     "SUPPORTED_EXTENSIONS",
     "UP_AXES",
     "ModelError",
+    "ModelPathError",
     "ModelWarning",
     "builtin_names",
     "builtin_view",
     "cache_info",
     "clear_cache",
+    "collect_warnings",
     "load_model",
     "smoothed_normals",
 ]
+
+#: The model-file loader: trimesh (and the SciPy it brings) and the file formats, imported
+#: with the first model file, so that a ``builtin:`` model never loads them.
+_FILE_LOADER = "tonekit.renderer.models._loader"
 
 #: Values of ``load_model(up_axis=...)``.
 UP_AXES = ("y", "z")
@@ -89,8 +97,9 @@ def load_model(
     crease_angle: float | None = None,
     max_pixels: int = DEFAULT_MAX_PIXELS,
     check_memory=None,
+    root: str | os.PathLike | None = None,
 ) -> list[Mesh]:
-    """Load a model file or a built-in model as a list of :class:`~renderer.mesh.Mesh`.
+    """Load a model file or a built-in model as a list of :class:`~tonekit.renderer.mesh.Mesh`.
 
     Parameters
     ----------
@@ -110,7 +119,7 @@ def load_model(
         - ``ant``: procedural ant, head towards +x, y up, legs along +-z, feet on
           y = -0.25, about 2.1 long (x in [-0.95, 1.14]); ellipsoid head, thorax
           and gaster, thin waist, six bent legs and two elbowed antennae made of
-          sphere-swept segments, all in one mesh (see :mod:`renderer.models._ant`).
+          sphere-swept segments, all in one mesh (see :mod:`tonekit.renderer.models._ant`).
         - ``spot`` (Keenan Crane's cow, textured), ``bunny`` (Stanford bunny,
           about 0.16 units, off-centre, as scanned), ``suzanne`` (Blender's
           monkey, with UVs): shipped files, positions exactly as stored.
@@ -142,6 +151,14 @@ def load_model(
         and, for glTF, every buffer, from sizes and the JSON alone); raises to refuse
         (``tonekit.scene`` passes ``tonekit.budget``'s memory budget); not called when the
         model is kept from an earlier call (nothing is parsed).
+    root : path-like or None, default None
+        Confine loading to this folder (a server's workspace): the model file and every
+        file it names (OBJ ``mtllib`` and ``map_Kd``, glTF buffer and image URIs, PLY
+        ``TextureFile``) must resolve inside it, symlinks followed, whatever the
+        reference (absolute, ``..``, a link out). A texture or material library outside
+        is not read (a :class:`ModelWarning` names it; the material is drawn untextured);
+        the model file or a glTF buffer outside is a :class:`ModelPathError`. None: the
+        references are looked up as the Notes say, wherever they lead.
 
     Returns
     -------
@@ -161,7 +178,7 @@ def load_model(
     Raises
     ------
     ModelError
-        (a :class:`renderer.mesh.MeshError`, hence a ``ValueError``) naming the
+        (a :class:`tonekit.renderer.mesh.MeshError`, hence a ``ValueError``) naming the
         file: file missing; unsupported extension (the message lists the
         supported ones); unreadable or corrupt file; no triangles (empty file,
         point cloud); any vertex with NaN or infinite coordinates (the message
@@ -169,15 +186,17 @@ def load_model(
         index 0 (OBJ counts from 1); a texture over ``max_pixels``; an optional
         Python package the file needs is missing (named, with the pip command);
         a bad ``up_axis`` or ``crease_angle``; unknown built-in (with the closest
-        name).
+        name). :class:`ModelPathError`, a subclass: a file the geometry needs is
+        outside ``root``.
 
     Warns
     -----
     ModelWarning
-        A texture or MTL file that is referenced but missing (or unreadable):
-        the path is in the message and the material is drawn untextured with its
-        base colour (white unless the material sets one). Also: a texture on a
+        A texture or MTL file that is referenced but missing, unreadable or outside
+        ``root``: the path is in the message and the material is drawn untextured with
+        its base colour (white unless the material sets one). Also: a texture on a
         mesh without UVs (ignored), non-triangle geometry skipped.
+        :func:`collect_warnings` hands a thread its own (a server's answer).
 
     Notes
     -----
@@ -201,7 +220,9 @@ def load_model(
     (2, 1.0)
     """
     crease_angle = _check_options(up_axis, crease_angle, smooth_normals, max_pixels)
-    options = (smooth_normals, up_axis, crease_angle, max_pixels)
+    root = None if root is None else Path(root).resolve()
+    # The confinement is part of the key: the same file read unconfined may hold more.
+    options = (smooth_normals, up_axis, crease_angle, max_pixels, root)
     if isinstance(spec, str) and spec.startswith(PREFIX):
         name = builtin_name(spec)
 
@@ -218,13 +239,14 @@ def load_model(
     path = Path(spec)
 
     def load(dependencies):
-        meshes = load_file(
+        meshes = importlib.import_module(_FILE_LOADER).load_file(
             path,
             smooth_normals=smooth_normals,
             crease_angle=crease_angle,
             max_pixels=max_pixels,
             check_memory=check_memory,
             dependencies=dependencies,
+            root=root,
         )
         return _to_y_up(meshes) if up_axis == "z" else meshes
 
@@ -258,7 +280,9 @@ def smoothed_normals(mesh: Mesh, *, iterations: int = 10) -> np.ndarray:
     True
     """
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"smoothed_normals: mesh must be a renderer.mesh.Mesh, got {type(mesh)}")
+        raise TypeError(
+            f"smoothed_normals: mesh must be a tonekit.renderer.mesh.Mesh, got {type(mesh)}"
+        )
     if isinstance(iterations, bool) or not isinstance(iterations, int | np.integer):
         raise ValueError(f"smoothed_normals: iterations must be an int >= 0, got {iterations!r}")
     if iterations < 0:

@@ -12,27 +12,62 @@ for what the folder holds.
 
 from __future__ import annotations
 
+import importlib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
 import click
 
-from tonekit.export import TARGET_NAMES
+from tonekit import budget
+from tonekit.export import TARGET_NAMES, ExportError, check_export_dest, export_scene
 
 from ._common import OneLineCommand
-from ._options import TIME_OPTION
-from .render import cli_scene, preset_options, render_preset, scene_options
+from ._export_errors import option_for
+from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
+from ._preset_options import PresetRequest, preset_options, resolve_preset
+from ._scene_options import SceneRequest, load_cli_scene, scene_options
+
+#: The module that exports a scene file (SCENE.toml; it reads render's scene rules,
+#: tonekit.cli.render_scene), imported only for one, as ``render`` does.
+_SCENE_FILE = "tonekit.cli.export_scene"
 
 
-def _option_for(key: str) -> str:
-    """The option that sets an export error's key (``look.alpha`` -> ``--alpha``)."""
-    from tonekit.renderer.look import FIELD
+@dataclass(frozen=True)
+class ExportRequest:
+    """One ``tonekit export``: the target and folder, the preset and its overrides, the
+    scene the look is seen in, and the three.js page's options."""
 
-    name = key.removeprefix("look.")
-    if key.startswith("look.") and name in FIELD and FIELD[name].option:
-        return FIELD[name].option
-    return key
+    target: str
+    output: str
+    preset: PresetRequest
+    scene: SceneRequest
+    three_url: str | None = None
+    bundle_three: bool = False
+    quiet: bool = False
+    max_memory: str | None = None
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> ExportRequest:
+        return cls(
+            target=params["export_target"],
+            output=params["output"],
+            preset=PresetRequest.from_params(params),
+            scene=SceneRequest.from_params(params),
+            three_url=params["three_url"],
+            bundle_three=params["bundle_three"],
+            quiet=params["quiet"],
+            max_memory=params["max_memory"],
+        )
+
+    @property
+    def is_scene_file(self) -> bool:
+        """MODEL is a scene file (``SCENE.toml``): several objects, each with its own look."""
+        return self.scene.model is not None and self.scene.model.lower().endswith(".toml")
 
 
 @click.command(cls=OneLineCommand)
-@click.argument("model", metavar="[MODEL|builtin:NAME|SCENE.toml]", required=False)
+@click.argument("model", metavar="[MODEL|builtin:NAME]", required=False)
 @click.option(
     "--target",
     "export_target",
@@ -48,12 +83,6 @@ def _option_for(key: str) -> str:
     required=True,
     help="Folder to write (a previous export there is replaced; any other non-empty "
     "folder is refused).",
-)
-@click.option(
-    "--preset",
-    default=None,
-    metavar="NAME|FILE",
-    help="Start from an effect preset (default 'default'); every option given overrides it.",
 )
 @preset_options
 @scene_options(target_flags=("--camera-target",))
@@ -71,10 +100,13 @@ def _option_for(key: str) -> str:
     "the page, so the folder works offline.",
 )
 @TIME_OPTION
-@click.option("-q", "--quiet", is_flag=True, help="Print nothing on success.")
-def export(model, export_target, output, preset, **opts):
+@max_memory_option
+@quiet_option
+def export(**params):
     """Export a look, its tone texture and MODEL (or a scene, SCENE.toml: every object
     with its own look, and its shadows) for three.js, GLSL or Blender.
+
+    Prints what it wrote unless -q.
 
     \b
     Examples:
@@ -83,68 +115,48 @@ def export(model, export_target, output, preset, **opts):
       tonekit export --preset hologram --target threejs --bundle-three -o holo
       tonekit export scene.toml --target threejs -o scene-web
     """
-    from tonekit.export import ExportError, check_export_dest, export_scene
+    p = Params(params)
+    req = ExportRequest.from_params(p)
+    p.check_all_read()
+    if req.is_scene_file:
+        importlib.import_module(_SCENE_FILE).export_scene_file_cli(req)
+        return
+    run_export(req)
 
-    if model is not None and model.lower().endswith(".toml"):
-        return _export_scene_file(model, export_target, output, preset, opts)
 
+def run_export(req: ExportRequest) -> None:
+    """Write the export ``req`` asks for."""
     check_export_dest(
-        output, inputs={"MODEL": model, "--preset": preset, "--texture": opts["texture"]}
+        req.output,
+        inputs={
+            "MODEL": req.scene.model,
+            "--preset": req.preset.preset,
+            "--texture": req.preset.texture.file,
+        },
     )
-    three_url, bundle, quiet = opts.pop("three_url"), opts.pop("bundle_three"), opts.pop("quiet")
-    texture_given = opts["texture"] is not None
-    chosen = render_preset(preset, opts)
-    scene = cli_scene(
-        chosen, model, opts.pop("size"), opts, texture_given=texture_given, time=opts.pop("time_")
+    limit = budget.max_memory(req.max_memory)
+    chosen = resolve_preset(req.preset)
+    t = chosen.texture
+    if t["generator"] is not None:
+        tex_frames = t["frames"] or None
+        budget.check_memory(
+            budget.texture_bytes(t["shape"], frames=tex_frames),
+            limit=limit,
+            what=f"texture {t['generator']} " + budget.describe(t["shape"], frames=tex_frames),
+        )
+    scene = load_cli_scene(
+        chosen, req.scene, texture_given=req.preset.texture.file is not None, max_memory=limit
     )
     try:
         dest = export_scene(
-            scene, output, target=export_target, three_url=three_url, bundle_three=bundle
-        )
-    except ExportError as exc:
-        raise click.ClickException(f"{_option_for(exc.key)}: {exc.reason}") from None
-    if not quiet:
-        w, h = scene.size
-        click.echo(f"wrote {dest}/ ({export_target}, {w}x{h}, preset {chosen.name})")
-
-
-def _export_scene_file(path: str, target: str, output: str, preset, opts: dict) -> None:
-    """``tonekit export SCENE.toml``: the scene's export, its options as ``render``'s."""
-    from tonekit.export import ExportError, check_export_dest, export_scene_file
-    from tonekit.scenes import SceneError, load_scene_file
-
-    from .render_scene import _frame_changes, _refuse_look_options
-
-    if preset is not None:
-        raise click.UsageError(
-            "--preset: a scene's objects name their presets ([[objects]] preset in the file)"
-        )
-    _refuse_look_options(opts)
-    check_export_dest(output, inputs={"SCENE": path})
-    ctx = click.get_current_context()
-    size_given = ctx.get_parameter_source("size") is not click.core.ParameterSource.DEFAULT
-    scene = load_scene_file(path)
-    changes = _frame_changes(opts, size_given)
-    if changes:
-        try:
-            scene = scene.override(changes)
-        except SceneError as exc:
-            raise click.BadParameter(getattr(exc, "reason", str(exc))) from None
-    view = {k: opts.get(k) for k in ("eye", "target", "up", "fov", "near", "far", "view")}
-    try:
-        dest = export_scene_file(
             scene,
-            output,
-            target=target,
-            three_url=opts.get("three_url"),
-            bundle_three=opts.get("bundle_three", False),
-            max_memory=opts.get("max_memory"),
-            time=opts.get("time_") or 0.0,
-            camera=view,
+            req.output,
+            target=req.target,
+            three_url=req.three_url,
+            bundle_three=req.bundle_three,
         )
     except ExportError as exc:
-        raise click.ClickException(f"{_option_for(exc.key)}: {exc.reason}") from None
-    if not opts.get("quiet"):
-        w, h = scene.render.size
-        n = len(scene.objects)
-        click.echo(f"wrote {dest}/ ({target}, {w}x{h}, scene of {n} object(s))")
+        raise click.ClickException(f"{option_for(exc.key)}: {exc.reason}") from None
+    if not req.quiet:
+        w, h = scene.size
+        click.echo(f"wrote {dest}/ ({req.target}, {w}x{h}, preset {chosen.name})")

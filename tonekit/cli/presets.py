@@ -8,6 +8,8 @@ import click
 from rich.console import Console
 from rich.table import Table
 
+from tonekit.presets import PresetError, load_preset, preset_names, resolved_toml
+
 from ._common import OneLineGroup
 
 
@@ -20,8 +22,6 @@ def presets():
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
 def list_command(as_json):
     """List the shipped presets: name, summary and the paper figure."""
-    from tonekit.presets import PresetError, load_preset, preset_names
-
     rows, broken = [], []
     for name in preset_names():
         try:
@@ -56,8 +56,6 @@ def list_command(as_json):
 @click.option("--json", "as_json", is_flag=True, help="Print the resolved values as JSON.")
 def show_command(name, resolved, as_json):
     """Show preset NAME (a shipped name or a .toml file): its TOML text or resolved values."""
-    from tonekit.presets import load_preset, resolved_toml
-
     preset = load_preset(name)
     if as_json:
         click.echo(json.dumps(preset.to_dict(), indent=2))

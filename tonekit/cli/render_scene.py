@@ -8,40 +8,58 @@ options, ``--light`` (replaces the scene's lights), ``--background``, ``--sample
 outline options, ``--frames`` and ``--fps`` (its ``[animation]``), ``--time``. The frames
 of a shot run as tasks (:func:`tonekit.scenes.shot.render_shot`): here, in ``--workers``
 local processes or on the ``--scheduler`` cluster, with the same bytes.
+
+It reads the same typed request as a model's render (:class:`tonekit.cli.render.RenderRequest`).
 """
 
 from __future__ import annotations
 
+from dataclasses import fields
+from pathlib import Path
+
 import click
 
-from tonekit.renderer.look import FIELD, OUTLINE_FIELDS
+from tonekit import budget
+from tonekit.outputs import Outputs
+from tonekit.renderer.look import FIELD, OUTLINE_FIELD
+from tonekit.scenes import SceneError, load_scene_file
+from tonekit.scenes.shot import is_frame_pattern, render_shot
+
+from ._look_options import _value
+from ._preset_options import TextureOptions, parse_light
 
 #: Frame outputs that hold several frames.
 _ANIMATION_EXTS = (".gif", ".mp4", ".tif", ".tiff", ".exr")
 #: Look fields a scene has once, in its [render] table.
 _FRAME_FIELDS = ("background", "samples")
-#: Options of ``render`` that name one texture (a scene's objects have their own).
+#: The option of each texture field (a scene's objects have their own textures).
 _TEXTURE_OPTIONS = {
-    "texture": "--texture",
+    "file": "--texture",
     "detail_at": "--detail-at",
     "generator": "--generator",
     "sets": "--set",
-    "texture_size": "--texture-size",
-    "texture_frames": "--texture-frames",
+    "size": "--texture-size",
+    "frames": "--texture-frames",
     "seed": "--seed",
-    "up_axis": "--up-axis",
-    "crease": "--crease",
 }
 
 
-def _refuse_look_options(opts: dict) -> None:
+def _refuse_look_options(req) -> None:
     """A scene's objects have their own looks: an option that sets one look is refused."""
-    bad = [flag for key, flag in _TEXTURE_OPTIONS.items() if opts.get(key) not in (None, ())]
-    for f in FIELD.values():
-        if f.name in _FRAME_FIELDS or f.kind == "table":
-            continue
-        if opts.get(f"look__{f.name}") not in (None, ()):
-            bad.append(f.option)
+    texture: TextureOptions = req.preset.texture
+    bad = [
+        _TEXTURE_OPTIONS[f.name]
+        for f in fields(texture)
+        if getattr(texture, f.name) not in (None, ())
+    ]
+    bad += [
+        flag
+        for flag, v in (("--up-axis", req.preset.up_axis), ("--crease", req.preset.crease))
+        if v is not None
+    ]
+    bad += [FIELD[name].option for name in req.preset.look.fields if name not in _FRAME_FIELDS]
+    if req.preset.look.params:
+        bad.append(next(f.option for f in FIELD.values() if f.kind == "free"))
     if bad:
         raise click.UsageError(
             f"{', '.join(bad)}: sets one look or texture; a scene's objects have their own "
@@ -49,62 +67,46 @@ def _refuse_look_options(opts: dict) -> None:
         )
 
 
-def _frame_changes(opts: dict, size_given: bool) -> dict:
+def _frame_changes(req, size_given: bool) -> dict:
     """Scene overrides from the options a scene has once ([render], [lights])."""
-    from ._look_options import _value
-    from .render import parse_light
-
+    look = req.preset.look
     changes: dict = {}
     if size_given:
-        changes["render.size"] = list(opts["size"])
+        changes["render.size"] = list(req.scene.size)
     for name in _FRAME_FIELDS:
-        raw = opts.get(f"look__{name}")
-        if raw is not None:
-            changes[f"render.{name}"] = _value(FIELD[name], raw)
-    outline_flag = opts.get("look__outline")
-    sub = {
-        f.name: _value(f, opts[f"outline__{f.name}"])
-        for f in OUTLINE_FIELDS
-        if opts.get(f"outline__{f.name}") is not None
-    }
-    if outline_flag is False:
+        if name in look.fields:
+            changes[f"render.{name}"] = _value(FIELD[name], look.fields[name])
+    sub = {name: _value(OUTLINE_FIELD[name], raw) for name, raw in look.outline_fields.items()}
+    if look.outline is False:
         if sub:
             raise click.UsageError("--outline-*: cannot be combined with --no-outline")
         changes["render.outline"] = None
-    elif outline_flag or sub:
+    elif look.outline or sub:
         changes["render.outline"] = sub
-    lights = [parse_light(t) for t in opts.get("lights", ())]
+    lights = [parse_light(t) for t in req.preset.lights]
     if lights:
         changes["lights"] = lights
     return changes
 
 
-def render_scene_file(scene_path: str, *, preset, output: str, opts: dict) -> None:
-    """Run ``tonekit render SCENE.toml`` with the command's options ``opts``."""
-    from pathlib import Path
-
-    from tonekit import budget
-    from tonekit.outputs import Outputs
-    from tonekit.scenes import SceneError, load_scene_file
-    from tonekit.scenes.shot import is_frame_pattern, render_shot
-
-    if preset is not None:
+def render_scene_file(req) -> None:
+    """Run ``tonekit render SCENE.toml`` for ``req`` (a
+    :class:`~tonekit.cli.render.RenderRequest` whose model is the scene file)."""
+    if req.preset.preset is not None:
         raise click.UsageError(
             "--preset: a scene's objects name their presets ([[objects]] preset in the file)"
         )
-    _refuse_look_options(opts)
+    _refuse_look_options(req)
     ctx = click.get_current_context()
     size_given = ctx.get_parameter_source("size") is not click.core.ParameterSource.DEFAULT
-    workers, scheduler = opts.get("workers") or 1, opts.get("scheduler")
-    frames, fps = opts.get("frames"), opts.get("fps")
-    aov, quiet = opts.get("aov"), opts.get("quiet", False)
-    limit = budget.max_memory(opts.get("max_memory"))
-    scene = load_scene_file(scene_path)
-    changes = _frame_changes(opts, size_given)
-    if frames is not None:
-        changes["animation.frames"] = frames
-    if fps is not None:
-        changes["animation.fps"] = fps
+    output, aov = req.output, req.aov
+    limit = budget.max_memory(req.max_memory)
+    scene = load_scene_file(req.scene.model)
+    changes = _frame_changes(req, size_given)
+    if req.frames is not None:
+        changes["animation.frames"] = req.frames
+    if req.fps is not None:
+        changes["animation.fps"] = req.fps
     if changes:
         try:
             scene = scene.override(changes)
@@ -131,19 +133,18 @@ def render_scene_file(scene_path: str, *, preset, output: str, opts: dict) -> No
         what=f"render of {count} frame(s) at {w}x{h} with {scene.render.samples} samples",
     )
     first = output.replace("#", "0") if pattern else output
-    checks = Outputs(inputs={"SCENE": scene_path})
+    checks = Outputs(inputs={"SCENE": req.scene.model})
     checks.add(first, option="-o/--output")  # the folder and the format, before any work
     if aov is not None:
         checks.add(aov, option="--aov", formats=(".exr",))
-    camera = {k: opts.get(k) for k in ("eye", "target", "up", "fov", "near", "far", "view")}
-    options = {"time": opts.get("time_", 0.0), "max_memory": limit, **camera}
+    options = {"time": req.scene.time, "max_memory": limit, **req.scene.camera}
     n = render_shot(
         scene,
         output=output,
         aov=aov,
-        workers=workers,
-        scheduler=scheduler,
-        quiet=quiet,
+        workers=req.workers or 1,
+        scheduler=req.scheduler,
+        quiet=req.quiet,
         options=options,
     )
     what = f"{n} frames, " if n > 1 else ""

@@ -25,15 +25,21 @@ the user's in the folder (notes, references) is carried over into the new one.
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import shutil
 from collections.abc import Mapping
 from pathlib import Path
 
+import tonekit
 from tonekit.errors import OutputError
 from tonekit.io._atomic import deferred_signals, discard_temp_dir, forget_temp_dir, make_temp_dir
+from tonekit.presets import Preset, load_preset
+from tonekit.scene import load_scene
+from tonekit.scenes import LoadedScene, SceneFile, load_scene_file
 
+from .content import content_of
 from .support import TARGETS, ExportError, check_content
 
 __all__ = [
@@ -63,8 +69,6 @@ _DEST = "-o/--output"
 
 
 def _writer(target: str):
-    import importlib
-
     module, attr = _WRITERS[target]
     return getattr(importlib.import_module(module), attr)
 
@@ -205,8 +209,6 @@ def _swap_in(tmp: Path, dest: Path, kept: list[str]) -> None:
 
 
 def _write_manifest(folder: Path, target: str) -> list[str]:
-    import tonekit
-
     files = _listing(folder)
     data = {"tonekit": tonekit.__version__, "target": target, "files": files}
     (folder / MANIFEST).write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
@@ -215,8 +217,6 @@ def _write_manifest(folder: Path, target: str) -> list[str]:
 
 def _scene_inputs(scene) -> dict[str, object]:
     """The files an export reads (they may not lie inside its folder), by their key."""
-    from tonekit.scenes import LoadedScene
-
     if isinstance(scene, LoadedScene):
         spec = scene.spec
         out: dict[str, object] = {"SCENE": spec.path}
@@ -259,8 +259,6 @@ def export_scene(
     """
     if target not in _WRITERS:
         raise ExportError("target", f"expected one of {', '.join(_WRITERS)}, got {target!r}")
-    from .content import content_of
-
     writer = _writer(target)  # importing the Blender writer registers its reach
     content = content_of(scene)
     check_content(content, target)
@@ -310,9 +308,6 @@ def export_look(
     >>> sorted(p.name for p in (out / "glsl").iterdir())
     ['330', 'es300']
     """
-    from tonekit.presets import Preset, load_preset
-    from tonekit.scene import load_scene
-
     chosen = preset if isinstance(preset, Preset) else load_preset(preset or "default")
     if changes:
         chosen = chosen.override(changes)
@@ -363,8 +358,6 @@ def export_scene_file(
     >>> sorted(p.name for p in (out / "glsl" / "330").iterdir() if p.suffix == ".frag")
     ['look.ball.frag', 'look.ground.frag', 'output.frag', 'shadow.frag']
     """
-    from tonekit.scenes import SceneFile, load_scene_file
-
     spec = scene if isinstance(scene, SceneFile) else load_scene_file(scene)
     if changes:
         spec = spec.override(changes)

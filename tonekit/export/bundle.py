@@ -1,10 +1,10 @@
 """The files every export holds: ``look.json``, ``scene.json``, the tone textures, the model.
 
 ``look.json`` is the contract between tonekit and the target: its **render plan**
-(:mod:`renderer.plan`, ``plan``: the passes with their programs, render state, targets,
+(:mod:`tonekit.renderer.plan`, ``plan``: the passes with their programs, render state, targets,
 textures and uniforms, each uniform a fixed value or a rule of the frame context; documented
 in ``docs/plan.md``), every uniform of the exported programs with its value at the export's
-frame, GLSL type and meaning (:data:`renderer.uniforms.UNIFORMS`), each rule call's values
+frame, GLSL type and meaning (:data:`tonekit.renderer.uniforms.UNIFORMS`), each rule call's values
 at that frame (``rule_values``), the frame context they were evaluated with (``context``)
 and the tone textures' conventions. A one-look export (``kind: "look"``) holds its look's
 Look-table data, defines and tone texture at the top level; a scene's (``kind: "scene"``)
@@ -18,14 +18,17 @@ from __future__ import annotations
 import dataclasses
 import json
 from pathlib import Path
+from string import Template
 
 import tonekit
 from tonekit.renderer import plan as _plan
 from tonekit.renderer.look import resolve_params
+from tonekit.renderer.models import smoothed_normals
 from tonekit.renderer.rules import RULES
 from tonekit.renderer.uniforms import OUTPUT_UNIFORMS, UNIFORMS
 
 from .content import Content, content_of
+from .gltf import glb_bytes, scene_glb_bytes
 from .tone import tone_entry, write_tone
 
 __all__ = [
@@ -316,8 +319,6 @@ def write_json(path, data) -> None:
 
 def _smooth_normals(content: Content, data: dict) -> dict:
     """``(mesh, part)`` -> its smoothed normals, for the parts with shape ``smooth``."""
-    from tonekit.renderer.models import smoothed_normals
-
     out = {}
     for obj in content.objects:
         for mesh, name in obj.meshes:
@@ -334,8 +335,6 @@ def write_common(scene, dest, *, readme: str) -> dict:
     """Write look.json, scene.json, the tone textures, model.glb and README.md into
     ``dest`` (a fresh folder); return the look data. ``scene``: a :class:`Content` (or
     what :func:`content_of` takes)."""
-    from .gltf import glb_bytes, scene_glb_bytes
-
     content = scene if isinstance(scene, Content) else content_of(scene)
     data = look_data(content)
     write_json(dest / "look.json", data)
@@ -394,8 +393,6 @@ def _scene_note(content: Content) -> str:
 
 def readme_text(name: str, scene, **extra) -> str:
     """The README of a target (``templates/README-<name>.md``) filled in for this scene."""
-    from string import Template
-
     content = scene if isinstance(scene, Content) else content_of(scene)
     text = (Path(__file__).with_name("templates") / f"README-{name}.md").read_text()
     w, h = content.size

@@ -6,16 +6,16 @@ several objects, each drawn by the part of its look). :func:`content_of` turns e
 :class:`Content`, which the writers read:
 
 - **parts** (:class:`Part`): the plan's parts, as tonekit's renderer draws them
-  (:func:`renderer.drawable.batches`: objects with an equal look and one tone texture are one
-  part, drawn by one program); each with its look, preset, tone texture and a file-safe
-  ``stem`` for its programs' and textures' files;
+  (:func:`tonekit.renderer.drawable.batches`: objects with an equal look and one tone texture are
+  one part, drawn by one program); each with its look, preset, tone texture and a file-safe ``stem``
+  for its programs' and textures' files;
 - **objects** (:class:`ExportObject`): the glTF nodes of ``model.glb``, each with its
   transform (the scene's ``translate``, ``rotate_deg``, ``scale``) and its meshes in model
   space, each mesh tagged with the part that draws it;
-- the **plan** (:mod:`renderer.plan`): :func:`renderer.plan.render_plan` of the one look, or
-  :func:`renderer.plan.scene_plan` of the parts with the scene's shadow slots, with the
-  export switches, without the AOV read-back; the camera, the first frame's lights, the
-  time, the size and the bounds its rules read.
+- the **plan** (:mod:`tonekit.renderer.plan`): :func:`tonekit.renderer.plan.render_plan` of the one
+  look, or :func:`tonekit.renderer.plan.scene_plan` of the parts with the scene's shadow slots, with
+  the export switches, without the AOV read-back; the camera, the first frame's lights, the time,
+  the size and the bounds its rules read.
 """
 
 from __future__ import annotations
@@ -26,7 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from tonekit.renderer import Mesh, model_bounds
 from tonekit.renderer import plan as _plan
+from tonekit.renderer.drawable import batches
+from tonekit.scenes import LoadedScene
 
 from .tone import tone_shape
 
@@ -87,8 +90,8 @@ class Content:
     ``kind`` is ``"look"`` (a preset on a model) or ``"scene"`` (a scene file); ``name``
     the preset's name or the scene file's stem; ``source`` the model or the scene file;
     ``part_bounds`` the world bounds of each part's meshes (what a rule called on the part
-    reads); ``frame`` the :class:`renderer.plan.FrameSettings` of the frame; ``lights`` the
-    first frame's (:class:`renderer.Light`, shadows included).
+    reads); ``frame`` the :class:`tonekit.renderer.plan.FrameSettings` of the frame; ``lights`` the
+    first frame's (:class:`tonekit.renderer.Light`, shadows included).
     """
 
     kind: str
@@ -130,8 +133,6 @@ class Content:
 
 
 def _moved(mesh, transform: np.ndarray):
-    from tonekit.renderer import Mesh
-
     linear = transform[:3, :3]
     rot = linear / np.cbrt(np.linalg.det(linear))
     return Mesh(
@@ -165,8 +166,6 @@ def file_stem(name: str, taken: set[str]) -> str:
 def content_of(scene) -> Content:
     """The :class:`Content` of a :class:`tonekit.scene.Scene` or a
     :class:`tonekit.scenes.LoadedScene`."""
-    from tonekit.scenes import LoadedScene
-
     if isinstance(scene, LoadedScene):
         return _scene_content(scene)
     return _look_content(scene)
@@ -216,9 +215,6 @@ def _part_key(loaded, drawable) -> str:
 
 def _scene_content(loaded) -> Content:
     """A scene's parts as tonekit's renderer draws it: its drawables in batches."""
-    from tonekit.renderer import model_bounds
-    from tonekit.renderer.drawable import batches
-
     lights = tuple(loaded.lights(0))
     frame = loaded.frame
     groups = batches(list(loaded.drawables))
@@ -229,9 +225,7 @@ def _scene_content(loaded) -> Content:
         first = group[0]
         stem = file_stem(first.name, taken)
         tone_stem = tone_stems.setdefault(id(first.tone), stem)
-        obj_part = next(
-            p for p in loaded.objects[first.object].parts if p.name == first.name
-        )
+        obj_part = next(p for p in loaded.objects[first.object].parts if p.name == first.name)
         part = Part(
             first.name,
             stem,
@@ -246,15 +240,13 @@ def _scene_content(loaded) -> Content:
         )
         parts.append(part)
         plan_parts.append(
-            _plan.PlanPart(
-                first.name, first.look, tone_shape(first.tone), first.receives_shadows
-            )
+            _plan.PlanPart(first.name, first.look, tone_shape(first.tone), first.receives_shadows)
         )
         for d in group:
             part_of[d.name] = first.name
-        part_bounds[first.name] = model_bounds(
-            [m for d in group for m in d.meshes]
-        ).astype(np.float64)
+        part_bounds[first.name] = model_bounds([m for d in group for m in d.meshes]).astype(
+            np.float64
+        )
     slots = _plan.shadow_slots(lights, frame.shadow_map_size)
     plan = _plan.scene_plan(plan_parts, frame, aovs=False, export=True, shadows=slots)
     objects = []

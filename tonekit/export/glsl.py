@@ -5,7 +5,7 @@ of the export's render plan (:attr:`tonekit.export.content.Content.plan`; a scen
 part's own, and the shadow passes' depth program):
 ``renderer/shaders/xtoon.vert/frag.glsl`` and the output pass, ``composite.frag.glsl``,
 run through the renderer's preprocessor with each draw's define set (the mesh programs
-with three export switches, :data:`renderer.plan.EXPORT_DEFINES`). Every ``#ifdef``
+with three export switches, :data:`tonekit.renderer.plan.EXPORT_DEFINES`). Every ``#ifdef``
 branch stays in the text, so a user can change a define by hand; the ``#version`` line is
 the target dialect's, and GLSL ES gets the precision statements it requires.
 """

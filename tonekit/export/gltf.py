@@ -20,6 +20,7 @@ import json
 import struct
 
 import numpy as np
+from PIL import Image
 
 from tonekit.renderer.gpu import srgb_to_linear
 
@@ -31,8 +32,6 @@ SMOOTH_NORMAL = "_SMOOTH_NORMAL"
 
 def _png_bytes(rgba: np.ndarray) -> bytes:
     """8-bit sRGB PNG of a float (H, W, 4) sRGB image (row 0 = top), clipped, not wrapped."""
-    from PIL import Image
-
     img = np.clip(np.rint(np.asarray(rgba, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
     buf = _io.BytesIO()
     Image.fromarray(img, mode="RGBA").save(buf, format="PNG", optimize=False)
@@ -98,7 +97,9 @@ def _mesh(b: _Builder, doc: dict, mesh, smooth: np.ndarray | None) -> int:
         "roughnessFactor": 1.0,
     }
     if mesh.texture is not None:
-        doc["images"].append({"bufferView": b.image(_png_bytes(mesh.texture)), "mimeType": "image/png"})
+        doc["images"].append(
+            {"bufferView": b.image(_png_bytes(mesh.texture)), "mimeType": "image/png"}
+        )
         doc["textures"].append({"source": len(doc["images"]) - 1, "sampler": 0})
         pbr["baseColorTexture"] = {"index": len(doc["textures"]) - 1}
     material = {
@@ -158,7 +159,7 @@ def _finish(b: _Builder, doc: dict, roots: list[int]) -> bytes:
 
 
 def glb_bytes(meshes, *, smooth_normals: list[np.ndarray] | None = None) -> bytes:
-    """The meshes (a list of :class:`renderer.Mesh`) as one ``.glb`` file's bytes: one node
+    """The meshes (a list of :class:`tonekit.renderer.Mesh`) as one ``.glb`` file's bytes: one node
     a mesh, with no transform.
 
     ``smooth_normals`` (one (N, 3) array per mesh) are written as ``_SMOOTH_NORMAL``.
@@ -178,12 +179,12 @@ def _column_major(m: np.ndarray) -> list[float]:
 def scene_glb_bytes(objects, *, smooth_normals=None) -> bytes:
     """A scene's objects (:class:`tonekit.export.content.ExportObject`) as ``.glb`` bytes.
 
-    Each object is a node with its transform (``matrix``) and the extras
-    ``{"tonekit": {"object", "name", "casts_shadows", "receives_shadows"}}``; each of its
-    meshes a child node named ``OBJECT/MESH`` with the extras ``{"tonekit": {"part",
-    "object", "casts_shadows"}}`` (the part of the render plan that draws it). A mesh shared by several
-    objects (one model placed twice) is written once. ``smooth_normals``: ``(mesh, part)``
-    -> its ``_SMOOTH_NORMAL`` array (shape ``smooth``). Deterministic.
+    Each object is a node with its transform (``matrix``) and the extras ``{"tonekit": {"object",
+    "name", "casts_shadows", "receives_shadows"}}``; each of its meshes a child node named
+    ``OBJECT/MESH`` with the extras ``{"tonekit": {"part", "object", "casts_shadows"}}`` (the part
+    of the render plan that draws it). A mesh shared by several objects (one model placed twice) is
+    written once. ``smooth_normals``: ``(mesh, part)`` -> its ``_SMOOTH_NORMAL`` array (shape
+    ``smooth``). Deterministic.
     """
     b, doc = _Builder(), _document()
     written: dict[tuple, int] = {}

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from tonekit import io
 from tonekit.renderer.gpu import premultiplied_linear
 from tonekit.renderer.tam import TonalArtMap
 from tonekit.renderer.uniforms import ToneShape
@@ -32,7 +33,7 @@ def is_animated(texture) -> bool:
 
 
 def tone_shape(texture) -> ToneShape:
-    """What the render plan (:func:`renderer.plan.render_plan`) needs of the texture."""
+    """What the render plan (:func:`tonekit.renderer.plan.render_plan`) needs of the texture."""
     if is_art_map(texture):
         return ToneShape(tam=(texture.levels, texture.rows), tam_size=texture.size)
     return ToneShape(frames=texture.shape[0] if is_animated(texture) else 1)
@@ -113,8 +114,6 @@ def tone_entry(texture, stem: str = "") -> dict:
 
 def write_tone(texture, dest, stem: str = "") -> None:
     """Write the texture's files (see :func:`tone_entry`) into ``dest``."""
-    from tonekit import io
-
     files = tone_files(stem)
     if not is_art_map(texture):
         image = texture.reshape(-1, *texture.shape[-2:]) if is_animated(texture) else texture
@@ -123,7 +122,5 @@ def write_tone(texture, dest, stem: str = "") -> None:
     with open(dest / files["tam"], "wb") as f:
         for m, mip in enumerate(texture.mips):
             layers = _layers(mip)
-            io.write_image(
-                dest / files["mip"].format(m=m), layers.reshape(-1, *layers.shape[2:])
-            )
+            io.write_image(dest / files["mip"].format(m=m), layers.reshape(-1, *layers.shape[2:]))
             f.write(premultiplied_linear(layers).astype("<f2").tobytes())

@@ -2,7 +2,7 @@
 
 :func:`read_passes` reads a file of render passes (tonekit's own AOV EXR, Blender's
 view-layer EXR, or anything a custom channel map describes) into a
-:class:`renderer.GBuffer` in world space, with the camera they were rendered with
+:class:`tonekit.renderer.GBuffer` in world space, with the camera they were rendered with
 when the file says it (OpenEXR's ``worldToCamera`` / ``worldToNDC`` attributes), or
 when a camera JSON lies beside it (:func:`sidecar_camera`: ``shot.0007.exr`` ->
 ``shot.0007.camera.json``, what the Blender-side script :data:`BLENDER_SCRIPT` writes).
@@ -20,6 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from tonekit import __version__, budget, io
+from tonekit.renderer.gbuffer import GBuffer
 
 from ._camera import (
     bounds_from_attributes,
@@ -64,10 +67,8 @@ __all__ = [
 
 def blender_script_text() -> str:
     """``tonekit_passes.py`` as shipped, its first line naming the tonekit that wrote it."""
-    import tonekit
-
     return (
-        f"# tonekit_passes.py from tonekit {tonekit.__version__} "
+        f"# tonekit_passes.py from tonekit {__version__} "
         "(`tonekit blender-passes-script`)\n" + BLENDER_SCRIPT.read_text(encoding="utf-8")
     )
 
@@ -131,10 +132,7 @@ def read_passes(
         (:func:`tonekit.budget.passes_bytes`) and refused with a
         :class:`~tonekit.errors.BudgetError` before a pixel is decoded.
     """
-    from tonekit import budget, io
-    from tonekit.io.layers import layer_shapes
-
-    shapes = layer_shapes(path)
+    shapes = io.layer_shapes(path)
     w, h = shapes[0][:2]
     n = sum(c for _, _, c in shapes)
     budget.check_memory(
@@ -175,9 +173,7 @@ def read_passes(
 
 
 def to_gbuffer(passes: Passes, camera):
-    """A world-space :class:`renderer.GBuffer` of ``passes`` seen by ``camera``."""
-    from tonekit.renderer import GBuffer
-
+    """A world-space :class:`tonekit.renderer.GBuffer` of ``passes`` seen by ``camera``."""
     a = dict(passes.arrays)
     if passes.space == "camera":
         view = np.asarray(camera.view_matrix(), np.float64)

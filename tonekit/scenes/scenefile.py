@@ -22,18 +22,24 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+import tomli_w
 
 from tonekit import tomlfile
-from tonekit.presets import Preset, PresetError, load_preset, preset_names
+from tonekit.presets import Preset, PresetError, drop_none, load_preset, preset_names
+from tonekit.presets._lights import world_lights
+from tonekit.presets._preset_schema import DEFAULT_LIGHTS
+from tonekit.presets.preset import _check_light
+from tonekit.renderer import FrameSettings, Light
 from tonekit.schema import check_table, unknown
 
 from .errors import SceneError
+from .loaded import load_scene
 from .paths import resolve_path
 from .schema import MATERIAL_KEYS, SCENE_SCHEMA
 
 #: An object's name: a drawable's, a material's part is ``name/material``.
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
-#: Names the render plan gives a meaning to (``renderer.plan.RESERVED_GEOMETRY``).
+#: Names the render plan gives a meaning to (``tonekit.renderer.plan.RESERVED_GEOMETRY``).
 _RESERVED = frozenset({"fullscreen", "casters", "scene", "model"})
 
 
@@ -108,7 +114,7 @@ class SceneObject:
         return m
 
     def model_options(self) -> dict:
-        """Keyword arguments of :func:`renderer.load_model` for this object's model."""
+        """Keyword arguments of :func:`tonekit.renderer.load_model` for this object's model."""
         return {"up_axis": self.up_axis, "crease_angle": self.crease}
 
 
@@ -126,9 +132,7 @@ class SceneRender:
     shadow_map_size: int = 2048
 
     def frame_settings(self):
-        """The :class:`renderer.FrameSettings` of a frame of the scene."""
-        from tonekit.renderer import FrameSettings
-
+        """The :class:`tonekit.renderer.FrameSettings` of a frame of the scene."""
         outline = dict(self.outline) if self.outline is not None else None
         return FrameSettings(self.background, self.samples, outline, self.shadow_map_size)
 
@@ -314,9 +318,6 @@ class SceneFile:
     def lights(self, frame: int = 0, *, camera=None, bounds=None) -> list:
         """The renderer lights of ``frame`` (camera-space lights need ``camera``; model and
         view space lights the scene's ``bounds``)."""
-        from tonekit.presets._lights import world_lights
-        from tonekit.renderer import Light
-
         if isinstance(frame, bool) or not isinstance(frame, int) or not 0 <= frame < self.frames:
             raise SceneError(f"frame: expected 0 <= frame < {self.frames}, got {frame!r}")
         try:
@@ -347,17 +348,12 @@ class SceneFile:
 
     def to_toml(self) -> str:
         """The scene as TOML text (:meth:`to_data`'s; loads back to an equal scene)."""
-        import tomli_w
-
-        from tonekit.presets import drop_none
 
         return tomli_w.dumps(drop_none(self.to_data()), multiline_strings=True)
 
     def load(self, **options):
         """The scene with its models and textures loaded: :class:`tonekit.scenes.LoadedScene`
         (see :func:`tonekit.scenes.load_scene` for the options)."""
-        from .loaded import load_scene
-
         return load_scene(self, **options)
 
 
@@ -456,9 +452,6 @@ def _object(ctx: _Context, i: int, spec: dict) -> SceneObject:
 
 
 def _lights(ctx: _Context, specs) -> tuple[Mapping, ...]:
-    from tonekit.presets._preset_schema import DEFAULT_LIGHTS
-    from tonekit.presets.preset import _check_light
-
     if specs is None:
         specs = [{**light, "shadows": False, "shadow_softness": 1.0} for light in DEFAULT_LIGHTS]
     if not specs:

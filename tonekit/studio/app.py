@@ -5,16 +5,21 @@
 call); every refusal is JSON ``{"error", "param"[, "value"]}`` (:mod:`.errors`). Guards,
 outermost first:
 
-- the ``Host`` header must name this server (a web page elsewhere cannot reach it by DNS
-  rebinding);
+- the ``Host`` header must name this server: a loopback name, the address it binds to
+  (unless that is every interface), or a name the operator allows (``--allowed-host``);
+  so a web page elsewhere cannot reach it by DNS rebinding, whatever the bind (its
+  ``Host`` is the attacker's name);
 - a POST must be ``application/json`` (415) and, when the browser says where it comes
   from (``Origin``), come from this server (403): no other site can post a form to it;
 - a body is read whole up to ``max_body`` bytes, refused with 413 beyond (the
-  ``Content-Length`` is checked before anything is read).
+  ``Content-Length`` is checked before anything is read);
+- while a POST is answered the connection is watched: a client that goes away cancels its
+  request and the work it asked for (:mod:`.jobs`).
 """
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import logging
 import os
@@ -23,13 +28,14 @@ from pathlib import Path
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
 from starlette.middleware import Middleware
-from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 
 from tonekit.errors import user_error_types
+from tonekit.three_cache import ThreeError, page_files, three_dir
 
-from .errors import ApiError, not_found
+from .errors import NO_VALUE, ApiError, error_body, not_found
+from .hosts import allowed_hosts, host_name
 from .jobs import Busy, GLWorker, Pool, Superseded
 from .routes import ROUTES
 from .textures import Textures
@@ -42,23 +48,29 @@ MAX_BODY = 256 * 1024
 
 
 # ------------------------------------------------------------------------ guards
-def _json_error(status: int, message: str, param: str | None = None) -> Response:
-    return JSONResponse({"error": message, "param": param}, status_code=status)
+def _json_error(status: int, message: str, param: str | None = None, value=NO_VALUE) -> Response:
+    return JSONResponse(error_body(message, param, value), status_code=status)
 
 
 class Guard:
-    """POST bodies: JSON only, from this origin only, at most ``max_body`` bytes (ASGI)."""
+    """Every request: a ``Host`` it answers (400 otherwise). POST bodies: JSON only, from
+    this origin only, at most ``max_body`` bytes (ASGI)."""
 
-    def __init__(self, app, *, max_body: int):
+    def __init__(self, app, *, max_body: int, hosts: frozenset[str]):
         self.app = app
         self.max_body = max_body
+        self.hosts = hosts
 
     async def __call__(self, scope, receive, send):
-        if scope["type"] != "http" or scope["method"] in ("GET", "HEAD"):
+        if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
         headers = {k.decode("latin-1"): v.decode("latin-1") for k, v in scope["headers"]}
-        refusal = self._refusal(headers)
+        refusal = self._host_refusal(headers.get("host", ""))
+        if refusal is None and scope["method"] in ("GET", "HEAD"):
+            await self.app(scope, receive, send)
+            return
+        refusal = refusal or self._refusal(headers)
         if refusal is not None:
             await refusal(scope, receive, send)
             return
@@ -72,16 +84,57 @@ class Guard:
             if len(body) > self.max_body:
                 await self._too_large()(scope, receive, send)
                 return
-        sent = False
+        await self._answer(scope, body, receive, send)
+
+    async def _answer(self, scope, body: bytes, receive, send) -> None:
+        """Run the app on ``body`` while watching the connection: when the client goes away
+        before the answer is complete, the request is cancelled, and with it its work
+        (:class:`.jobs.Job`): a client that left does not keep the workers busy."""
+        gone = asyncio.Event()
+        finished = False
+        given = False
 
         async def replay():
-            nonlocal sent
-            if not sent:
-                sent = True
+            nonlocal given
+            if not given:
+                given = True
                 return {"type": "http.request", "body": body, "more_body": False}
-            return await receive()  # after the body: the disconnect, when it comes
+            await gone.wait()  # after the body there is only the disconnect to tell
+            return {"type": "http.disconnect"}
 
-        await self.app(scope, replay, send)
+        async def tracked(message):
+            nonlocal finished
+            await send(message)
+            if message["type"] == "http.response.body" and not message.get("more_body"):
+                finished = True
+
+        async def watch():
+            while (await receive())["type"] != "http.disconnect":
+                pass
+            gone.set()
+
+        app = asyncio.ensure_future(self.app(scope, replay, tracked))
+        watcher = asyncio.ensure_future(watch())
+        try:
+            await asyncio.wait({app, watcher}, return_when=asyncio.FIRST_COMPLETED)
+            if not app.done() and not finished:
+                app.cancel()  # the client left mid-work: nobody to answer
+                await asyncio.wait({app})  # its work is cancelled as it ends
+                return
+            await app
+        finally:
+            watcher.cancel()
+
+    def _host_refusal(self, host: str) -> Response | None:
+        if host_name(host) in self.hosts:
+            return None
+        return _json_error(
+            400,
+            f"host: {host!r} is not a name this studio answers ({', '.join(sorted(self.hosts))}); "
+            "to serve it, start the studio with --allowed-host NAME",
+            "host",
+            host,
+        )
 
     def _too_large(self) -> Response:
         return _json_error(413, f"body: larger than the limit of {self.max_body} bytes", "body")
@@ -95,8 +148,10 @@ class Guard:
             return _json_error(415, f"body: expected application/json, got {kind!r}", "body")
         origin = headers.get("origin")
         host = headers.get("host", "")
-        if origin is not None and origin.split("://", 1)[-1] != host:
-            return _json_error(403, f"origin {origin!r} is not this server ({host})", "origin")
+        if origin is not None and origin.split("://", 1)[-1].lower() != host.lower():
+            return _json_error(
+                403, f"origin: {origin!r} is not this server ({host})", "origin", origin
+            )
         return None
 
 
@@ -116,8 +171,6 @@ class Studio:
     def three(self) -> tuple[Path, frozenset[str]]:
         """The cached three.js package and the files of it the pages load (404 while it is
         not installed): only those are served."""
-        from tonekit.three_cache import ThreeError, page_files, three_dir
-
         if self._three is None:
             try:
                 root = three_dir(install=False)
@@ -146,7 +199,7 @@ async def _superseded(request: Request, exc: Superseded) -> Response:
 
 
 async def _busy(request: Request, exc: Busy) -> Response:
-    return JSONResponse({"error": str(exc), "param": None}, status_code=503)
+    return _json_error(503, str(exc))
 
 
 async def _user_error(request: Request, exc: Exception) -> Response:
@@ -160,12 +213,7 @@ async def _server_error(request: Request, exc: Exception) -> Response:
     return _json_error(500, f"internal error: {type(exc).__name__}: {exc}")
 
 
-def allowed_hosts(host: str) -> list[str]:
-    """The ``Host`` names the app answers: loopback names, and the address it binds to
-    (any, when it binds every interface: the user chose to serve the network)."""
-    if host in ("0.0.0.0", "::", ""):
-        return ["*"]
-    return sorted({"127.0.0.1", "localhost", "::1", "[::1]", host})
+_allowed = allowed_hosts  # create_app's parameter of the same name hides the function
 
 
 def create_app(
@@ -173,6 +221,7 @@ def create_app(
     *,
     max_memory=None,
     host: str = "127.0.0.1",
+    allowed_hosts: tuple[str, ...] | list[str] = (),
     max_body: int = MAX_BODY,
     texture_workers: int | None = None,
 ) -> Starlette:
@@ -183,10 +232,13 @@ def create_app(
     workspace : the folder the app reads and writes (presets, models, ``.studio/``).
     max_memory : the memory budget for each piece of work (:func:`tonekit.budget.max_memory`).
     host : the address the server binds to (for the ``Host`` check).
+    allowed_hosts : more names the ``Host`` header may give (``--allowed-host``): with
+        ``0.0.0.0`` or ``::`` the studio answers only these and the loopback names.
     max_body : largest request body in bytes.
     texture_workers : threads that make textures and exports (default: up to 4, one per CPU).
     """
     ws = workspace if isinstance(workspace, Workspace) else Workspace(workspace)
+    hosts = _allowed(host, allowed_hosts)
     workers = texture_workers or max(1, min(4, os.cpu_count() or 1))
     studio = Studio(ws, max_memory=max_memory, texture_workers=workers)
 
@@ -208,8 +260,7 @@ def create_app(
     app = Starlette(
         routes=ROUTES,
         middleware=[
-            Middleware(TrustedHostMiddleware, allowed_hosts=allowed_hosts(host)),
-            Middleware(Guard, max_body=max_body),
+            Middleware(Guard, max_body=max_body, hosts=hosts),
         ],
         exception_handlers=handlers,
         lifespan=lifespan,

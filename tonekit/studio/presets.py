@@ -14,19 +14,38 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import tomli_w
+
 from tonekit import tomlfile
-from tonekit.presets import drop_none
+from tonekit.io import atomic_path
+from tonekit.presets import Preset, PresetError, drop_none, load_preset, preset_names, resolved_toml
+from tonekit.schema import unknown
 
 from .errors import ApiError, bad, not_found
 from .workspace import Workspace
 
 SOURCES = ("shipped", "workspace")
+#: Largest workspace preset file the studio reads (a preset is a few KiB).
+MAX_PRESET_BYTES = 1024 * 1024
+
+
+def load_workspace_preset(path: Path):
+    """The preset file ``path`` of the workspace, loaded; a :class:`~tonekit.presets.
+    PresetError` naming the file when it cannot be (too large, unreadable, not UTF-8,
+    not TOML, nested too deep, invalid)."""
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise PresetError(f"{path.name}: cannot read preset: {exc.strerror}") from None
+    if size > MAX_PRESET_BYTES:
+        raise PresetError(
+            f"{path.name}: {size} bytes, larger than the studio reads ({MAX_PRESET_BYTES})"
+        )
+    return load_preset(path)  # TOML nested too deep is a PresetError (tonekit.tomlfile)
 
 
 def listing(workspace: Workspace) -> list[dict]:
     """Every preset the studio can open: ``{name, source, summary, figure}``."""
-    from tonekit.presets import PresetError, load_preset, preset_names
-
     rows = []
     for name in preset_names():
         p = load_preset(name)
@@ -34,7 +53,7 @@ def listing(workspace: Workspace) -> list[dict]:
     for name in workspace.preset_names():
         row = {"name": name, "source": "workspace", "summary": "", "figure": ""}
         try:
-            p = load_preset(workspace.preset_file(name))
+            p = load_workspace_preset(workspace.preset_file(name))
         except PresetError as exc:  # listed so the user can see it, with what is wrong
             row["error"] = str(exc)
         else:
@@ -45,24 +64,23 @@ def listing(workspace: Workspace) -> list[dict]:
 
 def find(workspace: Workspace, name, *, param: str = "preset"):
     """``(Preset, source)`` of ``name`` (404 when neither the workspace nor tonekit has it)."""
-    from tonekit.presets import PresetError, load_preset, preset_names
-
     if not isinstance(name, str):
         raise bad(param, f"{param}: expected a preset name, got {name!r}", name)
     source, _, bare = name.partition(":") if ":" in name else ("", "", name)
     if source and source not in SOURCES:
-        raise bad(param, f"{param}: expected NAME, shipped:NAME or workspace:NAME, got {name!r}")
+        raise bad(
+            param, f"{param}: expected NAME, shipped:NAME or workspace:NAME, got {name!r}", name
+        )
     if source in ("", "workspace"):
         path = workspace.preset_file(bare, param=param)
         if path.is_file():
             try:
-                return load_preset(path), "workspace"
+                return load_workspace_preset(path), "workspace"
             except PresetError as exc:
                 raise bad(param, f"{param}: {exc}", name) from None
     if source in ("", "shipped") and bare in preset_names():
         return load_preset(bare), "shipped"
     valid = [*workspace.preset_names(), *preset_names()]
-    from tonekit.schema import unknown
 
     raise not_found(param, f"{param}: " + unknown("preset", bare, valid), name)
 
@@ -116,10 +134,6 @@ def _relative_to(path: str, folder: Path, workspace: Workspace) -> str:
 
 def preset_text(preset, *, target: Path, workspace: Workspace, base: str) -> str:
     """The TOML of ``preset`` saved at ``target``: resolved, workspace paths made relative."""
-    import tomli_w
-
-    from tonekit.presets import resolved_toml
-
     data = tomlfile.loads(resolved_toml(preset), where=f"{base} (resolved)")
     folder = target.parent
     data["preset"]["model"] = _relative_to(data["preset"]["model"], folder, workspace)
@@ -139,9 +153,6 @@ def save(workspace: Workspace, name, preset, *, base: str, overwrite: bool) -> t
     file that would render something else is never written). 409 when the file exists and
     ``overwrite`` is false.
     """
-    from tonekit.io import atomic_path
-    from tonekit.presets import Preset, PresetError
-
     target = workspace.preset_file(name, param="name")
     if target.exists() and not overwrite:
         raise ApiError(
