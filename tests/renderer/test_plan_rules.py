@@ -68,8 +68,13 @@ def js_context(ctx: FrameContext) -> dict:
         "proj": cam.projection_matrix(w / h).tolist(),
         "bounds": ctx.bounds.tolist(),
         "lights": [
-            {"kind": li.kind, "vector": list(li.vector), "intensity": li.intensity,
-             "shadows": li.shadows, "shadow_softness": li.shadow_softness}
+            {
+                "kind": li.kind,
+                "vector": list(li.vector),
+                "intensity": li.intensity,
+                "shadows": li.shadows,
+                "shadow_softness": li.shadow_softness,
+            }
             for li in ctx.lights
         ],  # fmt: skip
         "time": ctx.time,

@@ -632,6 +632,8 @@ direction = [0.9, 1.1, -0.5]
 [render]
 size = [256, 256]
 """
+
+
 def test_a_scenes_shadows_are_refused_by_name_saying_why(tmp_path):
     from export_helpers import loaded_scene
 
@@ -687,7 +689,6 @@ def test_a_scene_in_cycles_has_each_objects_look_and_matches_tonekit(tmp_path):
     """Spot (depth LOD) and a cel ground, each with its own material and node group, moved
     and turned by their glTF nodes: Cycles against tonekit render (shadows off: refused)."""
     from tonekit import io
-
     from tonekit.scenes import SceneFile
 
     loaded = SceneFile.from_text(BLENDER_SCENE).load()

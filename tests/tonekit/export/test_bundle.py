@@ -329,12 +329,15 @@ def test_a_scene_export_is_the_same_bytes_twice(tmp_path, scene_export):
 def test_objects_sharing_a_look_share_a_part_and_a_model_one_mesh(tmp_path):
     from tonekit.scenes import SceneFile
 
-    text = "\n".join(f"""
+    text = "\n".join(
+        f"""
 [[objects]]
 name = "ball{i}"
 model = "builtin:sphere"
 preset = "classic_toon"
-translate = [{2.5 * i}, 0.0, 0.0]""" for i in range(3))
+translate = [{2.5 * i}, 0.0, 0.0]"""
+        for i in range(3)
+    )
     loaded = SceneFile.from_text(text).load(size=(48, 32))
     out = export_scene(loaded, tmp_path / "o", target="glsl")
     look = json.loads((out / "look.json").read_text())

@@ -459,7 +459,7 @@ def test_a_scene_lists_its_shadow_programs_with_the_others(exported_scenes):
     programs = look["plan"]["programs"]
     assert "shadow" in programs
     assert {f"look.{o.spec.name}" for o in loaded.objects} <= set(programs)
-    for name, spec in programs.items():
+    for spec in programs.values():
         for stage in ("vert", "frag"):
             for dialect in ("330", "es300"):
                 path = folder / spec["files"].replace("<dialect>", dialect).replace(
