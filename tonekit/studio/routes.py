@@ -27,9 +27,17 @@ from tonekit.core.params import Param
 from tonekit.export import TARGET_NAMES
 from tonekit.generators import TAM_LEVELS, generators_json
 
-from . import looks, presets
+from . import looks, presets, scenes
 from .errors import ApiError, bad, not_found
-from .inputs import camera_options, parse_body, refusal, texture_request
+from .inputs import (
+    MAX_RENDER_PIXELS,
+    camera_options,
+    check_keys,
+    parse_body,
+    refusal,
+    size,
+    texture_request,
+)
 from .looks import LookRequest
 
 STATIC = Path(__file__).parent / "static"
@@ -45,6 +53,11 @@ FORMAT = Param("format", "choice", "png", "file of a texture download", choices=
 TARGET = Param("target", "choice", "threejs", "export target of a download", choices=TARGET_NAMES)
 #: Keys of a view request besides the state's: the view's size and camera.
 VIEW_KEYS = ("size", "camera")
+#: Keys of a scene request: the scene file, the edits of its objects' looks, the render's
+#: size (``/api/scenes/render``), where to save it and whether to replace a file there
+#: (``/api/scenes/save``).
+SCENE_RENDER_KEYS = ("path", "looks", "size")
+SCENE_SAVE_KEYS = ("path", "looks", "to", "overwrite")
 _MEDIA = {".glb": "model/gltf-binary", ".js": "text/javascript", ".mjs": "text/javascript"}
 
 
@@ -304,6 +317,58 @@ async def preset_save(request: Request):
     )
 
 
+async def scenes_list(request: Request):
+    return JSONResponse({"scenes": scenes.listing(_studio(request).workspace)})
+
+
+async def scene_read(request: Request):
+    studio = _studio(request)
+    rel = request.path_params["path"]
+    scene = await studio.pool.run(lambda: scenes.open_scene(studio.workspace, rel))
+    described = await studio.pool.run(lambda: scenes.describe(scene))
+    return JSONResponse(described, headers={"Cache-Control": "no-store"})
+
+
+async def scene_render(request: Request):
+    started = time.perf_counter()
+    studio = _studio(request)
+    body = await _body(request)
+    check_keys(body, SCENE_RENDER_KEYS)
+
+    def edit():
+        scene = scenes.open_scene(studio.workspace, body.get("path"))
+        return scene, scenes.edited(scene, body.get("looks"))
+
+    scene, spec = await studio.pool.run(edit)
+    size_wh = size(body.get("size"), default=spec.render.size, max_pixels=MAX_RENDER_PIXELS)
+    scenes.check_render_budget(spec, size_wh, max_memory=studio.max_memory)
+    edits = scenes.edits_of(spec, body.get("looks"))
+
+    def work(renderer):
+        return scenes.render_png(
+            renderer, spec, size_wh=size_wh, max_memory=studio.max_memory, edits=edits
+        )
+
+    data, notes = await studio.gl.render(size_wh, work, channel=_channel(request, "scene"))
+    return _png(data, started, notes)
+
+
+async def scene_save(request: Request):
+    studio = _studio(request)
+    ws = studio.workspace
+    body = await _body(request)
+    check_keys(body, SCENE_SAVE_KEYS)
+
+    def work():
+        scene = scenes.open_scene(ws, body.get("path"))
+        spec = scenes.edited(scene, body.get("looks"))
+        return scenes.save(
+            ws, scene, spec, to=body.get("to"), overwrite=body.get("overwrite", False)
+        )
+
+    return JSONResponse(await studio.pool.run(work))
+
+
 async def three_file(request: Request):
     root, files = _studio(request).three()
     rel = request.path_params["path"]
@@ -341,6 +406,10 @@ ROUTES = [
     Route("/api/presets", presets_list),
     Route("/api/presets/{name:path}", preset_read, methods=["GET"]),
     Route("/api/presets/{name:path}", preset_save, methods=["POST"]),
+    Route("/api/scenes", scenes_list),
+    Route("/api/scenes/render", scene_render, methods=["POST"]),
+    Route("/api/scenes/save", scene_save, methods=["POST"]),
+    Route("/api/scenes/{path:path}", scene_read, methods=["GET"]),
     Route("/three/{path:path}", three_file),
     Route("/exports/{key}/{path:path}", export_file),
     Mount("/static", StaticFiles(directory=STATIC), name="static"),

@@ -189,12 +189,28 @@ class Workspace:
     def model_files(self, extensions) -> list[str]:
         """Model files in the workspace (relative POSIX paths), hidden folders and links out
         skipped, at most :data:`MAX_MODELS`."""
+        return self._files(extensions)
+
+    def scene_files(self) -> list[str]:
+        """Scene files in the workspace: its ``.toml`` files (relative POSIX paths) but the
+        saved presets (``presets/``), hidden folders and links out skipped, at most
+        :data:`MAX_MODELS`."""
+        return self._files((".toml",), skip=(PRESETS_DIR,))
+
+    def _files(self, extensions, *, skip=()) -> list[str]:
+        """Files of the workspace whose names end in ``extensions``; the top-level folders
+        ``skip`` not walked."""
         exts = tuple(e.lower() for e in extensions)
         found: list[str] = []
         for folder, dirs, files in os.walk(self.root, followlinks=False):
             depth = len(Path(folder).relative_to(self.root).parts)
             dirs[:] = sorted(
-                d for d in dirs if not d.startswith(".") and depth < MAX_DEPTH and _nameable(d)
+                d
+                for d in dirs
+                if not d.startswith(".")
+                and depth < MAX_DEPTH
+                and _nameable(d)
+                and not (depth == 0 and d in skip)
             )
             for name in sorted(files):
                 if not _nameable(name):
