@@ -186,3 +186,86 @@ def test_author_see_on_a_model_and_save(chromium, live, workspace):
     np.testing.assert_allclose(seen[0], framed.eye, rtol=1e-5, atol=1e-7)
     assert errors == [], errors
     page.close()
+
+
+SCENE = """\
+[camera]
+eye = [0.0, 3.2, 3.6]
+target = [0.0, 0.4, 0.0]
+
+[render]
+size = [320, 240]
+
+[[objects]]
+name = "ball"
+model = "builtin:sphere"
+preset = "classic_toon"
+translate = [0.0, 1.0, 0.0]
+scale = 0.6
+
+[[objects]]
+name = "ground"
+model = "builtin:plane"
+preset = "classic_toon"
+rotate_deg = [-90.0, 0.0, 0.0]
+scale = 2.0
+
+[objects.look]
+x_source = "half_lambert"
+
+[[lights]]
+direction = [-0.4, 1.0, 0.3]
+shadows = true
+"""
+
+
+def test_open_a_scene_pick_an_object_edit_its_look_render_and_save(chromium, live, workspace):
+    """The scene menu opens a scene file of the workspace and lists its objects; picking one
+    puts its look in the Look panel (the same controls); an edit there re-renders the scene
+    with tonekit; Save scene writes the edit into that object's [objects.look]."""
+    from tonekit.scenes import load_scene_file
+
+    (workspace / "scenes").mkdir()
+    path = workspace / "scenes" / "two.toml"
+    path.write_text(SCENE)
+    page = chromium.new_page(viewport={"width": 1600, "height": 1000})
+    errors: list[str] = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(f"uncaught: {e}"))
+    page.goto(live + "/")
+    page.wait_for_selector("#scene-select option[value='scenes/two.toml']", state="attached")
+    page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
+    page.select_option("#scene-select", "scenes/two.toml")
+
+    # its objects, the first picked; the scene rendered by tonekit in the render view
+    page.wait_for_selector("#scene-objects .object.current", timeout=30_000)
+    assert page.locator("#scene-objects .object").all_text_contents() == ["ball", "ground"]
+    page.wait_for_selector("#render-img:not([hidden])", timeout=60_000)
+    page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
+    first = page.locator("#render-img").screenshot()
+
+    # pick the ground: the Look panel holds its look (its own x_source over its preset's)
+    page.click("#scene-objects .object[data-object=ground]")
+    x_row = page.locator("#look .field[data-param=x_source] select")
+    assert x_row.input_value() == "half_lambert"
+    x_row.select_option("lambert")
+    page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
+    _wait_until(
+        lambda: page.locator("#render-img").screenshot() != first,
+        timeout=30,
+        what="the scene render to change",
+    )
+    page.click("#scene-save-btn")
+    page.wait_for_function(
+        "() => document.querySelector('#status').textContent.startsWith('saved')",
+        timeout=30_000,
+    )
+    saved = load_scene_file(path, root=workspace)
+    raw = saved.to_data()["objects"]
+    assert "look" not in raw[1]  # lambert is classic_toon's own: nothing of its own is left
+    assert saved.objects[1].preset.look().x_source == "lambert"
+    assert "look" not in raw[0]
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "studio_scene.png"))
+    assert errors == [], errors
+    page.close()

@@ -106,6 +106,8 @@ function headerWarnings(r) {
 }
 
 // An API refusal {error, param}: shown beside the field it names, and in the status bar.
+// A scene request names an object's look field `looks.NAME.FIELD`: the Look panel shows the
+// picked object's, where that field is `look.FIELD`.
 async function refusal(r) {
   let data;
   try {
@@ -113,7 +115,9 @@ async function refusal(r) {
   } catch {
     data = { error: `${r.status} ${r.statusText}`, param: null };
   }
-  const row = data.param && S.fieldRows.get(data.param);
+  const mine = S.scene && `looks.${S.scene.current}.`;
+  const field = mine && data.param?.startsWith(mine) ? `look.${data.param.slice(mine.length)}` : data.param;
+  const row = field && S.fieldRows.get(field);
   if (row) {
     row.classList.add("has-error");
     let msg = row.querySelector(".error");
@@ -609,7 +613,8 @@ function lookChoiceChanged(name, v) {
 
 function lookEdited(rebuild = false) {
   if (rebuild) renderLookForm();
-  viewJob.request();
+  if (S.scene) sceneJob.request(); // the Look panel edits a scene object's look
+  else viewJob.request();
 }
 
 function renderLookForm() {
@@ -828,6 +833,124 @@ async function tonekitRender() {
   }
 }
 
+// ----------------------------------------------------------------- scenes
+// A scene file of the workspace: its objects listed, one picked for the Look panel (the
+// same controls edit its look), the whole scene drawn by tonekit, and saved back. Each
+// object's look as edited is kept in S.scene.looks and sent as the request's `looks`; the
+// server keeps in the file only what differs from the object's preset.
+async function loadSceneList() {
+  const { scenes } = await getJSON("/api/scenes");
+  const sel = $("#scene-select");
+  sel.replaceChildren(el("option", { value: "", text: scenes.length ? "(none)" : "(no scene files)" }));
+  scenes.forEach((p) => sel.append(el("option", { value: p, text: p })));
+}
+
+async function openScene(path, pick = null) {
+  if (!path) return closeScene();
+  const r = await fetch(`/api/scenes/${path.split("/").map(encodeURIComponent).join("/")}`);
+  if (!r.ok) return refusal(r);
+  const d = await r.json();
+  const presetLook = S.scene ? S.scene.presetLook : S.state.look; // back when the scene closes
+  S.scene = { path: d.path, objects: d.objects, size: d.size, looks: {}, current: null, presetLook };
+  $("#scene-select").value = d.path;
+  $("#scene-bar").hidden = false;
+  $("#scene-title").textContent = `Scene · ${d.path}`;
+  const first = d.objects.some((o) => o.name === pick) ? pick : d.objects[0].name;
+  pickObject(first);
+  status(`opened scene ${d.path}: ${d.objects.map((o) => o.name).join(", ")}${d.summary ? " · " + d.summary : ""}`);
+  sceneJob.request();
+}
+
+function closeScene() {
+  if (!S.scene) return;
+  S.state.look = S.scene.presetLook;
+  S.scene = null;
+  $("#scene-select").value = "";
+  $("#scene-objects").replaceChildren();
+  $("#scene-bar").hidden = true;
+  $("#look-title").textContent = "Look";
+  dropHidden();
+  renderLookForm();
+}
+
+function renderSceneObjects() {
+  const box = $("#scene-objects");
+  box.replaceChildren();
+  for (const o of S.scene.objects) {
+    const b = el("button", { class: o.name === S.scene.current ? "object current" : "object", "data-object": o.name, title: `${o.model} · preset ${o.preset}`, text: o.name });
+    b.addEventListener("click", () => pickObject(o.name));
+    box.append(b);
+  }
+}
+
+function pickObject(name) {
+  const sc = S.scene;
+  const obj = sc.objects.find((o) => o.name === name);
+  sc.looks[name] = sc.looks[name] || structuredClone(obj.look);
+  sc.current = name;
+  S.state.look = sc.looks[name];
+  dropHidden();
+  renderSceneObjects();
+  renderLookForm();
+  $("#look-title").textContent = `Look · ${name} (preset ${obj.preset})`;
+}
+
+// The edits: each object's look as the panel holds it; a field of its own [objects.look]
+// that the panel dropped (its rule no longer holds) goes back to the preset's (null).
+function sceneLooks() {
+  const out = {};
+  for (const [name, look] of Object.entries(S.scene.looks)) {
+    const own = S.scene.objects.find((o) => o.name === name).own;
+    out[name] = { ...look };
+    for (const k of Object.keys(own)) if (!(k in look)) out[name][k] = null;
+  }
+  return out;
+}
+
+function sceneSize() {
+  const box = $("#render-view").getBoundingClientRect();
+  const [w, h] = S.scene.size;
+  const k = Math.min(1, MAX_VIEW_SIDE / Math.max(w, h), box.width / w || 1, box.height / h || 1);
+  return [Math.max(1, Math.round(w * k)), Math.max(1, Math.round(h * k))];
+}
+
+const sceneJob = new Latest(
+  async () => {
+    if (!S.scene) return;
+    const size = sceneSize();
+    const t0 = performance.now();
+    clearErrors("look.");
+    $("#render-message").hidden = false;
+    $("#render-message").textContent = "rendering the scene…";
+    const r = await post("/api/scenes/render", { path: S.scene.path, looks: sceneLooks(), size }, "scene");
+    if (r.status === 409) return;
+    if (!r.ok) {
+      const d = await refusal(r);
+      $("#render-message").textContent = d.error;
+      return;
+    }
+    headerWarnings(r);
+    const url = URL.createObjectURL(await r.blob());
+    const img = $("#render-img");
+    const old = img.src;
+    img.src = url;
+    img.hidden = false;
+    if (old) URL.revokeObjectURL(old);
+    $("#render-message").hidden = true;
+    $("#render-tag").textContent = `tonekit render ${S.scene.path} · ${size[0]}×${size[1]} · ${(performance.now() - t0).toFixed(0)} ms`;
+  },
+  { delay: 120 },
+);
+
+async function saveScene() {
+  const { path, current } = S.scene;
+  const r = await post("/api/scenes/save", { path, looks: sceneLooks() });
+  if (!r.ok) return refusal(r);
+  const d = await r.json();
+  await openScene(d.path, current); // the file as saved: each object's own fields again
+  status(`saved ${d.path} · tonekit render ${d.path} -o scene.png`, "ok");
+}
+
 // --------------------------------------------------------------- presets
 async function loadPresetList(select) {
   S.presets = await getJSON("/api/presets");
@@ -939,7 +1062,13 @@ function wire() {
       textureEdited();
     });
   }
-  $("#preset-select").addEventListener("change", (e) => openPreset(e.target.value));
+  $("#preset-select").addEventListener("change", (e) => {
+    closeScene();
+    openPreset(e.target.value);
+  });
+  $("#scene-select").addEventListener("change", (e) => openScene(e.target.value).catch((err) => status(String(err), "error")));
+  $("#scene-render-btn").addEventListener("click", () => sceneJob.request());
+  $("#scene-save-btn").addEventListener("click", () => saveScene().catch((e) => status(String(e), "error")));
   $("#model").addEventListener("change", (e) => {
     S.state.model = e.target.value;
     S.state.camera = null; // another model: frame it afresh
@@ -1005,11 +1134,14 @@ async function main() {
   if (!info.three) viewMessage("three.js is not installed (tonekit studio installs it with npm on start); the 3D view is off", "error");
   wire();
   await loadPresetList();
-  const wanted = new URLSearchParams(location.search).get("preset") || "shipped:default";
+  await loadSceneList();
+  const query = new URLSearchParams(location.search);
+  const wanted = query.get("preset") || "shipped:default";
   await openPreset(wanted.includes(":") ? wanted : `shipped:${wanted}`);
+  if (query.get("scene")) await openScene(query.get("scene"));
 }
 
 // The page's state and whether work is still on its way, for the browser tests.
-S.settled = () => ![textureJob, reportJob, viewJob].some((job) => job.pending);
+S.settled = () => ![textureJob, reportJob, viewJob, sceneJob].some((job) => job.pending);
 window.tonekitStudio = S;
 main().catch((e) => status(`studio failed to start: ${e}`, "error"));
