@@ -103,8 +103,9 @@ class ExportRequest:
 @max_memory_option
 @quiet_option
 def export(**params):
-    """Export a look, its tone texture and MODEL (or a scene, SCENE.toml: every object
-    with its own look, and its shadows) for three.js, GLSL or Blender.
+    """Export a look, its tone texture and MODEL for three.js, GLSL or Blender.
+
+    MODEL may be a scene file, SCENE.toml: every object with its own look, and its shadows.
 
     Prints what it wrote unless -q.
 
