@@ -324,8 +324,9 @@ async def scenes_list(request: Request):
 async def scene_read(request: Request):
     studio = _studio(request)
     rel = request.path_params["path"]
-    scene = await studio.pool.run(lambda: scenes.open_scene(studio.workspace, rel))
-    described = await studio.pool.run(lambda: scenes.describe(scene))
+    described = await studio.pool.run(
+        lambda: scenes.describe(scenes.open_scene(studio.workspace, rel))
+    )
     return JSONResponse(described, headers={"Cache-Control": "no-store"})
 
 

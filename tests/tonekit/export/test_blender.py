@@ -697,7 +697,7 @@ def test_a_scene_in_cycles_has_each_objects_look_and_matches_tonekit(tmp_path):
     log = _run_blender(out / SCRIPT, "--import", str(out / "model.glb"), "--camera",
                        str(out / "scene.json"), "--render", str(png), "--samples",
                        str(SAMPLES))  # fmt: skip
-    assert "3 node groups" in log, log[-2000:]
+    assert "3 node groups" in log and "3 material(s)" in log, log[-2000:]
     from export_helpers import scene_reference
 
     ref, coverage = scene_reference(loaded)
