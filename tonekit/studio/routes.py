@@ -354,6 +354,28 @@ async def scene_render(request: Request):
     return _png(data, started, notes)
 
 
+async def scene_export(request: Request):
+    studio = _studio(request)
+    ws = studio.workspace
+    body = await _body(request)
+    check_keys(body, SCENE_RENDER_KEYS)
+    studio.three()  # the page cannot load without it: say so before the work
+
+    def work():
+        scene = scenes.open_scene(ws, body.get("path"))
+        spec = scenes.edited(scene, body.get("looks"))
+        size_wh = size(body.get("size"), default=spec.render.size, max_pixels=MAX_RENDER_PIXELS)
+        scenes.check_render_budget(spec, size_wh, max_memory=studio.max_memory)
+        edits = scenes.edits_of(spec, body.get("looks"))
+        return scenes.view_export(
+            spec, workspace=ws, size_wh=size_wh, max_memory=studio.max_memory, edits=edits
+        )
+
+    key, notes = await studio.pool.run(work, channel=_channel(request, "scene-export"))
+    url = f"/exports/{key}/index.html?interactive=1"
+    return JSONResponse({"key": key, "url": url, "warnings": notes})
+
+
 async def scene_save(request: Request):
     studio = _studio(request)
     ws = studio.workspace
@@ -409,6 +431,7 @@ ROUTES = [
     Route("/api/presets/{name:path}", preset_save, methods=["POST"]),
     Route("/api/scenes", scenes_list),
     Route("/api/scenes/render", scene_render, methods=["POST"]),
+    Route("/api/scenes/export", scene_export, methods=["POST"]),
     Route("/api/scenes/save", scene_save, methods=["POST"]),
     Route("/api/scenes/{path:path}", scene_read, methods=["GET"]),
     Route("/three/{path:path}", three_file),

@@ -17,6 +17,8 @@ a file: a bad value is 422 naming ``looks.NAME.FIELD``.
 
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +28,7 @@ from tonekit.io import atomic_path
 from tonekit.renderer.models import collect_warnings
 from tonekit.scenes import OutsideRootError, SceneError, SceneFile
 
+from . import looks
 from .errors import NO_VALUE, ApiError, bad, forbidden, not_found, too_large
 from .jobs import interruptible
 from .textures import png_bytes
@@ -245,22 +248,53 @@ def check_render_budget(spec: SceneFile, size_wh, *, max_memory) -> None:
         raise too_large("size", str(exc)) from None
 
 
-def render_png(renderer, spec: SceneFile, *, size_wh, max_memory, edits: dict):
-    """``(png, warnings)``: tonekit's render of the scene's first frame at ``size_wh``, as
-    ``tonekit render SCENE.toml`` draws it (every object with its own look, its shadows),
-    and what loading its models dropped. Runs in the GL thread."""
+def _loaded(spec: SceneFile, *, size_wh, max_memory, edits: dict):
+    """``(loaded, warnings)``: ``spec``'s models and textures loaded for a view at
+    ``size_wh`` (stopped when the client leaves: pure computation and reads), and what
+    loading its models dropped; a refusal as the API's error."""
     try:
-        # Loading the models and making the textures: stopped when the client leaves.
         with collect_warnings() as notes, interruptible():
             loaded = spec.load(size=size_wh, max_memory=max_memory)
-        frame = loaded.render(renderer)
     except SceneError as exc:
         raise scene_error(exc, edits) from None
     except BudgetError as exc:
         raise too_large("size", str(exc)) from None
     except user_error_types() as exc:
         raise bad(None, str(exc)) from None
+    return loaded, notes
+
+
+def render_png(renderer, spec: SceneFile, *, size_wh, max_memory, edits: dict):
+    """``(png, warnings)``: tonekit's render of the scene's first frame at ``size_wh``, as
+    ``tonekit render SCENE.toml`` draws it (every object with its own look, its shadows),
+    and what loading its models dropped. Runs in the GL thread."""
+    loaded, notes = _loaded(spec, size_wh=size_wh, max_memory=max_memory, edits=edits)
+    try:
+        frame = loaded.render(renderer)
+    except user_error_types() as exc:
+        raise bad(None, str(exc)) from None
     return png_bytes(frame.color), notes
+
+
+def export_key(spec: SceneFile, size_wh) -> str:
+    """A short hash of what the 3D view's export of ``spec`` shows: same scene and edits,
+    same folder."""
+    text = json.dumps(
+        ["scene", str(spec.path), spec.to_data(), list(size_wh)], sort_keys=True, default=str
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def view_export(spec: SceneFile, *, workspace: Workspace, size_wh, max_memory, edits: dict):
+    """``(key, warnings)``: the scene's three.js export for the 3D view in
+    ``.studio/exports/KEY/`` (:func:`tonekit.studio.looks.view_export`: every object with
+    its own material, the shadow passes), made unless it was already. Runs in a worker."""
+    key = export_key(spec, size_wh)
+    if looks.existing_export(workspace=workspace, key=key) is not None:
+        return key, []
+    loaded, notes = _loaded(spec, size_wh=size_wh, max_memory=max_memory, edits=edits)
+    looks.view_export(loaded, workspace=workspace, key=key)
+    return key, notes
 
 
 def save(workspace: Workspace, scene: OpenScene, spec: SceneFile, *, to, overwrite) -> dict:

@@ -221,8 +221,9 @@ shadows = true
 
 def test_open_a_scene_pick_an_object_edit_its_look_render_and_save(chromium, live, workspace):
     """The scene menu opens a scene file of the workspace and lists its objects; picking one
-    puts its look in the Look panel (the same controls); an edit there re-renders the scene
-    with tonekit; Save scene writes the edit into that object's [objects.look]."""
+    puts its look in the Look panel (the same controls); the 3D view is the scene's three.js
+    export; an edit there re-renders the scene with tonekit; Save scene writes the edit into
+    that object's [objects.look]; closing the scene brings the preset's view back."""
     from tonekit.scenes import load_scene_file
 
     (workspace / "scenes").mkdir()
@@ -243,6 +244,12 @@ def test_open_a_scene_pick_an_object_edit_its_look_render_and_save(chromium, liv
     page.wait_for_selector("#render-img:not([hidden])", timeout=60_000)
     page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
     first = page.locator("#render-img").screenshot()
+    # the 3D view is the scene's three.js export: its objects, each with its own part
+    page.wait_for_function(READY, timeout=60_000)
+    parts = page.evaluate(
+        "() => document.querySelector('.view-frame.front').contentWindow.tonekit.look.parts"
+    )
+    assert set(parts) == {"ball", "ground"}, parts
 
     # pick the ground: the Look panel holds its look (its own x_source over its preset's)
     page.click("#scene-objects .object[data-object=ground]")
@@ -265,7 +272,18 @@ def test_open_a_scene_pick_an_object_edit_its_look_render_and_save(chromium, liv
     assert "look" not in raw[1]  # lambert is classic_toon's own: nothing of its own is left
     assert saved.objects[1].preset.look().x_source == "lambert"
     assert "look" not in raw[0]
+    page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
+    page.wait_for_function(READY, timeout=60_000)
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "studio_scene.png"))
+    # no scene: the preset's look on its model again, in the Look panel and the 3D view
+    page.select_option("#scene-select", "")
+    page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
+    page.wait_for_function(READY, timeout=60_000)
+    assert page.locator("#scene-bar").is_hidden()
+    parts = page.evaluate(
+        "() => document.querySelector('.view-frame.front').contentWindow.tonekit.look.parts"
+    )
+    assert set(parts) == {"model"}, parts
     assert errors == [], errors
     page.close()

@@ -187,6 +187,44 @@ def test_an_edited_look_is_rendered_as_tonekit_renders_the_edited_file(client, s
     assert (scene_ws / "scenes" / "two.toml").read_text() == SCENE
 
 
+# --------------------------------------------------------------------- 3D view
+@pytest.fixture
+def three():
+    """three.js in tonekit's cache (installed with npm on first use, as the studio does)."""
+    from tonekit.three_cache import ThreeError, three_dir
+
+    try:
+        return three_dir()
+    except ThreeError as exc:  # no npm on this machine
+        pytest.skip(f"three.js cannot be installed: {exc}")
+
+
+def test_the_3d_view_of_a_scene_is_its_three_js_export(client, scene_ws, three):
+    body = {"path": "scenes/two.toml", "looks": {"ball": {"alpha": "front"}}, "size": [64, 48]}
+    r = client.post("/api/scenes/export", json=body)
+    assert r.status_code == 200, r.text
+    data = r.json()
+    assert data["url"] == f"/exports/{data['key']}/index.html?interactive=1"
+    assert data["warnings"] == []
+    page = client.get(data["url"])
+    assert page.status_code == 200 and '"three": "/three/build/three.module.js"' in page.text
+    look = client.get(f"/exports/{data['key']}/look.json").json()
+    # every object with its own part (look), the edit applied, the shadow pass of the plan
+    assert look["kind"] == "scene"
+    assert [o["name"] for o in look["objects"]] == ["ball", "ground"]
+    assert look["parts"]["ball"]["look"]["alpha"] == "front"
+    assert "shadow0" in {p["name"] for p in look["plan"]["passes"]}  # the key light's
+    assert client.get(f"/exports/{data['key']}/scene.json").json()["size"] == [64, 48]
+    # the same scene and edits: the same folder; another edit: another
+    assert client.post("/api/scenes/export", json=body).json() == data
+    other = {**body, "looks": {"ball": {"alpha": "opaque"}}}
+    assert client.post("/api/scenes/export", json=other).json()["key"] != data["key"]
+    # refused as the render is
+    refusal(client.post("/api/scenes/export", json={"path": "../x.toml"}), 403, "path")
+    bad = {"path": "scenes/two.toml", "looks": {"ball": {"alpha": "x"}}}
+    refusal(client.post("/api/scenes/export", json=bad), 422, "looks.ball.alpha")
+
+
 # -------------------------------------------------------------------------- save
 def test_saving_writes_the_edits_back_and_the_file_loads_as_edited(client, scene_ws):
     edits = {

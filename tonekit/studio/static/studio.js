@@ -613,8 +613,10 @@ function lookChoiceChanged(name, v) {
 
 function lookEdited(rebuild = false) {
   if (rebuild) renderLookForm();
-  if (S.scene) sceneJob.request(); // the Look panel edits a scene object's look
-  else viewJob.request();
+  if (S.scene) {
+    sceneJob.request(); // the Look panel edits a scene object's look
+    sceneViewJob.request();
+  } else viewJob.request();
 }
 
 function renderLookForm() {
@@ -725,7 +727,7 @@ function viewLights() {
 }
 
 function syncFromView() {
-  if (view.reframe) return;
+  if (view.reframe || S.scene) return; // a scene's view has the scene's camera and lights
   const cam = viewCamera();
   if (cam) S.state.camera = cam;
   const lights = viewLights();
@@ -750,6 +752,7 @@ function viewMessage(text, kind = "") {
 
 const viewJob = new Latest(
   async () => {
+    if (S.scene) return sceneViewJob.request(); // the 3D view shows the open scene
     syncFromView();
     const body = { ...lookBody(), size: viewSize(), camera: S.state.camera };
     const r = await post("/api/look/export", body, "export");
@@ -859,6 +862,7 @@ async function openScene(path, pick = null) {
   pickObject(first);
   status(`opened scene ${d.path}: ${d.objects.map((o) => o.name).join(", ")}${d.summary ? " · " + d.summary : ""}`);
   sceneJob.request();
+  sceneViewJob.request();
 }
 
 function closeScene() {
@@ -871,6 +875,10 @@ function closeScene() {
   $("#look-title").textContent = "Look";
   dropHidden();
   renderLookForm();
+  S.state.camera = null; // the preset's view again, framed afresh
+  view.key = null;
+  view.reframe = true;
+  viewJob.request();
 }
 
 function renderSceneObjects() {
@@ -940,6 +948,27 @@ const sceneJob = new Latest(
     $("#render-tag").textContent = `tonekit render ${S.scene.path} · ${size[0]}×${size[1]} · ${(performance.now() - t0).toFixed(0)} ms`;
   },
   { delay: 120 },
+);
+
+// The 3D view of the scene: its three.js export (every object with its own material, the
+// shadow passes), written by the server into .studio/exports like the preset's view.
+const sceneViewJob = new Latest(
+  async () => {
+    if (!S.scene) return;
+    const body = { path: S.scene.path, looks: sceneLooks(), size: viewSize() };
+    const r = await post("/api/scenes/export", body, "scene-export");
+    if (r.status === 409) return;
+    if (!r.ok) {
+      const d = await refusal(r);
+      viewMessage(`the three.js view cannot show this scene: ${d.error}`, "error");
+      return;
+    }
+    const { key, url, warnings } = await r.json();
+    serverWarnings(warnings);
+    if (key !== view.key) await showExport(url);
+    view.key = key;
+  },
+  { delay: 60 },
 );
 
 async function saveScene() {
@@ -1142,6 +1171,6 @@ async function main() {
 }
 
 // The page's state and whether work is still on its way, for the browser tests.
-S.settled = () => ![textureJob, reportJob, viewJob, sceneJob].some((job) => job.pending);
+S.settled = () => ![textureJob, reportJob, viewJob, sceneJob, sceneViewJob].some((job) => job.pending);
 window.tonekitStudio = S;
 main().catch((e) => status(`studio failed to start: ${e}`, "error"));
