@@ -32,7 +32,7 @@ from . import looks
 from .errors import NO_VALUE, ApiError, bad, forbidden, not_found, too_large
 from .jobs import interruptible
 from .textures import png_bytes
-from .workspace import CACHE_DIR, Workspace
+from .workspace import CACHE_DIR, PRESETS_DIR, Workspace
 
 #: Largest scene file the studio reads (a scene is a few KiB).
 MAX_SCENE_BYTES = 1024 * 1024
@@ -307,6 +307,8 @@ def save(workspace: Workspace, scene: OpenScene, spec: SceneFile, *, to, overwri
     if not isinstance(overwrite, bool):
         raise bad("overwrite", f"overwrite: expected true or false, got {overwrite!r}", overwrite)
     dest = scene.path if to is None else scene_path(workspace, to, param="to")
+    if to is not None and dest.is_relative_to(workspace.presets_dir.resolve()):
+        raise bad("to", f"to: {PRESETS_DIR}/ holds the workspace's presets, not scenes", to)
     if dest != scene.path and dest.exists() and not overwrite:
         raise ApiError(
             409,

@@ -315,6 +315,8 @@ def test_saving_out_of_the_workspace_is_403_and_writes_nothing(client, scene_ws,
     assert not (scene_ws / ".studio" / "out.toml").exists()
     r = client.post("/api/scenes/save", json={"path": "scenes/two.toml", "to": "scenes/a.txt"})
     refusal(r, 422, "to")
+    r = client.post("/api/scenes/save", json={"path": "scenes/two.toml", "to": "presets/s.toml"})
+    refusal(r, 422, "to")
     r = client.post("/api/scenes/save", json={"path": "scenes/two.toml", "overwrite": "yes"})
     refusal(r, 422, "overwrite")
 
@@ -339,6 +341,24 @@ def test_a_scene_naming_a_file_outside_the_workspace_is_403(client, scene_ws, tm
         r = client.post(route, json={"path": "scenes/bad.toml"})
         assert refusal(r, 403, f"objects[1].{key}")["value"] == ref
     assert (scene_ws / "scenes" / "bad.toml").read_text() == text
+
+
+def test_a_workspace_preset_whose_texture_file_lies_outside_is_403(client, scene_ws, tmp_path):
+    secret = tmp_path / "secret.png"
+    Image.new("RGBA", (8, 8), (255, 0, 255, 255)).save(secret)
+    preset = GROUND_PRESET.replace(
+        '[texture]\ngenerator = "cel"\nshape = [16, 128]\n[texture.params]\nlevels = 2\n'
+        "shadow = [0.3, 0.25, 0.2]\nlight = [0.85, 0.8, 0.65]\n",
+        f'[texture]\nfile = "{secret}"\n',
+    )
+    assert "secret.png" in preset
+    (scene_ws / "scenes" / "presets" / "ground.toml").write_text(preset)
+    for r in (
+        client.get("/api/scenes/scenes/two.toml"),
+        client.post("/api/scenes/render", json={"path": "scenes/two.toml"}),
+    ):
+        body = refusal(r, 403, "objects[1].preset (texture.file)")
+        assert body["value"] == str(secret)
 
 
 def test_a_model_whose_buffer_lies_outside_is_403_when_rendered(client, scene_ws, tmp_path):
@@ -463,9 +483,12 @@ _body = st.fixed_dictionaries(
     derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@given(route=st.sampled_from(["/api/scenes/render", "/api/scenes/save"]), body=_body)
+@given(
+    route=st.sampled_from(["/api/scenes/render", "/api/scenes/export", "/api/scenes/save"]),
+    body=_body,
+)
 def test_fuzzed_scene_requests_never_get_a_5xx(client, scene_ws, route, body):
-    if route.endswith("render") and body.get("size") is None:
+    if not route.endswith("save") and body.get("size") is None:
         body["size"] = [16, 12]  # small renders keep each example cheap
     text = json.dumps(body, allow_nan=True).encode("utf-8", "surrogatepass")
     r = client.post(route, content=text, headers=JSON)
