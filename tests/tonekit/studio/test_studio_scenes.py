@@ -393,6 +393,8 @@ def test_a_model_whose_buffer_lies_outside_is_403_when_rendered(client, scene_ws
         ({"ball": {"samples": 3}}, 422, "looks.ball.samples"),
         ({"ball": {"samples": "many"}}, 422, "looks.ball.samples"),
         ({"ball": {"no_such_field": 1}}, 422, "looks.ball.no_such_field"),
+        ({"ball": {"shape_amount": 0.5}}, 422, "looks.ball.shape_amount"),  # a Look rule
+        ({"ball": {"pattern_scale": 2.0}}, 422, "looks.ball.pattern_scale"),  # another
         ({"ground": {"outline": {"width": -2}}}, 422, "looks.ground.outline.width"),
         ({"ground": {"params": {"nope": 1}}}, 422, "looks.ground.params.nope"),
         ({"ground": {"background": [2, 0, 0]}}, 422, "looks.ground.background"),
