@@ -250,6 +250,9 @@ def test_open_a_scene_pick_an_object_edit_its_look_render_and_save(chromium, liv
         "() => document.querySelector('.view-frame.front').contentWindow.tonekit.look.parts"
     )
     assert set(parts) == {"ball", "ground"}, parts
+    # the preset's texture panel and model menu are set aside while the scene is open
+    assert "off" in page.get_attribute("#texture-panel", "class")
+    assert page.locator("#model").is_disabled()
 
     # pick the ground: the Look panel holds its look (its own x_source over its preset's)
     page.click("#scene-objects .object[data-object=ground]")
@@ -281,6 +284,7 @@ def test_open_a_scene_pick_an_object_edit_its_look_render_and_save(chromium, liv
     page.wait_for_function("() => window.tonekitStudio.settled()", timeout=60_000)
     page.wait_for_function(READY, timeout=60_000)
     assert page.locator("#scene-bar").is_hidden()
+    assert "off" not in page.get_attribute("#texture-panel", "class")
     parts = page.evaluate(
         "() => document.querySelector('.view-frame.front').contentWindow.tonekit.look.parts"
     )

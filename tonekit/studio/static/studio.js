@@ -857,12 +857,24 @@ async function openScene(path, pick = null) {
   S.scene = { path: d.path, objects: d.objects, size: d.size, looks: {}, current: null, presetLook };
   $("#scene-select").value = d.path;
   $("#scene-bar").hidden = false;
+  sceneMode(true);
   $("#scene-title").textContent = `Scene · ${d.path}`;
   const first = d.objects.some((o) => o.name === pick) ? pick : d.objects[0].name;
   pickObject(first);
   status(`opened scene ${d.path}: ${d.objects.map((o) => o.name).join(", ")}${d.summary ? " · " + d.summary : ""}`);
   sceneJob.request();
   sceneViewJob.request();
+}
+
+// While a scene is open the views show it, and the texture panel (the preset's texture, not
+// a scene object's: that is its preset's) and the model menu are set aside.
+function sceneMode(on) {
+  for (const id of ["#texture-panel", "#preview-card", "#qa-card"]) $(id).classList.toggle("off", on);
+  $("#texture-panel").title = on ? "a scene object's texture is its preset's: the scene file's objects name their presets" : "";
+  $("#model").disabled = on;
+  $("#reset-view").disabled = on;
+  $("#render-btn").disabled = on;
+  $("#view-title").textContent = on ? "Scene" : "Look on a model";
 }
 
 function closeScene() {
@@ -872,6 +884,7 @@ function closeScene() {
   $("#scene-select").value = "";
   $("#scene-objects").replaceChildren();
   $("#scene-bar").hidden = true;
+  sceneMode(false);
   $("#look-title").textContent = "Look";
   dropHidden();
   renderLookForm();
