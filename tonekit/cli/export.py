@@ -1,13 +1,18 @@
-"""``tonekit export``: a look out of tonekit, for three.js, plain GLSL or Blender.
+"""``tonekit export``: a look, or a scene, out of tonekit, for three.js, plain GLSL or Blender.
 
 The look comes from a preset overridden by the same options as ``tonekit render``, seen
 in the same scene (model, size, camera, lights, the same default framing), so the export
-draws the frame ``tonekit render`` draws with the same options. See
-:mod:`tonekit.export` for what the folder holds.
+draws the frame ``tonekit render`` draws with the same options. A positional ``.toml`` is
+a scene file, with the rules of ``tonekit render SCENE.toml``: its objects keep their own
+looks (``--preset`` and the options that set one look or texture are refused), and what a
+scene has once (``--size``, the camera options, ``--light``, ``--background``,
+``--samples``, the outline options, ``--time``) overrides it. See :mod:`tonekit.export`
+for what the folder holds.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -16,12 +21,16 @@ import click
 
 from tonekit import budget
 from tonekit.export import TARGET_NAMES, ExportError, check_export_dest, export_scene
-from tonekit.renderer.look import FIELD
 
 from ._common import OneLineCommand
+from ._export_errors import option_for
 from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, preset_options, resolve_preset
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
+
+#: The module that exports a scene file (SCENE.toml; it reads render's scene rules,
+#: tonekit.cli.render_scene), imported only for one, as ``render`` does.
+_SCENE_FILE = "tonekit.cli.export_scene"
 
 
 @dataclass(frozen=True)
@@ -51,13 +60,10 @@ class ExportRequest:
             max_memory=params["max_memory"],
         )
 
-
-def _option_for(key: str) -> str:
-    """The option that sets an export error's key (``look.alpha`` -> ``--alpha``)."""
-    name = key.removeprefix("look.")
-    if key.startswith("look.") and name in FIELD and FIELD[name].option:
-        return FIELD[name].option
-    return key
+    @property
+    def is_scene_file(self) -> bool:
+        """MODEL is a scene file (``SCENE.toml``): several objects, each with its own look."""
+        return self.scene.model is not None and self.scene.model.lower().endswith(".toml")
 
 
 @click.command(cls=OneLineCommand)
@@ -99,6 +105,8 @@ def _option_for(key: str) -> str:
 def export(**params):
     """Export a look, its tone texture and MODEL for three.js, GLSL or Blender.
 
+    MODEL may be a scene file, SCENE.toml: every object with its own look, and its shadows.
+
     Prints what it wrote unless -q.
 
     \b
@@ -106,10 +114,14 @@ def export(**params):
       tonekit export builtin:spot --preset classic_toon --target threejs -o toon-web
       tonekit export --preset xtoon_lod --target glsl -o lod-glsl
       tonekit export --preset hologram --target threejs --bundle-three -o holo
+      tonekit export scene.toml --target threejs -o scene-web
     """
     p = Params(params)
     req = ExportRequest.from_params(p)
     p.check_all_read()
+    if req.is_scene_file:
+        importlib.import_module(_SCENE_FILE).export_scene_file_cli(req)
+        return
     run_export(req)
 
 
@@ -145,7 +157,7 @@ def run_export(req: ExportRequest) -> None:
             bundle_three=req.bundle_three,
         )
     except ExportError as exc:
-        raise click.ClickException(f"{_option_for(exc.key)}: {exc.reason}") from None
+        raise click.ClickException(f"{option_for(exc.key)}: {exc.reason}") from None
     if not req.quiet:
         w, h = scene.size
         click.echo(f"wrote {dest}/ ({req.target}, {w}x{h}, preset {chosen.name})")

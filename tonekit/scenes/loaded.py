@@ -21,10 +21,10 @@ from tonekit import budget
 from tonekit.core.params import unknown
 from tonekit.errors import TonekitError
 from tonekit.renderer import Drawable, Mesh, load_model, model_bounds
-from tonekit.renderer.models import ModelError
+from tonekit.renderer.models import ModelError, ModelPathError
 from tonekit.scene import CameraOptionError, frame_camera
 
-from .errors import SceneError
+from .errors import OutsideRootError, SceneError
 
 if TYPE_CHECKING:  # annotations only: the scene file's own load() imports this module
     from .scenefile import SceneFile, SceneObject
@@ -207,8 +207,13 @@ def load_scene(
         if key not in models:
             try:
                 models[key] = tuple(
-                    load_model(obj.model, check_memory=check, **obj.model_options())
+                    load_model(obj.model, check_memory=check, root=spec.root, **obj.model_options())
                 )
+            except ModelPathError as exc:  # a file the model names outside the scene's root
+                at = f"objects[{obj.index}].model"
+                raise OutsideRootError(
+                    f"{where}: {at}: {exc}", key=at, path=str(exc.path), resolved=exc.path
+                ) from None
             except ModelError as exc:
                 raise SceneError(
                     f"{where}: objects[{obj.index}].model: {exc}", key=f"objects[{obj.index}].model"
