@@ -181,7 +181,9 @@ function perspective(tanHalf, n, f) {
   ];
 }
 
-const filterReach = (softness) => softness + 1;
+// Texels the filter compares beyond the point: half its step (a 2 x 2 grid) and the
+// bilinear footprint (renderer/rules.py _filter_reach).
+const filterReach = (softness) => 0.5 * softness + 1;
 const softnessOf = (light) => light.shadow_softness ?? 1;
 
 function directionalShadow(light, bounds, size) {
@@ -651,11 +653,13 @@ export class TonekitLook {
 
   // The world bounds ([min, max]) of meshes, as tonekit's: every vertex in world space
   // (recomputed when a mesh moves). Default every mesh the look is on; a part's name: its.
-  bounds(part = null) {
+  // keep(mesh): only the meshes it accepts.
+  bounds(part = null, keep = null) {
     const THREE = this.THREE;
     const box = new THREE.Box3();
     for (const mesh of this.meshes) {
       if (part !== null && mesh.userData.tonekitPart !== part) continue;
+      if (keep !== null && !keep(mesh)) continue;
       mesh.updateWorldMatrix(true, false);
       const key = mesh.matrixWorld.elements.join(",") + mesh.geometry.uuid;
       if (mesh.userData.tonekitBoundsKey !== key) {
@@ -739,7 +743,13 @@ export class TonekitLook {
     const size = renderer.getDrawingBufferSize(new THREE.Vector2());
     const ctx = frameContext(THREE, camera, this.bounds(), this.lights, this.time, [size.x, size.y]);
     const objects = {};
-    if (this.data.kind === "scene") for (const part of this.parts) objects[part] = this.bounds(part);
+    if (this.data.kind === "scene") {
+      for (const part of this.parts) objects[part] = this.bounds(part);
+      // the shadow views are fitted to what casts (all of it, if nothing does), as tonekit's
+      objects.casters = this.meshes.some((m) => m.userData.tonekitCasts)
+        ? this.bounds(null, (m) => m.userData.tonekitCasts)
+        : this.bounds();
+    }
     const results = evaluateRules(this.plan, ctx, objects);
     this.lastContext = ctx;
     this.lastResults = results;
