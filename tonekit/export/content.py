@@ -247,7 +247,8 @@ def _scene_content(loaded) -> Content:
         part_bounds[first.name] = model_bounds([m for d in group for m in d.meshes]).astype(
             np.float64
         )
-    slots = _plan.shadow_slots(lights, frame.shadow_map_size)
+    # the scene's own map side (automatic: from its [render] size, as tonekit render's)
+    slots = _plan.shadow_slots(lights, frame.shadow_map_side(loaded.size))
     plan = _plan.scene_plan(plan_parts, frame, aovs=False, export=True, shadows=slots)
     objects = []
     for obj in loaded.objects:
