@@ -57,7 +57,33 @@ class Interrupted(click.ClickException):
         super().__init__("interrupted")
 
 
-def _one_line(exc: click.UsageError) -> UsageLine:
+def bad_input(option: str, value, why: str) -> click.ClickException:
+    """What ``option`` names cannot be used (a missing or broken file): exit status 1,
+    ``Invalid value for OPTION: 'VALUE': WHY`` (worded like a usage error's line)."""
+    return click.ClickException(f"Invalid value for {option}: {value!r}: {why}")
+
+
+def _option_names(ctx: click.Context | None) -> list[str]:
+    command = ctx.command if ctx is not None else None
+    if command is None:
+        return []
+    names = [n for p in command.get_params(ctx) for n in (*p.opts, *p.secondary_opts)]
+    return [n for n in names if n.startswith("-")]
+
+
+def _one_line(exc: click.UsageError) -> click.ClickException:
+    """The one line of a usage error, with the exit status of the rule (README, "Exit
+    status"): 2 for the command line itself; 1 where click's check was of a file (a
+    ``click.Path`` the filesystem refuses: missing, a folder, unreadable)."""
+    if isinstance(exc, click.BadParameter) and isinstance(
+        getattr(exc.param, "type", None), click.Path
+    ):
+        return click.ClickException(exc.format_message())
+    if isinstance(exc, click.NoSuchOption):  # "did you mean" from the one helper
+        from tonekit.core.params import unknown
+
+        names = _option_names(exc.ctx)
+        return UsageLine(unknown("option", exc.option_name, names, listed=False))
     return UsageLine(exc.format_message())
 
 
@@ -86,7 +112,8 @@ class OneLineCommand(_OneLineMixin, click.Command):
 
 
 class OneLineGroup(_OneLineMixin, click.Group):
-    """A group whose own errors and its sub-commands' are one line each.
+    """A group whose own errors and its sub-commands' are one line each; an unknown
+    sub-command gets the closest names ("did you mean").
 
     Sub-commands it creates with ``@group.command()`` are :class:`OneLineCommand`,
     and sub-groups made with ``@group.group()`` are :class:`OneLineGroup`.
@@ -94,6 +121,21 @@ class OneLineGroup(_OneLineMixin, click.Group):
 
     command_class = OneLineCommand
     group_class = type  # sub-groups are of the same class as their parent
+    #: What the sub-commands are, in an unknown one's message.
+    unknown_what = "command"
+
+    def resolve_command(self, ctx, args):
+        name = args[0] if args else None
+        if (
+            name
+            and not name.startswith("-")
+            and not ctx.resilient_parsing  # shell completion: no errors
+            and self.get_command(ctx, name) is None
+        ):
+            from tonekit.core.params import unknown
+
+            raise click.UsageError(unknown(self.unknown_what, name, self.list_commands(ctx)), ctx)
+        return super().resolve_command(ctx, args)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

@@ -17,9 +17,11 @@ from typing import Any
 
 import click
 
+from tonekit.core.params import unknown
 from tonekit.renderer.look import FIELD, LOOK_FIELDS, OUTLINE_FIELD, OUTLINE_FIELDS, Field
 from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
 
+from ._names import Choice
 from ._options import DescriptorType, split_assignment
 
 
@@ -41,9 +43,7 @@ def _params_help() -> str:
 def _option(f: Field, dest: str):
     help_ = f.describe() + ". Default: the preset's."
     if f.kind == "choice":
-        return click.option(
-            f.option, dest, type=click.Choice(f.choice_names), default=None, help=help_
-        )
+        return click.option(f.option, dest, type=Choice(f.choice_names), default=None, help=help_)
     if f.kind in ("bool", "table"):  # table: the outline, on or off
         flag = f.option[2:]
         return click.option(f"{f.option}/--no-{flag}", dest, default=None, help=help_)
@@ -127,6 +127,19 @@ _PARAMS_FIELD = next(f for f in LOOK_FIELDS if f.kind == "free")
 
 #: Parameters that belong to a shape, not to a detail source.
 _SHAPE_PARAMS = frozenset(p.name for s in SHAPE_TABLE for p in s.params)
+#: Every name ``--param`` takes, whatever the source (in table order, each once).
+_PARAM_NAMES = tuple(
+    dict.fromkeys(p.name for s in (*DETAIL_SOURCE_TABLE, *SHAPE_TABLE) for p in s.params)
+)
+
+
+def _param_key(text: str, option: str) -> tuple[str, str]:
+    """``--param KEY=VALUE`` -> (KEY, VALUE); a KEY no source has is a usage error with the
+    closest names (one the chosen source lacks is refused with the look, naming its own)."""
+    key, value = split_assignment(text, option)
+    if key not in _PARAM_NAMES:
+        raise click.BadParameter(unknown("parameter", key, _PARAM_NAMES), param_hint=option)
+    return key, value
 
 
 def _restart_params(changes: dict, preset_look) -> dict:
@@ -158,7 +171,7 @@ def look_changes(look: LookOptions, *, preset_outline, preset_look=None) -> tupl
     origin: dict = {}
     param_option = _PARAMS_FIELD.option
     for text in look.params:
-        key, value = split_assignment(text, param_option)
+        key, value = _param_key(text, param_option)
         changes[f"look.params.{key}"] = _param_value(value)
         origin[f"look.params.{key}"] = param_option
     for name, raw in look.fields.items():

@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from typing import Any
 
 import click
 
 from tonekit import budget
 from tonekit.core.params import Param, ParamError
+from tonekit.errors import BudgetError
 
 from ._common import QUIET_ENV
 
@@ -169,12 +171,40 @@ def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
 
 def parse_generator_sets(gen, assignments, option: str = "--set") -> dict:
     """Parse repeated ``--set key=value`` through a schema with ``param(name)``: a
-    generator's, or its tonal art map's (``tonekit.generators.get(name).tam``)."""
+    generator's, or its tonal art map's (``tonekit.generators.get(name).tam``).
+
+    An unknown key (with the closest ones) or a refused value is a usage error naming
+    ``option``: it is the command line that is wrong."""
     params = {}
     for text in assignments:
         key, value = split_assignment(text, option)
-        params[key] = gen.param(key).parse(value)
+        with refused_as_usage(option):
+            params[key] = gen.param(key).parse(value)
     return params
+
+
+@contextmanager
+def refused_as_usage(option: str) -> Iterator[None]:
+    """A parameter descriptor's refusal (:class:`~tonekit.core.params.ParamError`) of a
+    value typed for ``option``, as the usage error (exit status 2) naming the option."""
+    try:
+        yield
+    except ParamError as exc:
+        raise click.BadParameter(str(exc), param_hint=option) from None
+
+
+class MemorySize(click.ParamType):
+    """``--max-memory``: a size such as ``8G`` or ``512M`` (:func:`tonekit.budget.parse_bytes`),
+    kept as typed; a malformed size is a usage error."""
+
+    name = "SIZE"
+
+    def convert(self, value, param, ctx):
+        try:
+            budget.parse_bytes(value)
+        except BudgetError as exc:
+            self.fail(str(exc).removeprefix("--max-memory: "), param, ctx)
+        return value
 
 
 #: ``--passes``: the channel map of a passes file (``tonekit shade``, ``analyze --aov``).
@@ -202,7 +232,7 @@ quiet_option = click.option(
 max_memory_option = click.option(
     "--max-memory",
     "max_memory",
-    metavar="SIZE",
+    type=MemorySize(),
     default=None,
     help="Memory budget for the work, e.g. 8G or 512M; refused before allocating when over "
     f"(default: ${budget.ENV_VAR}, else {budget.format_bytes(budget.DEFAULT_MAX_MEMORY)}).",

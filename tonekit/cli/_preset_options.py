@@ -20,10 +20,11 @@ from typing import Any
 import click
 
 from tonekit import generators
-from tonekit.core.params import unknown
 from tonekit.presets import PresetError, load_preset
 
+from ._common import bad_input
 from ._look_options import LookOptions, look_changes, look_options
+from ._names import GENERATOR, PRESET, Choice
 from ._options import SIZE, parse_generator_sets
 
 #: The preset a command starts from when none is named.
@@ -152,16 +153,11 @@ def texture_changes(texture: TextureOptions, preset, *, tam: bool = False) -> tu
             raise bad_value("--texture-frames", t.frames, "applies to --generator, not --texture")
         path = Path(t.file)
         if not path.is_file():
-            raise bad_value("--texture", t.file, "no such file")
+            raise bad_input("--texture", t.file, "no such file")
         # The preset's generator, its parameters and frame count belong to its own texture.
         changes.update({"texture.generator": {}, "texture.params": {}, "texture.frames": {}})
         changes["texture.file"] = str(path.resolve())
-    if t.generator is not None:
-        if t.generator not in generators.names():
-            raise click.BadParameter(
-                unknown("generator", t.generator, generators.names()),
-                param_hint="--generator",
-            )
+    if t.generator is not None:  # a known name: --generator's type checked it
         changes.update({"texture.file": {}, "texture.params": {}, "texture.frames": {}})
         changes["texture.generator"] = t.generator
     name = t.generator or (None if t.file else preset.texture["generator"])
@@ -244,8 +240,8 @@ def preset_options(func):
     options = [
         click.option(
             "--preset",
+            type=PRESET,
             default=None,
-            metavar="NAME|FILE",
             help=f"Start from an effect preset (tonekit presets list; default "
             f"{DEFAULT_PRESET!r}); every option given here overrides it.",
         ),
@@ -257,12 +253,15 @@ def preset_options(func):
         ),
         click.option(
             "--detail-at",
-            type=click.Choice(["top", "bottom"]),
+            type=Choice(["top", "bottom"]),
             default=None,
             help="Where the --texture file keeps full detail (default top).",
         ),
         click.option(
-            "--generator", default=None, help="Tone texture generator (tonekit texture list)."
+            "--generator",
+            type=GENERATOR,
+            default=None,
+            help="Tone texture generator (tonekit texture list).",
         ),
         click.option(
             "--set",

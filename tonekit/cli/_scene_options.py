@@ -21,6 +21,7 @@ from tonekit.camera_options import CAMERA_OPTION, FRAMING, CameraOptionError
 from tonekit.errors import ImageIOError
 from tonekit.scene import Scene, load_scene
 
+from ._names import Choice
 from ._options import SIZE, DescriptorType
 
 
@@ -115,7 +116,7 @@ def scene_options(func=None, *, target_flags=("--target", "--camera-target")):
     options = [
         click.option(
             "--up-axis",
-            type=click.Choice(["y", "z"]),
+            type=Choice(["y", "z"]),
             default=None,
             help="The model file's up axis (z for CAD, STL and Blender exports; default y).",
         ),

@@ -23,6 +23,7 @@ from tonekit.outputs import Outputs
 from tonekit.passes import PassesError, camera_from_json, read_passes
 
 from ._common import OneLineCommand, option_errors
+from ._names import Choice
 from ._options import PASSES_MAP_OPTION
 
 #: Exit status of ``--strict`` when a required property of the texture does not hold
@@ -158,7 +159,7 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
 )
 @click.option(
     "--detail-at",
-    type=click.Choice(["top", "bottom"]),
+    type=Choice(["top", "bottom"]),
     default="top",
     show_default=True,
     help="With --texture: the row holding full detail (jot-lib textures: bottom).",
@@ -166,7 +167,7 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
 @click.option(
     "--mask",
     "mask_kind",
-    type=click.Choice(_MASKS),
+    type=Choice(_MASKS),
     default="auto",
     show_default=True,
     help="Pixels to measure: the coverage AOV, alpha > 0, or all (auto: coverage if given, "
@@ -185,7 +186,7 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
 )
 @click.option(
     "--tileable",
-    type=click.Choice(["x", "y", "xy"]),
+    type=Choice(["x", "y", "xy"]),
     default=None,
     help="With --texture: the pattern should tile along these axes (then the seam verdicts "
     "are required).",

@@ -19,6 +19,7 @@ from tonekit.export import TARGET_NAMES, ExportError, check_export_dest, export_
 from tonekit.renderer.look import FIELD
 
 from ._common import OneLineCommand
+from ._names import MODEL, Choice
 from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, preset_options, resolve_preset
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
@@ -61,11 +62,11 @@ def _option_for(key: str) -> str:
 
 
 @click.command(cls=OneLineCommand)
-@click.argument("model", metavar="[MODEL|builtin:NAME]", required=False)
+@click.argument("model", metavar="[MODEL|builtin:NAME]", type=MODEL, required=False)
 @click.option(
     "--target",
     "export_target",
-    type=click.Choice(TARGET_NAMES),
+    type=Choice(TARGET_NAMES),
     required=True,
     help="What to export for: a three.js page and module, plain GLSL 330 + ES 3.00 "
     "shaders, or a Blender script that builds the node group.",

@@ -11,6 +11,7 @@ from rich.table import Table
 from tonekit.presets import PresetError, load_preset, preset_names, resolved_toml
 
 from ._common import OneLineGroup
+from ._names import PRESET
 
 
 @click.group(name="presets", cls=OneLineGroup)
@@ -46,7 +47,7 @@ def list_command(as_json):
 
 
 @presets.command(name="show")
-@click.argument("name")
+@click.argument("name", type=PRESET)
 @click.option(
     "--resolved",
     is_flag=True,

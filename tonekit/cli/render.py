@@ -28,6 +28,7 @@ from tonekit.passes import camera_to_attributes
 from tonekit.progress import track
 
 from ._common import OneLineCommand
+from ._names import MODEL
 from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
@@ -76,7 +77,7 @@ class RenderRequest:
 
 
 @click.command(cls=OneLineCommand)
-@click.argument("model", metavar="[MODEL|builtin:NAME]", required=False)
+@click.argument("model", metavar="[MODEL|builtin:NAME]", type=MODEL, required=False)
 @click.option(
     "-o",
     "--output",

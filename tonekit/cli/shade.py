@@ -28,6 +28,7 @@ from tonekit.outputs import clean_leftovers
 from tonekit.shading import ShadeJob, run_jobs
 
 from ._common import OneLineCommand
+from ._names import Choice
 from ._options import PASSES_MAP_OPTION, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
 from ._scene_options import camera_options, given_camera, light_option
@@ -124,7 +125,7 @@ class ShadeRequest:
 )
 @click.option(
     "--space",
-    type=click.Choice(["world", "camera"]),
+    type=Choice(["world", "camera"]),
     default=None,
     help="Space of the normal and position passes (default: the channel map's).",
 )
@@ -140,7 +141,7 @@ class ShadeRequest:
 @light_option("A light in the passes' world space (dir: toward the light); repeatable.")
 @click.option(
     "--light-space",
-    type=click.Choice(["world", "view"]),
+    type=Choice(["world", "view"]),
     default="world",
     show_default=True,
     help="Space of the --light vectors: the passes' world, or the camera's view axes (x right, "

@@ -22,17 +22,18 @@ from rich.console import Console
 from rich.table import Table
 
 from tonekit import budget, generators, io
-from tonekit.core.params import unknown
 from tonekit.outputs import Outputs
 from tonekit.progress import enabled as progress_enabled
 from tonekit.progress import progress
 
 from ._common import OneLineCommand, OneLineGroup, option_errors
+from ._names import Choice
 from ._options import (
     SIZE,
     max_memory_option,
     parse_generator_sets,
     quiet_option,
+    refused_as_usage,
     split_assignment,
 )
 from ._texture_options import (
@@ -55,34 +56,33 @@ def parse_tam_sets(gen, assignments, option: str = "--set") -> dict:
     for text in assignments:
         key, value = split_assignment(text, option)
         if key == "levels":
-            raise click.ClickException(
-                f"{option}: a TAM's levels are set with --tam L, not {text!r}"
-            )
-        params[key] = gen.tam.param(key, owner=f"{gen.name} TAM").parse(value)
+            raise click.UsageError(f"{option}: a TAM's levels are set with --tam L, not {text!r}")
+        with refused_as_usage(option):
+            params[key] = gen.tam.param(key, owner=f"{gen.name} TAM").parse(value)
     return params
 
 
-def _option_error(option: str, reason: str) -> click.ClickException:
-    """A descriptor's refusal of an option's value, as the one-line CLI error."""
-    return click.ClickException(f"{option}: {reason}")
+def _option_error(option: str, reason: str) -> click.UsageError:
+    """A descriptor's refusal of an option's value, as the one-line usage error."""
+    return click.UsageError(f"{option}: {reason}")
 
 
 def _check_tam_options(name: str, tam, detail_rows, frames, output) -> None:
     """One-line usage errors for ``--tam`` / ``--detail-rows`` before any work."""
     if tam is None:
         if detail_rows is not None:
-            raise click.ClickException("--detail-rows: applies to a TAM only; add --tam L")
+            raise click.UsageError("--detail-rows: applies to a TAM only; add --tam L")
         return
     if generators.get(name).tam is None:
-        raise click.ClickException(
+        raise click.UsageError(
             f"--tam: generator {name!r} makes no TAM; generators with a TAM: "
             f"{', '.join(generators.tam_names())}"
         )
     generators.TAM_LEVELS.check(tam, where="--tam", error=_option_error)
     if frames is not None:
-        raise click.ClickException("--frames: a TAM is not animated; drop --frames or --tam")
+        raise click.UsageError("--frames: a TAM is not animated; drop --frames or --tam")
     if Path(output).suffix.lower() not in io.TAM_EXTENSIONS:
-        raise click.ClickException(
+        raise click.UsageError(
             f"-o/--output: a TAM (--tam) is written as {', '.join(tam_extensions())} "
             f"(one subimage a level), got '{output}'"
         )
@@ -184,13 +184,13 @@ def _generator_command(name: str) -> click.Command:
     )
     @click.option(
         "--bit-depth",
-        type=click.Choice(["8", "16", "half", "float"]),
+        type=Choice(["8", "16", "half", "float"]),
         default=None,
         help="Storage depth (format default when omitted).",
     )
     @click.option(
         "--detail-at",
-        type=click.Choice(["top", "bottom"]),
+        type=Choice(["top", "bottom"]),
         default="top",
         show_default=True,
         help="Row of the file that holds full detail: top (tonekit, the paper's Fig. 2) or "
@@ -233,7 +233,7 @@ def _generator_command(name: str) -> click.Command:
         params = parse_generator_sets(gen, sets)
         if frames is not None and not gen.animated:
             animated = ", ".join(g.name for g in generators.all_generators() if g.animated)
-            raise click.ClickException(
+            raise click.UsageError(
                 f"--frames: generator {name!r} is not animated; animated generators: {animated}"
             )
         w, h = size
@@ -325,12 +325,7 @@ class _TextureGroup(OneLineGroup):
             return _generator_command(name)
         return None
 
-    def resolve_command(self, ctx, args):
-        name = args[0] if args else None
-        if name and not name.startswith("-") and self.get_command(ctx, name) is None:
-            valid = list(_RESERVED) + generators.names()
-            raise click.UsageError(unknown("generator or command", name, valid), ctx)
-        return super().resolve_command(ctx, args)
+    unknown_what = "generator or command"
 
 
 @click.group(cls=_TextureGroup)

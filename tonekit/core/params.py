@@ -147,18 +147,28 @@ def closest(name: str, valid: Iterable) -> str | None:
     return best[0] if best else None
 
 
-def unknown(what: str, name, valid: Iterable, *, owner: str = "") -> str:
+def unknown(
+    what: str, name, valid: Iterable, *, owner: str = "", prefix: str = "", listed: bool = True
+) -> str:
     """``unknown key 'detial'; did you mean 'detail_source'? (valid: ...)``.
 
     ``valid`` is listed in the order given; ``owner`` follows the name
-    (``unknown parameter 'level' for generator 'cel'``).
+    (``unknown parameter 'level' for generator 'cel'``). ``prefix`` is written before every
+    valid name and is not compared (``builtin:`` of a model); without ``listed`` the
+    valid names are not listed (a command's options: ``--help`` lists them).
+
+    >>> unknown("model", "builtin:spto", ["spot", "ant"], prefix="builtin:")
+    "unknown model 'builtin:spto'; did you mean 'builtin:spot'? (valid: builtin:spot, builtin:ant)"
     """
     valid = [str(v) for v in valid]
     msg = f"unknown {what} {name!r}" + (f" {owner}" if owner else "")
-    near = closest(name, valid) if isinstance(name, str) else None
+    bare = name.removeprefix(prefix) if isinstance(name, str) else None
+    near = closest(bare, valid) if bare is not None else None
     if near is not None:
-        msg += f"; did you mean {near!r}?"
-    return msg + f" (valid: {', '.join(valid) or 'none'})"
+        msg += f"; did you mean {prefix + near!r}?"
+    if not listed:
+        return msg
+    return msg + f" (valid: {', '.join(prefix + v for v in valid) or 'none'})"
 
 
 # --------------------------------------------------------------- value checks
