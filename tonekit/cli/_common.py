@@ -33,6 +33,7 @@ from contextlib import contextmanager
 
 import click
 
+from tonekit.core.params import unknown
 from tonekit.errors import user_error_types
 
 #: Environment variable that silences every progress bar (see :mod:`tonekit.progress`).
@@ -80,8 +81,6 @@ def _one_line(exc: click.UsageError) -> click.ClickException:
     ):
         return click.ClickException(exc.format_message())
     if isinstance(exc, click.NoSuchOption):  # "did you mean" from the one helper
-        from tonekit.core.params import unknown
-
         names = _option_names(exc.ctx)
         return UsageLine(unknown("option", exc.option_name, names, listed=False))
     return UsageLine(exc.format_message())
@@ -132,8 +131,6 @@ class OneLineGroup(_OneLineMixin, click.Group):
             and not ctx.resilient_parsing  # shell completion: no errors
             and self.get_command(ctx, name) is None
         ):
-            from tonekit.core.params import unknown
-
             raise click.UsageError(unknown(self.unknown_what, name, self.list_commands(ctx)), ctx)
         return super().resolve_command(ctx, args)
 

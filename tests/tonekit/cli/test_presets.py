@@ -64,7 +64,7 @@ def test_show_a_file(tmp_path):
 
 def test_show_unknown_is_one_line_error():
     res = run("presets", "show", "hologramm")
-    assert res.exit_code == 1
+    assert res.exit_code == 2  # an unknown name on the command line: usage
     assert "did you mean 'hologram'" in res.output
     assert "Traceback" not in res.output
 

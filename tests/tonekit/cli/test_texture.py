@@ -88,7 +88,7 @@ def test_sheet(run, tmp_path):
         (["texture", "cel"], "Missing option '-o' / '--output'"),
         (["texture", "sheet", "-o", "x.bmp2"], "-o/--output: cannot write 'x.bmp2'"),
         (["texture", "noise", "--frames", "100000", "-o", "x.gif"], "--max-memory"),
-        (["texture", "cel", "--max-memory", "lots", "-o", "x.png"], "--max-memory: expected"),
+        (["texture", "cel", "--max-memory", "lots", "-o", "x.png"], "--max-memory': expected"),
         (["texture", "cel", "--size", "512x512", "--max-memory", "1M", "-o", "x.png"], "4.0 MiB"),
         (["texture", "sheet", "--max-memory", "1M", "-o", "x.png"], "contact sheet of"),
     ],
