@@ -10,7 +10,11 @@ taken between medians of the same run:
 - ``tonekit --version`` and ``tonekit --help`` against ``python -c "import numpy, click"``;
 - ``tonekit render builtin:sphere --size 64x64 -o OUT.png`` (the default preset) against a
   bare moderngl EGL context, ``python -c "import moderngl;
-  moderngl.create_standalone_context(backend='egl')"``.
+  moderngl.create_standalone_context(backend='egl')"``;
+- shell completion (what bash runs on TAB, ``_TONEKIT_COMPLETE=bash_complete``): the
+  command names (``tonekit <TAB>``) against ``python -c "import numpy, click"``, and the
+  preset names (``tonekit render --preset <TAB>``) against ``tonekit render --help``, which
+  imports the same command.
 
 The package is byte-compiled first (as ``pip install`` leaves it), so that no run pays
 for compiling tonekit's sources, whatever ``PYTHONDONTWRITEBYTECODE`` says.
@@ -19,7 +23,8 @@ for compiling tonekit's sources, whatever ``PYTHONDONTWRITEBYTECODE`` says.
 (``python -X importtime``, cumulative microseconds), which is where start-up goes.
 
 Targets (issue 19): ``--version`` and ``--help`` <= 2x their baseline; the render <= 3x
-its baseline.
+its baseline. Completion (issue 18): the command names <= 2x their baseline, like ``--help``;
+a command's values <= 1.25x its ``--help`` (reading the names costs next to nothing).
 """
 
 from __future__ import annotations
@@ -40,6 +45,13 @@ PYTHON = sys.executable
 TONEKIT = str(Path(PYTHON).with_name("tonekit"))
 
 
+def completion(words: str) -> list[str]:
+    """What bash runs when TAB is pressed after ``words`` (the last word being completed)."""
+    cword = len(words.split()) - (0 if words.endswith(" ") else 1)
+    env = ["_TONEKIT_COMPLETE=bash_complete", f"COMP_WORDS={words}", f"COMP_CWORD={cword}"]
+    return ["env", *env, TONEKIT]
+
+
 def commands(out: Path) -> dict[str, list[str]]:
     render = [TONEKIT, "render", "builtin:sphere", "--size", "64x64", "-o", str(out)]
     return {
@@ -52,6 +64,9 @@ def commands(out: Path) -> dict[str, list[str]]:
             "import moderngl; moderngl.create_standalone_context(backend='egl')",
         ],
         "tonekit render 64x64": render,
+        "complete tonekit <TAB>": completion("tonekit "),
+        "tonekit render --help": [TONEKIT, "render", "--help"],
+        "complete --preset <TAB>": completion("tonekit render --preset "),
     }
 
 
@@ -60,6 +75,8 @@ TARGETS = (
     ("tonekit --version", "import numpy, click", 2.0),
     ("tonekit --help", "import numpy, click", 2.0),
     ("tonekit render 64x64", "bare EGL context", 3.0),
+    ("complete tonekit <TAB>", "import numpy, click", 2.0),
+    ("complete --preset <TAB>", "tonekit render --help", 1.25),
 )
 
 

@@ -115,6 +115,11 @@ class _Main(OneLineGroup):
                 self.add_command(command, name=cmd_name)
         return command
 
+    def command_summary(self, ctx, name):
+        if name in _COMMANDS:
+            return _COMMANDS[name][2]
+        return super().command_summary(ctx, name)
+
     def format_commands(self, ctx, formatter):
         """The command list of ``--help``: the built-in commands' lines from
         :data:`_COMMANDS` (none is imported), then each plugin's own."""

@@ -17,6 +17,7 @@
 Examples
 --------
 >>> import click
+from click.shell_completion import CompletionItem
 >>> @click.command(cls=OneLineCommand)
 ... @click.option("--n", type=int)
 ... def f(n):
@@ -32,6 +33,7 @@ from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 
 import click
+from click.shell_completion import CompletionItem
 
 from tonekit.core.params import unknown
 from tonekit.errors import user_error_types
@@ -133,6 +135,19 @@ class OneLineGroup(_OneLineMixin, click.Group):
         ):
             raise click.UsageError(unknown(self.unknown_what, name, self.list_commands(ctx)), ctx)
         return super().resolve_command(ctx, args)
+
+    def command_summary(self, ctx, name: str) -> str | None:
+        """The one-line help of sub-command ``name`` where it is known without importing it
+        (shell completion shows it)."""
+        command = self.commands.get(name)
+        return command.get_short_help_str() if command is not None else None
+
+    def shell_complete(self, ctx, incomplete):
+        """The sub-commands' names from :meth:`list_commands` (tables: no sub-command is
+        imported, so completion stays as fast as ``--help``), then the group's options."""
+        names = [n for n in self.list_commands(ctx) if n.startswith(incomplete)]
+        items = [CompletionItem(n, help=self.command_summary(ctx, n)) for n in names]
+        return items + click.Command.shell_complete(self, ctx, incomplete)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
