@@ -17,12 +17,11 @@ from typing import Any
 
 import click
 
-from tonekit.core.params import unknown
 from tonekit.renderer.look import FIELD, LOOK_FIELDS, OUTLINE_FIELD, OUTLINE_FIELDS, Field
 from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
 
 from ._names import Choice
-from ._options import DescriptorType, split_assignment
+from ._options import Assignment, DescriptorType, split_assignment
 
 
 def _dest(f: Field, prefix: str = "look") -> str:
@@ -52,7 +51,8 @@ def _option(f: Field, dest: str):
         kind = DescriptorType(f, auto="auto")  # "auto": the data form of an automatic value
         return click.option(f.option, dest, type=kind, default=None, metavar=meta, help=help_)
     if f.kind == "free":  # the detail source's parameters
-        return click.option(f.option, dest, multiple=True, metavar="KEY=VALUE", help=_params_help())
+        kind = Assignment(keys=lambda: _PARAM_NAMES, what="parameter")
+        return click.option(f.option, dest, multiple=True, type=kind, help=_params_help())
     raise AssertionError(f.kind)
 
 
@@ -127,19 +127,31 @@ _PARAMS_FIELD = next(f for f in LOOK_FIELDS if f.kind == "free")
 
 #: Parameters that belong to a shape, not to a detail source.
 _SHAPE_PARAMS = frozenset(p.name for s in SHAPE_TABLE for p in s.params)
-#: Every name ``--param`` takes, whatever the source (in table order, each once).
+
+
+def param_owners(name: str) -> list[str]:
+    """The options that pick a source with parameter ``name`` (``['--detail depth', ...]``).
+
+    >>> param_owners("z_min")
+    ['--detail depth', '--detail focus']
+    """
+    tables = (
+        (FIELD["detail_source"].option, DETAIL_SOURCE_TABLE),
+        (FIELD["shape"].option, SHAPE_TABLE),
+    )
+    return [
+        f"{opt} {s.name}"
+        for opt, table in tables
+        for s in table
+        if any(p.name == name for p in s.params)
+    ]
+
+
+#: Every name ``--param`` takes, whatever the source (in table order, each once): another
+#: is refused while click parses (one the chosen source lacks is refused with the look).
 _PARAM_NAMES = tuple(
     dict.fromkeys(p.name for s in (*DETAIL_SOURCE_TABLE, *SHAPE_TABLE) for p in s.params)
 )
-
-
-def _param_key(text: str, option: str) -> tuple[str, str]:
-    """``--param KEY=VALUE`` -> (KEY, VALUE); a KEY no source has is a usage error with the
-    closest names (one the chosen source lacks is refused with the look, naming its own)."""
-    key, value = split_assignment(text, option)
-    if key not in _PARAM_NAMES:
-        raise click.BadParameter(unknown("parameter", key, _PARAM_NAMES), param_hint=option)
-    return key, value
 
 
 def _restart_params(changes: dict, preset_look) -> dict:
@@ -171,7 +183,7 @@ def look_changes(look: LookOptions, *, preset_outline, preset_look=None) -> tupl
     origin: dict = {}
     param_option = _PARAMS_FIELD.option
     for text in look.params:
-        key, value = _param_key(text, param_option)
+        key, value = split_assignment(text, param_option)
         changes[f"look.params.{key}"] = _param_value(value)
         origin[f"look.params.{key}"] = param_option
     for name, raw in look.fields.items():

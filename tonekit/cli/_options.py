@@ -4,18 +4,21 @@ command builds its typed request from."""
 
 from __future__ import annotations
 
+import importlib
 import re
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
 
 import click
+from click.shell_completion import CompletionItem
 
 from tonekit import budget
-from tonekit.core.params import Param, ParamError
+from tonekit.core.params import Param, ParamError, unknown
 from tonekit.errors import BudgetError
 
 from ._common import QUIET_ENV
+from ._names import NameType
 
 
 class Params(Mapping[str, Any]):
@@ -161,6 +164,41 @@ TIME_OPTION = click.option(
 )
 
 
+class Assignment(click.ParamType):
+    """``KEY=VALUE`` (``--set``, ``--param``, ``--channel``), checked for its form while
+    click parses and kept as typed (:func:`split_assignment` splits it). ``keys``: when
+    given, a callable that returns the names KEY may be; another is refused with the
+    closest ones ("did you mean"), ``what`` naming them in the message.
+
+    Examples
+    --------
+    >>> Assignment().convert("levels=3", None, None)
+    'levels=3'
+    >>> Assignment(keys=lambda: ["z_min", "r"], what="parameter").convert("z_mn=1", None, None)
+    Traceback (most recent call last):
+    ...
+    click.exceptions.BadParameter: unknown parameter 'z_mn'; did you mean 'z_min'? (valid: z_min, r)
+    """
+
+    def __init__(self, *, keys=None, what: str = "key", metavar: str = "KEY=VALUE"):
+        self.keys = keys
+        self.what = what
+        self.name = metavar
+
+    def convert(self, value, param, ctx):
+        key, sep, _ = str(value).partition("=")
+        if not sep or not key.strip():
+            self.fail(f"expected {self.name}, got {value!r}", param, ctx)
+        if self.keys is not None and key.strip() not in (valid := list(self.keys())):
+            self.fail(unknown(self.what, key.strip(), valid), param, ctx)
+        return value
+
+    def shell_complete(self, ctx, param, incomplete: str):
+        if self.keys is None or "=" in incomplete:
+            return []
+        return [CompletionItem(f"{k}=") for k in self.keys() if k.startswith(incomplete)]
+
+
 def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
     """``'key=value'`` -> ``('key', 'value')`` with a clear error otherwise."""
     key, sep, value = text.partition("=")
@@ -207,13 +245,19 @@ class MemorySize(click.ParamType):
         return value
 
 
+def _channel_maps() -> list[str]:
+    return ["auto", *importlib.import_module("tonekit.passes.maps").map_names()]
+
+
 #: ``--passes``: the channel map of a passes file (``tonekit shade``, ``analyze --aov``).
 PASSES_MAP_OPTION = click.option(
     "--passes",
     "passes_map",
+    type=NameType(
+        "channel map", _channel_maps, files=True, metavar="auto|tonekit|blender|MAP.toml"
+    ),
     default="auto",
     show_default=True,
-    metavar="auto|tonekit|blender|MAP.toml",
     help="Channel map: where each pass is in the file's channels (tonekit passes).",
 )
 

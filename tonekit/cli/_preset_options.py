@@ -23,9 +23,9 @@ from tonekit import generators
 from tonekit.presets import PresetError, load_preset
 
 from ._common import bad_input
-from ._look_options import LookOptions, look_changes, look_options
+from ._look_options import LookOptions, look_changes, look_options, param_owners
 from ._names import GENERATOR, PRESET, Choice
-from ._options import SIZE, parse_generator_sets
+from ._options import SIZE, Assignment, parse_generator_sets
 
 #: The preset a command starts from when none is named.
 DEFAULT_PRESET = "default"
@@ -132,6 +132,17 @@ def parse_light(text: str) -> dict:
     }
 
 
+class LightText(click.ParamType):
+    """``--light``: ``dir:X,Y,Z[:I]`` or ``point:X,Y,Z[:I]``, checked while click parses
+    (:func:`parse_light`) and kept as typed."""
+
+    name = "dir:X,Y,Z[:I]|point:X,Y,Z[:I]"
+
+    def convert(self, value, param, ctx):
+        parse_light(str(value))
+        return value
+
+
 def texture_changes(texture: TextureOptions, preset, *, tam: bool = False) -> tuple[dict, dict]:
     """(preset overrides, {preset key: option}) for the texture options that were given.
 
@@ -200,7 +211,11 @@ def _option_error(exc, origin: dict):
         option = next((o for k, o in origin.items() if key.startswith(k + ".")), None)
     if option is None:
         return exc
-    return click.BadParameter(exc.reason, param_hint=option)
+    reason = exc.reason
+    name = key.removeprefix("look.params.")
+    if key.startswith("look.params.") and "unknown" in reason and (owners := param_owners(name)):
+        reason += f"; {name!r} belongs to {' or '.join(owners)}"
+    return click.BadParameter(reason, param_hint=option)
 
 
 def resolve_preset(req: PresetRequest):
@@ -267,7 +282,7 @@ def preset_options(func):
             "--set",
             "sets",
             multiple=True,
-            metavar="KEY=VALUE",
+            type=Assignment(),
             help="Generator parameter; repeatable.",
         ),
         click.option("--texture-size", type=SIZE, default=None, help="Generated texture size WxH."),

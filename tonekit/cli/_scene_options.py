@@ -23,6 +23,7 @@ from tonekit.scene import Scene, load_scene
 
 from ._names import Choice
 from ._options import SIZE, DescriptorType
+from ._preset_options import LightText
 
 
 def camera_options(
@@ -100,9 +101,7 @@ def load_cli_scene(preset, scene: SceneRequest, *, texture_given: bool, max_memo
 
 def light_option(help_: str):
     """``--light`` (repeatable), the lights that replace the preset's."""
-    return click.option(
-        "--light", "lights", multiple=True, metavar="dir:X,Y,Z[:I]|point:X,Y,Z[:I]", help=help_
-    )
+    return click.option("--light", "lights", multiple=True, type=LightText(), help=help_)
 
 
 def scene_options(func=None, *, target_flags=("--target", "--camera-target")):

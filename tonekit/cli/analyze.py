@@ -145,6 +145,7 @@ def _print_texture(title: str, result: dict, verdicts, console) -> None:
 @click.option(
     "--camera",
     "camera_json",
+    type=click.Path(dir_okay=False),
     default=None,
     metavar="CAMERA.json",
     help="The camera of world-space --aov passes (for their normals in view space).",

@@ -25,11 +25,12 @@ from tonekit.camera_options import FIXED
 from tonekit.frames import PATTERN as _PATTERN
 from tonekit.frames import expand, is_pattern
 from tonekit.outputs import clean_leftovers
+from tonekit.passes.maps import PASS_CHANNELS
 from tonekit.shading import ShadeJob, run_jobs
 
 from ._common import OneLineCommand
 from ._names import Choice
-from ._options import PASSES_MAP_OPTION, Params, max_memory_option, quiet_option
+from ._options import PASSES_MAP_OPTION, Assignment, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
 from ._scene_options import camera_options, given_camera, light_option
 
@@ -50,6 +51,21 @@ def parse_frames(text: str) -> list[int]:
     if len(frames) != len(set(frames)):
         raise bad_value("--frames", text, "a frame is listed twice")
     return frames
+
+
+class FramesText(click.ParamType):
+    """``--frames``: ``FIRST-LAST[:STEP]`` or a list, checked while click parses
+    (:func:`parse_frames`) and kept as typed."""
+
+    name = "FIRST-LAST[:STEP]"
+
+    def convert(self, value, param, ctx):
+        parse_frames(str(value))
+        return value
+
+
+def _pass_names() -> list[str]:
+    return list(PASS_CHANNELS)
 
 
 def _found_frames(pattern: str) -> list[int]:
@@ -113,14 +129,20 @@ class ShadeRequest:
 
 
 @click.command(cls=OneLineCommand)
-@click.argument("passes_path", metavar="PASSES")
-@click.option("-o", "--output", required=True, help="Output image, or a frame pattern.")
+@click.argument("passes_path", metavar="PASSES", type=click.Path(dir_okay=False))
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False),
+    required=True,
+    help="Output image, or a frame pattern.",
+)
 @PASSES_MAP_OPTION
 @click.option(
     "--channel",
     "channels",
     multiple=True,
-    metavar="PASS=CH[,CH...]",
+    type=Assignment(keys=_pass_names, what="pass", metavar="PASS=CH[,CH...]"),
     help="A custom channel map, e.g. --channel normal=N.X,N.Y,N.Z --channel depth=Z.",
 )
 @click.option(
@@ -132,6 +154,7 @@ class ShadeRequest:
 @click.option(
     "--camera",
     "camera_json",
+    type=click.Path(dir_okay=False),
     default=None,
     metavar="CAMERA.json",
     help="The camera of the passes (when the file has none).",
@@ -147,12 +170,17 @@ class ShadeRequest:
     help="Space of the --light vectors: the passes' world, or the camera's view axes (x right, "
     "y up, z toward the viewer).",
 )
-@click.option("--aov", default=None, help="Also write tonekit's AOVs (.exr, or a pattern).")
+@click.option(
+    "--aov",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Also write tonekit's AOVs (.exr, or a pattern).",
+)
 @click.option(
     "--frames",
     "frames_spec",
+    type=FramesText(),
     default=None,
-    metavar="FIRST-LAST[:STEP]",
     help="Frames of a PASSES pattern (default: the files that exist).",
 )
 @click.option("--skip-existing", is_flag=True, help="Skip frames whose output exists.")

@@ -30,6 +30,7 @@ from ._common import OneLineCommand, OneLineGroup, option_errors
 from ._names import Choice
 from ._options import (
     SIZE,
+    Assignment,
     max_memory_option,
     parse_generator_sets,
     quiet_option,
@@ -145,7 +146,7 @@ def _generator_command(name: str) -> click.Command:
         "--set",
         "sets",
         multiple=True,
-        metavar="KEY=VALUE",
+        type=Assignment(),
         help="Set a generator parameter; repeatable.",
     )
     @click.option(
