@@ -77,7 +77,7 @@ def test_sheet(run, tmp_path):
     [
         (["texture", "cell", "-o", "x.png"], "did you mean 'cel'"),
         (["texture", "cel", "--set", "levls=3", "-o", "x.png"], "did you mean 'levels'"),
-        (["texture", "cel", "--set", "levels", "-o", "x.png"], "expected key=value"),
+        (["texture", "cel", "--set", "levels", "-o", "x.png"], "expected KEY=VALUE"),
         (["texture", "cel", "--set", "levels=many", "-o", "x.png"], "levels: expected an integer"),
         (["texture", "cel", "--size", "64by32", "-o", "x.png"], "'--size': expected WIDTHxHEIGHT"),
         (["texture", "cel", "-o", "x.bmp2"], "-o/--output: cannot write 'x.bmp2'"),
