@@ -1,9 +1,11 @@
 """The ``tonekit`` command line.
 
 Each sub-command lives in its own module and is attached here. Every error a user
-can cause is one line on stderr (see :mod:`tonekit.cli._common`): user errors
-(:mod:`tonekit.errors`) exit 1, usage errors 2, Ctrl-C 130; warnings are one
-``warning: ...`` line. Anything else is a bug and keeps its traceback.
+can cause is one line on stderr (see :mod:`tonekit.cli._common`, where the exit-code rule
+is decided): bad inputs (:mod:`tonekit.errors`, files) exit 1, a bad command line 2,
+Ctrl-C 130; warnings are one ``warning: ...`` line. Anything else is a bug and keeps its
+traceback. Shell completion is click's (``_TONEKIT_COMPLETE=bash_source tonekit``); the
+command names complete from :data:`_COMMANDS`, without importing a command.
 """
 
 from __future__ import annotations

@@ -1,10 +1,20 @@
 """What every ``tonekit`` sub-command shares: one-line errors, one-line warnings, quiet runs.
 
-- :class:`OneLineCommand` / :class:`OneLineGroup`: a usage error (bad option value,
-  missing option, unknown command) is one ``Error: ...`` line with exit status 2, without
-  click's usage banner; a user error (:func:`tonekit.errors.user_error_types`) is one
-  ``Error: ...`` line with exit status 1; Ctrl-C is one ``Error: interrupted`` line with
-  exit status 130. Anything else is a bug and keeps its traceback.
+- :class:`OneLineCommand` / :class:`OneLineGroup`: every error is one ``Error: ...`` line,
+  without click's usage banner, and its exit status follows the rule the README states
+  ("Exit status"), decided here and nowhere else:
+
+  - 2, a bad command line: whatever click refuses while it parses (an unknown command or
+    option, a missing one, a value its type refuses: malformed, out of range, or an unknown
+    name, :mod:`tonekit.cli._names`), and every ``click.UsageError`` a command raises
+    (options that do not go together, a value the command's tables refuse);
+  - 1, a bad input: a ``click.Path`` the filesystem refuses (a folder where a file goes),
+    and the user errors of the libraries (:func:`tonekit.errors.user_error_types`: a missing
+    or broken file, a budget exceeded...), and :func:`bad_input`;
+  - 130, Ctrl-C (``Error: interrupted``).
+
+  Anything else is a bug and keeps its traceback. An unknown option or sub-command gets
+  the closest names (:func:`tonekit.core.params.unknown`, the project's one "did you mean").
 - :func:`one_line_warnings`: ``warning: MESSAGE`` on stderr, without Python's
   ``file:line: Category`` prefix and source line.
 - :func:`option_errors`: tonekit's libraries name the *parameter* in their errors
@@ -17,7 +27,6 @@
 Examples
 --------
 >>> import click
-from click.shell_completion import CompletionItem
 >>> @click.command(cls=OneLineCommand)
 ... @click.option("--n", type=int)
 ... def f(n):

@@ -225,7 +225,7 @@ def test_cli_export_writes_the_folder(tmp_path):
         (["--alpha", "naive"], "--alpha: 'naive' cannot be exported to blender"),
         (["--camera-target", "0,0,0"], "needs --eye"),
         (["--time", "nan"], "'nan': must be finite"),
-        (["--target", "unity"], "'unity' is not one of"),
+        (["--target", "unity"], "unknown choice 'unity'"),
         (["--three-url", "x/", "--bundle-three"], "--three-url"),
     ],
 )
