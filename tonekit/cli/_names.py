@@ -37,6 +37,7 @@ click.exceptions.BadParameter: unknown built-in model 'builtin:spto'; did you me
 from __future__ import annotations
 
 import importlib
+import os
 from collections.abc import Callable, Sequence
 
 import click
@@ -56,8 +57,9 @@ class Choice(click.Choice):
 
 
 def looks_like_file(value: str) -> bool:
-    """Whether ``value`` reads as a path (a folder separator or an extension), not a name."""
-    return "/" in value or "\\" in value or "." in value.rsplit("/", 1)[-1]
+    """Whether ``value`` reads as a path, not a name: a folder separator, an extension, or
+    a file of that name here."""
+    return "/" in value or "\\" in value or "." in value or os.path.exists(value)
 
 
 class NameType(click.ParamType):

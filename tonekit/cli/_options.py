@@ -258,6 +258,7 @@ PASSES_MAP_OPTION = click.option(
     ),
     default="auto",
     show_default=True,
+    metavar="auto|tonekit|blender|MAP.toml",
     help="Channel map: where each pass is in the file's channels (tonekit passes).",
 )
 

@@ -101,7 +101,9 @@ def load_cli_scene(preset, scene: SceneRequest, *, texture_given: bool, max_memo
 
 def light_option(help_: str):
     """``--light`` (repeatable), the lights that replace the preset's."""
-    return click.option("--light", "lights", multiple=True, type=LightText(), help=help_)
+    return click.option(
+        "--light", "lights", multiple=True, type=LightText(), metavar=LightText.name, help=help_
+    )
 
 
 def scene_options(func=None, *, target_flags=("--target", "--camera-target")):
