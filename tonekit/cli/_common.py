@@ -75,6 +75,10 @@ def bad_input(option: str, value, why: str) -> click.ClickException:
     return click.ClickException(f"Invalid value for {option}: {value!r}: {why}")
 
 
+#: A group named without a sub-command (click >= 8.2 raises it to show the help).
+_NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
 def _option_names(ctx: click.Context | None) -> list[str]:
     command = ctx.command if ctx is not None else None
     if command is None:
@@ -86,7 +90,10 @@ def _option_names(ctx: click.Context | None) -> list[str]:
 def _one_line(exc: click.UsageError) -> click.ClickException:
     """The one line of a usage error, with the exit status of the rule (README, "Exit
     status"): 2 for the command line itself; 1 where click's check was of a file (a
-    ``click.Path`` the filesystem refuses: missing, a folder, unreadable)."""
+    ``click.Path`` the filesystem refuses: missing, a folder, unreadable). A group named
+    without a sub-command shows its help (exit status 2), not as an error line."""
+    if isinstance(exc, _NO_ARGS_IS_HELP):
+        return exc
     if isinstance(exc, click.BadParameter) and isinstance(
         getattr(exc.param, "type", None), click.Path
     ):

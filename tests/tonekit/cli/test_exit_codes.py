@@ -146,6 +146,16 @@ def test_every_misspelt_command_gets_did_you_mean(path):
         assert failure is None, failure
 
 
+@pytest.mark.parametrize(
+    "path", [p for p, c in COMMANDS.items() if isinstance(c, click.Group)], ids=_ids
+)
+def test_a_group_without_a_command_shows_its_help(path):
+    """Bad usage (exit 2), and the help as click prints it, not behind ``Error:``."""
+    res = CliRunner().invoke(cli, list(path))
+    assert res.exit_code == 2, res.output
+    assert res.output.startswith("Usage: "), res.output
+
+
 def test_the_walk_reaches_every_command():
     """The walk sees the commands the help lists, the generator commands and the plugins."""
     names = {" ".join(p) for p in COMMANDS}
