@@ -1,6 +1,7 @@
 """Options shared by the sub-commands: sizes, vectors, ``--set key=value``, ``-q``,
-``--max-memory``, and :class:`Params`, the read-once view of what click parsed that a
-command builds its typed request from."""
+``--max-memory``, ``--passes``, each with a type that checks its value while click parses
+(a refusal is a usage error, exit status 2), and :class:`Params`, the read-once view of
+what click parsed that a command builds its typed request from."""
 
 from __future__ import annotations
 
@@ -253,9 +254,7 @@ def _channel_maps() -> list[str]:
 PASSES_MAP_OPTION = click.option(
     "--passes",
     "passes_map",
-    type=NameType(
-        "channel map", _channel_maps, files=True, metavar="auto|tonekit|blender|MAP.toml"
-    ),
+    type=NameType("channel map", _channel_maps, files=True),
     default="auto",
     show_default=True,
     metavar="auto|tonekit|blender|MAP.toml",
