@@ -169,7 +169,9 @@ class Assignment(click.ParamType):
     """``KEY=VALUE`` (``--set``, ``--param``, ``--channel``), checked for its form while
     click parses and kept as typed (:func:`split_assignment` splits it). ``keys``: when
     given, a callable that returns the names KEY may be; another is refused with the
-    closest ones ("did you mean"), ``what`` naming them in the message.
+    closest ones ("did you mean"), ``what`` naming them in the message. ``complete``: where
+    the keys depend on other options (``--set``: the generator's), a callable that returns
+    them from the context parsed so far, for shell completion only.
 
     Examples
     --------
@@ -181,8 +183,9 @@ class Assignment(click.ParamType):
     click.exceptions.BadParameter: unknown parameter 'z_mn'; did you mean 'z_min'? (valid: z_min, r)
     """
 
-    def __init__(self, *, keys=None, what: str = "key", metavar: str = "KEY=VALUE"):
+    def __init__(self, *, keys=None, complete=None, what: str = "key", metavar: str = "KEY=VALUE"):
         self.keys = keys
+        self.complete = complete
         self.what = what
         self.name = metavar
 
@@ -195,9 +198,15 @@ class Assignment(click.ParamType):
         return value
 
     def shell_complete(self, ctx, param, incomplete: str):
-        if self.keys is None or "=" in incomplete:
+        if "=" in incomplete:
             return []
-        return [CompletionItem(f"{k}=") for k in self.keys() if k.startswith(incomplete)]
+        if self.keys is not None:
+            keys = self.keys()
+        elif self.complete is not None:
+            keys = self.complete(ctx)
+        else:
+            return []
+        return [CompletionItem(f"{k}=") for k in keys if k.startswith(incomplete)]
 
 
 def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:

@@ -132,6 +132,23 @@ def parse_light(text: str) -> dict:
     }
 
 
+def _set_keys(ctx: click.Context) -> list[str]:
+    """What ``--set`` takes, for completion: the parameters of ``--generator`` (else of the
+    preset's generator), or of its tonal art map where the look samples one (as
+    :func:`resolve_preset` reads them)."""
+    try:
+        chosen = load_preset(ctx.params.get("preset") or DEFAULT_PRESET)
+    except PresetError:
+        return []
+    name = ctx.params.get("generator") or chosen.texture["generator"]
+    if name is None:
+        return []
+    gen = generators.get(name)
+    space = ctx.params.get("look__pattern_space") or chosen.look().pattern_space
+    schema = gen.tam if space != "tone" and gen.tam is not None else gen
+    return [p.name for p in schema.params]
+
+
 class LightText(click.ParamType):
     """``--light``: ``dir:X,Y,Z[:I]`` or ``point:X,Y,Z[:I]``, checked while click parses
     (:func:`parse_light`) and kept as typed."""
@@ -282,7 +299,7 @@ def preset_options(func):
             "--set",
             "sets",
             multiple=True,
-            type=Assignment(),
+            type=Assignment(complete=_set_keys),
             help="Generator parameter; repeatable.",
         ),
         click.option("--texture-size", type=SIZE, default=None, help="Generated texture size WxH."),

@@ -63,6 +63,14 @@ def parse_tam_sets(gen, assignments, option: str = "--set") -> dict:
     return params
 
 
+def _set_keys(gen, ctx) -> list[str]:
+    """What ``tonekit texture NAME --set`` takes, for completion: the generator's
+    parameters, or its TAM's with ``--tam`` (``levels`` is ``--tam`` itself)."""
+    if ctx.params.get("tam") is not None and gen.tam is not None:
+        return [p.name for p in gen.tam.params if p.name != "levels"]
+    return [p.name for p in gen.params]
+
+
 def _option_error(option: str, reason: str) -> click.UsageError:
     """A descriptor's refusal of an option's value, as the one-line usage error."""
     return click.UsageError(f"{option}: {reason}")
@@ -146,7 +154,7 @@ def _generator_command(name: str) -> click.Command:
         "--set",
         "sets",
         multiple=True,
-        type=Assignment(),
+        type=Assignment(complete=lambda ctx: _set_keys(gen, ctx)),
         help="Set a generator parameter; repeatable.",
     )
     @click.option(

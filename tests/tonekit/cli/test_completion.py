@@ -53,6 +53,16 @@ def test_generators_choices_and_names_are_offered():
     assert complete(["presets"], "") == ["list", "show"]
 
 
+def test_set_keys_are_the_generators_parameters():
+    assert complete(["render", "--set"], "lev") == ["levels="]  # the default preset's cel
+    assert complete(["render", "--generator", "hatching", "--set"], "dark") == ["darkness="]
+    tam = complete(["render", "--preset", "hatching_tam", "--set"], "")
+    assert "darkness=" in tam and "levels=" not in tam  # the look samples hatching's TAM
+    assert complete(["texture", "stipple", "--set"], "dot_r") == ["dot_radius="]
+    assert "levels=" in complete(["texture", "hatching", "--set"], "")
+    assert "levels=" not in complete(["texture", "hatching", "--tam", "6", "--set"], "")
+
+
 def test_completion_through_the_environment_as_bash_runs_it():
     env = {
         **os.environ,
