@@ -100,8 +100,9 @@ class NameType(click.ParamType):
         self.fail(unknown(self.what, value, bare, prefix=self.prefix), param, ctx)
 
     def _is_file(self, value: str) -> bool:
-        if self.prefix:  # builtin:NAME is a name, anything else a file
-            return not value.startswith(self.prefix)
+        if self.prefix:  # builtin:NAME is a name, anything else a file (``spot``: a name too)
+            bare_name = value in self._names() and not os.path.exists(value)
+            return not value.startswith(self.prefix) and not bare_name
         return looks_like_file(value)
 
     def shell_complete(self, ctx, param, incomplete: str) -> list[CompletionItem]:

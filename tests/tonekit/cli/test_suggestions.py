@@ -38,6 +38,7 @@ def assert_one_line(res, code: int, *needles: str) -> None:
         (["presets", "shw", "-o", "out.png"], "'show'"),
         (["render", "builtin:spto"], "'builtin:spot'"),
         (["export", "builtin:bunyn", "--target", "glsl"], "'builtin:bunny'"),
+        (["render", "spot"], "'builtin:spot'"),
         (["render", "-o", "out.png", "--preset", "holograms"], "'hologram'"),
         (["texture", "hatchin"], "'hatching'"),
         (["texture", "hatching", "--set", "levls=3"], "'levels'"),
