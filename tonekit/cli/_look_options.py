@@ -20,7 +20,8 @@ import click
 from tonekit.renderer.look import FIELD, LOOK_FIELDS, OUTLINE_FIELD, OUTLINE_FIELDS, Field
 from tonekit.renderer.sources import DETAIL_SOURCE_TABLE, SHAPE_TABLE
 
-from ._options import DescriptorType, split_assignment
+from ._names import Choice
+from ._options import Assignment, DescriptorType, split_assignment
 
 
 def _dest(f: Field, prefix: str = "look") -> str:
@@ -41,9 +42,7 @@ def _params_help() -> str:
 def _option(f: Field, dest: str):
     help_ = f.describe() + ". Default: the preset's."
     if f.kind == "choice":
-        return click.option(
-            f.option, dest, type=click.Choice(f.choice_names), default=None, help=help_
-        )
+        return click.option(f.option, dest, type=Choice(f.choice_names), default=None, help=help_)
     if f.kind in ("bool", "table"):  # table: the outline, on or off
         flag = f.option[2:]
         return click.option(f"{f.option}/--no-{flag}", dest, default=None, help=help_)
@@ -52,7 +51,8 @@ def _option(f: Field, dest: str):
         kind = DescriptorType(f, auto="auto")  # "auto": the data form of an automatic value
         return click.option(f.option, dest, type=kind, default=None, metavar=meta, help=help_)
     if f.kind == "free":  # the detail source's parameters
-        return click.option(f.option, dest, multiple=True, metavar="KEY=VALUE", help=_params_help())
+        kind = Assignment(keys=lambda: _PARAM_NAMES, what="parameter")
+        return click.option(f.option, dest, multiple=True, type=kind, help=_params_help())
     raise AssertionError(f.kind)
 
 
@@ -127,6 +127,31 @@ _PARAMS_FIELD = next(f for f in LOOK_FIELDS if f.kind == "free")
 
 #: Parameters that belong to a shape, not to a detail source.
 _SHAPE_PARAMS = frozenset(p.name for s in SHAPE_TABLE for p in s.params)
+
+
+def param_owners(name: str) -> list[str]:
+    """The options that pick a source with parameter ``name`` (``['--detail depth', ...]``).
+
+    >>> param_owners("z_min")
+    ['--detail depth', '--detail focus']
+    """
+    tables = (
+        (FIELD["detail_source"].option, DETAIL_SOURCE_TABLE),
+        (FIELD["shape"].option, SHAPE_TABLE),
+    )
+    return [
+        f"{opt} {s.name}"
+        for opt, table in tables
+        for s in table
+        if any(p.name == name for p in s.params)
+    ]
+
+
+#: Every name ``--param`` takes, whatever the source (in table order, each once): another
+#: is refused while click parses (one the chosen source lacks is refused with the look).
+_PARAM_NAMES = tuple(
+    dict.fromkeys(p.name for s in (*DETAIL_SOURCE_TABLE, *SHAPE_TABLE) for p in s.params)
+)
 
 
 def _restart_params(changes: dict, preset_look) -> dict:

@@ -1,19 +1,25 @@
 """Options shared by the sub-commands: sizes, vectors, ``--set key=value``, ``-q``,
-``--max-memory``, and :class:`Params`, the read-once view of what click parsed that a
-command builds its typed request from."""
+``--max-memory``, ``--passes``, each with a type that checks its value while click parses
+(a refusal is a usage error, exit status 2), and :class:`Params`, the read-once view of
+what click parsed that a command builds its typed request from."""
 
 from __future__ import annotations
 
+import importlib
 import re
 from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from typing import Any
 
 import click
+from click.shell_completion import CompletionItem
 
 from tonekit import budget
-from tonekit.core.params import Param, ParamError
+from tonekit.core.params import Param, ParamError, unknown
+from tonekit.errors import BudgetError
 
 from ._common import QUIET_ENV
+from ._names import NameType
 
 
 class Params(Mapping[str, Any]):
@@ -159,6 +165,50 @@ TIME_OPTION = click.option(
 )
 
 
+class Assignment(click.ParamType):
+    """``KEY=VALUE`` (``--set``, ``--param``, ``--channel``), checked for its form while
+    click parses and kept as typed (:func:`split_assignment` splits it). ``keys``: when
+    given, a callable that returns the names KEY may be; another is refused with the
+    closest ones ("did you mean"), ``what`` naming them in the message. ``complete``: where
+    the keys depend on other options (``--set``: the generator's), a callable that returns
+    them from the context parsed so far, for shell completion only.
+
+    Examples
+    --------
+    >>> Assignment().convert("levels=3", None, None)
+    'levels=3'
+    >>> Assignment(keys=lambda: ["z_min", "r"], what="parameter").convert("z_mn=1", None, None)
+    Traceback (most recent call last):
+    ...
+    click.exceptions.BadParameter: unknown parameter 'z_mn'; did you mean 'z_min'? (valid: z_min, r)
+    """
+
+    def __init__(self, *, keys=None, complete=None, what: str = "key", metavar: str = "KEY=VALUE"):
+        self.keys = keys
+        self.complete = complete
+        self.what = what
+        self.name = metavar
+
+    def convert(self, value, param, ctx):
+        key, sep, _ = str(value).partition("=")
+        if not sep or not key.strip():
+            self.fail(f"expected {self.name}, got {value!r}", param, ctx)
+        if self.keys is not None and key.strip() not in (valid := list(self.keys())):
+            self.fail(unknown(self.what, key.strip(), valid), param, ctx)
+        return value
+
+    def shell_complete(self, ctx, param, incomplete: str):
+        if "=" in incomplete:
+            return []
+        if self.keys is not None:
+            keys = self.keys()
+        elif self.complete is not None:
+            keys = self.complete(ctx)
+        else:
+            return []
+        return [CompletionItem(f"{k}=") for k in keys if k.startswith(incomplete)]
+
+
 def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
     """``'key=value'`` -> ``('key', 'value')`` with a clear error otherwise."""
     key, sep, value = text.partition("=")
@@ -169,18 +219,51 @@ def split_assignment(text: str, option: str = "--set") -> tuple[str, str]:
 
 def parse_generator_sets(gen, assignments, option: str = "--set") -> dict:
     """Parse repeated ``--set key=value`` through a schema with ``param(name)``: a
-    generator's, or its tonal art map's (``tonekit.generators.get(name).tam``)."""
+    generator's, or its tonal art map's (``tonekit.generators.get(name).tam``).
+
+    An unknown key (with the closest ones) or a refused value is a usage error naming
+    ``option``: it is the command line that is wrong."""
     params = {}
     for text in assignments:
         key, value = split_assignment(text, option)
-        params[key] = gen.param(key).parse(value)
+        with refused_as_usage(option):
+            params[key] = gen.param(key).parse(value)
     return params
+
+
+@contextmanager
+def refused_as_usage(option: str) -> Iterator[None]:
+    """A parameter descriptor's refusal (:class:`~tonekit.core.params.ParamError`) of a
+    value typed for ``option``, as the usage error (exit status 2) naming the option."""
+    try:
+        yield
+    except ParamError as exc:
+        raise click.BadParameter(str(exc), param_hint=option) from None
+
+
+class MemorySize(click.ParamType):
+    """``--max-memory``: a size such as ``8G`` or ``512M`` (:func:`tonekit.budget.parse_bytes`),
+    kept as typed; a malformed size is a usage error."""
+
+    name = "SIZE"
+
+    def convert(self, value, param, ctx):
+        try:
+            budget.parse_bytes(value)
+        except BudgetError as exc:
+            self.fail(str(exc).removeprefix("--max-memory: "), param, ctx)
+        return value
+
+
+def _channel_maps() -> list[str]:
+    return ["auto", *importlib.import_module("tonekit.passes.maps").map_names()]
 
 
 #: ``--passes``: the channel map of a passes file (``tonekit shade``, ``analyze --aov``).
 PASSES_MAP_OPTION = click.option(
     "--passes",
     "passes_map",
+    type=NameType("channel map", _channel_maps, files=True),
     default="auto",
     show_default=True,
     metavar="auto|tonekit|blender|MAP.toml",
@@ -202,7 +285,7 @@ quiet_option = click.option(
 max_memory_option = click.option(
     "--max-memory",
     "max_memory",
-    metavar="SIZE",
+    type=MemorySize(),
     default=None,
     help="Memory budget for the work, e.g. 8G or 512M; refused before allocating when over "
     f"(default: ${budget.ENV_VAR}, else {budget.format_bytes(budget.DEFAULT_MAX_MEMORY)}).",

@@ -21,7 +21,9 @@ from tonekit.camera_options import CAMERA_OPTION, FRAMING, CameraOptionError
 from tonekit.errors import ImageIOError
 from tonekit.scene import Scene, load_scene
 
+from ._names import Choice
 from ._options import SIZE, DescriptorType
+from ._preset_options import LightText
 
 
 def camera_options(
@@ -100,7 +102,7 @@ def load_cli_scene(preset, scene: SceneRequest, *, texture_given: bool, max_memo
 def light_option(help_: str):
     """``--light`` (repeatable), the lights that replace the preset's."""
     return click.option(
-        "--light", "lights", multiple=True, metavar="dir:X,Y,Z[:I]|point:X,Y,Z[:I]", help=help_
+        "--light", "lights", multiple=True, type=LightText(), metavar=LightText.name, help=help_
     )
 
 
@@ -115,7 +117,7 @@ def scene_options(func=None, *, target_flags=("--target", "--camera-target")):
     options = [
         click.option(
             "--up-axis",
-            type=click.Choice(["y", "z"]),
+            type=Choice(["y", "z"]),
             default=None,
             help="The model file's up axis (z for CAD, STL and Blender exports; default y).",
         ),
