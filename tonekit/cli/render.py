@@ -25,11 +25,12 @@ import numpy as np
 from tonekit import budget, io, renderer
 from tonekit.outputs import Outputs
 from tonekit.passes import camera_to_attributes
+from tonekit.presets import PRESET_SCHEMA
 from tonekit.progress import track
 
 from ._common import OneLineCommand
 from ._names import MODEL
-from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
+from ._options import TIME_OPTION, DescriptorType, Params, max_memory_option, quiet_option
 from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
 
@@ -76,6 +77,10 @@ class RenderRequest:
         return self.scene.model is not None and self.scene.model.lower().endswith(".toml")
 
 
+#: --frames and --fps take what a preset's [animation] takes (its schema keys: one limit).
+ANIMATION_KEYS = PRESET_SCHEMA["animation"].keys
+
+
 @click.command(cls=OneLineCommand)
 @click.argument("model", metavar="[MODEL|builtin:NAME]", type=MODEL, required=False)
 @click.option(
@@ -89,13 +94,13 @@ class RenderRequest:
 @scene_options
 @click.option(
     "--frames",
-    type=click.IntRange(min=1, max=10000),
+    type=DescriptorType(ANIMATION_KEYS["frames"]),
     default=None,
     help="Render an animation of F frames (GIF, MP4, multi-frame TIFF/EXR).",
 )
 @click.option(
     "--fps",
-    type=click.FloatRange(min=0.0, min_open=True, max=240.0),
+    type=DescriptorType(ANIMATION_KEYS["fps"]),
     default=None,
     help="Frames per second of an animation (default: the preset's, 12).",
 )
