@@ -20,11 +20,12 @@ from typing import Any
 import click
 
 from tonekit import generators
-from tonekit.core.params import unknown
 from tonekit.presets import PresetError, load_preset
 
-from ._look_options import LookOptions, look_changes, look_options
-from ._options import SIZE, parse_generator_sets
+from ._common import bad_input
+from ._look_options import LookOptions, look_changes, look_options, param_owners
+from ._names import GENERATOR, PRESET, Choice
+from ._options import SIZE, Assignment, parse_generator_sets
 
 #: The preset a command starts from when none is named.
 DEFAULT_PRESET = "default"
@@ -131,6 +132,34 @@ def parse_light(text: str) -> dict:
     }
 
 
+def _set_keys(ctx: click.Context) -> list[str]:
+    """What ``--set`` takes, for completion: the parameters of ``--generator`` (else of the
+    preset's generator), or of its tonal art map where the look samples one (as
+    :func:`resolve_preset` reads them)."""
+    try:
+        chosen = load_preset(ctx.params.get("preset") or DEFAULT_PRESET)
+    except PresetError:
+        return []
+    name = ctx.params.get("generator") or chosen.texture["generator"]
+    if name is None:
+        return []
+    gen = generators.get(name)
+    space = ctx.params.get("look__pattern_space") or chosen.look().pattern_space
+    schema = gen.tam if space != "tone" and gen.tam is not None else gen
+    return [p.name for p in schema.params]
+
+
+class LightText(click.ParamType):
+    """``--light``: ``dir:X,Y,Z[:I]`` or ``point:X,Y,Z[:I]``, checked while click parses
+    (:func:`parse_light`) and kept as typed."""
+
+    name = "dir:X,Y,Z[:I]|point:X,Y,Z[:I]"
+
+    def convert(self, value, param, ctx):
+        parse_light(str(value))
+        return value
+
+
 def texture_changes(texture: TextureOptions, preset, *, tam: bool = False) -> tuple[dict, dict]:
     """(preset overrides, {preset key: option}) for the texture options that were given.
 
@@ -152,16 +181,11 @@ def texture_changes(texture: TextureOptions, preset, *, tam: bool = False) -> tu
             raise bad_value("--texture-frames", t.frames, "applies to --generator, not --texture")
         path = Path(t.file)
         if not path.is_file():
-            raise bad_value("--texture", t.file, "no such file")
+            raise bad_input("--texture", t.file, "no such file")
         # The preset's generator, its parameters and frame count belong to its own texture.
         changes.update({"texture.generator": {}, "texture.params": {}, "texture.frames": {}})
         changes["texture.file"] = str(path.resolve())
-    if t.generator is not None:
-        if t.generator not in generators.names():
-            raise click.BadParameter(
-                unknown("generator", t.generator, generators.names()),
-                param_hint="--generator",
-            )
+    if t.generator is not None:  # a known name: --generator's type checked it
         changes.update({"texture.file": {}, "texture.params": {}, "texture.frames": {}})
         changes["texture.generator"] = t.generator
     name = t.generator or (None if t.file else preset.texture["generator"])
@@ -204,7 +228,11 @@ def _option_error(exc, origin: dict):
         option = next((o for k, o in origin.items() if key.startswith(k + ".")), None)
     if option is None:
         return exc
-    return click.BadParameter(exc.reason, param_hint=option)
+    reason = exc.reason
+    name = key.removeprefix("look.params.")
+    if key.startswith("look.params.") and "unknown" in reason and (owners := param_owners(name)):
+        reason += f"; {name!r} belongs to {' or '.join(owners)}"
+    return click.BadParameter(reason, param_hint=option)
 
 
 def resolve_preset(req: PresetRequest):
@@ -244,8 +272,8 @@ def preset_options(func):
     options = [
         click.option(
             "--preset",
+            type=PRESET,
             default=None,
-            metavar="NAME|FILE",
             help=f"Start from an effect preset (tonekit presets list; default "
             f"{DEFAULT_PRESET!r}); every option given here overrides it.",
         ),
@@ -257,18 +285,21 @@ def preset_options(func):
         ),
         click.option(
             "--detail-at",
-            type=click.Choice(["top", "bottom"]),
+            type=Choice(["top", "bottom"]),
             default=None,
             help="Where the --texture file keeps full detail (default top).",
         ),
         click.option(
-            "--generator", default=None, help="Tone texture generator (tonekit texture list)."
+            "--generator",
+            type=GENERATOR,
+            default=None,
+            help="Tone texture generator (tonekit texture list).",
         ),
         click.option(
             "--set",
             "sets",
             multiple=True,
-            metavar="KEY=VALUE",
+            type=Assignment(complete=_set_keys),
             help="Generator parameter; repeatable.",
         ),
         click.option("--texture-size", type=SIZE, default=None, help="Generated texture size WxH."),
