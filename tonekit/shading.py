@@ -311,11 +311,7 @@ def run_tasks(
                     cluster.close()
     except _cluster_errors() as exc:
         left = [name_of(job) for i, job in enumerate(jobs) if i not in results]
-        raise error(
-            f"{_frames(left)} not {verb}: the Dask workers failed "
-            f"({'RuntimeError' if isinstance(exc, _NannyFailed) else type(exc).__name__}: "
-            f"{_first_line(exc)})"
-        ) from None
+        raise error(f"{_frames(left)} not {verb}: {_cluster_reason(exc)}") from None
     return [results[i] for i in range(len(jobs))]
 
 
@@ -390,6 +386,26 @@ def _quiet_dask():
     finally:
         for lg, level in zip(loggers, levels, strict=True):
             lg.setLevel(level)
+
+
+def _cluster_reason(exc: BaseException) -> str:
+    """What went wrong with the cluster, in the user's words: Dask's own text ("Attempted
+    to run task ... on 4 different workers", "... already forgotten") names its futures,
+    not the frames, and means nothing to someone who asked for frames."""
+    from distributed import KilledWorker
+    from distributed.comm.core import CommClosedError
+
+    if isinstance(exc, KilledWorker):
+        return "the Dask workers died while running it, again and again (out of memory? killed?)"
+    if isinstance(exc, _NannyFailed):
+        return "the Dask worker processes could not start"
+    if isinstance(exc, asyncio.CancelledError | concurrent.futures.CancelledError):
+        return "the Dask scheduler dropped the work after its workers died"
+    if isinstance(exc, CommClosedError):
+        return "the connection to the Dask workers closed"
+    if isinstance(exc, TimeoutError):
+        return "the Dask workers did not answer in time"
+    return f"the Dask workers failed ({type(exc).__name__}: {_first_line(exc)})"  # an OSError
 
 
 def _first_line(exc: BaseException) -> str:

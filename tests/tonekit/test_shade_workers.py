@@ -71,10 +71,14 @@ def _worker_processes(parent):
 
 def test_workers_killed_mid_run_is_one_line_naming_the_frames(tmp_path):
     """Kill every worker process (SIGKILL) again and again once it has started shading;
-    however Dask then gives up, the run ends in one line naming frames not shaded."""
+    however Dask then gives up, the run ends in one line naming frames not shaded.
+
+    "Started shading" is measured, not guessed: a worker's age when the first frame is
+    written (a fixed age was too long on a quiet machine, where all the frames were
+    shaded before any worker was that old). Restarted workers are killed at that age."""
     import psutil
 
-    shot = make_shot(tmp_path / "shot", 12, size="256x256", model="builtin:bunny")
+    shot = make_shot(tmp_path / "shot", 24, size="256x256", model="builtin:bunny")
     out = tmp_path / "out"
     out.mkdir()
     proc = subprocess.Popen(
@@ -84,11 +88,15 @@ def test_workers_killed_mid_run_is_one_line_naming_the_frames(tmp_path):
     )  # fmt: skip
     parent = psutil.Process(proc.pid)
     kills, start = 0, time.monotonic()
+    shading_age = None  # a worker's age when the first frame came out
     try:
         while proc.poll() is None and time.monotonic() - start < 240:
             for worker in _worker_processes(parent):
                 try:
-                    if time.time() - worker.create_time() > 2.5:  # started: shading frames
+                    age = time.time() - worker.create_time()
+                    if shading_age is None and any(out.glob("f.*.png")):
+                        shading_age = age
+                    if shading_age is not None and age >= shading_age:
                         worker.send_signal(signal.SIGKILL)
                         kills += 1
                 except psutil.NoSuchProcess:
