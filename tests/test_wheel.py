@@ -89,6 +89,17 @@ def test_tonekit_is_the_only_top_level_package(wheel):
     assert top_level == ["tonekit"]
 
 
+def test_the_wheel_version_is_tonekits(wheel):
+    """The version is written once (``tonekit.__version__``); the wheel's metadata reads it."""
+    import tonekit
+
+    with zipfile.ZipFile(wheel) as z:
+        meta = next(n for n in z.namelist() if n.endswith(".dist-info/METADATA"))
+        lines = z.read(meta).decode().splitlines()
+    assert f"Version: {tonekit.__version__}" in lines
+    assert Path(wheel).name.startswith(f"tonekit-{tonekit.__version__}-")
+
+
 def test_the_wheel_is_typed(wheel):
     with zipfile.ZipFile(wheel) as z:
         names = set(z.namelist())

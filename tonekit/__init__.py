@@ -1,3 +1,3 @@
 """tonekit: tone-detail textures, X-Toon rendering and stylisation analysis."""
 
-__version__ = "0.1.0"
+__version__ = "0.3.0"
