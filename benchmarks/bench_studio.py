@@ -181,10 +181,11 @@ def _bench_render(client, args, workspace) -> dict:
     rw, rh = (int(v) for v in args.render_size.split("x"))
     body = {"preset": args.render_preset, "model": args.render_model, "size": [rw, rh]}
     headers = {"X-Tonekit-Channel": "render-bench"}
-    req = looks.look_request(body, workspace=Workspace(Path(workspace)), extra=("size", "camera"))
+    ws_ = Workspace(Path(workspace))
+    req = looks.look_request(body, workspace=ws_, extra=("size", "camera"))
     times = {"request": [], "server": [], "render": [], "scene+render+png": [], "png": []}
     with Renderer(size=(rw, rh)) as renderer:
-        scene = looks.build_scene(req, size_wh=(rw, rh), camera={})
+        scene, _ = looks.build_scene(req, size_wh=(rw, rh), camera={}, workspace=ws_)
         colour = render_scene(renderer, scene).color
 
         def request():
@@ -196,7 +197,7 @@ def _bench_render(client, args, workspace) -> dict:
             return data
 
         def whole():
-            s = looks.build_scene(req, size_wh=(rw, rh), camera={})
+            s, _ = looks.build_scene(req, size_wh=(rw, rh), camera={}, workspace=ws_)
             return looks.render_png(renderer, s)
 
         steps = {

@@ -2,8 +2,9 @@
 
 Every wrapper has an idempotent ``release()``; nothing relies on ``__del__``.
 Uploads are cached by the *identity* of the input object (a strong reference is kept,
-so the id cannot be reused while cached): pass the same array / Mesh again and nothing
-is re-uploaded. Arrays are treated as immutable while cached -- after changing one in
+so the id cannot be reused while cached): pass the same array again, or a Mesh over the
+same arrays (the same Mesh, or a new one the model cache made), and nothing is
+re-uploaded. Arrays are treated as immutable while cached -- after changing one in
 place call :meth:`tonekit.renderer.Renderer.clear_cache`.
 """
 
@@ -288,6 +289,8 @@ class GpuTexture:
 class GpuMesh:
     """Vertex/index buffers of one :class:`Mesh`, its base texture and its VAOs per program."""
 
+    #: The Mesh fields an upload is made of (their identities are its cache key).
+    FINGERPRINT_FIELDS = ("positions", "normals", "indices", "uvs", "colors", "texture")
     #: attribute name -> (Mesh field, components)
     ATTRIBUTES = {
         "in_position": 3,
@@ -301,6 +304,9 @@ class GpuMesh:
         self.ctx = ctx
         self.mesh = mesh  # strong ref, see module docstring
         self.fingerprint = self.fingerprint_of(mesh)
+        # The arrays themselves too: the cache key is their ids, which must not be reused
+        # by other arrays while this upload is cached (even if the Mesh's fields change).
+        self._sources = tuple(getattr(mesh, f) for f in self.FINGERPRINT_FIELDS)
         self._tracker = tracker
         self.count = int(mesh.indices.size)
         n = len(mesh.positions)
@@ -326,10 +332,7 @@ class GpuMesh:
     @staticmethod
     def fingerprint_of(mesh: Mesh) -> tuple:
         # Reassigning an attribute of the Mesh (not mutating in place) invalidates the cache.
-        return tuple(
-            id(getattr(mesh, f))
-            for f in ("positions", "normals", "indices", "uvs", "colors", "texture")
-        )
+        return tuple(id(getattr(mesh, f)) for f in GpuMesh.FINGERPRINT_FIELDS)
 
     def _buffer(self, arr: np.ndarray) -> moderngl.Buffer:
         return self._tracker.made("buffer", self.ctx.buffer(arr.tobytes()))

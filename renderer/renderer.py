@@ -327,11 +327,15 @@ class Renderer:
         return tex
 
     def _gpu_mesh(self, mesh: Mesh) -> GpuMesh:
+        # Keyed by the identity of the mesh's arrays, not of the Mesh: the model cache hands
+        # out a new Mesh over the same read-only arrays for every load (a studio request),
+        # and those are the same geometry. The cached GpuMesh holds its Mesh, so the arrays
+        # stay alive and their ids cannot be reused while cached.
         fp = GpuMesh.fingerprint_of(mesh)
         return self._meshes.get(
-            id(mesh),
+            fp,
             lambda: GpuMesh(self.ctx, self.tracker, mesh),
-            valid=lambda g: g.mesh is mesh and g.fingerprint == fp,
+            valid=lambda g: g.fingerprint == fp and GpuMesh.fingerprint_of(g.mesh) == fp,
         )
 
     def _gpu_tone(self, tex):
