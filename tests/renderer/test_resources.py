@@ -70,7 +70,7 @@ def test_cache_follows_identity_and_reassignment(renderer):
     assert f.aovs["x"].max() == 0.0  # the reassigned normals were uploaded
 
 
-def test_a_new_mesh_over_the_same_arrays_is_not_uploaded_again(renderer):
+def test_a_new_mesh_over_the_same_arrays_is_not_uploaded_again():
     """The model cache gives every load a new Mesh over the same read-only arrays (a studio
     request loads its model again): the GPU upload is the arrays', so it is reused."""
     import dataclasses
@@ -78,16 +78,17 @@ def test_a_new_mesh_over_the_same_arrays_is_not_uploaded_again(renderer):
     from tonekit.renderer.models import load_model
 
     tone = solid_tone((1, 1, 1, 1))
-    first = load_model("builtin:bunny")
-    renderer.render(first, tone)
-    before = renderer.live_objects()
-    again = load_model("builtin:bunny")
-    assert again[0] is not first[0]
-    renderer.render(again, tone)
-    assert renderer.live_objects() == before  # nothing re-uploaded
-    moved = dataclasses.replace(again[0], positions=again[0].positions + np.float32(0.5))
-    renderer.render([moved], tone)
-    assert renderer.live_objects()["buffer"] == before["buffer"] + 5  # new arrays: uploaded
+    with Renderer(size=(16, 16)) as renderer:  # its own cache: no eviction of others' uploads
+        first = load_model("builtin:bunny")
+        renderer.render(first, tone)
+        before = renderer.live_objects()
+        again = load_model("builtin:bunny")
+        assert again[0] is not first[0]
+        renderer.render(again, tone)
+        assert renderer.live_objects() == before  # nothing re-uploaded
+        moved = dataclasses.replace(again[0], positions=again[0].positions + np.float32(0.5))
+        renderer.render([moved], tone)
+        assert renderer.live_objects()["buffer"] == before["buffer"] + 5  # new arrays: uploaded
 
 
 def test_no_egl_names_the_packages(monkeypatch):
