@@ -804,6 +804,27 @@ function showExport(url) {
   });
 }
 
+// The render view shows tonekit's answer `r` (a PNG, or a refusal whose message takes the
+// view's place), tagged with what was rendered and the time since `t0`; a request that a
+// newer one replaced (409) leaves the view as it is.
+async function showRender(r, tag, t0) {
+  if (r.status === 409) return;
+  if (!r.ok) {
+    const d = await refusal(r);
+    $("#render-message").textContent = d.error;
+    return;
+  }
+  headerWarnings(r);
+  const url = URL.createObjectURL(await r.blob());
+  const img = $("#render-img");
+  const old = img.src;
+  img.src = url;
+  img.hidden = false;
+  if (old) URL.revokeObjectURL(old);
+  $("#render-message").hidden = true;
+  $("#render-tag").textContent = `${tag} · ${(performance.now() - t0).toFixed(0)} ms`;
+}
+
 async function tonekitRender() {
   syncFromView();
   const box = $("#render-view").getBoundingClientRect();
@@ -816,21 +837,7 @@ async function tonekitRender() {
   const t0 = performance.now();
   try {
     const r = await post("/api/look/render", body, "render");
-    if (r.status === 409) return;
-    if (!r.ok) {
-      const d = await refusal(r);
-      $("#render-message").textContent = d.error;
-      return;
-    }
-    headerWarnings(r);
-    const url = URL.createObjectURL(await r.blob());
-    const img = $("#render-img");
-    const old = img.src;
-    img.src = url;
-    img.hidden = false;
-    if (old) URL.revokeObjectURL(old);
-    $("#render-message").hidden = true;
-    $("#render-tag").textContent = `tonekit render · ${size[0]}×${size[1]} · ${(performance.now() - t0).toFixed(0)} ms`;
+    await showRender(r, `tonekit render · ${size[0]}×${size[1]}`, t0);
   } finally {
     $("#render-btn").disabled = false;
   }
@@ -944,21 +951,7 @@ const sceneJob = new Latest(
     $("#render-message").hidden = false;
     $("#render-message").textContent = "rendering the scene…";
     const r = await post("/api/scenes/render", { path: S.scene.path, looks: sceneLooks(), size }, "scene");
-    if (r.status === 409) return;
-    if (!r.ok) {
-      const d = await refusal(r);
-      $("#render-message").textContent = d.error;
-      return;
-    }
-    headerWarnings(r);
-    const url = URL.createObjectURL(await r.blob());
-    const img = $("#render-img");
-    const old = img.src;
-    img.src = url;
-    img.hidden = false;
-    if (old) URL.revokeObjectURL(old);
-    $("#render-message").hidden = true;
-    $("#render-tag").textContent = `tonekit render ${S.scene.path} · ${size[0]}×${size[1]} · ${(performance.now() - t0).toFixed(0)} ms`;
+    await showRender(r, `tonekit render ${S.scene.path} · ${size[0]}×${size[1]}`, t0);
   },
   { delay: 120 },
 );
