@@ -10,17 +10,14 @@ from __future__ import annotations
 import click
 
 from tonekit import gallery as _gallery
+from tonekit.cli._names import NameList
 from tonekit.cli._options import quiet_option
 from tonekit.errors import user_error_types
 
-
-def _figure_list(ctx, param, value):
-    if value is None:
-        return None
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    if not names:
-        raise click.BadParameter("expected figure ids such as fig01,fig12", ctx, param)
-    return names
+#: ``--only``: figure ids of the gallery, each checked with "did you mean" (exit 2). The
+#: names are read when needed (the lazy package imports the scene module then): ``tonekit
+#: --help`` lists this command without importing what figures need.
+FIGURES = NameList("figure", lambda: _gallery.scene_names(), metavar="FIGS")
 
 
 @click.command(name="gallery")
@@ -34,9 +31,8 @@ def _figure_list(ctx, param, value):
 )
 @click.option(
     "--only",
-    callback=_figure_list,
+    type=FIGURES,
     default=None,
-    metavar="FIGS",
     help="Comma-separated figure ids, e.g. fig12,fig19 (default: every figure).",
 )
 @click.option(

@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validate import closest
+from tonekit.core.params import unknown
+
 from ..mesh import Mesh
 from . import _ant, _cad, _materials, _shapes
 from ._errors import ModelError
@@ -107,13 +108,8 @@ def builtin_name(spec: str) -> str:
     name = spec[len(PREFIX) :].strip() if spec.startswith(PREFIX) else spec
     if name in _PROCEDURAL or name in SHIPPED:
         return name
-    names = builtin_names()
-    close = closest(name.lower(), names)
-    hint = f" (did you mean 'builtin:{close}'?)" if close else ""
-    raise ModelError(
-        f"unknown built-in model '{spec}'{hint}; built-in models: "
-        + ", ".join(f"builtin:{n}" for n in names)
-    )
+    shown = spec if spec.startswith(PREFIX) else PREFIX + spec
+    raise ModelError(unknown("built-in model", shown, builtin_names(), prefix=PREFIX))
 
 
 def load_builtin(

@@ -237,8 +237,9 @@ def test_cli_unknown_figure_is_a_clean_error(tmp_path):
     from tonekit.cli import cli
 
     res = CliRunner().invoke(cli, ["gallery", "--only", "fig1", "--out", str(tmp_path)])
-    assert res.exit_code == 1
-    assert "unknown figure 'fig1'" in res.output and "Traceback" not in res.output
+    assert res.exit_code == 2  # an unknown name on the command line is bad usage
+    assert "unknown figure 'fig1'; did you mean" in res.output and "Traceback" not in res.output
+    assert not any(tmp_path.iterdir())  # refused before any work
 
 
 def test_reproduce_script_runs(tmp_path):

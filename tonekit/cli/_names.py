@@ -112,6 +112,24 @@ class NameType(click.ParamType):
         return items
 
 
+class NameList(NameType):
+    """Comma-separated names from a table (``--only fig01,fig12``): each checked, with
+    "did you mean", as :class:`NameType` checks one; converts to a list."""
+
+    def convert(self, value, param, ctx):
+        if not isinstance(value, str):
+            return value
+        items = [v.strip() for v in value.split(",") if v.strip()]
+        if not items:
+            self.fail(f"expected {self.what} names separated by commas, got {value!r}", param, ctx)
+        return [super(NameList, self).convert(v, param, ctx) for v in items]
+
+    def shell_complete(self, ctx, param, incomplete: str) -> list[CompletionItem]:
+        done, _, last = incomplete.rpartition(",")
+        head = done + "," if done else ""
+        return [CompletionItem(head + n) for n in self.names() if n.startswith(last)]
+
+
 def _table(module: str, attr: str) -> Callable[[], list[str]]:
     """``module.attr()``, imported when first called."""
 

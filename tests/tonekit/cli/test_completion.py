@@ -98,3 +98,12 @@ def test_completing_command_names_imports_no_command():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+def test_gallery_figures_are_offered_after_each_comma():
+    from tonekit.gallery import scene_names
+
+    assert complete(["gallery", "--only"], "") == scene_names()
+    assert complete(["gallery", "--only"], "fig01,fig1") == [
+        f"fig01,{n}" for n in scene_names() if n.startswith("fig1")
+    ]

@@ -19,9 +19,9 @@ from tonekit.cli._names import NameType
 from tonekit.cli._options import Assignment
 
 #: Options whose value is free text, checked by what uses it (an address, a URL, a host
-#: name, the gallery's figure list): no form to get wrong while parsing. Every other
-#: option's value has a type that checks it.
-FREE_TEXT = {"--scheduler", "--three-url", "--host", "--allowed-host", "--only"}
+#: name): no form to get wrong while parsing. Every other option's value has a type or a
+#: callback that checks it.
+FREE_TEXT = {"--scheduler", "--three-url", "--host", "--allowed-host"}
 
 
 def _walk(command: click.Command, path: tuple[str, ...], parent: click.Context | None):
