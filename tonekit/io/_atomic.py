@@ -87,12 +87,15 @@ def is_temp_name(name: str) -> bool:
 def make_temp(target: Path) -> Path:
     """Create (empty) and register a temporary sibling of ``target`` with tonekit's naming."""
     parent = target.parent if str(target.parent) else Path(".")
-    fd, name = tempfile.mkstemp(
-        prefix=f".{target.stem}.tonekit-{os.getpid()}-", suffix=".tmp" + target.suffix, dir=parent
-    )
+    with deferred_signals():  # a signal between creating and registering would leave it
+        fd, name = tempfile.mkstemp(
+            prefix=f".{target.stem}.tonekit-{os.getpid()}-",
+            suffix=".tmp" + target.suffix,
+            dir=parent,
+        )
+        tmp = Path(name).absolute()
+        _LIVE[str(tmp)] = None
     os.close(fd)
-    tmp = Path(name).absolute()
-    _LIVE[str(tmp)] = None
     return tmp
 
 
@@ -106,10 +109,11 @@ def make_temp_dir(target: Path) -> Path:
     target = Path(target)
     parent = target.parent if str(target.parent) else Path(".")
     clean_leftovers(target)
-    name = tempfile.mkdtemp(prefix=f".{target.name}.tonekit-{os.getpid()}-", suffix=".tmp",
-                            dir=parent)  # fmt: skip
-    tmp = Path(name).absolute()
-    _LIVE_DIRS[str(tmp)] = None
+    with deferred_signals():  # a signal between creating and registering would leave it
+        name = tempfile.mkdtemp(prefix=f".{target.name}.tonekit-{os.getpid()}-", suffix=".tmp",
+                                dir=parent)  # fmt: skip
+        tmp = Path(name).absolute()
+        _LIVE_DIRS[str(tmp)] = None
     os.chmod(tmp, 0o777 & ~_umask())
     return tmp
 

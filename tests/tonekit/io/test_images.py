@@ -502,6 +502,49 @@ def test_signal_mid_write_removes_our_temps_and_exits_128_plus_signum(tmp_path, 
     assert os.listdir(tmp_path) == []
 
 
+RACE_CHILD = """
+import os, signal, sys, tempfile
+from pathlib import Path
+from tonekit.io import _atomic
+from tonekit.outputs import install_signal_cleanup
+
+install_signal_cleanup()
+real = {"mkstemp": tempfile.mkstemp, "mkdtemp": tempfile.mkdtemp}
+
+def at_once(name):
+    def created(*args, **kwargs):
+        out = real[name](*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGTERM)  # handled at the next bytecode, before registering
+        return out
+    return created
+
+tempfile.mkstemp, tempfile.mkdtemp = at_once("mkstemp"), at_once("mkdtemp")
+target = Path(sys.argv[1]) / sys.argv[2]
+(_atomic.make_temp_dir if sys.argv[2] == "e3" else _atomic.make_temp)(target)
+print("not reached", flush=True)
+"""
+
+
+@pytest.mark.parametrize("name", ["e3", "out.png"])
+def test_a_signal_the_moment_a_temp_is_created_still_removes_it(tmp_path, name):
+    """SIGTERM between creating a temporary file or folder and registering it (the CLI export
+    trial sends it the moment the folder appears): creation and registration are one step
+    that signals wait for, so the cleanup knows the temp and removes it."""
+    import signal
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-c", RACE_CHILD, str(tmp_path), name],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 128 + signal.SIGTERM, proc.stderr
+    assert "not reached" not in proc.stdout
+    assert os.listdir(tmp_path) == []
+
+
 def test_error_message_with_raw_file_bytes_is_still_an_image_error(tmp_path):
     # Found by the fuzz test: OpenImageIO quotes the file's bytes in its message, and its
     # Python binding raised UnicodeDecodeError on one that is not UTF-8.
