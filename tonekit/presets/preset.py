@@ -15,12 +15,12 @@ import copy
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
 from tonekit import budget, generators, io, renderer, tomlfile
+from tonekit.core.frozen import freeze, thaw
 from tonekit.renderer.errors import RendererError
 from tonekit.renderer.look import Look, LookError
 from tonekit.schema import check_table, unknown
@@ -34,22 +34,6 @@ SEQUENCE_EXTENSIONS = (".gif", ".tif", ".tiff", ".exr")
 
 #: Folder of the presets shipped with tonekit.
 DATA_DIR = Path(__file__).parent / "data"
-
-
-def _freeze(value):
-    if isinstance(value, Mapping):
-        return MappingProxyType({k: _freeze(v) for k, v in value.items()})
-    if isinstance(value, list | tuple):
-        return tuple(_freeze(v) for v in value)
-    return value
-
-
-def _thaw(value):
-    if isinstance(value, Mapping):
-        return {k: _thaw(v) for k, v in value.items()}
-    if isinstance(value, tuple):
-        return [_thaw(v) for v in value]
-    return value
 
 
 @dataclass(frozen=True)
@@ -145,18 +129,18 @@ class Preset:
             model=_model_path(meta["model"], path),
             up_axis=meta["up_axis"],
             crease=meta["crease"],
-            texture=_freeze(texture),
-            look_spec=_freeze(look.to_data()),
-            light_specs=_freeze(lights),
-            animation=_freeze(anim),
+            texture=freeze(texture),
+            look_spec=freeze(look.to_data()),
+            light_specs=freeze(lights),
+            animation=freeze(anim),
             source=source,
-            raw=_freeze(data),
+            raw=freeze(data),
             look_obj=look,
         )
 
     def __reduce__(self):
         # Picklable (for worker processes): rebuilt from its data, validated again there.
-        return (_rebuild, (_thaw(self.raw), self.name, self.path, self.source))
+        return (_rebuild, (thaw(self.raw), self.name, self.path, self.source))
 
     def override(self, changes: Mapping[str, Any]) -> Preset:
         """A copy with values replaced, validated again like a file.
@@ -173,7 +157,7 @@ class Preset:
         >>> load_preset("classic_toon").override({"look.alpha": "front"}).look().alpha
         'front'
         """
-        data = _thaw(self.raw)
+        data = thaw(self.raw)
         for dotted, value in _flatten(changes):
             keys = dotted.split(".")
             node = data
@@ -185,7 +169,7 @@ class Preset:
             if isinstance(value, Mapping) and not value:
                 node.pop(keys[-1], None)  # {} clears: the key's default applies again
             else:
-                node[keys[-1]] = copy.deepcopy(_thaw(value))
+                node[keys[-1]] = copy.deepcopy(thaw(value))
         return Preset._from_data(data, name=self.name, path=self.path, source=self.source)
 
     # ---------------------------------------------------------------- using
@@ -232,7 +216,7 @@ class Preset:
                 levels=t["tam_levels"],
                 detail_rows=t["detail_rows"],
                 rng=rng,
-                **_thaw(t["params"]),
+                **thaw(t["params"]),
             )
             return renderer.TonalArtMap(maps)
         budget.check_memory(
@@ -241,7 +225,7 @@ class Preset:
             + budget.describe(shape, frames=frames),
             limit=max_memory,
         )
-        params = _thaw(t["params"])
+        params = thaw(t["params"])
         return generators.generate(t["generator"], shape, rng=rng, frames=frames, **params)
 
     def look(self, **changes):
@@ -309,10 +293,10 @@ class Preset:
             "model": self.model,
             "up_axis": self.up_axis,
             "crease": self.crease,
-            "texture": _thaw(self.texture),
-            "look": _thaw(self.look_spec),
-            "lights": _thaw(self.light_specs),
-            "animation": _thaw(self.animation),
+            "texture": thaw(self.texture),
+            "look": thaw(self.look_spec),
+            "lights": thaw(self.light_specs),
+            "animation": thaw(self.animation),
         }
 
     def _where(self) -> str:

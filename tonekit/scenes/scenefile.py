@@ -18,13 +18,13 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 import tomli_w
 
 from tonekit import tomlfile
+from tonekit.core.frozen import freeze, thaw
 from tonekit.presets import Preset, PresetError, drop_none, load_preset, preset_names
 from tonekit.presets._lights import world_lights
 from tonekit.presets._preset_schema import DEFAULT_LIGHTS
@@ -138,22 +138,6 @@ class SceneRender:
         return FrameSettings(self.background, self.samples, outline, self.shadow_map_size)
 
 
-def _freeze(value):
-    if isinstance(value, Mapping):
-        return MappingProxyType({k: _freeze(v) for k, v in value.items()})
-    if isinstance(value, list | tuple):
-        return tuple(_freeze(v) for v in value)
-    return value
-
-
-def _thaw(value):
-    if isinstance(value, Mapping):
-        return {k: _thaw(v) for k, v in value.items()}
-    if isinstance(value, tuple):
-        return [_thaw(v) for v in value]
-    return value
-
-
 @dataclass(frozen=True)
 class SceneFile:
     """A validated scene. Build with :func:`load_scene_file`, :meth:`from_text` or
@@ -252,7 +236,7 @@ class SceneFile:
             background=tuple(r["background"]),
             samples=r["samples"],
             time=float(r["time"]),
-            outline=_freeze(r["outline"]) if r["outline"] is not None else None,
+            outline=freeze(r["outline"]) if r["outline"] is not None else None,
             shadow_map_size=r["shadow_map_size"],
         )
         try:
@@ -266,18 +250,18 @@ class SceneFile:
             root=root,
             summary=scene["summary"],
             description=scene["description"],
-            camera=_freeze(v["camera"]) if v["camera"] is not None else None,
+            camera=freeze(v["camera"]) if v["camera"] is not None else None,
             objects=objects,
             light_specs=lights,
             render=render,
-            animation=_freeze(anim),
-            raw=_freeze(data),
+            animation=freeze(anim),
+            raw=freeze(data),
             base=folder,
         )
 
     def __reduce__(self):
         # Picklable (worker processes): rebuilt from its data, checked again there.
-        return (_rebuild, (_thaw(self.raw), self.path, self.root, self.base))
+        return (_rebuild, (thaw(self.raw), self.path, self.root, self.base))
 
     def override(self, changes: Mapping[str, Any]) -> SceneFile:
         """A copy with values replaced (dotted keys: ``{"render.size": [64, 48]}``,
@@ -288,7 +272,7 @@ class SceneFile:
         >>> scene.override({"objects.0.preset": "hologram"}).objects[0].preset.name
         'hologram'
         """
-        data = _thaw(self.raw)
+        data = thaw(self.raw)
         for dotted, value in changes.items():
             keys = dotted.split(".")
             node = data
@@ -305,11 +289,11 @@ class SceneFile:
                 i = self._entry(node, last, dotted)
                 if value is None:
                     raise SceneError(f"{self.where}: override {dotted!r}: an entry is not a key")
-                node[i] = _thaw(value)
+                node[i] = thaw(value)
             elif value is None:
                 node.pop(last, None)  # absent: its default
             else:
-                node[last] = _thaw(value)
+                node[last] = thaw(value)
         return SceneFile.from_data(data, path=self.path, root=self.root, base=self.base)
 
     def _entry(self, array: list, key: str, dotted: str) -> int:
@@ -368,7 +352,7 @@ class SceneFile:
 
     def to_data(self) -> dict:
         """The scene as it was given (parsed TOML data): what :meth:`from_data` takes back."""
-        return _thaw(self.raw)
+        return thaw(self.raw)
 
     def to_toml(self) -> str:
         """The scene as TOML text (:meth:`to_data`'s; loads back to an equal scene)."""
@@ -483,7 +467,7 @@ def _lights(ctx: _Context, specs) -> tuple[Mapping, ...]:
     out = []
     for i, spec in enumerate(specs):
         try:
-            out.append(_freeze(_check_light(dict(spec), ctx.where, i)))
+            out.append(freeze(_check_light(dict(spec), ctx.where, i)))
         except PresetError as exc:
             raise SceneError(str(exc), key=f"lights[{i}]") from None
     shadowed = [i for i, s in enumerate(out) if s["shadows"]]
