@@ -6,6 +6,7 @@ A *model* is a list of :class:`Mesh` (one per sub-mesh / material).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +72,28 @@ class Mesh:
             self.texture = np.ascontiguousarray(self.texture, dtype=np.float32)
             if self.texture.ndim != 3 or self.texture.shape[2] != 4:
                 raise MeshError(f"{self.name}: texture must be (H, W, 4), got {self.texture.shape}")
+
+    def transformed(self, transform) -> Mesh:
+        """This mesh moved by the 4 x 4 ``transform`` (rotation, uniform positive scale,
+        translation): positions by it, normals by its rotation. The mesh itself when
+        ``transform`` is the identity (a model loaded into a scene where it stands).
+
+        >>> m = Mesh(positions=[[0, 0, 0], [1, 0, 0], [0, 1, 0]], normals=[[0, 0, 1]] * 3,
+        ...          indices=[[0, 1, 2]])
+        >>> t = np.diag([2.0, 2.0, 2.0, 1.0]); t[:3, 3] = (0, 0, 5)
+        >>> m.transformed(t).positions[1].tolist(), m.transformed(t).normals[0].tolist()
+        ([2.0, 0.0, 5.0], [0.0, 0.0, 1.0])
+        """
+        t = np.asarray(transform, dtype=np.float64)
+        if np.allclose(t, np.eye(4)):
+            return self
+        linear, offset = t[:3, :3], t[:3, 3]
+        rotation = linear / np.cbrt(np.linalg.det(linear))
+        return dataclasses.replace(
+            self,
+            positions=self.positions.astype(np.float64) @ linear.T + offset,
+            normals=self.normals.astype(np.float64) @ rotation.T,
+        )
 
     @property
     def bounds(self) -> np.ndarray:

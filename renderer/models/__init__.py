@@ -47,7 +47,9 @@ UP_AXES = ("y", "z")
 # Z-up to tonekit's Y-up: a -90 degree turn about x, (x, y, z) -> (x, z, -y); a rotation
 # (determinant +1), so handedness and triangle winding are kept. The same conversion as
 # Blender's glTF exporter ("+Y up").
-_Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+_Z_UP_TO_Y_UP = np.array(
+    [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+)
 
 
 def _check_options(up_axis, crease_angle, smooth_normals, max_pixels) -> float | None:
@@ -72,21 +74,7 @@ def _check_options(up_axis, crease_angle, smooth_normals, max_pixels) -> float |
 
 
 def _to_y_up(meshes: list[Mesh]) -> list[Mesh]:
-    rot = _Z_UP_TO_Y_UP
-    return [
-        Mesh(
-            positions=m.positions.astype(np.float64) @ rot.T,
-            normals=m.normals.astype(np.float64) @ rot.T,
-            indices=m.indices,
-            uvs=m.uvs,
-            colors=m.colors,
-            texture=m.texture,
-            base_color=m.base_color,
-            name=m.name,
-            material=m.material,
-        )
-        for m in meshes
-    ]
+    return [m.transformed(_Z_UP_TO_Y_UP) for m in meshes]
 
 
 def load_model(

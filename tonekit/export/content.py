@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from tonekit.renderer import Mesh, model_bounds
+from tonekit.renderer import model_bounds
 from tonekit.renderer import plan as _plan
 from tonekit.renderer.drawable import batches
 from tonekit.scenes import LoadedScene
@@ -116,11 +116,7 @@ class Content:
     @property
     def meshes(self) -> list:
         """Every mesh in world space, in drawing order."""
-        return [
-            _moved(m, o.transform) if not np.allclose(o.transform, np.eye(4)) else m
-            for o in self.objects
-            for m, _ in o.meshes
-        ]
+        return [m.transformed(o.transform) for o in self.objects for m, _ in o.meshes]
 
     def context(self) -> _plan.FrameContext:
         """The frame context of the exported frame."""
@@ -130,22 +126,6 @@ class Content:
         """Every rule call of the plan evaluated for the exported frame."""
         objects = self.part_bounds if self.kind == "scene" else None
         return _plan.evaluate_rules(self.plan, self.context(), objects)
-
-
-def _moved(mesh, transform: np.ndarray):
-    linear = transform[:3, :3]
-    rot = linear / np.cbrt(np.linalg.det(linear))
-    return Mesh(
-        positions=mesh.positions.astype(np.float64) @ linear.T + transform[:3, 3],
-        normals=mesh.normals.astype(np.float64) @ rot.T,
-        indices=mesh.indices,
-        uvs=mesh.uvs,
-        colors=mesh.colors,
-        texture=mesh.texture,
-        base_color=mesh.base_color,
-        name=mesh.name,
-        material=mesh.material,
-    )
 
 
 def file_stem(name: str, taken: set[str]) -> str:

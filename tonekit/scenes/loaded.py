@@ -20,7 +20,7 @@ import numpy as np
 from tonekit import budget
 from tonekit.core.params import unknown
 from tonekit.errors import TonekitError
-from tonekit.renderer import Drawable, Mesh, load_model, model_bounds
+from tonekit.renderer import Drawable, load_model, model_bounds
 from tonekit.renderer.models import ModelError, ModelPathError
 from tonekit.scene import CameraOptionError, frame_camera
 
@@ -111,26 +111,8 @@ class LoadedScene:
 
 
 def _world(meshes, transform: np.ndarray) -> list:
-    """``meshes`` moved into the world: positions by ``transform``, normals by its rotation
-    (the scale is uniform and positive)."""
-    if np.allclose(transform, np.eye(4)):
-        return list(meshes)
-    linear, offset = transform[:3, :3], transform[:3, 3]
-    rot = linear / np.cbrt(np.linalg.det(linear))
-    return [
-        Mesh(
-            positions=m.positions.astype(np.float64) @ linear.T + offset,
-            normals=m.normals.astype(np.float64) @ rot.T,
-            indices=m.indices,
-            uvs=m.uvs,
-            colors=m.colors,
-            texture=m.texture,
-            base_color=m.base_color,
-            name=m.name,
-            material=m.material,
-        )
-        for m in meshes
-    ]
+    """``meshes`` moved into the world (:meth:`tonekit.renderer.Mesh.transformed`)."""
+    return [m.transformed(transform) for m in meshes]
 
 
 class _Textures:
