@@ -142,6 +142,12 @@ def _color_draw(content: Content, part: str) -> _plan.Draw:
     return content.plan.programs()[want]
 
 
+def _camera_data(cam) -> dict:
+    """A :class:`tonekit.renderer.Camera` as data (look.json ``context``, scene.json)."""
+    return {"eye": list(cam.eye), "target": list(cam.target), "up": list(cam.up),
+            "fov": cam.fov, "near": cam.near, "far": cam.far}  # fmt: skip
+
+
 def _light_data(li) -> dict:
     return {
         "kind": li.kind,
@@ -154,16 +160,8 @@ def _light_data(li) -> dict:
 
 def context_data(ctx: _plan.FrameContext) -> dict:
     """A frame context as data (look.json ``context``)."""
-    cam = ctx.camera
     return {
-        "camera": {
-            "eye": list(cam.eye),
-            "target": list(cam.target),
-            "up": list(cam.up),
-            "fov": cam.fov,
-            "near": cam.near,
-            "far": cam.far,
-        },
+        "camera": _camera_data(ctx.camera),
         "bounds": _plain(ctx.bounds),
         "lights": [_light_data(li) for li in ctx.lights],
         "time": ctx.time,
@@ -292,12 +290,7 @@ def scene_data(content: Content) -> dict:
         "model": MODEL_FILE,
         ("source_model" if content.kind == "look" else "source_scene"): content.source,
         "camera": {
-            "eye": list(cam.eye),
-            "target": list(cam.target),
-            "up": list(cam.up),
-            "fov": cam.fov,
-            "near": cam.near,
-            "far": cam.far,
+            **_camera_data(cam),
             "fov_meaning": "vertical field of view in degrees; aspect = size[0] / size[1]",
             "near_far_meaning": "clip distances; leave them out for tonekit's automatic "
             "clip planes of the camera's eye and target over the model's bounds",
