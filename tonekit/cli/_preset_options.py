@@ -19,7 +19,7 @@ from typing import Any
 
 import click
 
-from tonekit import generators
+from tonekit import budget, generators
 from tonekit.presets import PresetError, load_preset
 
 from ._common import bad_input
@@ -314,3 +314,12 @@ def preset_options(func):
     for option in reversed(options):
         func = option(func)
     return look_options(func)
+
+
+def check_texture_budget(preset, limit) -> None:
+    """Refuse (:class:`tonekit.budget.BudgetError`) a preset whose generated texture or
+    art map would not fit ``limit``, before a command loads a model or reads passes
+    (:meth:`tonekit.presets.Preset.texture_need`, which making the texture checks again)."""
+    need, words = preset.texture_need()
+    if need:
+        budget.check_memory(need, limit=limit, what=words)

@@ -26,7 +26,7 @@ from ._common import OneLineCommand
 from ._export_errors import option_for
 from ._names import MODEL, Choice
 from ._options import TIME_OPTION, Params, max_memory_option, quiet_option
-from ._preset_options import PresetRequest, preset_options, resolve_preset
+from ._preset_options import PresetRequest, check_texture_budget, preset_options, resolve_preset
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
 
 #: The module that exports a scene file (SCENE.toml; it reads render's scene rules,
@@ -138,14 +138,7 @@ def run_export(req: ExportRequest) -> None:
     )
     limit = budget.max_memory(req.max_memory)
     chosen = resolve_preset(req.preset)
-    t = chosen.texture
-    if t["generator"] is not None:
-        tex_frames = t["frames"] or None
-        budget.check_memory(
-            budget.texture_bytes(t["shape"], frames=tex_frames),
-            limit=limit,
-            what=f"texture {t['generator']} " + budget.describe(t["shape"], frames=tex_frames),
-        )
+    check_texture_budget(chosen, limit)
     scene = load_cli_scene(
         chosen, req.scene, texture_given=req.preset.texture.file is not None, max_memory=limit
     )

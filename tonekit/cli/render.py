@@ -31,7 +31,13 @@ from tonekit.progress import track
 from ._common import OneLineCommand
 from ._names import MODEL
 from ._options import TIME_OPTION, DescriptorType, Params, max_memory_option, quiet_option
-from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
+from ._preset_options import (
+    PresetRequest,
+    bad_value,
+    check_texture_budget,
+    preset_options,
+    resolve_preset,
+)
 from ._scene_options import SceneRequest, load_cli_scene, scene_options
 
 #: The module that renders a scene file (SCENE.toml: tonekit.scenes, shots on Dask),
@@ -177,14 +183,7 @@ def run_render(req: RenderRequest) -> None:
 
     animated_out = out_ext in (".gif", ".mp4") or frames is not None
     count = chosen.frames if animated_out else 1
-    t = chosen.texture
-    tex_frames = t["frames"] or None
-    if t["generator"] is not None:
-        budget.check_memory(
-            budget.texture_bytes(t["shape"], frames=tex_frames),
-            limit=limit,
-            what=f"texture {t['generator']} " + budget.describe(t["shape"], frames=tex_frames),
-        )
+    check_texture_budget(chosen, limit)
     samples = chosen.look().samples
     budget.check_memory(
         budget.render_bytes(size, samples=samples, frames=count),

@@ -31,7 +31,13 @@ from tonekit.shading import ShadeJob, run_jobs
 from ._common import OneLineCommand
 from ._names import Choice
 from ._options import PASSES_MAP_OPTION, Assignment, Params, max_memory_option, quiet_option
-from ._preset_options import PresetRequest, bad_value, preset_options, resolve_preset
+from ._preset_options import (
+    PresetRequest,
+    bad_value,
+    check_texture_budget,
+    preset_options,
+    resolve_preset,
+)
 from ._scene_options import camera_options, given_camera, light_option
 
 
@@ -224,14 +230,7 @@ def run_shade(req: ShadeRequest) -> None:
             for spec in preset.light_specs
         ]
         preset = preset.override({"lights": [{**spec, "space": "camera"} for spec in specs]})
-    t = preset.texture
-    if t["generator"] is not None:
-        tex_frames = t["frames"] or None
-        budget.check_memory(
-            budget.texture_bytes(t["shape"], frames=tex_frames),
-            limit=limit,
-            what=f"texture {t['generator']} " + budget.describe(t["shape"], frames=tex_frames),
-        )
+    check_texture_budget(preset, limit)
 
     output, aov, passes_path = req.output, req.aov, req.passes
     sequence = is_pattern(passes_path)

@@ -202,14 +202,9 @@ class Preset:
         shape = tuple(t["shape"]) if shape is None else tuple(shape)
         rng = t["seed"] if seed is None else seed
         frames = t["frames"] or None
+        need, words = self.texture_need(shape)
+        budget.check_memory(need, what=f"{self._where()}: {words}", limit=max_memory)
         if self.look_obj.pattern_space != "tone":  # a tonal art map with its drawn mips
-            levels = t["tam_levels"] * t["detail_rows"]
-            budget.check_memory(
-                budget.texture_bytes(shape, levels=levels) * 2,  # the mip chain, and copies
-                what=f"{self._where()}: art map {t['generator']} "
-                + budget.describe(shape, levels=levels),
-                limit=max_memory,
-            )
             maps = generators.make_art_maps(
                 t["generator"],
                 shape,
@@ -219,14 +214,25 @@ class Preset:
                 **thaw(t["params"]),
             )
             return renderer.TonalArtMap(maps)
-        budget.check_memory(
-            budget.texture_bytes(shape, frames=frames),
-            what=f"{self._where()}: texture {t['generator']} "
-            + budget.describe(shape, frames=frames),
-            limit=max_memory,
-        )
         params = thaw(t["params"])
         return generators.generate(t["generator"], shape, rng=rng, frames=frames, **params)
+
+    def texture_need(self, shape=None) -> tuple[int, str]:
+        """``(bytes, words)``: what :meth:`make_texture` of a generated texture holds (a
+        tonal art map with its drawn mip chain, or the frames of a texture) and what it
+        is (``"texture noise 128 x 256 x 4 float32"``); ``(0, "")`` for a texture file.
+        Commands check it before they load anything else."""
+        t = self.texture
+        if t["file"] is not None:
+            return 0, ""
+        shape = tuple(t["shape"]) if shape is None else tuple(shape)
+        if self.look_obj.pattern_space != "tone":
+            levels = t["tam_levels"] * t["detail_rows"]
+            need = budget.texture_bytes(shape, levels=levels) * 2  # the mip chain, and copies
+            return need, f"art map {t['generator']} " + budget.describe(shape, levels=levels)
+        frames = t["frames"] or None
+        need = budget.texture_bytes(shape, frames=frames)
+        return need, f"texture {t['generator']} " + budget.describe(shape, frames=frames)
 
     def look(self, **changes):
         """The :class:`tonekit.renderer.Look` (``changes`` replace fields, e.g.
